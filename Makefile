@@ -1,0 +1,41 @@
+# One venv, made here, holds everything; every target that runs code depends on it.
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+export MUJOCO_GL ?= egl
+export PYOPENGL_PLATFORM ?= egl
+
+.PHONY: demo test test-all lint sysdeps clean-venv
+
+# Headless rendering (videos) needs Mesa's EGL; install it when missing and we are root.
+sysdeps:
+	@if ! ldconfig -p | grep -q libEGL_mesa; then \
+		if [ "$$(id -u)" = 0 ]; then \
+			apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+				libegl1 libegl-mesa0 libgl1-mesa-dri libglx-mesa0 >/dev/null; \
+		else echo "warning: Mesa EGL missing (apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri); videos will fail"; fi; \
+	fi
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[dev]'
+	@touch $(STAMP)
+
+demo: sysdeps $(STAMP)
+	$(BIN)/skillchain eval-skill reach --episodes 50 --seed 1000 --video runs/demo/reach.mp4 --json runs/demo/reach.json
+
+test: sysdeps $(STAMP)
+	$(BIN)/python -m pytest -m "not slow" -q
+
+test-all: sysdeps $(STAMP)
+	$(BIN)/python -m pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check skillchain tests benchmarks
+	$(BIN)/ruff format --check skillchain tests benchmarks
+	$(BIN)/mypy skillchain
+
+clean-venv:
+	rm -rf $(VENV)

@@ -1,0 +1,1 @@
+"""skillchain: long-horizon robot manipulation by skill chaining."""

@@ -1,0 +1,36 @@
+"""Typed exceptions raised by skillchain.
+
+Every error a user can cause derives from :class:`SkillchainError`; the CLI prints such errors as
+one line and exits non-zero, while anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+
+class SkillchainError(Exception):
+    """Base class of every error that a user's input or files can cause."""
+
+    exit_code: int = 1
+
+
+class SpecError(SkillchainError):
+    """A spec file (skill, task, curriculum YAML) is malformed or inconsistent."""
+
+    exit_code = 2
+
+
+class UnknownNameError(SkillchainError, KeyError):
+    """A name (skill, object, predicate, …) is not registered."""
+
+    exit_code = 2
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class CheckpointError(SkillchainError):
+    """A checkpoint or trained policy is missing, corrupt, or incompatible with its spec."""
+
+
+class SimulationError(SkillchainError):
+    """The simulator could not be built or stepped as asked."""

@@ -1,0 +1,1 @@
+"""The robosuite side: scene building, the WorldState view, snapshots, the gymnasium adapter."""

@@ -1,0 +1,255 @@
+"""Scenes built from a :class:`SceneSpec` by one generic robosuite environment class.
+
+:class:`Scene` owns a robosuite env built with ``ignore_done=True`` and ``hard_reset=False``
+(the model is compiled once) and gives the rest of skillchain what it needs: seeded resets,
+controller steps, a :class:`WorldState` per step, snapshots and offscreen frames.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from skillchain.errors import SimulationError
+from skillchain.sim import robosuite_setup, snapshot
+from skillchain.sim.spec import ObjectSpec, SceneSpec
+from skillchain.sim.world_state import Pose, WorldState
+
+_PLACEMENT_TRIES = 200
+_SCENE_ENV_CLASS: type | None = None
+
+
+def _object_model(spec: ObjectSpec) -> Any:
+    from robosuite.models.objects import BallObject, BoxObject, CylinderObject
+
+    cls = {"box": BoxObject, "cylinder": CylinderObject, "ball": BallObject}[spec.type]
+    return cls(name=spec.name, size=list(spec.size), rgba=list(spec.rgba), density=spec.density)
+
+
+def _controller_config(spec: SceneSpec) -> dict[str, Any]:
+    from robosuite.controllers import load_composite_controller_config
+
+    config = load_composite_controller_config(controller="BASIC", robot=spec.robot)
+    arm = config["body_parts"]["right"]
+    arm.update(
+        type=spec.controller,
+        output_max=[0.05, 0.05, 0.05],
+        output_min=[-0.05, -0.05, -0.05],
+    )
+    for key in ("orientation_limits", "uncouple_pos_ori"):
+        arm.pop(key, None)
+    return dict(config)
+
+
+def _scene_env_class() -> type:
+    """The robosuite ``ManipulationEnv`` subclass shared by all scenes (defined lazily).
+
+    Defined on first use so importing skillchain does not import robosuite; robosuite's
+    metaclass registers it under the name ``SkillchainScene``.
+    """
+    global _SCENE_ENV_CLASS  # a class cache, not mutable state: it never changes once set
+    if _SCENE_ENV_CLASS is not None:
+        return _SCENE_ENV_CLASS
+
+    from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
+    from robosuite.models.arenas import TableArena
+    from robosuite.models.tasks import ManipulationTask
+
+    class SkillchainScene(ManipulationEnv):  # type: ignore[misc]
+        """A table, one robot and primitive objects, all taken from a SceneSpec."""
+
+        def __init__(self, scene_spec: SceneSpec, **kwargs: Any) -> None:
+            self.scene_spec = scene_spec
+            self.table_offset = np.array((0.0, 0.0, scene_spec.table.height))
+            self.object_models = [_object_model(o) for o in scene_spec.objects]
+            super().__init__(robots=[scene_spec.robot], **kwargs)
+
+        def _load_model(self) -> None:
+            super()._load_model()
+            table = self.scene_spec.table
+            xpos = self.robots[0].robot_model.base_xpos_offset["table"](table.size[0])
+            self.robots[0].robot_model.set_base_xpos(xpos)
+            arena = TableArena(
+                table_full_size=table.size, table_friction=table.friction, table_offset=self.table_offset
+            )
+            arena.set_origin([0, 0, 0])
+            self.model = ManipulationTask(
+                mujoco_arena=arena,
+                mujoco_robots=[r.robot_model for r in self.robots],
+                mujoco_objects=self.object_models,
+            )
+
+        def reward(self, action: Any = None) -> float:
+            return 0.0  # rewards belong to skills, computed from WorldState
+
+        def _check_success(self) -> bool:
+            return False
+
+    _SCENE_ENV_CLASS = SkillchainScene
+    return SkillchainScene
+
+
+class Scene:
+    """A built scene: a robosuite env plus the bookkeeping to read and reset it.
+
+    Args:
+        spec: What to build.
+        render: Build an offscreen renderer (needed for videos; costs memory and time).
+        seed: Seed for robosuite's own RNG (joint noise); resets reseed it.
+    """
+
+    def __init__(self, spec: SceneSpec, *, render: bool = False, seed: int | None = None) -> None:
+        robosuite_setup.configure(spec.sim_timestep)
+        cls = _scene_env_class()
+        noise = {"magnitude": spec.robot_init_noise, "type": "gaussian"}
+        try:
+            self.env = cls(
+                scene_spec=spec,
+                controller_configs=_controller_config(spec),
+                initialization_noise=noise,
+                use_camera_obs=False,
+                has_renderer=False,
+                has_offscreen_renderer=render,
+                control_freq=spec.control_freq,
+                horizon=10**9,
+                ignore_done=True,
+                hard_reset=False,
+                seed=seed,
+            )
+        except Exception as exc:  # robosuite raises bare exceptions; give them a type and context
+            raise SimulationError(f"could not build scene: {exc}") from exc
+        self.spec = spec
+        self.render_enabled = render
+        self.env.reset()
+        sim = self.env.sim
+        robot = self.env.robots[0]
+        self._eef_site = robot.eef_site_id["right"]
+        self._gripper_qpos_idx = np.array(robot._ref_gripper_joint_pos_indexes["right"])
+        self._object_body = {o.name: sim.model.body_name2id(m.root_body) for o, m in
+                             zip(spec.objects, self.env.object_models, strict=True)}
+        self._object_joint = {o.name: m.joints[0] for o, m in
+                              zip(spec.objects, self.env.object_models, strict=True)}
+        self._arm_joints = list(robot.robot_joints)
+        self._arm_qpos_idx = np.array(robot._ref_joint_pos_indexes)
+        self.table_top = np.array([0.0, 0.0, spec.table.height])
+        geom_body = sim.model.geom_bodyid
+        self._geom_body_name = [sim.model.body_id2name(int(b)) for b in geom_body]
+        self._state: WorldState | None = None
+
+    # -- episode control -------------------------------------------------------------------
+
+    def reset(self, rng: np.random.Generator) -> WorldState:
+        """Resets robot and objects: joint noise and object placement both drawn from ``rng``."""
+        self.env.rng = np.random.default_rng(rng.integers(2**63))
+        self.env.reset()
+        self._place_objects(rng)
+        self.env.sim.forward()
+        return self._refresh()
+
+    def _place_objects(self, rng: np.random.Generator) -> None:
+        placed: list[tuple[float, float, float]] = []  # x, y, radius
+        for obj in self.spec.objects:
+            p = obj.placement
+            for _ in range(_PLACEMENT_TRIES):
+                x, y = rng.uniform(*p.x), rng.uniform(*p.y)
+                r = obj.horizontal_radius
+                if all(math.hypot(x - px, y - py) > r + pr + 0.005 for px, py, pr in placed):
+                    break
+            else:
+                raise SimulationError(
+                    f"could not place object {obj.name!r} without overlap in {_PLACEMENT_TRIES} "
+                    "tries; widen its placement ranges"
+                )
+            placed.append((x, y, obj.horizontal_radius))
+            yaw = rng.uniform(*p.yaw)
+            pos = self.table_top + np.array([x, y, obj.half_height + 0.001])
+            quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+            self.env.sim.data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
+
+    def step(self, controller_action: np.ndarray) -> WorldState:
+        """Applies one controller action (``[dx, dy, dz, gripper]`` in [-1, 1]) for one control step."""
+        self.env.step(controller_action)
+        return self._refresh()
+
+    @property
+    def state(self) -> WorldState:
+        """The WorldState after the last reset, step or restore."""
+        if self._state is None:
+            raise SimulationError("scene has no state yet; call reset() first")
+        return self._state
+
+    @property
+    def action_dim(self) -> int:
+        """Size of the controller's action vector."""
+        return int(self.env.action_dim)
+
+    # -- snapshots -------------------------------------------------------------------------
+
+    def snapshot(self) -> snapshot.Snapshot:
+        """A restorable copy of the current physics and controller state."""
+        return snapshot.take(self.env)
+
+    def restore(self, snap: snapshot.Snapshot) -> WorldState:
+        """Restores ``snap`` and returns the state it holds."""
+        snapshot.restore(self.env, snap)
+        return self._refresh()
+
+    # -- reading ---------------------------------------------------------------------------
+
+    def _refresh(self) -> WorldState:
+        sim = self.env.sim
+        data = sim.data
+        objects, object_vel = {}, {}
+        for name, body in self._object_body.items():
+            objects[name] = Pose(pos=data.xpos[body].copy(), quat=data.xquat[body].copy())
+            object_vel[name] = data.cvel[body][3:].copy()
+        contacts = set()
+        for i in range(data.ncon):
+            c = data.contact[i]
+            a, b = self._geom_body_name[c.geom1], self._geom_body_name[c.geom2]
+            if a != b:
+                contacts.add(frozenset((a, b)))
+        import mujoco
+
+        xmat = data.site_xmat[self._eef_site]
+        eef_quat = np.empty(4)
+        mujoco.mju_mat2Quat(eef_quat, xmat)
+        self._state = WorldState(
+            step=int(self.env.timestep),
+            eef=Pose(pos=data.site_xpos[self._eef_site].copy(), quat=eef_quat),
+            eef_vel=self._site_velocity(),
+            gripper_qpos=data.qpos[self._gripper_qpos_idx].copy(),
+            objects=objects,
+            object_vel=object_vel,
+            joints={n: float(data.qpos[i]) for n, i in zip(self._arm_joints, self._arm_qpos_idx, strict=True)},
+            contacts=frozenset(contacts),
+            table_top=self.table_top,
+        )
+        return self._state
+
+    def _site_velocity(self) -> np.ndarray:
+        import mujoco
+
+        vel = np.empty(6)
+        mujoco.mj_objectVelocity(
+            self.env.sim.model._model, self.env.sim.data._data, mujoco.mjtObj.mjOBJ_SITE,
+            self._eef_site, vel, 0,
+        )
+        return vel[3:].copy()
+
+    def body_name(self, obj: str) -> str:
+        """The MuJoCo body name of object ``obj`` (as used in contacts)."""
+        return str(self.env.sim.model.body_id2name(self._object_body[obj]))
+
+    def render(self, width: int = 320, height: int = 240, camera: str = "frontview") -> np.ndarray:
+        """An RGB frame from ``camera`` (needs ``render=True`` at construction)."""
+        if not self.render_enabled:
+            raise SimulationError("scene was built without a renderer; pass render=True")
+        frame = self.env.sim.render(width=width, height=height, camera_name=camera)
+        return np.ascontiguousarray(frame[::-1])
+
+    def close(self) -> None:
+        """Frees the simulator and any renderer."""
+        self.env.close()

@@ -1,0 +1,107 @@
+"""Pydantic models of a scene: arena, robot, control, and the objects with their placement."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from skillchain.specio import FrozenModel
+
+Range = tuple[float, float]
+
+
+class TableSpec(FrozenModel):
+    """A table arena."""
+
+    size: tuple[float, float, float] = (0.8, 0.8, 0.05)
+    height: float = Field(0.8, gt=0.0, description="height of the table top above the floor (m)")
+    friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
+
+
+class PlacementSpec(FrozenModel):
+    """Uniform placement of an object on the table, relative to the table centre."""
+
+    x: Range = (0.0, 0.0)
+    y: Range = (0.0, 0.0)
+    yaw: Range = (0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> PlacementSpec:
+        for name in ("x", "y", "yaw"):
+            lo, hi = getattr(self, name)
+            if lo > hi:
+                raise ValueError(f"{name}: low {lo} is above high {hi}; write [low, high]")
+        return self
+
+
+class ObjectSpec(FrozenModel):
+    """A primitive object resting on the table.
+
+    ``size`` follows robosuite: box half-extents ``[x, y, z]``; cylinder ``[radius, half_height]``;
+    ball ``[radius]``.
+    """
+
+    name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
+    type: Literal["box", "cylinder", "ball"]
+    size: tuple[float, ...]
+    rgba: tuple[float, float, float, float] = (0.8, 0.2, 0.2, 1.0)
+    density: float = Field(500.0, gt=0.0)
+    placement: PlacementSpec = PlacementSpec()
+
+    @model_validator(mode="after")
+    def _size_matches_type(self) -> ObjectSpec:
+        want = {"box": 3, "cylinder": 2, "ball": 1}[self.type]
+        if len(self.size) != want or min(self.size) <= 0:
+            raise ValueError(
+                f"object {self.name!r}: a {self.type} takes {want} positive size values, got "
+                f"{list(self.size)}"
+            )
+        return self
+
+    @property
+    def half_height(self) -> float:
+        """Half of the object's vertical extent when upright."""
+        return self.size[-1] if self.type != "ball" else self.size[0]
+
+    @property
+    def horizontal_radius(self) -> float:
+        """Radius of the object's footprint circle (for collision-free placement)."""
+        if self.type == "box":
+            return float((self.size[0] ** 2 + self.size[1] ** 2) ** 0.5)
+        return self.size[0]
+
+
+class SceneSpec(FrozenModel):
+    """A whole scene: one robot at a table with objects."""
+
+    robot: Literal["Panda"] = "Panda"
+    controller: Literal["OSC_POSITION"] = "OSC_POSITION"
+    control_freq: Annotated[float, Field(gt=0.0)] = 20.0
+    sim_timestep: Annotated[float, Field(gt=0.0, le=0.01)] = 0.002
+    robot_init_noise: Annotated[float, Field(ge=0.0)] = 0.0
+    table: TableSpec = TableSpec()
+    objects: tuple[ObjectSpec, ...] = ()
+
+    @model_validator(mode="after")
+    def _check(self) -> SceneSpec:
+        names = [o.name for o in self.objects]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"duplicate object names: {sorted(dup)}")
+        substeps = (1.0 / self.control_freq) / self.sim_timestep
+        if abs(substeps - round(substeps)) > 1e-6:
+            raise ValueError(
+                f"1/control_freq ({1 / self.control_freq:g} s) must be a whole multiple of "
+                f"sim_timestep ({self.sim_timestep:g} s)"
+            )
+        return self
+
+    def object(self, name: str) -> ObjectSpec:
+        """The object called ``name``."""
+        from skillchain.registry import Registry
+
+        reg: Registry[ObjectSpec] = Registry("object")
+        for o in self.objects:
+            reg.add(o.name, o)
+        return reg.get(name)

@@ -1,0 +1,59 @@
+"""A read-only view of the simulation, taken once per control step.
+
+Predicates, rewards and observations read a :class:`WorldState`, never the simulator, so they
+can be tested with a hand-made state and cannot change the world by accident.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A position (m, world frame) and a unit quaternion ``(w, x, y, z)``."""
+
+    pos: np.ndarray
+    quat: np.ndarray
+
+
+@dataclass(frozen=True)
+class WorldState:
+    """What skills, predicates and rewards may know about the world at one instant.
+
+    Attributes:
+        step: Control steps since the episode started.
+        eef: Pose of the gripper's grip site.
+        eef_vel: Linear velocity of the grip site (m/s).
+        gripper_qpos: Finger joint positions (m).
+        objects: Pose of every object by name.
+        object_vel: Linear velocity of every object by name (m/s).
+        joints: Named joint values (robot arm joints as ``robot0_joint1``…, articulations).
+        contacts: Unordered pairs of body names in contact.
+        table_top: World position of the table top's centre.
+    """
+
+    step: int
+    eef: Pose
+    eef_vel: np.ndarray
+    gripper_qpos: np.ndarray
+    objects: dict[str, Pose]
+    object_vel: dict[str, np.ndarray]
+    joints: dict[str, float]
+    contacts: frozenset[frozenset[str]] = field(default_factory=frozenset)
+    table_top: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def gripper_opening(self) -> float:
+        """Distance between the fingers' joint positions (m); ~0.08 open, ~0 closed."""
+        return float(np.sum(np.abs(self.gripper_qpos)))
+
+    def in_contact(self, body_a: str, body_b: str) -> bool:
+        """Whether bodies ``body_a`` and ``body_b`` touch."""
+        return frozenset((body_a, body_b)) in self.contacts
+
+    def distance(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Euclidean distance between two points."""
+        return float(np.linalg.norm(np.asarray(a) - np.asarray(b)))

@@ -1,0 +1,141 @@
+"""The skill abstraction: an option ⟨initiation set, policy, termination⟩ bound to objects.
+
+A skill class declares its binding roles (``target``, ``object``, …), its parameter model and
+its observation and action sizes. An *instance* is bound to concrete objects of a scene and to
+per-episode parameters, and answers every question from a :class:`WorldState` alone.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+
+from skillchain.registry import Registry
+from skillchain.sim.spec import SceneSpec
+from skillchain.sim.world_state import WorldState
+from skillchain.specio import FrozenModel
+
+OPEN, CLOSE = -1.0, 1.0  # gripper commands of robosuite's GRIP controller
+
+
+class SkillParams(FrozenModel):
+    """Base of every skill's parameter model (validated from the spec's ``params:``)."""
+
+
+class Skill(ABC):
+    """One skill bound to objects for one episode.
+
+    Subclasses set the class attributes and implement the abstract methods. Every method is a
+    function of the :class:`WorldState` it is given (and an explicit RNG where it samples).
+
+    Attributes:
+        name: Registry name (``"reach"``).
+        roles: Binding roles, each bound to an object name of the scene.
+        params_model: The pydantic model of this skill's parameters.
+        obs_dim: Length of :meth:`observe`'s vector.
+        action_dim: Length of the policy's action (mapped by :meth:`to_controller`).
+    """
+
+    name: ClassVar[str]
+    roles: ClassVar[tuple[str, ...]]
+    params_model: ClassVar[type[SkillParams]]
+    obs_dim: ClassVar[int]
+    action_dim: ClassVar[int]
+
+    def __init__(self, bindings: Mapping[str, str], params: SkillParams, max_steps: int) -> None:
+        self.bindings = dict(bindings)
+        self.params = params
+        self.max_steps = max_steps
+
+    @classmethod
+    @abstractmethod
+    def for_episode(
+        cls,
+        bindings: Mapping[str, str],
+        params: SkillParams,
+        max_steps: int,
+        state: WorldState,
+        rng: np.random.Generator,
+    ) -> Skill:
+        """Binds the skill for one episode, sampling its per-episode parameters from ``rng``."""
+
+    @classmethod
+    def check_bindings(cls, bindings: Mapping[str, str], scene: SceneSpec) -> None:
+        """Raises ValueError if ``bindings`` do not name one scene object per role."""
+        missing = [r for r in cls.roles if r not in bindings]
+        extra = [r for r in bindings if r not in cls.roles]
+        if missing or extra:
+            raise ValueError(
+                f"skill {cls.name!r} binds roles {list(cls.roles)}; missing {missing}, unknown {extra}"
+            )
+        for role, obj in bindings.items():
+            scene.object(obj)  # raises UnknownNameError with a suggestion
+
+    # -- the option ------------------------------------------------------------------------
+
+    @abstractmethod
+    def can_start(self, state: WorldState) -> bool:
+        """Initiation set: whether the skill may start from ``state``."""
+
+    @abstractmethod
+    def succeeded(self, state: WorldState) -> bool:
+        """Termination on success."""
+
+    @abstractmethod
+    def failed(self, state: WorldState) -> bool:
+        """Termination on failure."""
+
+    @abstractmethod
+    def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
+        """Dense shaped reward and its named terms (which sum to it)."""
+
+    @abstractmethod
+    def observe(self, state: WorldState) -> np.ndarray:
+        """Skill-centric, object-relative observation of length ``obs_dim``."""
+
+    @abstractmethod
+    def oracle(self, state: WorldState) -> np.ndarray:
+        """A scripted policy action (in the skill's action space) that solves the skill."""
+
+    @abstractmethod
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        """Maps a policy action to the robot controller's ``[dx, dy, dz, gripper]``."""
+
+    def describe(self) -> dict[str, Any]:
+        """Per-episode facts worth logging (bindings and sampled parameters)."""
+        return {"skill": self.name, "bindings": self.bindings}
+
+
+class GoalSkill(Skill):
+    """A skill with a goal, so hindsight relabelling (SB3's HerReplayBuffer) applies.
+
+    Attributes:
+        goal_obs_dim: Length of :meth:`observe_goal_free`.
+        goal_dim: Length of the achieved and desired goals.
+    """
+
+    goal_obs_dim: ClassVar[int]
+    goal_dim: ClassVar[int]
+
+    @abstractmethod
+    def achieved_goal(self, state: WorldState) -> np.ndarray:
+        """What the robot has achieved, in goal space."""
+
+    @abstractmethod
+    def desired_goal(self, state: WorldState) -> np.ndarray:
+        """The goal of this episode, in goal space."""
+
+    @abstractmethod
+    def observe_goal_free(self, state: WorldState) -> np.ndarray:
+        """Observation without anything that depends on the desired goal (for relabelling)."""
+
+    @classmethod
+    @abstractmethod
+    def goal_reward(cls, achieved: np.ndarray, desired: np.ndarray, params: SkillParams) -> np.ndarray:
+        """Sparse reward for batches of goals, shape ``(B,)``: 0 on success, −1 otherwise."""
+
+
+SKILLS: Registry[type[Skill]] = Registry("skill")

@@ -1,0 +1,153 @@
+"""``SkillEnv``: the gymnasium env that trains one skill from its start distribution.
+
+It is our own robosuite → gymnasium adapter: robosuite runs with ``ignore_done=True``; the
+skill's ``max_steps`` gives ``truncated``; ``terminated`` is set only by the skill's success or
+failure; ``reset(seed=...)`` seeds both our generator and robosuite's.
+"""
+
+from __future__ import annotations
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from skillchain.errors import SimulationError
+from skillchain.sim.scene import Scene
+from skillchain.sim.snapshot import Snapshot
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import SKILLS, GoalSkill, Skill
+from skillchain.skills.spec import SkillSpec
+
+_START_TRIES = 50
+
+
+class SkillEnv(gym.Env[Any, np.ndarray]):
+    """Trains one skill.
+
+    Args:
+        spec: The skill spec.
+        goal_obs: Dict observations (``observation``/``achieved_goal``/``desired_goal``) for
+            HER; default: whether the spec enables HER.
+        render: Build an offscreen renderer (for videos).
+    """
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(self, spec: SkillSpec, *, goal_obs: bool | None = None, render: bool = False) -> None:
+        self.skill_spec = spec
+        self.skill_cls = SKILLS.get(spec.skill)
+        self.params = spec.parsed_params()
+        self.goal_obs = spec.train.her is not None if goal_obs is None else goal_obs
+        if self.goal_obs and not issubclass(self.skill_cls, GoalSkill):
+            raise SimulationError(f"skill {spec.skill!r} has no goals; HER cannot be used")
+        self.render_mode = "rgb_array" if render else None
+        self.scene = Scene(spec.scene, render=render)
+        self._rng = np.random.default_rng()
+        self.skill: Skill | None = None
+        self._steps = 0
+        box = gym.spaces.Box(-10.0, 10.0, dtype=np.float32, shape=(self.skill_cls.obs_dim,))
+        if self.goal_obs:
+            assert issubclass(self.skill_cls, GoalSkill)
+            g = gym.spaces.Box(-10.0, 10.0, shape=(self.skill_cls.goal_dim,), dtype=np.float32)
+            obs_box = gym.spaces.Box(
+                -10.0, 10.0, shape=(self.skill_cls.goal_obs_dim,), dtype=np.float32
+            )
+            self.observation_space: gym.Space[Any] = gym.spaces.Dict(
+                {"observation": obs_box, "achieved_goal": g, "desired_goal": g}
+            )
+        else:
+            self.observation_space = box
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(self.skill_cls.action_dim,), dtype=np.float32)
+
+    # -- gymnasium API ---------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        """Starts an episode from the spec's start distribution.
+
+        Args:
+            seed: Reseeds the env's generator (and through it robosuite's).
+            options: ``{"snapshot": Snapshot}`` starts from that physics state instead.
+        """
+        super().reset(seed=seed)
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        for _ in range(_START_TRIES):
+            state = self.scene.reset(self._rng)
+            if options and isinstance(options.get("snapshot"), Snapshot):
+                state = self.scene.restore(options["snapshot"])
+            skill = self.skill_cls.for_episode(
+                self.skill_spec.bind, self.params, self.skill_spec.max_steps, state, self._rng
+            )
+            if skill.can_start(state) and not skill.succeeded(state):
+                break
+        else:
+            raise SimulationError(
+                f"no start state in {_START_TRIES} tries satisfies {self.skill_spec.skill}'s initiation set"
+            )
+        self.skill = skill
+        self._steps = 0
+        return self._observe(state), {"skill": skill.describe()}
+
+    def step(self, action: np.ndarray) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        skill = self._require_skill()
+        state = self.scene.step(skill.to_controller(np.asarray(action, dtype=np.float64)))
+        self._steps += 1
+        reward, terms = skill.reward(state)
+        success = skill.succeeded(state)
+        terminated = success or skill.failed(state)
+        truncated = not terminated and self._steps >= skill.max_steps
+        info: dict[str, Any] = {"is_success": success, "reward_terms": terms}
+        return self._observe(state), float(reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        if self.render_mode is None:
+            return None
+        return self.scene.render()
+
+    def close(self) -> None:
+        self.scene.close()
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def _require_skill(self) -> Skill:
+        if self.skill is None:
+            raise SimulationError("call reset() before step()")
+        return self.skill
+
+    def _observe(self, state: WorldState) -> Any:
+        skill = self._require_skill()
+        if not self.goal_obs:
+            return skill.observe(state)
+        assert isinstance(skill, GoalSkill)
+        return {
+            "observation": skill.observe_goal_free(state),
+            "achieved_goal": skill.achieved_goal(state),
+            "desired_goal": skill.desired_goal(state),
+        }
+
+    @property
+    def state(self) -> WorldState:
+        """The current WorldState."""
+        return self.scene.state
+
+    def oracle_action(self) -> np.ndarray:
+        """The skill's scripted action for the current state."""
+        return self._require_skill().oracle(self.scene.state).astype(np.float32)
+
+    def compute_reward(
+        self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any
+    ) -> np.ndarray:
+        """Vectorised sparse goal reward, as HerReplayBuffer needs it (shape ``(B,)``)."""
+        assert issubclass(self.skill_cls, GoalSkill)
+        return self.skill_cls.goal_reward(achieved_goal, desired_goal, self.params)
+
+    def get_rng_state(self) -> dict[str, Any]:
+        """The generator's state, for checkpoints."""
+        return dict(self._rng.bit_generator.state)
+
+    def set_rng_state(self, state: dict[str, Any]) -> None:
+        """Restores the generator's state from a checkpoint."""
+        self._rng.bit_generator.state = state

@@ -1,0 +1,154 @@
+"""``reach(target)``: bring the grip site within a tolerance of a point on or near an object."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import ClassVar
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams
+from skillchain.sim.world_state import WorldState
+
+Vec3 = tuple[float, float, float]
+_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
+
+
+class ReachParams(SkillParams):
+    """Parameters of ``reach``.
+
+    Attributes:
+        offset_low: Lowest target offset from the object's centre (m), per axis.
+        offset_high: Highest target offset; each episode draws uniformly in between.
+        tolerance: Success radius (m).
+        max_displacement: The object moving farther than this (m) is a failure: reaching must
+            not disturb the scene.
+        success_bonus: Reward on success.
+        failure_penalty: Reward on failure (negative).
+        oracle_gain: Proportional gain of the scripted controller.
+    """
+
+    offset_low: Vec3 = (0.0, 0.0, 0.0)
+    offset_high: Vec3 = (0.0, 0.0, 0.0)
+    tolerance: float = Field(0.02, gt=0.0)
+    max_displacement: float = Field(0.03, gt=0.0)
+    success_bonus: float = 10.0
+    failure_penalty: float = -10.0
+    oracle_gain: float = Field(1.0, gt=0.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> ReachParams:
+        if any(lo > hi for lo, hi in zip(self.offset_low, self.offset_high, strict=True)):
+            raise ValueError("offset_low must be <= offset_high on every axis")
+        return self
+
+
+@SKILLS.register("reach")
+class Reach(GoalSkill):
+    """Reach a point given relative to the bound object's centre.
+
+    Observation (object-relative, 7): target − grip site (3), grip site − table top (3),
+    gripper opening (1). Action (3): grip-site displacement, scaled by 5 cm; the gripper is
+    held open and the orientation fixed by the controller.
+    """
+
+    name = "reach"
+    roles = ("target",)
+    params_model = ReachParams
+    obs_dim = 7
+    action_dim = 3
+    goal_obs_dim = 4
+    goal_dim = 3
+
+    def __init__(
+        self,
+        bindings: Mapping[str, str],
+        params: ReachParams,
+        max_steps: int,
+        offset: np.ndarray,
+        object_start: np.ndarray,
+    ) -> None:
+        super().__init__(bindings, params, max_steps)
+        self.p: ReachParams = params
+        self.offset = offset
+        self.object_start = object_start
+
+    @classmethod
+    def for_episode(
+        cls,
+        bindings: Mapping[str, str],
+        params: SkillParams,
+        max_steps: int,
+        state: WorldState,
+        rng: np.random.Generator,
+    ) -> Reach:
+        assert isinstance(params, ReachParams)
+        offset = rng.uniform(params.offset_low, params.offset_high)
+        start = state.objects[bindings["target"]].pos.copy()
+        return cls(bindings, params, max_steps, offset=offset, object_start=start)
+
+    # -- geometry --------------------------------------------------------------------------
+
+    def target(self, state: WorldState) -> np.ndarray:
+        """The point to reach, in the world frame (moves with the object)."""
+        return state.objects[self.bindings["target"]].pos + self.offset
+
+    def _distance(self, state: WorldState) -> float:
+        return state.distance(self.target(state), state.eef.pos)
+
+    # -- the option ------------------------------------------------------------------------
+
+    def can_start(self, state: WorldState) -> bool:
+        return self.bindings["target"] in state.objects
+
+    def succeeded(self, state: WorldState) -> bool:
+        return self._distance(state) < self.p.tolerance
+
+    def failed(self, state: WorldState) -> bool:
+        moved = state.objects[self.bindings["target"]].pos - self.object_start
+        return float(np.linalg.norm(moved)) > self.p.max_displacement
+
+    def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
+        # Shaping stays <= 0 so that finishing beats hovering near the target.
+        terms = {"distance": -float(np.tanh(10.0 * self._distance(state)))}
+        if self.succeeded(state):
+            terms["success"] = self.p.success_bonus
+        elif self.failed(state):
+            terms["failure"] = self.p.failure_penalty
+        return sum(terms.values()), terms
+
+    def observe(self, state: WorldState) -> np.ndarray:
+        rel = self.target(state) - state.eef.pos
+        return np.concatenate([rel, state.eef.pos - state.table_top, [state.gripper_opening]]).astype(
+            np.float32
+        )
+
+    def oracle(self, state: WorldState) -> np.ndarray:
+        delta = self.target(state) - state.eef.pos
+        return np.clip(self.p.oracle_gain * delta / _ACTION_SCALE, -1.0, 1.0)
+
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.clip(action, -1.0, 1.0), [OPEN]])
+
+    def describe(self) -> dict[str, object]:
+        return {**super().describe(), "offset": self.offset.round(4).tolist()}
+
+    # -- goals (HER) -----------------------------------------------------------------------
+
+    def achieved_goal(self, state: WorldState) -> np.ndarray:
+        return (state.eef.pos - state.table_top).astype(np.float32)
+
+    def desired_goal(self, state: WorldState) -> np.ndarray:
+        return (self.target(state) - state.table_top).astype(np.float32)
+
+    def observe_goal_free(self, state: WorldState) -> np.ndarray:
+        return np.concatenate([state.eef.pos - state.table_top, [state.gripper_opening]]).astype(
+            np.float32
+        )
+
+    @classmethod
+    def goal_reward(cls, achieved: np.ndarray, desired: np.ndarray, params: SkillParams) -> np.ndarray:
+        assert isinstance(params, ReachParams)
+        d = np.linalg.norm(np.asarray(achieved) - np.asarray(desired), axis=-1)
+        return -(d >= params.tolerance).astype(np.float32)

@@ -1,0 +1,138 @@
+"""The skill spec (``skills/<name>.yaml``): scene, start distribution, training recipe."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from skillchain.errors import SkillchainError, SpecError
+from skillchain.sim.spec import SceneSpec
+from skillchain.skills.base import SKILLS, SkillParams
+from skillchain.specio import FrozenModel, format_validation_error, read_yaml, spec_hash
+
+
+class SACSpec(FrozenModel):
+    """SAC hyperparameters (passed to stable-baselines3)."""
+
+    learning_rate: float = Field(3e-4, gt=0.0)
+    buffer_size: int = Field(200_000, gt=0)
+    batch_size: int = Field(256, gt=0)
+    gamma: float = Field(0.95, gt=0.0, le=1.0)
+    tau: float = Field(0.005, gt=0.0, le=1.0)
+    learning_starts: int = Field(0, ge=0)
+    train_freq: int = Field(1, gt=0)
+    gradient_steps: int = Field(1, gt=0)
+    ent_coef: str | float = "auto"
+    net_arch: tuple[int, ...] = (256, 256)
+
+
+class HERSpec(FrozenModel):
+    """Hindsight experience replay (for goal skills)."""
+
+    n_sampled_goal: int = Field(4, gt=0)
+    goal_selection_strategy: Literal["future", "final", "episode"] = "future"
+
+
+class TrainSpec(FrozenModel):
+    """How ``train-skill`` trains the skill."""
+
+    timesteps: int = Field(30_000, gt=0)
+    seed: int = 0
+    demos: int = Field(30, ge=0, description="oracle demonstration episodes put in the replay buffer")
+    demo_noise: float = Field(0.3, ge=0.0, description="std of Gaussian noise on demo actions")
+    her: HERSpec | None = None
+    sac: SACSpec = SACSpec()
+    eval_every: int = Field(2_500, gt=0)
+    eval_episodes: int = Field(20, gt=0)
+    checkpoint_every: int = Field(5_000, gt=0)
+    final_eval_episodes: int = Field(200, gt=0)
+
+
+class StartSpec(FrozenModel):
+    """Where episodes start. ``scene``: the scene's own placement ranges and joint noise."""
+
+    type: Literal["scene"] = "scene"
+
+
+class SkillSpec(FrozenModel):
+    """A skill and everything needed to train and evaluate it."""
+
+    skill: str
+    bind: dict[str, str]
+    params: dict[str, Any] = Field(default_factory=dict)
+    max_steps: int = Field(50, gt=0)
+    scene: SceneSpec
+    start: StartSpec = StartSpec()
+    train: TrainSpec = TrainSpec()
+
+    @field_validator("skill")
+    @classmethod
+    def _known_skill(cls, v: str) -> str:
+        if v not in SKILLS:
+            raise ValueError(SKILLS.unknown_message(v))
+        return v
+
+    @model_validator(mode="after")
+    def _bindings(self) -> SkillSpec:
+        try:
+            SKILLS.get(self.skill).check_bindings(self.bind, self.scene)
+        except SkillchainError as exc:
+            raise ValueError(f"bind: {exc}") from None
+        return self
+
+    def parsed_params(self) -> SkillParams:
+        """The ``params`` mapping validated by the skill's own parameter model."""
+        return SKILLS.get(self.skill).params_model.model_validate(self.params)
+
+    def env_hash(self) -> str:
+        """Hash of everything that defines the skill's env (not the training recipe).
+
+        A trained policy stays valid while this hash is unchanged.
+        """
+        return spec_hash(self.model_copy(update={"train": TrainSpec()}))
+
+
+def load_skill_spec(path: str | Path) -> SkillSpec:
+    """Reads and validates a skill spec, including the skill's own ``params``.
+
+    Raises:
+        SpecError: Naming file, line and key of the first problem.
+    """
+    path = Path(path)
+    data, marks = read_yaml(path)
+    if not isinstance(data, dict):
+        raise SpecError(f"{path}: expected a mapping at the top level")
+    try:
+        spec = SkillSpec.model_validate(data)
+    except ValidationError as exc:
+        raise SpecError(format_validation_error(exc, path, marks, SkillSpec)) from None
+    params_model = SKILLS.get(spec.skill).params_model
+    try:
+        params_model.model_validate(spec.params)
+    except ValidationError as exc:
+        msg = format_validation_error(exc, path, marks, params_model, prefix=("params",))
+        raise SpecError(msg) from None
+    return spec
+
+
+def resolve_skill_spec(name_or_path: str, skills_dir: Path = Path("skills")) -> tuple[SkillSpec, Path]:
+    """Finds a spec by skill name (``skills/<name>.yaml``) or by path.
+
+    Raises:
+        UnknownNameError: If a bare name has no spec file (suggesting close names).
+    """
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return load_skill_spec(p), p
+    candidate = skills_dir / f"{name_or_path}.yaml"
+    if candidate.exists():
+        return load_skill_spec(candidate), candidate
+    from skillchain.registry import Registry
+
+    known: Registry[Path] = Registry("skill spec")
+    for f in sorted(skills_dir.glob("*.yaml")):
+        known.add(f.stem, f)
+    known.get(name_or_path)  # raises with suggestions
+    raise AssertionError("unreachable")

@@ -1,0 +1,144 @@
+"""Loading YAML specs into frozen pydantic models, with errors that name file, line and key.
+
+Specs are parsed once: :func:`load_spec` reads the YAML, remembers where every key and item
+stands, validates into a pydantic model, and turns any failure into one :class:`SpecError` line
+such as ``skills/reach.yaml:12:5: sac.lerning_rate: unknown key (did you mean 'learning_rate'?)``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from skillchain.errors import SpecError
+
+Loc = tuple[str | int, ...]
+M = TypeVar("M", bound=BaseModel)
+
+
+class FrozenModel(BaseModel):
+    """Base of every spec model: unknown keys are errors and parsed specs are immutable."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _walk(node: yaml.Node, loc: Loc, marks: dict[Loc, tuple[int, int]]) -> None:
+    marks.setdefault(loc, (node.start_mark.line + 1, node.start_mark.column + 1))
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = key_node.value
+            marks[(*loc, key)] = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
+            _walk(value_node, (*loc, key), marks)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _walk(item, (*loc, i), marks)
+
+
+def read_yaml(path: Path) -> tuple[Any, dict[Loc, tuple[int, int]]]:
+    """Reads a YAML file and the (line, column) of every key and list item in it.
+
+    Raises:
+        SpecError: If the file is missing or is not valid YAML (naming the line).
+    """
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise SpecError(f"{path}: no such file") from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        raise SpecError(f"{where}: YAML syntax error: {exc.problem or exc.context}") from None
+    marks: dict[Loc, tuple[int, int]] = {}
+    if node is not None:
+        _walk(node, (), marks)
+    return data, marks
+
+
+def _where(path: Path, loc: Loc, marks: dict[Loc, tuple[int, int]]) -> str:
+    for n in range(len(loc), -1, -1):
+        if loc[:n] in marks:
+            line, col = marks[loc[:n]]
+            return f"{path}:{line}:{col}"
+    return str(path)
+
+
+def _allowed_keys(model: type[BaseModel], loc: Loc) -> list[str]:
+    """Field names of the sub-model reached by ``loc`` (best effort, for suggestions)."""
+    current: Any = model
+    for part in loc[:-1]:
+        if isinstance(part, int) or not (isinstance(current, type) and issubclass(current, BaseModel)):
+            continue
+        field = current.model_fields.get(part)
+        if field is None:
+            return []
+        current = field.annotation
+    if isinstance(current, type) and issubclass(current, BaseModel):
+        return list(current.model_fields)
+    return []
+
+
+def format_validation_error(
+    exc: ValidationError,
+    path: Path,
+    marks: dict[Loc, tuple[int, int]],
+    model: type[BaseModel],
+    prefix: Loc = (),
+) -> str:
+    """One line naming where the first error is, what is wrong, and how to fix it.
+
+    Args:
+        exc: The pydantic error.
+        path: The file that was read.
+        marks: Positions from :func:`read_yaml`.
+        model: The model that was validated (for "did you mean" on unknown keys).
+        prefix: Where in the file the validated data stands (for a sub-section).
+    """
+    err = exc.errors()[0]
+    loc: Loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    full = (*prefix, *loc)
+    key = ".".join(str(p) for p in full) or "(top level)"
+    if err["type"] == "extra_forbidden":
+        allowed = _allowed_keys(model, loc)
+        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.5)
+        hint = f"did you mean {close[0]!r}?" if close else f"allowed keys: {', '.join(allowed)}"
+        msg = f"unknown key ({hint})"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    else:
+        msg = err["msg"]
+        if "input" in err and not isinstance(err["input"], dict | list):
+            msg += f" (got {err['input']!r})"
+    more = len(exc.errors()) - 1
+    tail = f" [+{more} more error{'s' if more > 1 else ''}]" if more else ""
+    return f"{_where(path, full, marks)}: {key}: {msg}{tail}"
+
+
+def load_spec(path: str | Path, model: type[M]) -> M:
+    """Reads ``path`` and validates it as ``model``.
+
+    Raises:
+        SpecError: On a missing file, YAML syntax error, or validation error, as one line.
+    """
+    path = Path(path)
+    data, marks = read_yaml(path)
+    if not isinstance(data, dict):
+        raise SpecError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise SpecError(format_validation_error(exc, path, marks, model)) from None
+
+
+def spec_hash(model: BaseModel) -> str:
+    """A stable short hash of a spec's content (canonical JSON), for cards and run folders."""
+    blob = json.dumps(model.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]

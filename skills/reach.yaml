@@ -1,0 +1,33 @@
+# reach(target): move the grip site within 2 cm of a point on or near the target object.
+skill: reach
+bind:
+  target: cube
+params:
+  # Target points from the cube's centre: over its top (grasp approach) and around it.
+  offset_low: [-0.06, -0.06, 0.03]
+  offset_high: [0.06, 0.06, 0.20]
+  tolerance: 0.02
+max_steps: 50
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  robot_init_noise: 0.15
+  objects:
+    - name: cube
+      type: box
+      size: [0.02, 0.02, 0.02]
+      rgba: [0.85, 0.25, 0.2, 1.0]
+      placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+train:
+  timesteps: 30000
+  seed: 0
+  demos: 30
+  demo_noise: 0.3
+  sac:
+    gamma: 0.95
+    learning_starts: 0
+    net_arch: [256, 256]
+  eval_every: 2500
+  eval_episodes: 20
+  checkpoint_every: 5000
+  final_eval_episodes: 200
