@@ -1,0 +1,93 @@
+"""Atomic checkpoint folders: written to a temporary name, then renamed into place.
+
+A checkpoint is a folder ``step_<n>/`` holding whatever files the caller writes plus a
+``state.json`` that is written last; a folder without a readable ``state.json`` is partial and
+is skipped, so a ``kill -9`` at any moment leaves the previous checkpoint usable.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from skillchain.errors import CheckpointError
+
+STATE_FILE = "state.json"
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """A complete checkpoint on disk."""
+
+    path: Path
+    step: int
+    state: dict[str, Any]
+
+
+def save(root: Path, step: int, write: Callable[[Path], None], state: dict[str, Any], keep: int = 2) -> Path:
+    """Writes a checkpoint atomically and prunes old ones.
+
+    Args:
+        root: Folder holding the checkpoints.
+        step: Step count the checkpoint is taken at.
+        write: Writes the payload files into the folder it is given.
+        state: JSON-able state, written last (its presence marks the checkpoint complete).
+        keep: How many complete checkpoints to keep.
+
+    Returns:
+        The checkpoint folder.
+    """
+    root.mkdir(parents=True, exist_ok=True)
+    final = root / f"step_{step:010d}"
+    tmp = root / f".tmp_step_{step:010d}_{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    write(tmp)
+    with open(tmp / STATE_FILE, "w") as f:
+        json.dump({**state, "step": step}, f)
+        f.flush()
+        os.fsync(f.fileno())
+    if final.exists():
+        shutil.rmtree(final)
+    os.replace(tmp, final)
+    for old in list(_complete(root))[keep:]:
+        shutil.rmtree(old.path, ignore_errors=True)
+    return final
+
+
+def _complete(root: Path) -> Iterator[Checkpoint]:
+    """Complete checkpoints, newest first."""
+    if not root.exists():
+        return
+    for d in sorted(root.glob("step_*"), reverse=True):
+        try:
+            state = json.loads((d / STATE_FILE).read_text())
+            yield Checkpoint(path=d, step=int(state["step"]), state=state)
+        except (OSError, ValueError, KeyError):
+            continue  # partial or corrupt: fall back to an older one
+
+
+def candidates(root: Path) -> list[Checkpoint]:
+    """All complete checkpoints under ``root``, newest first."""
+    return list(_complete(root))
+
+
+def latest(root: Path, hint: str) -> Checkpoint:
+    """The newest complete checkpoint.
+
+    Args:
+        root: Folder holding the checkpoints.
+        hint: The command that creates one, for the error message.
+
+    Raises:
+        CheckpointError: If there is none.
+    """
+    found = candidates(root)
+    if not found:
+        raise CheckpointError(f"no complete checkpoint in {root}; start the run with: {hint}")
+    return found[0]

@@ -1,0 +1,151 @@
+"""The ``skillchain`` command line (typer).
+
+Errors a user can cause (:class:`SkillchainError`) print one line and exit non-zero; ``--debug``
+shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from skillchain.errors import SkillchainError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Long-horizon robot manipulation by skill chaining.")
+skills_app = typer.Typer(no_args_is_help=True, help="The skill library.")
+app.add_typer(skills_app, name="skills")
+out = Console(markup=False, highlight=False)
+
+
+@app.callback()
+def _main(
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks of errors.")] = False,
+) -> None:
+    """Long-horizon robot manipulation by skill chaining."""
+    _State.debug = debug
+
+
+class _State:
+    debug = False  # set once per process by the --debug flag
+
+
+@app.command("train-skill")
+def train_skill_cmd(
+    skill: Annotated[str, typer.Argument(help="Skill name (skills/<name>.yaml) or a spec path.")],
+    timesteps: Annotated[int | None, typer.Option(help="Total env steps (default: the spec's).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Training seed (default: the spec's).")] = None,
+    demos: Annotated[int | None, typer.Option(help="Oracle demo episodes; 0 turns them off.")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue from the last checkpoint.")] = False,
+    run_dir: Annotated[Path | None, typer.Option(help="Run folder (default runs/skills/<skill>-s<seed>).")] = None,
+    ship: Annotated[bool, typer.Option("--ship", help="Install the result into skills/library/.")] = False,
+    video: Annotated[bool, typer.Option("--video", help="Render one held-out episode to video.mp4.")] = False,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Train one skill with SAC (oracle demos, checkpoints, evaluation, card)."""
+    from skillchain.skills.library import ship as ship_run
+    from skillchain.skills.spec import resolve_skill_spec
+    from skillchain.skills.train import train_skill
+
+    spec, path = resolve_skill_spec(skill)
+    res = train_skill(spec, path, run_dir, timesteps=timesteps, seed=seed, demos=demos,
+                      resume=resume, progress=progress, video=video)
+    out.print(res.held_out.summary())
+    out.print(f"{res.env_steps} env steps in {res.wall_time_s / 60:.1f} min; run folder {res.run_dir}")
+    if ship:
+        out.print(f"shipped to {ship_run(res.run_dir, spec.skill)}")
+
+
+@app.command("eval-skill")
+def eval_skill_cmd(
+    skill: Annotated[str, typer.Argument(help="Skill name or spec path.")],
+    episodes: Annotated[int, typer.Option(help="Held-out episodes.")] = 200,
+    seed: Annotated[int, typer.Option(help="Seed of the held-out episode stream.")] = 0,
+    policy: Annotated[str, typer.Option(help="'library', 'oracle', or a policy folder/zip.")] = "library",
+    video: Annotated[Path | None, typer.Option(help="Write an mp4 of the first episodes.")] = None,
+    video_episodes: Annotated[int, typer.Option(help="Episodes in the video.")] = 3,
+    json_path: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
+    sim_timestep: Annotated[float | None, typer.Option(help="Override the scene's sim timestep.")] = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
+    from skillchain.seeding import Stream, seeds
+    from skillchain.skills.env import SkillEnv
+    from skillchain.skills.evaluate import oracle_policy, run_episodes, sb3_policy
+    from skillchain.skills.library import LIBRARY, load_policy
+    from skillchain.skills.spec import resolve_skill_spec
+
+    spec, _ = resolve_skill_spec(skill)
+    env_spec = spec
+    if sim_timestep is not None:
+        scene = spec.scene.model_copy(update={"sim_timestep": sim_timestep})
+        env_spec = spec.model_copy(update={"scene": scene})
+    env = SkillEnv(env_spec, render=video is not None)
+    if policy == "oracle":
+        act, name = oracle_policy, "oracle"
+    else:
+        folder = LIBRARY / spec.skill if policy == "library" else Path(policy)
+        folder = folder.parent if folder.suffix == ".zip" else folder
+        model, _card = load_policy(folder, spec, env)
+        act, name = sb3_policy(model), str(folder)
+    res = run_episodes(env, act, seeds(Stream.HELD_OUT, seed, episodes), name=name, seed=seed,
+                       video=video, video_episodes=video_episodes, progress=progress)
+    env.close()
+    _print_eval_table(res)
+    if json_path is not None:
+        res.to_json(json_path)
+        out.print(f"wrote {json_path}")
+    if video is not None:
+        out.print(f"wrote {video}")
+
+
+def _print_eval_table(res: object) -> None:
+    from skillchain.skills.evaluate import SkillEvalResult
+
+    assert isinstance(res, SkillEvalResult)
+    t = Table(title=f"{res.skill} — {res.policy}")
+    for col in ("episodes", "successes", "success", "95% CI", "failures", "mean length"):
+        t.add_column(col, justify="right")
+    lo, hi = res.ci95
+    t.add_row(str(res.episodes), str(res.successes), f"{res.success_rate:.1%}",
+              f"{lo:.1%}–{hi:.1%}", str(res.failures), f"{res.mean_length:.1f}")
+    out.print(t)
+
+
+@skills_app.command("list")
+def skills_list_cmd(
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """List the shipped skills with their cards."""
+    from skillchain.skills.library import list_cards
+
+    cards = list_cards()
+    if as_json:
+        print(json.dumps([c.model_dump(mode="json") for c in cards], indent=2))
+        return
+    t = Table(title="skill library")
+    for col in ("skill", "success (held-out)", "95% CI", "episodes", "env steps", "wall time", "algo"):
+        t.add_column(col)
+    for c in cards:
+        h = c.held_out
+        t.add_row(c.skill, f"{h.success_rate:.1%}", f"{h.ci95[0]:.1%}–{h.ci95[1]:.1%}",
+                  str(h.episodes), f"{c.env_steps:,}", f"{c.wall_time_s / 60:.1f} min", c.algorithm)
+    out.print(t)
+
+
+def main() -> None:
+    """Entry point: runs the app and turns user errors into one-line messages."""
+    debug = "--debug" in sys.argv
+    try:
+        app()
+    except SkillchainError as exc:
+        if debug:
+            raise
+        Console(stderr=True).print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        sys.exit(exc.exit_code)

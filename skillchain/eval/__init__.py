@@ -1,0 +1,1 @@
+"""Evaluation: statistics, per-skill and per-subtask evaluation, reports, plots and videos."""

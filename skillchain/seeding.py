@@ -1,0 +1,26 @@
+"""Seed streams kept apart by purpose, so held-out evaluation never sees a training start."""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+import numpy as np
+
+
+class Stream(IntEnum):
+    """Purposes that get their own independent seed streams."""
+
+    TRAIN = 1
+    DEMOS = 2
+    VALIDATION = 3  # evaluation during training
+    HELD_OUT = 4  # final evaluation, cards, eval-skill
+
+
+def seeds(stream: Stream, seed: int, n: int) -> list[int]:
+    """``n`` episode seeds of ``stream`` for the user-facing ``seed``."""
+    return [int(s) for s in np.random.SeedSequence([int(stream), seed]).generate_state(n)]
+
+
+def generator(stream: Stream, seed: int) -> np.random.Generator:
+    """A generator of ``stream`` for the user-facing ``seed``."""
+    return np.random.default_rng(np.random.SeedSequence([int(stream), seed]))

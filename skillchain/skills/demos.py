@@ -1,0 +1,60 @@
+"""Oracle demonstrations, written into an SB3 replay buffer before training."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from skillchain.skills.env import SkillEnv
+
+
+def _batch(obs: Any) -> Any:
+    if isinstance(obs, dict):
+        return {k: np.asarray(v)[None] for k, v in obs.items()}
+    return np.asarray(obs)[None]
+
+
+def add_demonstrations(
+    env: SkillEnv, replay_buffer: Any, episodes: int, noise: float, rng: np.random.Generator
+) -> dict[str, float]:
+    """Runs the noisy oracle for ``episodes`` episodes and adds every transition to the buffer.
+
+    Time-limit ends are marked ``TimeLimit.truncated`` so SB3 still bootstraps through them.
+
+    Args:
+        env: A skill env (not the training env, so its episode stream is untouched).
+        replay_buffer: An SB3 ``ReplayBuffer`` or ``HerReplayBuffer`` with one env.
+        episodes: Number of demonstration episodes.
+        noise: Std of Gaussian noise added to the oracle's actions.
+        rng: Source of the episode seeds and the action noise.
+
+    Returns:
+        ``{"episodes", "transitions", "success_rate"}`` of the demonstrations.
+    """
+    transitions = successes = 0
+    for _ in range(episodes):
+        obs, _ = env.reset(seed=int(rng.integers(2**31)))
+        done = False
+        info: dict[str, Any] = {}
+        while not done:
+            action = env.oracle_action() + noise * rng.standard_normal(env.action_space.shape)
+            action = np.clip(action, -1.0, 1.0).astype(np.float32)
+            next_obs, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            replay_buffer.add(
+                _batch(obs),
+                _batch(next_obs),
+                action[None],
+                np.array([reward], dtype=np.float32),
+                np.array([done]),
+                [{**info, "TimeLimit.truncated": truncated and not terminated}],
+            )
+            obs = next_obs
+            transitions += 1
+        successes += bool(info.get("is_success"))
+    return {
+        "episodes": float(episodes),
+        "transitions": float(transitions),
+        "success_rate": successes / episodes if episodes else 0.0,
+    }

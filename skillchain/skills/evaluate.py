@@ -1,0 +1,138 @@
+"""Evaluating a skill policy (or its oracle) over held-out episodes."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from skillchain.eval.stats import wilson_interval
+from skillchain.skills.env import SkillEnv
+
+Policy = Callable[[Any, SkillEnv], np.ndarray]
+
+
+@dataclass
+class SkillEvalResult:
+    """Outcome of evaluating one skill."""
+
+    skill: str
+    policy: str
+    episodes: int
+    successes: int
+    success_rate: float
+    ci95: tuple[float, float]
+    mean_length: float
+    mean_return: float
+    seed: int
+    failures: int = 0
+    sim_timestep: float = 0.0
+    episode_success: list[bool] = field(default_factory=list)
+
+    def to_json(self, path: Path) -> None:
+        """Writes the result as JSON (creating parent folders)."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(asdict(self), indent=2) + "\n")
+
+    def summary(self) -> str:
+        """One line: rate, interval, counts."""
+        lo, hi = self.ci95
+        return (
+            f"{self.skill} [{self.policy}]: success {self.success_rate:.1%} "
+            f"(95% CI {lo:.1%}–{hi:.1%}), {self.successes}/{self.episodes} episodes, "
+            f"mean length {self.mean_length:.1f} steps"
+        )
+
+
+def sb3_policy(model: Any) -> Policy:
+    """Wraps an SB3 model as a deterministic policy."""
+
+    def act(obs: Any, env: SkillEnv) -> np.ndarray:
+        action, _ = model.predict(obs, deterministic=True)
+        return np.asarray(action)
+
+    return act
+
+
+def oracle_policy(obs: Any, env: SkillEnv) -> np.ndarray:
+    """The skill's scripted controller."""
+    return env.oracle_action()
+
+
+def run_episodes(
+    env: SkillEnv,
+    policy: Policy,
+    seeds: Sequence[int],
+    *,
+    name: str,
+    seed: int,
+    video: Path | None = None,
+    video_episodes: int = 1,
+    progress: bool = False,
+) -> SkillEvalResult:
+    """Runs one episode per seed and collects success statistics.
+
+    Args:
+        env: The skill env (built with ``render=True`` if ``video`` is given).
+        policy: Maps (observation, env) to an action.
+        seeds: One reset seed per episode.
+        name: Policy name for the report (``"oracle"``, a path, …).
+        seed: The user-facing seed the episode seeds were derived from.
+        video: Where to write an mp4 of the first ``video_episodes`` episodes.
+        video_episodes: How many episodes the video shows.
+        progress: Show a progress bar.
+    """
+    frames: list[np.ndarray] = []
+    outcomes: list[bool] = []
+    failures = 0
+    lengths: list[int] = []
+    returns: list[float] = []
+    for i, s in enumerate(tqdm(seeds, desc=f"eval {env.skill_spec.skill}", disable=not progress)):
+        obs, _ = env.reset(seed=s)
+        record = video is not None and i < video_episodes
+        if record:
+            frames.append(env.scene.render())
+        done, ret, n = False, 0.0, 0
+        info: dict[str, Any] = {}
+        while not done:
+            obs, r, terminated, truncated, info = env.step(policy(obs, env))
+            ret += float(r)
+            n += 1
+            done = terminated or truncated
+            if record:
+                frames.append(env.scene.render())
+        success = bool(info.get("is_success"))
+        failures += int(terminated and not success)
+        outcomes.append(success)
+        lengths.append(n)
+        returns.append(ret)
+    if video is not None:
+        write_video(video, frames, fps=env.skill_spec.scene.control_freq)
+    k = sum(outcomes)
+    return SkillEvalResult(
+        skill=env.skill_spec.skill,
+        policy=name,
+        episodes=len(outcomes),
+        successes=k,
+        success_rate=k / max(1, len(outcomes)),
+        ci95=wilson_interval(k, len(outcomes)),
+        mean_length=float(np.mean(lengths)) if lengths else 0.0,
+        mean_return=float(np.mean(returns)) if returns else 0.0,
+        seed=seed,
+        failures=failures,
+        sim_timestep=env.skill_spec.scene.sim_timestep,
+        episode_success=outcomes,
+    )
+
+
+def write_video(path: Path, frames: list[np.ndarray], fps: float) -> None:
+    """Writes RGB frames as an H.264 mp4."""
+    import imageio.v2 as imageio
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    imageio.mimwrite(path, frames, fps=fps, codec="libx264", quality=7, macro_block_size=8)

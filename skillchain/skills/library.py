@@ -1,0 +1,128 @@
+"""The skill library: ``skills/library/<name>/{policy.zip, card.json}``.
+
+A card says what a policy was trained on (the env hash of its spec, its spaces), how (steps,
+wall time, seed, command) and how well it does on held-out episodes. Loading checks the card
+against the current spec, so a policy never silently runs in an env it was not trained for.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from skillchain.errors import CheckpointError
+from skillchain.skills.spec import SkillSpec
+from skillchain.specio import FrozenModel
+
+LIBRARY = Path("skills/library")
+POLICY_FILE, CARD_FILE = "policy.zip", "card.json"
+
+
+class HeldOut(FrozenModel):
+    """Held-out evaluation recorded on a card."""
+
+    episodes: int
+    successes: int
+    success_rate: float
+    ci95: tuple[float, float]
+    seed: int
+    seed_stream: str = "HELD_OUT"
+
+
+class Card(FrozenModel):
+    """What a shipped policy is and how it was made."""
+
+    skill: str
+    spec_path: str
+    spec_hash: str
+    observation_space: str
+    action_space: str
+    algorithm: str
+    env_steps: int
+    demo_transitions: int
+    wall_time_s: float
+    seed: int
+    held_out: HeldOut
+    chain_start: HeldOut | None = None
+    sim_timestep: float
+    control_freq: float
+    command: str
+    created: str
+    versions: dict[str, str]
+
+    def write(self, folder: Path) -> None:
+        """Writes ``card.json`` into ``folder``."""
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / CARD_FILE).write_text(self.model_dump_json(indent=2) + "\n")
+
+
+def read_card(folder: Path) -> Card:
+    """Reads a card.
+
+    Raises:
+        CheckpointError: If it is missing or malformed.
+    """
+    path = folder / CARD_FILE
+    try:
+        return Card.model_validate(json.loads(path.read_text()))
+    except FileNotFoundError:
+        raise CheckpointError(f"{path}: no card") from None
+    except (ValueError, ValidationError) as exc:
+        raise CheckpointError(f"{path}: malformed card ({str(exc).splitlines()[0]})") from None
+
+
+def check_compatible(card: Card, spec: SkillSpec, where: Path, env: Any) -> None:
+    """Raises CheckpointError unless the card matches ``spec`` and ``env``'s spaces."""
+    retrain = f"retrain with: skillchain train-skill {spec.skill} --ship"
+    if card.spec_hash != spec.env_hash():
+        raise CheckpointError(
+            f"{where}: trained for a different {spec.skill} spec (hash {card.spec_hash}, current "
+            f"{spec.env_hash()}); {retrain}"
+        )
+    for name, space in (("observation", env.observation_space), ("action", env.action_space)):
+        if getattr(card, f"{name}_space") != repr(space):
+            raise CheckpointError(
+                f"{where}: {name} space {getattr(card, f'{name}_space')} does not match the env's "
+                f"{space!r}; {retrain}"
+            )
+
+
+def load_policy(folder: Path, spec: SkillSpec, env: Any) -> tuple[Any, Card]:
+    """Loads a policy after checking its card against ``spec`` and ``env``.
+
+    Raises:
+        CheckpointError: Missing, corrupt or incompatible policy, with the command to fix it.
+    """
+    policy = folder / POLICY_FILE
+    if not policy.exists():
+        raise CheckpointError(
+            f"no trained policy at {policy}; train one with: skillchain train-skill {spec.skill} --ship"
+        )
+    card = read_card(folder)
+    check_compatible(card, spec, policy, env)
+    from stable_baselines3 import SAC
+
+    try:
+        model = SAC.load(policy, device="cpu")
+    except Exception as exc:  # zip/pickle errors come in many types
+        raise CheckpointError(f"{policy}: cannot be loaded ({exc})") from exc
+    return model, card
+
+
+def ship(run_dir: Path, name: str, library: Path = LIBRARY) -> Path:
+    """Copies a finished run's ``policy.zip`` and ``card.json`` (and video) into the library."""
+    dest = library / name
+    dest.mkdir(parents=True, exist_ok=True)
+    for f in (POLICY_FILE, CARD_FILE, "video.mp4"):
+        if (run_dir / f).exists():
+            shutil.copy2(run_dir / f, dest / f)
+    return dest
+
+
+def list_cards(library: Path = LIBRARY) -> list[Card]:
+    """Cards of every policy in the library, by skill name."""
+    return [read_card(d) for d in sorted(library.glob("*")) if (d / CARD_FILE).exists()]

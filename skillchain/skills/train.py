@@ -1,0 +1,260 @@
+"""``train_skill``: SAC on one skill env, seeded with oracle demonstrations, resumable.
+
+A run folder holds everything the run produces: ``config.yaml`` (the resolved spec),
+``checkpoints/step_*/`` (model, replay buffer, RNG and counters), ``eval.jsonl`` (the learning
+curve), ``tb/`` (tensorboard), ``monitor.csv``, and at the end ``policy.zip`` + ``card.json``.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import logging
+import shlex
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from skillchain import checkpoints, seeding
+from skillchain.errors import CheckpointError
+from skillchain.seeding import Stream
+from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress, WallClock
+from skillchain.skills.demos import add_demonstrations
+from skillchain.skills.env import SkillEnv
+from skillchain.skills.evaluate import SkillEvalResult, run_episodes, sb3_policy
+from skillchain.skills.library import CARD_FILE, POLICY_FILE, Card, HeldOut
+from skillchain.skills.spec import SkillSpec, TrainSpec, load_skill_spec
+from skillchain.versions import package_versions
+
+log = logging.getLogger(__name__)
+CONFIG_FILE = "config.yaml"
+
+
+@dataclass
+class TrainOutcome:
+    """What a finished training run produced."""
+
+    run_dir: Path
+    env_steps: int
+    wall_time_s: float
+    held_out: SkillEvalResult
+    card: Card
+    resumed_from: int | None
+
+
+def default_run_dir(spec: SkillSpec, seed: int) -> Path:
+    """``runs/skills/<skill>-s<seed>``."""
+    return Path("runs") / "skills" / f"{spec.skill}-s{seed}"
+
+
+def _resolve(spec: SkillSpec, timesteps: int | None, seed: int | None, demos: int | None) -> SkillSpec:
+    updates: dict[str, Any] = {}
+    if timesteps is not None:
+        updates["timesteps"] = timesteps
+    if seed is not None:
+        updates["seed"] = seed
+    if demos is not None:
+        updates["demos"] = demos
+    train = TrainSpec.model_validate({**spec.train.model_dump(), **updates})
+    return spec.model_copy(update={"train": train})
+
+
+def _make_model(spec: SkillSpec, env: Any, run_dir: Path) -> Any:
+    from stable_baselines3 import SAC, HerReplayBuffer
+
+    t = spec.train
+    kwargs: dict[str, Any] = {}
+    if t.her is not None:
+        kwargs["replay_buffer_class"] = HerReplayBuffer
+        kwargs["replay_buffer_kwargs"] = {
+            "n_sampled_goal": t.her.n_sampled_goal,
+            "goal_selection_strategy": t.her.goal_selection_strategy,
+        }
+    return SAC(
+        "MultiInputPolicy" if t.her is not None else "MlpPolicy",
+        env,
+        learning_rate=t.sac.learning_rate,
+        buffer_size=t.sac.buffer_size,
+        batch_size=t.sac.batch_size,
+        gamma=t.sac.gamma,
+        tau=t.sac.tau,
+        learning_starts=t.sac.learning_starts,
+        train_freq=t.sac.train_freq,
+        gradient_steps=t.sac.gradient_steps,
+        ent_coef=t.sac.ent_coef,
+        policy_kwargs={"net_arch": list(t.sac.net_arch)},
+        tensorboard_log=str(run_dir / "tb"),
+        seed=t.seed,
+        device="cpu",
+        verbose=0,
+        **kwargs,
+    )
+
+
+def _truncate_eval_log(path: Path, step: int) -> None:
+    """Drops learning-curve rows written after the checkpoint a resume starts from."""
+    if not path.exists():
+        return
+    rows = [ln for ln in path.read_text().splitlines() if ln and json.loads(ln)["step"] <= step]
+    path.write_text("".join(r + "\n" for r in rows))
+
+
+def _load_checkpoint(run_dir: Path, env: Any, spec: SkillSpec) -> tuple[Any, checkpoints.Checkpoint]:
+    """Loads the newest checkpoint that loads cleanly, falling back to older ones."""
+    from stable_baselines3 import SAC
+
+    hint = f"skillchain train-skill {spec.skill} --run-dir {run_dir}"
+    found = checkpoints.candidates(run_dir / "checkpoints")
+    if not found:
+        raise CheckpointError(f"--resume: no complete checkpoint in {run_dir / 'checkpoints'}; start with: {hint}")
+    for ckpt in found:
+        try:
+            model = SAC.load(ckpt.path / "model.zip", env=env, device="cpu")
+            model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
+            return model, ckpt
+        except Exception as exc:  # a damaged zip or pickle: try the previous checkpoint
+            log.warning("checkpoint %s is unusable (%s); trying an older one", ckpt.path, exc)
+    raise CheckpointError(f"no loadable checkpoint in {run_dir / 'checkpoints'}; start again with: {hint}")
+
+
+def train_skill(
+    spec: SkillSpec,
+    spec_path: Path,
+    run_dir: Path | None = None,
+    *,
+    timesteps: int | None = None,
+    seed: int | None = None,
+    demos: int | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    video: bool = False,
+) -> TrainOutcome:
+    """Trains one skill with SAC and writes everything into ``run_dir``.
+
+    Args:
+        spec: The skill spec as read from ``spec_path``.
+        spec_path: Where the spec came from (recorded in the card).
+        run_dir: Run folder; default ``runs/skills/<skill>-s<seed>``.
+        timesteps: Total env steps (overrides the spec); with ``resume`` it may extend a run.
+        seed: Training seed (overrides the spec).
+        demos: Oracle demonstration episodes (overrides the spec; 0 turns them off).
+        resume: Continue from the newest complete checkpoint in ``run_dir``.
+        progress: Show a progress bar.
+        video: Also render one held-out episode into ``video.mp4``.
+
+    Raises:
+        CheckpointError: ``resume`` without a checkpoint, or a fresh start in a used folder.
+    """
+    import torch
+    from stable_baselines3.common.monitor import Monitor
+
+    torch.set_num_threads(1)  # faster than 2 threads for these small networks (measured)
+    command = shlex.join(["skillchain", *sys.argv[1:]]) if sys.argv[0].endswith("skillchain") else ""
+    if resume:
+        if run_dir is None:
+            run_dir = default_run_dir(spec, seed if seed is not None else spec.train.seed)
+        if not (run_dir / CONFIG_FILE).exists():
+            raise CheckpointError(
+                f"--resume: {run_dir} holds no run; start it with: skillchain train-skill {spec.skill}"
+            )
+        spec = _resolve(load_skill_spec(run_dir / CONFIG_FILE), timesteps, None, None)
+    else:
+        spec = _resolve(spec, timesteps, seed, demos)
+        run_dir = run_dir or default_run_dir(spec, spec.train.seed)
+        if checkpoints.candidates(run_dir / "checkpoints") or (run_dir / POLICY_FILE).exists():
+            raise CheckpointError(
+                f"{run_dir} already holds a run; continue it with --resume or pick another --run-dir"
+            )
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "eval.jsonl").unlink(missing_ok=True)
+        (run_dir / CONFIG_FILE).write_text(
+            f"# resolved from {spec_path}; env hash {spec.env_hash()}\n"
+            + yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
+        )
+    t = spec.train
+
+    train_env = Monitor(SkillEnv(spec), filename=str(run_dir / "monitor"))
+    eval_env = SkillEnv(spec)
+    resumed_from: int | None = None
+    if resume:
+        model, ckpt = _load_checkpoint(run_dir, train_env, spec)
+        resumed_from = ckpt.step
+        train_env.unwrapped.set_rng_state(ckpt.state["env_rng"])  # type: ignore[attr-defined]
+        clock = WallClock(ckpt.state["wall_time_s"])
+        demo_stats = ckpt.state["demos"]
+        _truncate_eval_log(run_dir / "eval.jsonl", ckpt.step)
+        print(f"resuming {run_dir} from step {ckpt.step} of {t.timesteps}", file=sys.stderr)
+    else:
+        model = _make_model(spec, train_env, run_dir)
+        clock = WallClock()
+        demo_stats = add_demonstrations(
+            eval_env, model.replay_buffer, t.demos, t.demo_noise, seeding.generator(Stream.DEMOS, t.seed)
+        )
+
+    def save(step: int) -> None:
+        def write(folder: Path) -> None:
+            model.save(folder / "model.zip")
+            model.save_replay_buffer(folder / "replay_buffer.pkl")
+
+        state = {
+            "wall_time_s": clock.total(),
+            "env_rng": train_env.unwrapped.get_rng_state(),  # type: ignore[attr-defined]
+            "demos": demo_stats,
+            "env_hash": spec.env_hash(),
+        }
+        checkpoints.save(run_dir / "checkpoints", step, write, state)
+
+    evaluator = PeriodicEval(
+        eval_env, seeding.seeds(Stream.VALIDATION, t.seed, t.eval_episodes), t.eval_every,
+        run_dir / "eval.jsonl", clock,
+    )
+    start = int(model.num_timesteps)
+    remaining = t.timesteps - start
+    if remaining > 0:
+        bar = Progress(t.timesteps, start, evaluator, progress)
+        model.learn(
+            remaining,
+            callback=[evaluator, AtomicCheckpoint(t.checkpoint_every, save), bar],
+            reset_num_timesteps=not resume,
+            tb_log_name="sac",
+        )
+        if model.num_timesteps % t.checkpoint_every:
+            save(int(model.num_timesteps))
+    model.save(run_dir / POLICY_FILE)
+    train_wall = clock.total()
+
+    held_out_env = SkillEnv(spec, render=video)
+    held = run_episodes(
+        held_out_env, sb3_policy(model), seeding.seeds(Stream.HELD_OUT, t.seed, t.final_eval_episodes),
+        name=str(run_dir / POLICY_FILE), seed=t.seed, video=run_dir / "video.mp4" if video else None,
+        progress=progress,
+    )
+    card = Card(
+        skill=spec.skill,
+        spec_path=str(spec_path),
+        spec_hash=spec.env_hash(),
+        observation_space=repr(eval_env.observation_space),
+        action_space=repr(eval_env.action_space),
+        algorithm="SAC+HER" if t.her else "SAC",
+        env_steps=int(model.num_timesteps),
+        demo_transitions=int(demo_stats["transitions"]),
+        wall_time_s=round(train_wall, 1),
+        seed=t.seed,
+        held_out=HeldOut(
+            episodes=held.episodes, successes=held.successes, success_rate=held.success_rate,
+            ci95=held.ci95, seed=t.seed,
+        ),
+        sim_timestep=spec.scene.sim_timestep,
+        control_freq=spec.scene.control_freq,
+        command=command,
+        created=dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+        versions=package_versions(),
+    )
+    card.write(run_dir)
+    assert (run_dir / CARD_FILE).exists()
+    for env in (train_env, eval_env, held_out_env):
+        env.close()
+    return TrainOutcome(run_dir, int(model.num_timesteps), train_wall, held, card, resumed_from)
