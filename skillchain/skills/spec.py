@@ -42,6 +42,7 @@ class TrainSpec(FrozenModel):
     seed: int = 0
     demos: int = Field(30, ge=0, description="oracle demonstration episodes put in the replay buffer")
     demo_noise: float = Field(0.3, ge=0.0, description="std of Gaussian noise on demo actions")
+    bc_steps: int = Field(0, ge=0, description="BC actor + TD critic warm-start steps on the demos")
     her: HERSpec | None = None
     sac: SACSpec = SACSpec()
     eval_every: int = Field(2_500, gt=0)

@@ -25,6 +25,7 @@ from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress
 from skillchain.skills.demos import add_demonstrations
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.evaluate import SkillEvalResult, run_episodes, sb3_policy
+from skillchain.skills.pretrain import pretrain_from_demos
 from skillchain.skills.library import CARD_FILE, POLICY_FILE, Card, HeldOut
 from skillchain.skills.spec import SkillSpec, TrainSpec, load_skill_spec
 from skillchain.versions import package_versions
@@ -193,6 +194,7 @@ def train_skill(
         demo_stats = add_demonstrations(
             eval_env, model.replay_buffer, t.demos, t.demo_noise, seeding.generator(Stream.DEMOS, t.seed)
         )
+        demo_stats |= pretrain_from_demos(model, t.bc_steps, t.sac.batch_size)
 
     def save(step: int) -> None:
         def write(folder: Path) -> None:

@@ -1,0 +1,5 @@
+"""``python -m skillchain`` runs the CLI."""
+
+from skillchain.cli import main
+
+main()

@@ -1,0 +1,57 @@
+"""Warm-starting SAC from the oracle demonstrations in its replay buffer.
+
+The actor is behaviour-cloned (negative log-likelihood of the demonstrated actions under its
+squashed Gaussian) while the twin critics take ordinary SAC TD steps on the same batches, so
+that when online SAC starts, the critic already values the cloned behaviour instead of pulling
+the actor away from it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def pretrain_from_demos(model: Any, steps: int, batch_size: int) -> dict[str, float]:
+    """Runs ``steps`` joint BC (actor) + TD (critic) updates on the replay buffer.
+
+    Args:
+        model: An SB3 SAC model whose replay buffer holds the demonstrations.
+        steps: Gradient steps.
+        batch_size: Transitions per step.
+
+    Returns:
+        Final ``{"bc_nll", "critic_loss"}``.
+    """
+    import torch as th
+    import torch.nn.functional as F
+    from stable_baselines3.common.utils import polyak_update
+
+    if steps <= 0 or model.replay_buffer.size() == 0:
+        return {"bc_nll": float("nan"), "critic_loss": float("nan")}
+    model.policy.set_training_mode(True)
+    actor, critic, target = model.actor, model.critic, model.critic_target
+    bc_nll = critic_loss = np.nan
+    for _ in range(steps):
+        data = model.replay_buffer.sample(batch_size, env=model._vec_normalize_env)
+        ent_coef = th.exp(model.log_ent_coef.detach()) if model.ent_coef_optimizer else model.ent_coef_tensor
+        with th.no_grad():
+            next_a, next_logp = actor.action_log_prob(data.next_observations)
+            next_q = th.min(th.cat(target(data.next_observations, next_a), dim=1), dim=1, keepdim=True)[0]
+            td_target = data.rewards + (1 - data.dones) * model.gamma * (next_q - ent_coef * next_logp.reshape(-1, 1))
+        q = critic(data.observations, data.actions)
+        c_loss = 0.5 * sum(F.mse_loss(qi, td_target) for qi in q)
+        critic.optimizer.zero_grad()
+        c_loss.backward()  # type: ignore[union-attr]
+        critic.optimizer.step()
+
+        mean, log_std, kwargs = actor.get_action_dist_params(data.observations)
+        dist = actor.action_dist.proba_distribution(mean, log_std, **kwargs)
+        nll = -dist.log_prob(data.actions.clamp(-0.999, 0.999)).mean()
+        actor.optimizer.zero_grad()
+        nll.backward()
+        actor.optimizer.step()
+        polyak_update(critic.parameters(), target.parameters(), model.tau)
+        bc_nll, critic_loss = float(nll.detach()), float(c_loss.detach())  # type: ignore[union-attr]
+    return {"bc_nll": bc_nll, "critic_loss": critic_loss}

@@ -1,0 +1,71 @@
+"""Bad input exits non-zero with one line and no traceback; --debug shows the traceback."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from .conftest import ROOT
+
+CLI = [sys.executable, "-m", "skillchain"]
+
+
+def _run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([*CLI, *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def _one_line_error(res: subprocess.CompletedProcess[str]) -> str:
+    assert res.returncode != 0
+    assert "Traceback" not in res.stderr + res.stdout
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
+    assert len(lines) == 1, res.stderr
+    return lines[0]
+
+
+def test_unknown_skill_suggests() -> None:
+    line = _one_line_error(_run("train-skill", "reahc"))
+    assert "did you mean 'reach'" in line
+
+
+def test_malformed_spec_names_file_line_and_key(tmp_path: Path) -> None:
+    bad = tmp_path / "reach.yaml"
+    bad.write_text((ROOT / "skills" / "reach.yaml").read_text().replace("max_steps:", "max_stpes:"))
+    res = _run("eval-skill", str(bad))
+    line = _one_line_error(res)
+    assert res.returncode == 2
+    assert f"{bad}:" in line and "max_stpes" in line and "did you mean 'max_steps'" in line
+
+
+def test_debug_flag_shows_traceback() -> None:
+    res = _run("--debug", "train-skill", "reahc")
+    assert res.returncode != 0 and "Traceback" in res.stderr
+
+
+@pytest.mark.mujoco
+def test_missing_checkpoint_names_the_training_command(tmp_path: Path) -> None:
+    line = _one_line_error(_run("eval-skill", "reach", "--policy", str(tmp_path / "nowhere")))
+    assert "no trained policy" in line and "skillchain train-skill reach" in line
+
+
+def test_resume_without_run_names_the_command(tmp_path: Path) -> None:
+    line = _one_line_error(_run("train-skill", "reach", "--resume", "--run-dir", str(tmp_path)))
+    assert "holds no run" in line and "skillchain train-skill reach" in line
+
+
+@pytest.mark.mujoco
+def test_incompatible_card_is_refused(tmp_path: Path) -> None:
+    shipped = ROOT / "skills" / "library" / "reach"
+    if not (shipped / "policy.zip").exists():
+        pytest.skip("no shipped reach policy")
+    copy = tmp_path / "policy"
+    shutil.copytree(shipped, copy)
+    card = json.loads((copy / "card.json").read_text())
+    card["spec_hash"] = "0000000000000000"
+    (copy / "card.json").write_text(json.dumps(card))
+    line = _one_line_error(_run("eval-skill", "reach", "--policy", str(copy), "--episodes", "1"))
+    assert "different reach spec" in line and "train-skill reach" in line

@@ -1,0 +1,69 @@
+"""The reach skill's predicates, reward, oracle and goal reward, on hand-made states."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from skillchain.skills.reach import Reach, ReachParams
+
+from .conftest import make_state
+
+CUBE = (0.1, 0.0, 0.82)
+
+
+def _reach(offset: tuple[float, float, float] = (0.0, 0.0, 0.05)) -> Reach:
+    return Reach({"target": "cube"}, ReachParams(), 50, offset=np.array(offset),
+                 object_start=np.array(CUBE))
+
+
+def test_success_inside_tolerance_only() -> None:
+    skill = _reach()
+    target = np.array(CUBE) + [0, 0, 0.05]
+    assert skill.succeeded(make_state(eef=tuple(target + [0.015, 0, 0]), objects={"cube": CUBE}))
+    assert not skill.succeeded(make_state(eef=tuple(target + [0.025, 0, 0]), objects={"cube": CUBE}))
+
+
+def test_failure_when_object_is_pushed() -> None:
+    skill = _reach()
+    moved = (CUBE[0] + 0.05, CUBE[1], CUBE[2])
+    assert skill.failed(make_state(objects={"cube": moved}))
+    assert not skill.failed(make_state(objects={"cube": CUBE}))
+
+
+def test_shaping_is_never_positive_and_success_pays() -> None:
+    skill = _reach()
+    far, terms = skill.reward(make_state(eef=(0.5, 0.5, 1.2), objects={"cube": CUBE}))
+    assert -1.0 <= far < 0 and set(terms) == {"distance"}
+    target = tuple(np.array(CUBE) + [0, 0, 0.05])
+    won, terms = skill.reward(make_state(eef=target, objects={"cube": CUBE}))
+    assert won == pytest.approx(sum(terms.values())) and terms["success"] == 10.0
+
+
+def test_oracle_points_at_target_and_is_bounded() -> None:
+    skill = _reach()
+    state = make_state(eef=(0.1, 0.3, 0.87), objects={"cube": CUBE})
+    a = skill.oracle(state)
+    assert a.shape == (3,) and np.all(np.abs(a) <= 1.0)
+    assert a[1] < 0  # target is at smaller y
+    assert skill.to_controller(a)[-1] == -1.0  # gripper held open
+
+
+def test_observation_is_object_relative() -> None:
+    skill = _reach()
+    a = skill.observe(make_state(eef=(0.0, 0.0, 1.0), objects={"cube": CUBE}))
+    shifted = skill.observe(make_state(eef=(0.0, 0.0, 1.0), objects={"cube": (0.2, 0.0, 0.82)}))
+    assert a.shape == (Reach.obs_dim,)
+    assert a[0] == pytest.approx(CUBE[0]) and shifted[0] == pytest.approx(0.2)
+
+
+def test_goal_reward_is_vectorised() -> None:
+    achieved = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]])
+    desired = np.zeros((2, 3))
+    r = Reach.goal_reward(achieved, desired, ReachParams())
+    assert r.shape == (2,) and r.tolist() == [0.0, -1.0]
+
+
+def test_params_reject_inverted_ranges() -> None:
+    with pytest.raises(ValueError):
+        ReachParams(offset_low=(0.1, 0.0, 0.0), offset_high=(0.0, 0.0, 0.0))

@@ -1,0 +1,110 @@
+"""Skill specs: validation errors name file, line and key; the shipped spec parses."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from skillchain.errors import SpecError, UnknownNameError
+from skillchain.skills.spec import load_skill_spec, resolve_skill_spec
+
+from .conftest import ROOT
+
+REACH = ROOT / "skills" / "reach.yaml"
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "spec.yaml"
+    p.write_text(text)
+    return p
+
+
+def _mutated(tmp_path: Path, old: str, new: str) -> Path:
+    text = REACH.read_text()
+    assert old in text
+    return _write(tmp_path, text.replace(old, new, 1))
+
+
+def _line_of(path: Path, needle: str) -> int:
+    return next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if needle in ln)
+
+
+def test_shipped_reach_spec_parses() -> None:
+    spec = load_skill_spec(REACH)
+    assert spec.skill == "reach" and spec.bind == {"target": "cube"}
+    assert spec.parsed_params().tolerance == pytest.approx(0.02)  # type: ignore[attr-defined]
+
+
+def test_unknown_key_names_file_line_and_suggestion(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "    gamma: 0.95", "    gama: 0.95")
+    with pytest.raises(SpecError) as exc:
+        load_skill_spec(p)
+    msg = str(exc.value)
+    assert msg.startswith(f"{p}:{_line_of(p, 'gama:')}:")
+    assert "train.sac.gama" in msg and "did you mean 'gamma'" in msg
+
+
+def test_unknown_key_in_skill_params_names_its_line(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "  tolerance: 0.02", "  tolerence: 0.02")
+    with pytest.raises(SpecError) as exc:
+        load_skill_spec(p)
+    msg = str(exc.value)
+    assert msg.startswith(f"{p}:{_line_of(p, 'tolerence')}:")
+    assert "params.tolerence" in msg and "did you mean 'tolerance'" in msg
+
+
+def test_wrong_type_reports_value(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "max_steps: 50", "max_steps: fifty")
+    with pytest.raises(SpecError, match=r"max_steps: .*fifty"):
+        load_skill_spec(p)
+
+
+def test_unknown_skill_suggests(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "skill: reach", "skill: reahc")
+    with pytest.raises(SpecError) as exc:
+        load_skill_spec(p)
+    assert f":{_line_of(p, 'skill: reahc')}:" in str(exc.value)
+    assert "did you mean 'reach'" in str(exc.value)
+
+
+def test_binding_to_unknown_object(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "  target: cube", "  target: cub")
+    with pytest.raises(SpecError, match="unknown object 'cub'; did you mean 'cube'"):
+        load_skill_spec(p)
+
+
+def test_yaml_syntax_error_names_line(tmp_path: Path) -> None:
+    p = _write(tmp_path, "skill: reach\nbind: {target: cube\nmax_steps: 3\n")
+    with pytest.raises(SpecError, match=r"spec.yaml:\d+:\d+: YAML syntax error"):
+        load_skill_spec(p)
+
+
+def test_object_size_must_match_type(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "size: [0.02, 0.02, 0.02]", "size: [0.02, 0.02]")
+    with pytest.raises(SpecError, match="a box takes 3 positive size values"):
+        load_skill_spec(p)
+
+
+def test_timestep_must_divide_control_period(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "sim_timestep: 0.005", "sim_timestep: 0.007")
+    with pytest.raises(SpecError, match="whole multiple"):
+        load_skill_spec(p)
+
+
+def test_resolve_by_name_and_unknown_name() -> None:
+    spec, path = resolve_skill_spec("reach")
+    assert spec.skill == "reach" and path == Path("skills/reach.yaml")
+    with pytest.raises(UnknownNameError, match="did you mean 'reach'"):
+        resolve_skill_spec("reac")
+
+
+def test_env_hash_ignores_training_recipe(tmp_path: Path) -> None:
+    base = load_skill_spec(REACH)
+    more_steps = load_skill_spec(_mutated(tmp_path, "timesteps: 30000", "timesteps: 99"))
+    assert base.env_hash() == more_steps.env_hash()
+    data = yaml.safe_load(REACH.read_text())
+    data["params"]["tolerance"] = 0.05
+    other = _write(tmp_path, yaml.safe_dump(data))
+    assert load_skill_spec(other).env_hash() != base.env_hash()

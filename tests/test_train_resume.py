@@ -1,0 +1,58 @@
+"""A tiny train-skill run is killed with SIGKILL after a checkpoint and resumed with --resume."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.mujoco
+CLI = [sys.executable, "-m", "skillchain"]
+
+
+def _train(spec: Path, run: Path, *extra: str) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [*CLI, "train-skill", str(spec), "--run-dir", str(run), "--no-progress", *extra],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+
+
+def test_kill_and_resume_continues_step_count(tiny_reach_spec: Path, tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    proc = _train(tiny_reach_spec, run)
+    deadline = time.monotonic() + 300
+    ckpts = run / "checkpoints"
+    while not list(ckpts.glob("step_0000000200/state.json")):
+        assert proc.poll() is None, proc.communicate()[0]
+        assert time.monotonic() < deadline, "no checkpoint within 300 s"
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (run / "card.json").exists()
+    done = sorted(int(p.name.split("_")[1]) for p in ckpts.glob("step_*") if (p / "state.json").exists())
+    last = done[-1]
+    assert last >= 200
+
+    resumed = _train(tiny_reach_spec, run, "--resume")
+    output = resumed.communicate(timeout=600)[0]
+    assert resumed.returncode == 0, output
+    assert f"from step {last} of 400" in output
+    card = json.loads((run / "card.json").read_text())
+    assert card["env_steps"] == 400
+    steps = [json.loads(ln)["step"] for ln in (run / "eval.jsonl").read_text().splitlines()]
+    assert steps == sorted(set(steps)) and steps[0] == 0 and steps[-1] == 400
+
+
+def test_fresh_start_in_used_folder_refuses(tiny_reach_spec: Path, tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    (run / "checkpoints" / "step_0000000100").mkdir(parents=True)
+    (run / "checkpoints" / "step_0000000100" / "state.json").write_text('{"step": 100}')
+    proc = _train(tiny_reach_spec, run)
+    out = proc.communicate(timeout=120)[0]
+    assert proc.returncode != 0 and "--resume" in out and "Traceback" not in out
