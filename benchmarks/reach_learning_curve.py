@@ -32,8 +32,15 @@ def _run(demos: int, seed: int, timesteps: int, root: Path) -> dict[str, Any]:
         resume = bool(checkpoints.candidates(run / "checkpoints"))
         train_skill(spec, SPEC, run, timesteps=timesteps, seed=seed, demos=demos, resume=resume)
     c = json.loads(card.read_text())
-    return {"demos": demos, "seed": seed, "run": str(run), "curve": _curve(run),
-            "held_out": c["held_out"], "wall_time_s": c["wall_time_s"], "env_steps": c["env_steps"]}
+    return {
+        "demos": demos,
+        "seed": seed,
+        "run": str(run),
+        "curve": _curve(run),
+        "held_out": c["held_out"],
+        "wall_time_s": c["wall_time_s"],
+        "env_steps": c["env_steps"],
+    }
 
 
 def _first_step_at(curve: list[dict[str, Any]], level: float) -> int | None:
@@ -51,7 +58,9 @@ def plot(runs: list[dict[str, Any]], path: Path) -> None:
     for r in runs:
         xs = [p["step"] for p in r["curve"]]
         ys = [p["success_rate"] for p in r["curve"]]
-        label = f"{r['demos']} oracle demos, seed {r['seed']}" if r["demos"] else f"no demos, seed {r['seed']}"
+        label = (
+            f"{r['demos']} oracle demos, seed {r['seed']}" if r["demos"] else f"no demos, seed {r['seed']}"
+        )
         ax.plot(xs, ys, marker="o", ms=3, label=label)
     ax.set_xlabel("env steps")
     ax.set_ylabel("validation success (20 episodes)")
@@ -75,12 +84,31 @@ def main() -> None:
     rows = []
     for r in runs:
         h = r["held_out"]
-        rows.append([r["demos"], r["seed"], _first_step_at(r["curve"], 0.5) or "—",
-                     _first_step_at(r["curve"], 0.9) or "—", f"{h['success_rate']:.1%}",
-                     h["episodes"], r["env_steps"], f"{r['wall_time_s'] / 60:.1f}"])
+        rows.append(
+            [
+                r["demos"],
+                r["seed"],
+                _first_step_at(r["curve"], 0.5) or "—",
+                _first_step_at(r["curve"], 0.9) or "—",
+                f"{h['success_rate']:.1%}",
+                h["episodes"],
+                r["env_steps"],
+                f"{r['wall_time_s'] / 60:.1f}",
+            ]
+        )
     table = "## reach learning curve\n\n" + md_table(
-        ["oracle demos", "seed", "steps to 50%", "steps to 90%", "held-out success", "held-out episodes",
-         "env steps", "wall min"], rows)
+        [
+            "oracle demos",
+            "seed",
+            "steps to 50%",
+            "steps to 90%",
+            "held-out success",
+            "held-out episodes",
+            "env steps",
+            "wall min",
+        ],
+        rows,
+    )
     table += "\nValidation: 20 fixed episodes every 2,500 steps. ![curve](reach_learning_curve.png)\n"
     write_results("reach_learning_curve", {"runs": runs}, table)
     plot(runs, RESULTS / "reach_learning_curve.png")

@@ -61,9 +61,16 @@ def throughput(spec: SkillSpec, ts: float, steps: int, rounds: int) -> dict[str,
     s = _with_timestep(spec, ts)
     robosuite_setup.configure(ts)
     lift = suite.make(
-        "Lift", robots="Panda", controller_configs=_controller_config(s.scene),
-        has_renderer=False, has_offscreen_renderer=False, use_camera_obs=False,
-        ignore_done=True, hard_reset=False, control_freq=s.scene.control_freq, horizon=10**9,
+        "Lift",
+        robots="Panda",
+        controller_configs=_controller_config(s.scene),
+        has_renderer=False,
+        has_offscreen_renderer=False,
+        use_camera_obs=False,
+        ignore_done=True,
+        hard_reset=False,
+        control_freq=s.scene.control_freq,
+        horizon=10**9,
     )
     lift.reset()
     env = SkillEnv(s)
@@ -83,7 +90,9 @@ def success(spec: SkillSpec, ts: float, episodes: int) -> dict[str, Any]:
     """Reach success (oracle and shipped policy) at sim timestep ``ts``."""
     env = SkillEnv(_with_timestep(spec, ts))
     ep_seeds = seeds(Stream.HELD_OUT, 0, episodes)
-    out: dict[str, Any] = {"oracle": run_episodes(env, oracle_policy, ep_seeds, name="oracle", seed=0).success_rate}
+    out: dict[str, Any] = {
+        "oracle": run_episodes(env, oracle_policy, ep_seeds, name="oracle", seed=0).success_rate
+    }
     if (LIBRARY / "reach" / "policy.zip").exists():
         model, _ = load_policy(LIBRARY / "reach", spec, env)
         out["policy"] = run_episodes(env, sb3_policy(model), ep_seeds, name="policy", seed=0).success_rate
@@ -99,25 +108,50 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=100, help="episodes per success measurement")
     args = ap.parse_args()
     spec = load_skill_spec(SPEC)
-    rows, payload = [], {"steps_per_round": args.steps, "rounds": args.rounds,
-                         "episodes": args.episodes, "seed_stream": "HELD_OUT seed 0", "timesteps": {}}
+    rows, payload = (
+        [],
+        {
+            "steps_per_round": args.steps,
+            "rounds": args.rounds,
+            "episodes": args.episodes,
+            "seed_stream": "HELD_OUT seed 0",
+            "timesteps": {},
+        },
+    )
     for ts in (0.002, 0.005):
         r = throughput(spec, ts, args.steps, args.rounds)
         ok = success(spec, ts, args.episodes)
         overhead = 1 - r["skill_env"] / r["robosuite_scene"]
         payload["timesteps"][str(ts)] = {**r, "skill_env_overhead": overhead, "reach_success": ok}
-        rows.append([
-            f"{ts:g} s", f"{r['robosuite_lift']:.0f}", f"{r['robosuite_scene']:.0f}",
-            f"{r['skill_env']:.0f}", f"{overhead:+.1%}", f"{ok['oracle']:.0%}",
-            f"{ok['policy']:.0%}" if "policy" in ok else "n/a",
-        ])
+        rows.append(
+            [
+                f"{ts:g} s",
+                f"{r['robosuite_lift']:.0f}",
+                f"{r['robosuite_scene']:.0f}",
+                f"{r['skill_env']:.0f}",
+                f"{overhead:+.1%}",
+                f"{ok['oracle']:.0%}",
+                f"{ok['policy']:.0%}" if "policy" in ok else "n/a",
+            ]
+        )
         print(rows[-1], flush=True)
     table = "## Simulation throughput (env steps/s, one process, random actions)\n\n" + md_table(
-        ["sim timestep", "robosuite Lift", "robosuite (our scene)", "SkillEnv", "SkillEnv overhead",
-         f"reach oracle ({args.episodes} ep)", f"reach policy ({args.episodes} ep)"], rows)
-    table += (f"\nMedian of {args.rounds} interleaved rounds of {args.steps} steps; Panda, OSC_POSITION, "
-              "20 Hz. Overhead is SkillEnv vs the same robosuite env stepped directly; SkillEnv also "
-              "computes the WorldState, reward and observation.\n")
+        [
+            "sim timestep",
+            "robosuite Lift",
+            "robosuite (our scene)",
+            "SkillEnv",
+            "SkillEnv overhead",
+            f"reach oracle ({args.episodes} ep)",
+            f"reach policy ({args.episodes} ep)",
+        ],
+        rows,
+    )
+    table += (
+        f"\nMedian of {args.rounds} interleaved rounds of {args.steps} steps; Panda, OSC_POSITION, "
+        "20 Hz. Overhead is SkillEnv vs the same robosuite env stepped directly; SkillEnv also "
+        "computes the WorldState, reward and observation.\n"
+    )
     write_results("sim_throughput", payload, table)
 
 

@@ -17,8 +17,12 @@ from rich.table import Table
 
 from skillchain.errors import SkillchainError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  help="Long-horizon robot manipulation by skill chaining.")
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Long-horizon robot manipulation by skill chaining.",
+)
 skills_app = typer.Typer(no_args_is_help=True, help="The skill library.")
 app.add_typer(skills_app, name="skills")
 out = Console(markup=False, highlight=False)
@@ -43,7 +47,9 @@ def train_skill_cmd(
     seed: Annotated[int | None, typer.Option(help="Training seed (default: the spec's).")] = None,
     demos: Annotated[int | None, typer.Option(help="Oracle demo episodes; 0 turns them off.")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue from the last checkpoint.")] = False,
-    run_dir: Annotated[Path | None, typer.Option(help="Run folder (default runs/skills/<skill>-s<seed>).")] = None,
+    run_dir: Annotated[
+        Path | None, typer.Option(help="Run folder (default runs/skills/<skill>-s<seed>).")
+    ] = None,
     ship: Annotated[bool, typer.Option("--ship", help="Install the result into skills/library/.")] = False,
     video: Annotated[bool, typer.Option("--video", help="Render one held-out episode to video.mp4.")] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
@@ -54,8 +60,17 @@ def train_skill_cmd(
     from skillchain.skills.train import train_skill
 
     spec, path = resolve_skill_spec(skill)
-    res = train_skill(spec, path, run_dir, timesteps=timesteps, seed=seed, demos=demos,
-                      resume=resume, progress=progress, video=video)
+    res = train_skill(
+        spec,
+        path,
+        run_dir,
+        timesteps=timesteps,
+        seed=seed,
+        demos=demos,
+        resume=resume,
+        progress=progress,
+        video=video,
+    )
     out.print(res.held_out.summary())
     out.print(f"{res.env_steps} env steps in {res.wall_time_s / 60:.1f} min; run folder {res.run_dir}")
     if ship:
@@ -77,7 +92,7 @@ def eval_skill_cmd(
     """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
     from skillchain.seeding import Stream, seeds
     from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import oracle_policy, run_episodes, sb3_policy
+    from skillchain.skills.evaluate import Policy, oracle_policy, run_episodes, sb3_policy
     from skillchain.skills.library import LIBRARY, load_policy
     from skillchain.skills.spec import resolve_skill_spec
 
@@ -87,6 +102,7 @@ def eval_skill_cmd(
         scene = spec.scene.model_copy(update={"sim_timestep": sim_timestep})
         env_spec = spec.model_copy(update={"scene": scene})
     env = SkillEnv(env_spec, render=video is not None)
+    act: Policy
     if policy == "oracle":
         act, name = oracle_policy, "oracle"
     else:
@@ -94,8 +110,16 @@ def eval_skill_cmd(
         folder = folder.parent if folder.suffix == ".zip" else folder
         model, _card = load_policy(folder, spec, env)
         act, name = sb3_policy(model), str(folder)
-    res = run_episodes(env, act, seeds(Stream.HELD_OUT, seed, episodes), name=name, seed=seed,
-                       video=video, video_episodes=video_episodes, progress=progress)
+    res = run_episodes(
+        env,
+        act,
+        seeds(Stream.HELD_OUT, seed, episodes),
+        name=name,
+        seed=seed,
+        video=video,
+        video_episodes=video_episodes,
+        progress=progress,
+    )
     env.close()
     _print_eval_table(res)
     if json_path is not None:
@@ -113,8 +137,14 @@ def _print_eval_table(res: object) -> None:
     for col in ("episodes", "successes", "success", "95% CI", "failures", "mean length"):
         t.add_column(col, justify="right")
     lo, hi = res.ci95
-    t.add_row(str(res.episodes), str(res.successes), f"{res.success_rate:.1%}",
-              f"{lo:.1%}–{hi:.1%}", str(res.failures), f"{res.mean_length:.1f}")
+    t.add_row(
+        str(res.episodes),
+        str(res.successes),
+        f"{res.success_rate:.1%}",
+        f"{lo:.1%}–{hi:.1%}",
+        str(res.failures),
+        f"{res.mean_length:.1f}",
+    )
     out.print(t)
 
 
@@ -130,12 +160,27 @@ def skills_list_cmd(
         print(json.dumps([c.model_dump(mode="json") for c in cards], indent=2))
         return
     t = Table(title="skill library")
-    for col in ("skill", "success (held-out)", "95% CI", "episodes", "env steps", "wall time", "algo"):
+    for col in (
+        "skill",
+        "success (held-out)",
+        "95% CI",
+        "episodes",
+        "env steps",
+        "wall time",
+        "algo",
+    ):
         t.add_column(col)
     for c in cards:
         h = c.held_out
-        t.add_row(c.skill, f"{h.success_rate:.1%}", f"{h.ci95[0]:.1%}–{h.ci95[1]:.1%}",
-                  str(h.episodes), f"{c.env_steps:,}", f"{c.wall_time_s / 60:.1f} min", c.algorithm)
+        t.add_row(
+            c.skill,
+            f"{h.success_rate:.1%}",
+            f"{h.ci95[0]:.1%}–{h.ci95[1]:.1%}",
+            str(h.episodes),
+            f"{c.env_steps:,}",
+            f"{c.wall_time_s / 60:.1f} min",
+            c.algorithm,
+        )
     out.print(t)
 
 

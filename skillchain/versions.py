@@ -5,7 +5,15 @@ from __future__ import annotations
 import platform
 from importlib import metadata
 
-_PACKAGES = ("skillchain", "robosuite", "mujoco", "torch", "stable-baselines3", "gymnasium", "numpy")
+_PACKAGES = (
+    "skillchain",
+    "robosuite",
+    "mujoco",
+    "torch",
+    "stable-baselines3",
+    "gymnasium",
+    "numpy",
+)
 
 
 def package_versions() -> dict[str, str]:

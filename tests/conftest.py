@@ -25,7 +25,11 @@ def tiny_reach_spec(tmp_path: Path) -> Path:
     """The shipped reach spec with a training recipe small enough for a test."""
     data = yaml.safe_load((ROOT / "skills" / "reach.yaml").read_text())
     data["train"].update(
-        timesteps=400, demos=2, eval_every=200, eval_episodes=2, checkpoint_every=100,
+        timesteps=400,
+        demos=2,
+        eval_every=200,
+        eval_episodes=2,
+        checkpoint_every=100,
         final_eval_episodes=3,
     )
     data["train"]["sac"].update(batch_size=32, net_arch=[32, 32])

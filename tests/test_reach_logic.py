@@ -13,8 +13,7 @@ CUBE = (0.1, 0.0, 0.82)
 
 
 def _reach(offset: tuple[float, float, float] = (0.0, 0.0, 0.05)) -> Reach:
-    return Reach({"target": "cube"}, ReachParams(), 50, offset=np.array(offset),
-                 object_start=np.array(CUBE))
+    return Reach({"target": "cube"}, ReachParams(), 50, offset=np.array(offset), object_start=np.array(CUBE))
 
 
 def test_success_inside_tolerance_only() -> None:

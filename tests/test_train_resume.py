@@ -19,7 +19,9 @@ CLI = [sys.executable, "-m", "skillchain"]
 def _train(spec: Path, run: Path, *extra: str) -> subprocess.Popen[str]:
     return subprocess.Popen(
         [*CLI, "train-skill", str(spec), "--run-dir", str(run), "--no-progress", *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
     )
 
 

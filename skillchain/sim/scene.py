@@ -10,10 +10,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from skillchain.errors import SimulationError
-from skillchain.sim import robosuite_setup, snapshot
+from skillchain.sim import robosuite_setup
+from skillchain.sim import snapshot as snapshots
+from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
 
@@ -57,7 +60,7 @@ def _scene_env_class() -> type:
     from robosuite.models.arenas import TableArena
     from robosuite.models.tasks import ManipulationTask
 
-    class SkillchainScene(ManipulationEnv):  # type: ignore[misc]
+    class SkillchainScene(ManipulationEnv):
         """A table, one robot and primitive objects, all taken from a SceneSpec."""
 
         def __init__(self, scene_spec: SceneSpec, **kwargs: Any) -> None:
@@ -72,7 +75,9 @@ def _scene_env_class() -> type:
             xpos = self.robots[0].robot_model.base_xpos_offset["table"](table.size[0])
             self.robots[0].robot_model.set_base_xpos(xpos)
             arena = TableArena(
-                table_full_size=table.size, table_friction=table.friction, table_offset=self.table_offset
+                table_full_size=table.size,
+                table_friction=table.friction,
+                table_offset=self.table_offset,
             )
             arena.set_origin([0, 0, 0])
             self.model = ManipulationTask(
@@ -122,15 +127,21 @@ class Scene:
             raise SimulationError(f"could not build scene: {exc}") from exc
         self.spec = spec
         self.render_enabled = render
+        # We read the sim through WorldState; robosuite's own observables would be wasted work.
+        for name in list(self.env._observables):
+            self.env.modify_observable(name, "enabled", False)
         self.env.reset()
         sim = self.env.sim
         robot = self.env.robots[0]
         self._eef_site = robot.eef_site_id["right"]
         self._gripper_qpos_idx = np.array(robot._ref_gripper_joint_pos_indexes["right"])
-        self._object_body = {o.name: sim.model.body_name2id(m.root_body) for o, m in
-                             zip(spec.objects, self.env.object_models, strict=True)}
-        self._object_joint = {o.name: m.joints[0] for o, m in
-                              zip(spec.objects, self.env.object_models, strict=True)}
+        self._object_body = {
+            o.name: sim.model.body_name2id(m.root_body)
+            for o, m in zip(spec.objects, self.env.object_models, strict=True)
+        }
+        self._object_joint = {
+            o.name: m.joints[0] for o, m in zip(spec.objects, self.env.object_models, strict=True)
+        }
         self._arm_joints = list(robot.robot_joints)
         self._arm_qpos_idx = np.array(robot._ref_joint_pos_indexes)
         self.table_top = np.array([0.0, 0.0, spec.table.height])
@@ -187,13 +198,13 @@ class Scene:
 
     # -- snapshots -------------------------------------------------------------------------
 
-    def snapshot(self) -> snapshot.Snapshot:
+    def snapshot(self) -> Snapshot:
         """A restorable copy of the current physics and controller state."""
-        return snapshot.take(self.env)
+        return snapshots.take(self.env)
 
-    def restore(self, snap: snapshot.Snapshot) -> WorldState:
+    def restore(self, snap: Snapshot) -> WorldState:
         """Restores ``snap`` and returns the state it holds."""
-        snapshot.restore(self.env, snap)
+        snapshots.restore(self.env, snap)
         return self._refresh()
 
     # -- reading ---------------------------------------------------------------------------
@@ -205,14 +216,15 @@ class Scene:
         for name, body in self._object_body.items():
             objects[name] = Pose(pos=data.xpos[body].copy(), quat=data.xquat[body].copy())
             object_vel[name] = data.cvel[body][3:].copy()
-        contacts = set()
-        for i in range(data.ncon):
-            c = data.contact[i]
-            a, b = self._geom_body_name[c.geom1], self._geom_body_name[c.geom2]
-            if a != b:
-                contacts.add(frozenset((a, b)))
-        import mujoco
-
+        contacts: frozenset[frozenset[str]] = frozenset()
+        if data.ncon:
+            con = data._data.contact
+            names = self._geom_body_name
+            contacts = frozenset(
+                frozenset((names[a], names[b]))
+                for a, b in zip(con.geom1.tolist(), con.geom2.tolist(), strict=True)
+                if names[a] != names[b]
+            )
         xmat = data.site_xmat[self._eef_site]
         eef_quat = np.empty(4)
         mujoco.mju_mat2Quat(eef_quat, xmat)
@@ -223,19 +235,21 @@ class Scene:
             gripper_qpos=data.qpos[self._gripper_qpos_idx].copy(),
             objects=objects,
             object_vel=object_vel,
-            joints={n: float(data.qpos[i]) for n, i in zip(self._arm_joints, self._arm_qpos_idx, strict=True)},
-            contacts=frozenset(contacts),
+            joints=dict(zip(self._arm_joints, data.qpos[self._arm_qpos_idx].tolist(), strict=True)),
+            contacts=contacts,
             table_top=self.table_top,
         )
         return self._state
 
     def _site_velocity(self) -> np.ndarray:
-        import mujoco
-
         vel = np.empty(6)
         mujoco.mj_objectVelocity(
-            self.env.sim.model._model, self.env.sim.data._data, mujoco.mjtObj.mjOBJ_SITE,
-            self._eef_site, vel, 0,
+            self.env.sim.model._model,
+            self.env.sim.data._data,
+            mujoco.mjtObj.mjOBJ_SITE,
+            self._eef_site,
+            vel,
+            0,
         )
         return vel[3:].copy()
 

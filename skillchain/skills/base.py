@@ -71,7 +71,7 @@ class Skill(ABC):
             raise ValueError(
                 f"skill {cls.name!r} binds roles {list(cls.roles)}; missing {missing}, unknown {extra}"
             )
-        for role, obj in bindings.items():
+        for obj in bindings.values():
             scene.object(obj)  # raises UnknownNameError with a suggestion
 
     # -- the option ------------------------------------------------------------------------

@@ -33,9 +33,7 @@ class PeriodicEval(BaseCallback):
     Appends ``{"step", "success_rate", …}`` lines to ``eval.jsonl`` and logs ``eval/*``.
     """
 
-    def __init__(
-        self, env: SkillEnv, seeds: list[int], every: int, log_file: Path, clock: WallClock
-    ) -> None:
+    def __init__(self, env: SkillEnv, seeds: list[int], every: int, log_file: Path, clock: WallClock) -> None:
         super().__init__()
         self.env, self.seeds, self.every = env, seeds, every
         self.log_file, self.clock = log_file, clock
@@ -92,8 +90,15 @@ class Progress(BaseCallback):
 
     def __init__(self, total: int, start: int, evaluator: PeriodicEval, enabled: bool) -> None:
         super().__init__()
-        self.bar = tqdm(total=total, initial=start, unit="step", desc="train", disable=not enabled,
-                        dynamic_ncols=True, mininterval=1.0)
+        self.bar = tqdm(
+            total=total,
+            initial=start,
+            unit="step",
+            desc="train",
+            disable=not enabled,
+            dynamic_ncols=True,
+            mininterval=1.0,
+        )
         self.evaluator = evaluator
 
     def _on_step(self) -> bool:

@@ -50,9 +50,7 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         if self.goal_obs:
             assert issubclass(self.skill_cls, GoalSkill)
             g = gym.spaces.Box(-10.0, 10.0, shape=(self.skill_cls.goal_dim,), dtype=np.float32)
-            obs_box = gym.spaces.Box(
-                -10.0, 10.0, shape=(self.skill_cls.goal_obs_dim,), dtype=np.float32
-            )
+            obs_box = gym.spaces.Box(-10.0, 10.0, shape=(self.skill_cls.goal_obs_dim,), dtype=np.float32)
             self.observation_space: gym.Space[Any] = gym.spaces.Dict(
                 {"observation": obs_box, "achieved_goal": g, "desired_goal": g}
             )
@@ -102,7 +100,7 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         info: dict[str, Any] = {"is_success": success, "reward_terms": terms}
         return self._observe(state), float(reward), terminated, truncated, info
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             return None
         return self.scene.render()
@@ -137,9 +135,7 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         """The skill's scripted action for the current state."""
         return self._require_skill().oracle(self.scene.state).astype(np.float32)
 
-    def compute_reward(
-        self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any
-    ) -> np.ndarray:
+    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any) -> np.ndarray:
         """Vectorised sparse goal reward, as HerReplayBuffer needs it (shape ``(B,)``)."""
         assert issubclass(self.skill_cls, GoalSkill)
         return self.skill_cls.goal_reward(achieved_goal, desired_goal, self.params)

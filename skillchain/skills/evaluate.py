@@ -135,4 +135,4 @@ def write_video(path: Path, frames: list[np.ndarray], fps: float) -> None:
     import imageio.v2 as imageio
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    imageio.mimwrite(path, frames, fps=fps, codec="libx264", quality=7, macro_block_size=8)
+    imageio.mimwrite(path, list[Any](frames), fps=fps, codec="libx264", quality=7, macro_block_size=8)

@@ -39,7 +39,9 @@ def pretrain_from_demos(model: Any, steps: int, batch_size: int) -> dict[str, fl
         with th.no_grad():
             next_a, next_logp = actor.action_log_prob(data.next_observations)
             next_q = th.min(th.cat(target(data.next_observations, next_a), dim=1), dim=1, keepdim=True)[0]
-            td_target = data.rewards + (1 - data.dones) * model.gamma * (next_q - ent_coef * next_logp.reshape(-1, 1))
+            td_target = data.rewards + (1 - data.dones) * model.gamma * (
+                next_q - ent_coef * next_logp.reshape(-1, 1)
+            )
         q = critic(data.observations, data.actions)
         c_loss = 0.5 * sum(F.mse_loss(qi, td_target) for qi in q)
         critic.optimizer.zero_grad()

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import ClassVar
 
 import numpy as np
 from pydantic import Field, model_validator
 
-from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams
 
 Vec3 = tuple[float, float, float]
 _ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
@@ -143,9 +142,7 @@ class Reach(GoalSkill):
         return (self.target(state) - state.table_top).astype(np.float32)
 
     def observe_goal_free(self, state: WorldState) -> np.ndarray:
-        return np.concatenate([state.eef.pos - state.table_top, [state.gripper_opening]]).astype(
-            np.float32
-        )
+        return np.concatenate([state.eef.pos - state.table_top, [state.gripper_opening]]).astype(np.float32)
 
     @classmethod
     def goal_reward(cls, achieved: np.ndarray, desired: np.ndarray, params: SkillParams) -> np.ndarray:

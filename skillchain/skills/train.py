@@ -25,8 +25,8 @@ from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress
 from skillchain.skills.demos import add_demonstrations
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.evaluate import SkillEvalResult, run_episodes, sb3_policy
-from skillchain.skills.pretrain import pretrain_from_demos
 from skillchain.skills.library import CARD_FILE, POLICY_FILE, Card, HeldOut
+from skillchain.skills.pretrain import pretrain_from_demos
 from skillchain.skills.spec import SkillSpec, TrainSpec, load_skill_spec
 from skillchain.versions import package_versions
 
@@ -110,7 +110,9 @@ def _load_checkpoint(run_dir: Path, env: Any, spec: SkillSpec) -> tuple[Any, che
     hint = f"skillchain train-skill {spec.skill} --run-dir {run_dir}"
     found = checkpoints.candidates(run_dir / "checkpoints")
     if not found:
-        raise CheckpointError(f"--resume: no complete checkpoint in {run_dir / 'checkpoints'}; start with: {hint}")
+        raise CheckpointError(
+            f"--resume: no complete checkpoint in {run_dir / 'checkpoints'}; start with: {hint}"
+        )
     for ckpt in found:
         try:
             model = SAC.load(ckpt.path / "model.zip", env=env, device="cpu")
@@ -192,7 +194,11 @@ def train_skill(
         model = _make_model(spec, train_env, run_dir)
         clock = WallClock()
         demo_stats = add_demonstrations(
-            eval_env, model.replay_buffer, t.demos, t.demo_noise, seeding.generator(Stream.DEMOS, t.seed)
+            eval_env,
+            model.replay_buffer,
+            t.demos,
+            t.demo_noise,
+            seeding.generator(Stream.DEMOS, t.seed),
         )
         demo_stats |= pretrain_from_demos(model, t.bc_steps, t.sac.batch_size)
 
@@ -210,8 +216,11 @@ def train_skill(
         checkpoints.save(run_dir / "checkpoints", step, write, state)
 
     evaluator = PeriodicEval(
-        eval_env, seeding.seeds(Stream.VALIDATION, t.seed, t.eval_episodes), t.eval_every,
-        run_dir / "eval.jsonl", clock,
+        eval_env,
+        seeding.seeds(Stream.VALIDATION, t.seed, t.eval_episodes),
+        t.eval_every,
+        run_dir / "eval.jsonl",
+        clock,
     )
     start = int(model.num_timesteps)
     remaining = t.timesteps - start
@@ -230,8 +239,12 @@ def train_skill(
 
     held_out_env = SkillEnv(spec, render=video)
     held = run_episodes(
-        held_out_env, sb3_policy(model), seeding.seeds(Stream.HELD_OUT, t.seed, t.final_eval_episodes),
-        name=str(run_dir / POLICY_FILE), seed=t.seed, video=run_dir / "video.mp4" if video else None,
+        held_out_env,
+        sb3_policy(model),
+        seeding.seeds(Stream.HELD_OUT, t.seed, t.final_eval_episodes),
+        name=str(run_dir / POLICY_FILE),
+        seed=t.seed,
+        video=run_dir / "video.mp4" if video else None,
         progress=progress,
     )
     card = Card(
@@ -246,8 +259,11 @@ def train_skill(
         wall_time_s=round(train_wall, 1),
         seed=t.seed,
         held_out=HeldOut(
-            episodes=held.episodes, successes=held.successes, success_rate=held.success_rate,
-            ci95=held.ci95, seed=t.seed,
+            episodes=held.episodes,
+            successes=held.successes,
+            success_rate=held.success_rate,
+            ci95=held.ci95,
+            seed=t.seed,
         ),
         sim_timestep=spec.scene.sim_timestep,
         control_freq=spec.scene.control_freq,
