@@ -184,6 +184,17 @@ def skills_list_cmd(
     out.print(t)
 
 
+@skills_app.command("ship")
+def skills_ship_cmd(
+    run_dir: Annotated[Path, typer.Argument(help="A finished train-skill run folder.")],
+) -> None:
+    """Install a finished run's policy.zip + card.json (+ video.mp4) into skills/library/<skill>/."""
+    from skillchain.skills.library import read_card, ship
+
+    card = read_card(run_dir)
+    out.print(f"shipped {card.skill} to {ship(run_dir, card.skill)}")
+
+
 def main() -> None:
     """Entry point: runs the app and turns user errors into one-line messages."""
     debug = "--debug" in sys.argv

@@ -138,7 +138,13 @@ def load_spec(path: str | Path, model: type[M]) -> M:
         raise SpecError(format_validation_error(exc, path, marks, model)) from None
 
 
-def spec_hash(model: BaseModel) -> str:
-    """A stable short hash of a spec's content (canonical JSON), for cards and run folders."""
-    blob = json.dumps(model.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+def spec_hash(model: BaseModel, exclude: set[str] | None = None) -> str:
+    """A stable short hash of a spec's non-default content (canonical JSON), for cards.
+
+    Args:
+        model: The spec.
+        exclude: Top-level fields to leave out.
+    """
+    data = model.model_dump(mode="json", exclude_defaults=True, exclude=exclude)
+    blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

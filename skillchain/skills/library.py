@@ -115,6 +115,8 @@ def load_policy(folder: Path, spec: SkillSpec, env: Any) -> tuple[Any, Card]:
 
 def ship(run_dir: Path, name: str, library: Path = LIBRARY) -> Path:
     """Copies a finished run's ``policy.zip`` and ``card.json`` (and video) into the library."""
+    if not (run_dir / POLICY_FILE).exists() or not (run_dir / CARD_FILE).exists():
+        raise CheckpointError(f"{run_dir} holds no finished run (policy.zip + card.json); finish it first")
     dest = library / name
     dest.mkdir(parents=True, exist_ok=True)
     for f in (POLICY_FILE, CARD_FILE, "video.mp4"):

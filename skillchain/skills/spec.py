@@ -90,9 +90,10 @@ class SkillSpec(FrozenModel):
     def env_hash(self) -> str:
         """Hash of everything that defines the skill's env (not the training recipe).
 
-        A trained policy stays valid while this hash is unchanged.
+        A trained policy stays valid while this hash is unchanged. Fields left at their
+        defaults are not hashed, so adding an optional field to the schema keeps old policies.
         """
-        return spec_hash(self.model_copy(update={"train": TrainSpec()}))
+        return spec_hash(self, exclude={"train"})
 
 
 def load_skill_spec(path: str | Path) -> SkillSpec:
