@@ -145,7 +145,14 @@ class Scene:
         self._arm_joints = list(robot.robot_joints)
         self._arm_qpos_idx = np.array(robot._ref_joint_pos_indexes)
         self.table_top = np.array([0.0, 0.0, spec.table.height])
+        self._extents = {o.name: np.array(o.half_extents) for o in spec.objects}
         geom_body = sim.model.geom_bodyid
+        self._geom_body_id = np.asarray(geom_body)
+        fingers = robot.gripper["right"].important_geoms
+        self._finger_geoms = tuple(
+            np.array([sim.model.geom_name2id(g) for g in fingers[side]])
+            for side in ("left_finger", "right_finger")
+        )
         self._geom_body_name = [sim.model.body_id2name(int(b)) for b in geom_body]
         self._state: WorldState | None = None
 
@@ -217,14 +224,24 @@ class Scene:
             objects[name] = Pose(pos=data.xpos[body].copy(), quat=data.xquat[body].copy())
             object_vel[name] = data.cvel[body][3:].copy()
         contacts: frozenset[frozenset[str]] = frozenset()
+        finger_contacts = dict.fromkeys(self._object_body, (False, False))
         if data.ncon:
             con = data._data.contact
+            g1, g2 = con.geom1.copy(), con.geom2.copy()
             names = self._geom_body_name
             contacts = frozenset(
                 frozenset((names[a], names[b]))
-                for a, b in zip(con.geom1.tolist(), con.geom2.tolist(), strict=True)
+                for a, b in zip(g1.tolist(), g2.tolist(), strict=True)
                 if names[a] != names[b]
             )
+            b1, b2 = self._geom_body_id[g1], self._geom_body_id[g2]
+            touching = []
+            for geoms in self._finger_geoms:
+                f1, f2 = np.isin(g1, geoms), np.isin(g2, geoms)
+                touching.append(set(b2[f1].tolist()) | set(b1[f2].tolist()))
+            finger_contacts = {
+                name: (body in touching[0], body in touching[1]) for name, body in self._object_body.items()
+            }
         xmat = data.site_xmat[self._eef_site]
         eef_quat = np.empty(4)
         mujoco.mju_mat2Quat(eef_quat, xmat)
@@ -237,7 +254,9 @@ class Scene:
             object_vel=object_vel,
             joints=dict(zip(self._arm_joints, data.qpos[self._arm_qpos_idx].tolist(), strict=True)),
             contacts=contacts,
+            finger_contacts=finger_contacts,
             table_top=self.table_top,
+            extents=self._extents,
         )
         return self._state
 

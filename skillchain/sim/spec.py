@@ -65,6 +65,15 @@ class ObjectSpec(FrozenModel):
         return self.size[-1] if self.type != "ball" else self.size[0]
 
     @property
+    def half_extents(self) -> tuple[float, float, float]:
+        """Half sizes along the object's own x, y, z axes (upright)."""
+        if self.type == "box":
+            return (self.size[0], self.size[1], self.size[2])
+        if self.type == "cylinder":
+            return (self.size[0], self.size[0], self.size[1])
+        return (self.size[0], self.size[0], self.size[0])
+
+    @property
     def horizontal_radius(self) -> float:
         """Radius of the object's footprint circle (for collision-free placement)."""
         if self.type == "box":

@@ -32,7 +32,9 @@ class WorldState:
         object_vel: Linear velocity of every object by name (m/s).
         joints: Named joint values (robot arm joints as ``robot0_joint1``…, articulations).
         contacts: Unordered pairs of body names in contact.
+        finger_contacts: Per object, whether the left and the right finger touch it.
         table_top: World position of the table top's centre.
+        extents: Half sizes of every object along its own axes (upright), by name.
     """
 
     step: int
@@ -43,12 +45,24 @@ class WorldState:
     object_vel: dict[str, np.ndarray]
     joints: dict[str, float]
     contacts: frozenset[frozenset[str]] = field(default_factory=frozenset)
+    finger_contacts: dict[str, tuple[bool, bool]] = field(default_factory=dict)
     table_top: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    extents: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def up_axis(self, obj: str) -> np.ndarray:
+        """The object's own z axis in the world frame."""
+        w, x, y, z = self.objects[obj].quat
+        return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
 
     @property
     def gripper_opening(self) -> float:
         """Distance between the fingers' joint positions (m); ~0.08 open, ~0 closed."""
         return float(np.sum(np.abs(self.gripper_qpos)))
+
+    def pinched(self, obj: str) -> bool:
+        """Whether both fingers touch object ``obj``."""
+        left, right = self.finger_contacts.get(obj, (False, False))
+        return left and right
 
     def in_contact(self, body_a: str, body_b: str) -> bool:
         """Whether bodies ``body_a`` and ``body_b`` touch."""

@@ -7,6 +7,7 @@ failure; ``reset(seed=...)`` seeds both our generator and robosuite's.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -17,6 +18,7 @@ from skillchain.sim.scene import Scene
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import SKILLS, GoalSkill, Skill
+from skillchain.skills.runner import Actor, oracle_actor, run_skill
 from skillchain.skills.spec import SkillSpec
 
 _START_TRIES = 50
@@ -33,9 +35,24 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
     """
 
     metadata = {"render_modes": ["rgb_array"]}
+    frame_hook: Callable[[WorldState], None] | None = None
+    """Called with every state of the preceding chain (e.g. to record it in a video)."""
 
-    def __init__(self, spec: SkillSpec, *, goal_obs: bool | None = None, render: bool = False) -> None:
+    def __init__(
+        self,
+        spec: SkillSpec,
+        *,
+        goal_obs: bool | None = None,
+        render: bool = False,
+        chain_actors: Sequence[Actor] | None = None,
+    ) -> None:
         self.skill_spec = spec
+        chain = spec.start.chain
+        self._chain = [(SKILLS.get(c.skill), c.parsed_params(), c) for c in chain]
+        self._chain_actors = list(chain_actors) if chain_actors is not None else [oracle_actor] * len(chain)
+        if len(self._chain_actors) != len(chain):
+            raise SimulationError(f"{len(chain)} chain steps but {len(self._chain_actors)} actors")
+        self.chain_failures = 0
         self.skill_cls = SKILLS.get(spec.skill)
         self.params = spec.parsed_params()
         self.goal_obs = spec.train.her is not None if goal_obs is None else goal_obs
@@ -76,6 +93,10 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
             state = self.scene.reset(self._rng)
             if options and isinstance(options.get("snapshot"), Snapshot):
                 state = self.scene.restore(options["snapshot"])
+            elif not self._run_chain(state):
+                self.chain_failures += 1
+                continue
+            state = self.scene.state
             skill = self.skill_cls.for_episode(
                 self.skill_spec.bind, self.params, self.skill_spec.max_steps, state, self._rng
             )
@@ -109,6 +130,19 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         self.scene.close()
 
     # -- helpers ---------------------------------------------------------------------------
+
+    def _run_chain(self, state: WorldState) -> bool:
+        """Runs the preceding skills to success; False if one of them does not succeed."""
+        noise = self.skill_spec.start.noise
+        for (cls, params, step), actor in zip(self._chain, self._chain_actors, strict=True):
+            skill = cls.for_episode(step.bind, params, step.max_steps, self.scene.state, self._rng)
+            if not skill.can_start(self.scene.state):
+                return False
+            if skill.succeeded(self.scene.state):
+                continue
+            if not run_skill(self.scene, skill, actor, self._rng, noise, self.frame_hook).success:
+                return False
+        return True
 
     def _require_skill(self) -> Skill:
         if self.skill is None:

@@ -51,10 +51,43 @@ class TrainSpec(FrozenModel):
     final_eval_episodes: int = Field(200, gt=0)
 
 
-class StartSpec(FrozenModel):
-    """Where episodes start. ``scene``: the scene's own placement ranges and joint noise."""
+class ChainStepSpec(FrozenModel):
+    """A preceding skill run to termination to produce this skill's start state."""
 
-    type: Literal["scene"] = "scene"
+    skill: str
+    bind: dict[str, str]
+    params: dict[str, Any] = Field(default_factory=dict)
+    max_steps: int = Field(50, gt=0)
+
+    @field_validator("skill")
+    @classmethod
+    def _known_skill(cls, v: str) -> str:
+        if v not in SKILLS:
+            raise ValueError(SKILLS.unknown_message(v))
+        return v
+
+    def parsed_params(self) -> SkillParams:
+        """``params`` validated by the skill's parameter model."""
+        return SKILLS.get(self.skill).params_model.model_validate(self.params)
+
+
+class StartSpec(FrozenModel):
+    """Where episodes start.
+
+    ``scene``: the scene's own placement ranges and joint noise. ``chain``: from there, the
+    ``chain`` of preceding skills is run to success (by their oracles in training, or by the
+    library's policies for chain-start evaluation), and this skill starts where they end.
+    """
+
+    type: Literal["scene", "chain"] = "scene"
+    chain: tuple[ChainStepSpec, ...] = ()
+    noise: float = Field(0.0, ge=0.0, description="std of noise on the preceding skills' actions")
+
+    @model_validator(mode="after")
+    def _chain_given(self) -> StartSpec:
+        if (self.type == "chain") != bool(self.chain):
+            raise ValueError("type: chain needs a non-empty chain:, and only it takes one")
+        return self
 
 
 class SkillSpec(FrozenModel):
@@ -77,10 +110,13 @@ class SkillSpec(FrozenModel):
 
     @model_validator(mode="after")
     def _bindings(self) -> SkillSpec:
-        try:
-            SKILLS.get(self.skill).check_bindings(self.bind, self.scene)
-        except SkillchainError as exc:
-            raise ValueError(f"bind: {exc}") from None
+        steps = [("bind", self.skill, self.bind)]
+        steps += [(f"start.chain[{i}].bind", c.skill, c.bind) for i, c in enumerate(self.start.chain)]
+        for where, skill, bind in steps:
+            try:
+                SKILLS.get(skill).check_bindings(bind, self.scene)
+            except (SkillchainError, ValueError) as exc:
+                raise ValueError(f"{where}: {exc}") from None
         return self
 
     def parsed_params(self) -> SkillParams:
@@ -110,12 +146,16 @@ def load_skill_spec(path: str | Path) -> SkillSpec:
         spec = SkillSpec.model_validate(data)
     except ValidationError as exc:
         raise SpecError(format_validation_error(exc, path, marks, SkillSpec)) from None
-    params_model = SKILLS.get(spec.skill).params_model
-    try:
-        params_model.model_validate(spec.params)
-    except ValidationError as exc:
-        msg = format_validation_error(exc, path, marks, params_model, prefix=("params",))
-        raise SpecError(msg) from None
+    sections: list[tuple[str, dict[str, Any], tuple[str | int, ...]]] = [
+        (spec.skill, spec.params, ("params",))
+    ]
+    sections += [(c.skill, c.params, ("start", "chain", i, "params")) for i, c in enumerate(spec.start.chain)]
+    for skill, params, prefix in sections:
+        params_model = SKILLS.get(skill).params_model
+        try:
+            params_model.model_validate(params)
+        except ValidationError as exc:
+            raise SpecError(format_validation_error(exc, path, marks, params_model, prefix=prefix)) from None
     return spec
 
 

@@ -1,0 +1,146 @@
+"""``grasp(object)``: close the fingers on the object so that it stays in the hand as it rises."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from pydantic import Field
+
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams
+
+Vec3 = tuple[float, float, float]
+_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
+
+
+class GraspParams(SkillParams):
+    """Parameters of ``grasp``.
+
+    Attributes:
+        grasp_offset: Where the grip site should close, relative to the object's centre (m).
+        lift: The object must rise this far (m) while both fingers touch it.
+        max_push: Horizontal displacement of the object (m) that counts as a failure.
+        max_tilt_deg: Tilt of the object's up axis that counts as a failure (knocked over).
+        min_opening: A finger opening below this without both fingers touching is a miss.
+        hover: Height above the grasp point at which the oracle travels horizontally (m).
+        xy_tolerance: Horizontal error under which the oracle descends (m).
+        success_bonus: Reward on success.
+        failure_penalty: Reward on failure (negative).
+    """
+
+    grasp_offset: Vec3 = (0.0, 0.0, 0.0)
+    lift: float = Field(0.02, gt=0.0)
+    max_push: float = Field(0.05, gt=0.0)
+    max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
+    min_opening: float = Field(0.004, ge=0.0)
+    hover: float = Field(0.04, ge=0.0)
+    xy_tolerance: float = Field(0.008, gt=0.0)
+    success_bonus: float = 10.0
+    failure_penalty: float = -10.0
+
+
+@SKILLS.register("grasp")
+class Grasp(Skill):
+    """Grasp the bound object from above and raise it by ``lift``.
+
+    Observation (object-relative, 12): grasp point − grip site (3), object half extents (3),
+    finger opening (1), left/right finger contact (2), object rise since the start (1), cosine
+    of the object's tilt (1), grip-site height above the table (1). Action (4): grip-site
+    displacement scaled by 5 cm, and the gripper command (−1 open … +1 close).
+    """
+
+    name = "grasp"
+    roles = ("object",)
+    params_model = GraspParams
+    obs_dim = 12
+    action_dim = 4
+
+    def __init__(
+        self, bindings: Mapping[str, str], params: GraspParams, max_steps: int, object_start: np.ndarray
+    ) -> None:
+        super().__init__(bindings, params, max_steps)
+        self.p: GraspParams = params
+        self.obj = bindings["object"]
+        self.object_start = object_start
+
+    @classmethod
+    def for_episode(
+        cls,
+        bindings: Mapping[str, str],
+        params: SkillParams,
+        max_steps: int,
+        state: WorldState,
+        rng: np.random.Generator,
+    ) -> Grasp:
+        assert isinstance(params, GraspParams)
+        return cls(bindings, params, max_steps, object_start=state.objects[bindings["object"]].pos.copy())
+
+    # -- geometry --------------------------------------------------------------------------
+
+    def grasp_point(self, state: WorldState) -> np.ndarray:
+        """Where the grip site should close (world frame; follows the object)."""
+        return state.objects[self.obj].pos + np.asarray(self.p.grasp_offset)
+
+    def _rise(self, state: WorldState) -> float:
+        return float(state.objects[self.obj].pos[2] - self.object_start[2])
+
+    def _tilt_cos(self, state: WorldState) -> float:
+        return float(state.up_axis(self.obj)[2])
+
+    # -- the option ------------------------------------------------------------------------
+
+    def can_start(self, state: WorldState) -> bool:
+        # Start with an open hand that is not already holding the object.
+        return self.obj in state.objects and state.gripper_opening > 0.02 and not state.pinched(self.obj)
+
+    def succeeded(self, state: WorldState) -> bool:
+        return state.pinched(self.obj) and self._rise(state) >= self.p.lift
+
+    def failed(self, state: WorldState) -> bool:
+        push = np.linalg.norm((state.objects[self.obj].pos - self.object_start)[:2])
+        tipped = self._tilt_cos(state) < np.cos(np.radians(self.p.max_tilt_deg))
+        missed = state.gripper_opening < self.p.min_opening and not state.pinched(self.obj)
+        return bool(push > self.p.max_push or tipped or missed)
+
+    def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
+        # Every shaping term is <= 0, so finishing always beats lingering.
+        d = state.distance(self.grasp_point(state), state.eef.pos)
+        pinched = state.pinched(self.obj)
+        terms = {
+            "approach": -float(np.tanh(10.0 * d)),
+            "pinch": 0.0 if pinched else -0.5,
+            "rise": -0.5 * (1.0 - float(np.clip(self._rise(state) / self.p.lift, 0.0, 1.0))),
+        }
+        if self.succeeded(state):
+            terms["success"] = self.p.success_bonus
+        elif self.failed(state):
+            terms["failure"] = self.p.failure_penalty
+        return sum(terms.values()), terms
+
+    def observe(self, state: WorldState) -> np.ndarray:
+        left, right = state.finger_contacts.get(self.obj, (False, False))
+        return np.concatenate(
+            [
+                self.grasp_point(state) - state.eef.pos,
+                state.extents[self.obj],
+                [state.gripper_opening, float(left), float(right), self._rise(state)],
+                [self._tilt_cos(state), state.eef.pos[2] - state.table_top[2]],
+            ]
+        ).astype(np.float32)
+
+    def oracle(self, state: WorldState) -> np.ndarray:
+        d = self.grasp_point(state) - state.eef.pos
+        if state.pinched(self.obj):
+            return np.array([0.0, 0.0, 1.0, CLOSE])  # holding: raise
+        if np.linalg.norm(d[:2]) > self.p.xy_tolerance:
+            # Align above the grasp point first, at hover height, so the fingers clear the object.
+            dz = d[2] + self.p.hover if np.linalg.norm(d[:2]) > 2 * self.p.xy_tolerance else 0.0
+            move = np.array([d[0], d[1], dz])
+            return np.concatenate([np.clip(move / _ACTION_SCALE, -1, 1), [OPEN]])
+        if d[2] < -0.01:
+            return np.concatenate([np.clip(d / _ACTION_SCALE, -1, 1), [OPEN]])  # descend
+        return np.concatenate([np.clip(d / _ACTION_SCALE, -1, 1), [CLOSE]])  # close
+
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        return np.clip(action, -1.0, 1.0)
