@@ -87,12 +87,15 @@ def eval_skill_cmd(
     video_episodes: Annotated[int, typer.Option(help="Episodes in the video.")] = 3,
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
     sim_timestep: Annotated[float | None, typer.Option(help="Override the scene's sim timestep.")] = None,
+    chain_start: Annotated[
+        bool, typer.Option("--chain-start", help="Start from the shipped predecessors' terminal states.")
+    ] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
     from skillchain.seeding import Stream, seeds
     from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import Policy, oracle_policy, run_episodes, sb3_policy
+    from skillchain.skills.evaluate import Policy, chain_start_env, oracle_policy, run_episodes, sb3_policy
     from skillchain.skills.library import LIBRARY, load_policy
     from skillchain.skills.spec import resolve_skill_spec
 
@@ -101,7 +104,8 @@ def eval_skill_cmd(
     if sim_timestep is not None:
         scene = spec.scene.model_copy(update={"sim_timestep": sim_timestep})
         env_spec = spec.model_copy(update={"scene": scene})
-    env = SkillEnv(env_spec, render=video is not None)
+    render = video is not None
+    env = chain_start_env(env_spec, render=render) if chain_start else SkillEnv(env_spec, render=render)
     act: Policy
     if policy == "oracle":
         act, name = oracle_policy, "oracle"

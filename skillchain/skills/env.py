@@ -24,6 +24,29 @@ from skillchain.skills.spec import SkillSpec
 _START_TRIES = 50
 
 
+def skill_spaces(skill_cls: type[Skill], goal_obs: bool = False) -> tuple[gym.Space[Any], gym.spaces.Box]:
+    """Observation and action spaces of a skill's env (Dict observations for HER)."""
+    action = gym.spaces.Box(-1.0, 1.0, shape=(skill_cls.action_dim,), dtype=np.float32)
+    if not goal_obs:
+        return gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.obs_dim,), dtype=np.float32), action
+    assert issubclass(skill_cls, GoalSkill)
+    g = gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.goal_dim,), dtype=np.float32)
+    obs = gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.goal_obs_dim,), dtype=np.float32)
+    return gym.spaces.Dict({"observation": obs, "achieved_goal": g, "desired_goal": g}), action
+
+
+def skill_observation(skill: Skill, state: WorldState, goal_obs: bool) -> Any:
+    """The observation a skill policy sees (a dict of goal parts for HER policies)."""
+    if not goal_obs:
+        return skill.observe(state)
+    assert isinstance(skill, GoalSkill)
+    return {
+        "observation": skill.observe_goal_free(state),
+        "achieved_goal": skill.achieved_goal(state),
+        "desired_goal": skill.desired_goal(state),
+    }
+
+
 class SkillEnv(gym.Env[Any, np.ndarray]):
     """Trains one skill.
 
@@ -63,17 +86,7 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         self._rng = np.random.default_rng()
         self.skill: Skill | None = None
         self._steps = 0
-        box = gym.spaces.Box(-10.0, 10.0, dtype=np.float32, shape=(self.skill_cls.obs_dim,))
-        if self.goal_obs:
-            assert issubclass(self.skill_cls, GoalSkill)
-            g = gym.spaces.Box(-10.0, 10.0, shape=(self.skill_cls.goal_dim,), dtype=np.float32)
-            obs_box = gym.spaces.Box(-10.0, 10.0, shape=(self.skill_cls.goal_obs_dim,), dtype=np.float32)
-            self.observation_space: gym.Space[Any] = gym.spaces.Dict(
-                {"observation": obs_box, "achieved_goal": g, "desired_goal": g}
-            )
-        else:
-            self.observation_space = box
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(self.skill_cls.action_dim,), dtype=np.float32)
+        self.observation_space, self.action_space = skill_spaces(self.skill_cls, self.goal_obs)
 
     # -- gymnasium API ---------------------------------------------------------------------
 
@@ -150,15 +163,7 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         return self.skill
 
     def _observe(self, state: WorldState) -> Any:
-        skill = self._require_skill()
-        if not self.goal_obs:
-            return skill.observe(state)
-        assert isinstance(skill, GoalSkill)
-        return {
-            "observation": skill.observe_goal_free(state),
-            "achieved_goal": skill.achieved_goal(state),
-            "desired_goal": skill.desired_goal(state),
-        }
+        return skill_observation(self._require_skill(), state, self.goal_obs)
 
     @property
     def state(self) -> WorldState:

@@ -13,6 +13,7 @@ from tqdm import tqdm
 
 from skillchain.eval.stats import wilson_interval
 from skillchain.skills.env import SkillEnv
+from skillchain.skills.spec import SkillSpec
 
 Policy = Callable[[Any, SkillEnv], np.ndarray]
 
@@ -31,6 +32,7 @@ class SkillEvalResult:
     mean_return: float
     seed: int
     failures: int = 0
+    predecessor_failures: int = 0
     sim_timestep: float = 0.0
     episode_success: list[bool] = field(default_factory=list)
 
@@ -92,6 +94,7 @@ def run_episodes(
     failures = 0
     lengths: list[int] = []
     returns: list[float] = []
+    chain_failures_before = env.chain_failures
     for i, s in enumerate(tqdm(seeds, desc=f"eval {env.skill_spec.skill}", disable=not progress)):
         obs, _ = env.reset(seed=s)
         record = video is not None and i < video_episodes
@@ -125,9 +128,30 @@ def run_episodes(
         mean_return=float(np.mean(returns)) if returns else 0.0,
         seed=seed,
         failures=failures,
+        predecessor_failures=env.chain_failures - chain_failures_before,
         sim_timestep=env.skill_spec.scene.sim_timestep,
         episode_success=outcomes,
     )
+
+
+def chain_start_env(spec: SkillSpec, *, render: bool = False) -> SkillEnv:
+    """A SkillEnv whose preceding chain is run by the library's policies, without noise.
+
+    Its episodes start from terminal states of the predecessor skills as they are shipped, which
+    is what the skill meets inside a task chain.
+
+    Raises:
+        SpecError: If the spec's start distribution has no chain.
+        CheckpointError: If a predecessor has no compatible shipped policy.
+    """
+    from skillchain.errors import SpecError
+    from skillchain.skills.library import library_actor
+
+    if spec.start.type != "chain":
+        raise SpecError(f"{spec.skill}: start.type is {spec.start.type!r}; chain-start needs a chain")
+    actors = [library_actor(step.skill) for step in spec.start.chain]
+    quiet = spec.model_copy(update={"start": spec.start.model_copy(update={"noise": 0.0})})
+    return SkillEnv(quiet, render=render, chain_actors=actors)
 
 
 def write_video(path: Path, frames: list[np.ndarray], fps: float) -> None:

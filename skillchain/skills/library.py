@@ -113,6 +113,25 @@ def load_policy(folder: Path, spec: SkillSpec, env: Any) -> tuple[Any, Card]:
     return model, card
 
 
+def library_actor(skill: str, library: Path = LIBRARY) -> Any:
+    """The shipped policy of ``skill`` as an :data:`Actor`, checked against ``skills/<skill>.yaml``.
+
+    Raises:
+        CheckpointError: If the policy is missing or does not match its spec.
+    """
+    from types import SimpleNamespace
+
+    from skillchain.skills.base import SKILLS
+    from skillchain.skills.env import skill_spaces
+    from skillchain.skills.runner import sb3_actor
+    from skillchain.skills.spec import resolve_skill_spec
+
+    spec, _ = resolve_skill_spec(skill)
+    obs, act = skill_spaces(SKILLS.get(skill), spec.train.her is not None)
+    model, _ = load_policy(library / skill, spec, SimpleNamespace(observation_space=obs, action_space=act))
+    return sb3_actor(model)
+
+
 def ship(run_dir: Path, name: str, library: Path = LIBRARY) -> Path:
     """Copies a finished run's ``policy.zip`` and ``card.json`` (and video) into the library."""
     if not (run_dir / POLICY_FILE).exists() or not (run_dir / CARD_FILE).exists():

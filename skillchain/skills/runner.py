@@ -23,9 +23,14 @@ def oracle_actor(skill: Skill, state: WorldState) -> np.ndarray:
 
 def sb3_actor(model: Any) -> Actor:
     """A trained SB3 policy as an actor (deterministic) on the skill's own observation."""
+    import gymnasium as gym
+
+    goal_obs = isinstance(model.observation_space, gym.spaces.Dict)
 
     def act(skill: Skill, state: WorldState) -> np.ndarray:
-        action, _ = model.predict(skill.observe(state), deterministic=True)
+        from skillchain.skills.env import skill_observation
+
+        action, _ = model.predict(skill_observation(skill, state, goal_obs), deterministic=True)
         return np.asarray(action, dtype=np.float64)
 
     return act

@@ -24,7 +24,7 @@ from skillchain.seeding import Stream
 from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress, WallClock
 from skillchain.skills.demos import add_demonstrations
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import SkillEvalResult, run_episodes, sb3_policy
+from skillchain.skills.evaluate import SkillEvalResult, chain_start_env, run_episodes, sb3_policy
 from skillchain.skills.library import CARD_FILE, POLICY_FILE, Card, HeldOut
 from skillchain.skills.pretrain import pretrain_from_demos
 from skillchain.skills.spec import SkillSpec, TrainSpec, load_skill_spec
@@ -247,6 +247,30 @@ def train_skill(
         video=run_dir / "video.mp4" if video else None,
         progress=progress,
     )
+    chain_start = None
+    if spec.start.type == "chain":
+        try:
+            cs_env = chain_start_env(spec)
+        except CheckpointError as exc:
+            print(f"no chain-start evaluation: {exc}", file=sys.stderr)
+        else:
+            cs = run_episodes(
+                cs_env,
+                sb3_policy(model),
+                seeding.seeds(Stream.HELD_OUT, t.seed, t.final_eval_episodes),
+                name="chain start",
+                seed=t.seed,
+                progress=progress,
+            )
+            cs_env.close()
+            chain_start = HeldOut(
+                episodes=cs.episodes,
+                successes=cs.successes,
+                success_rate=cs.success_rate,
+                ci95=cs.ci95,
+                seed=t.seed,
+                seed_stream="HELD_OUT, predecessors from skills/library",
+            )
     card = Card(
         skill=spec.skill,
         spec_path=str(spec_path),
@@ -265,6 +289,7 @@ def train_skill(
             ci95=held.ci95,
             seed=t.seed,
         ),
+        chain_start=chain_start,
         sim_timestep=spec.scene.sim_timestep,
         control_freq=spec.scene.control_freq,
         command=command,

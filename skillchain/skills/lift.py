@@ -1,0 +1,106 @@
+"""``lift(object)``: raise a held object until it is well above its support, still held."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from pydantic import Field
+
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
+
+_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
+
+
+class LiftParams(SkillParams):
+    """Parameters of ``lift``.
+
+    Attributes:
+        height: How far above its support (its resting height at the start of grasping, m)
+            the object must be.
+        lifted: How far the object is already up when lift starts (grasp raises it by this
+            much); the support is taken to be that far below the object's starting height.
+        success_bonus: Reward on success.
+        failure_penalty: Reward on dropping the object (negative).
+    """
+
+    height: float = Field(0.10, gt=0.0)
+    lifted: float = Field(0.02, ge=0.0)
+    success_bonus: float = 10.0
+    failure_penalty: float = -10.0
+
+
+@SKILLS.register("lift")
+class Lift(Skill):
+    """Raise the held object; the gripper stays closed.
+
+    Observation (object-relative, 11): object centre − grip site (3), object half extents (3),
+    finger opening (1), left/right finger contact (2), height still to go (1), grip-site height
+    above the table (1). Action (3): grip-site displacement scaled by 5 cm; gripper held closed.
+    """
+
+    name = "lift"
+    roles = ("object",)
+    params_model = LiftParams
+    obs_dim = 11
+    action_dim = 3
+
+    def __init__(
+        self, bindings: Mapping[str, str], params: LiftParams, max_steps: int, support_z: float
+    ) -> None:
+        super().__init__(bindings, params, max_steps)
+        self.p: LiftParams = params
+        self.obj = bindings["object"]
+        self.support_z = support_z
+
+    @classmethod
+    def for_episode(
+        cls,
+        bindings: Mapping[str, str],
+        params: SkillParams,
+        max_steps: int,
+        state: WorldState,
+        rng: np.random.Generator,
+    ) -> Lift:
+        assert isinstance(params, LiftParams)
+        support = float(state.objects[bindings["object"]].pos[2]) - params.lifted
+        return cls(bindings, params, max_steps, support_z=support)
+
+    def _to_go(self, state: WorldState) -> float:
+        return float(self.support_z + self.p.height - state.objects[self.obj].pos[2])
+
+    def can_start(self, state: WorldState) -> bool:
+        return state.pinched(self.obj)
+
+    def succeeded(self, state: WorldState) -> bool:
+        return state.pinched(self.obj) and self._to_go(state) <= 0.0
+
+    def failed(self, state: WorldState) -> bool:
+        return not state.pinched(self.obj)
+
+    def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
+        terms = {"height": -float(np.tanh(10.0 * max(0.0, self._to_go(state))))}
+        if self.succeeded(state):
+            terms["success"] = self.p.success_bonus
+        elif self.failed(state):
+            terms["failure"] = self.p.failure_penalty
+        return sum(terms.values()), terms
+
+    def observe(self, state: WorldState) -> np.ndarray:
+        left, right = state.finger_contacts.get(self.obj, (False, False))
+        return np.concatenate(
+            [
+                state.objects[self.obj].pos - state.eef.pos,
+                state.extents[self.obj],
+                [state.gripper_opening, float(left), float(right), self._to_go(state)],
+                [state.eef.pos[2] - state.table_top[2]],
+            ]
+        ).astype(np.float32)
+
+    def oracle(self, state: WorldState) -> np.ndarray:
+        up = np.clip((self._to_go(state) + 0.02) / _ACTION_SCALE, 0.3, 1.0)
+        return np.array([0.0, 0.0, up])
+
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])

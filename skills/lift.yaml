@@ -1,0 +1,46 @@
+# lift(object): raise the held object 10 cm above its support without dropping it.
+# Starts where grasp ends (reach → grasp, by their oracles in training).
+skill: lift
+bind:
+  object: cube
+params:
+  height: 0.10
+  lifted: 0.02
+max_steps: 40
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  robot_init_noise: 0.15
+  objects:
+    - name: cube
+      type: box
+      size: [0.02, 0.02, 0.02]
+      rgba: [0.85, 0.25, 0.2, 1.0]
+      placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+start:
+  type: chain
+  noise: 0.1
+  chain:
+    - skill: reach
+      bind: {target: cube}
+      params:
+        offset_low: [-0.01, -0.01, 0.04]
+        offset_high: [0.01, 0.01, 0.08]
+      max_steps: 50
+    - skill: grasp
+      bind: {object: cube}
+      max_steps: 60
+train:
+  timesteps: 15000
+  seed: 0
+  demos: 20
+  demo_noise: 0.2
+  bc_steps: 1000
+  sac:
+    gamma: 0.95
+    learning_starts: 0
+    net_arch: [256, 256]
+  eval_every: 2500
+  eval_episodes: 20
+  checkpoint_every: 2500
+  final_eval_episodes: 200
