@@ -1,0 +1,74 @@
+"""grasp and lift predicates, rewards and oracle branches on hand-made states."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skillchain.skills.grasp import Grasp, GraspParams
+from skillchain.skills.lift import Lift, LiftParams
+
+from .conftest import make_state
+
+CUBE = (0.0, 0.0, 0.82)
+
+
+def _state(eef, cube=CUBE, fingers=(False, False), opening=0.04):  # type: ignore[no-untyped-def]
+    s = make_state(eef=eef, objects={"cube": cube}, gripper=(opening / 2, -opening / 2))
+    object.__setattr__(s, "finger_contacts", {"cube": fingers})
+    object.__setattr__(s, "extents", {"cube": np.array([0.02, 0.02, 0.02])})
+    return s
+
+
+def _grasp() -> Grasp:
+    return Grasp({"object": "cube"}, GraspParams(), 60, object_start=np.array(CUBE))
+
+
+def test_grasp_success_needs_pinch_and_rise() -> None:
+    g = _grasp()
+    up = (CUBE[0], CUBE[1], CUBE[2] + 0.025)
+    assert g.succeeded(_state(eef=up, cube=up, fingers=(True, True)))
+    assert not g.succeeded(_state(eef=up, cube=up, fingers=(True, False)))
+    assert not g.succeeded(_state(eef=CUBE, fingers=(True, True)))
+
+
+def test_grasp_failures() -> None:
+    g = _grasp()
+    assert g.failed(_state(eef=CUBE, cube=(0.08, 0.0, 0.82)))  # pushed away
+    assert g.failed(_state(eef=CUBE, opening=0.001))  # closed on nothing
+    assert not g.failed(_state(eef=CUBE))
+
+
+def test_grasp_oracle_phases() -> None:
+    g = _grasp()
+    far = g.oracle(_state(eef=(0.1, 0.0, 0.9)))
+    assert far[0] < 0 and far[3] < 0  # move towards the object with the hand open
+    above = g.oracle(_state(eef=(0.0, 0.0, 0.88)))
+    assert above[2] < 0 and above[3] < 0  # descend, open
+    at = g.oracle(_state(eef=CUBE))
+    assert at[3] > 0  # close
+    held = g.oracle(_state(eef=CUBE, fingers=(True, True)))
+    assert held[2] > 0 and held[3] > 0  # raise while closed
+
+
+def test_grasp_reward_terms_nonpositive_until_success() -> None:
+    g = _grasp()
+    r, terms = g.reward(_state(eef=(0.1, 0.1, 1.0)))
+    assert r <= 0 and all(v <= 0 for v in terms.values())
+
+
+def test_grasp_initiation_needs_open_empty_hand() -> None:
+    g = _grasp()
+    assert g.can_start(_state(eef=(0.0, 0.0, 0.9)))
+    assert not g.can_start(_state(eef=CUBE, fingers=(True, True)))
+    assert not g.can_start(_state(eef=CUBE, opening=0.0))
+
+
+def test_lift_success_failure_and_oracle() -> None:
+    lift = Lift({"object": "cube"}, LiftParams(), 40, support_z=CUBE[2])
+    high = (0.0, 0.0, CUBE[2] + 0.11)
+    assert lift.succeeded(_state(eef=high, cube=high, fingers=(True, True)))
+    assert not lift.succeeded(_state(eef=high, cube=high, fingers=(False, True)))
+    assert lift.failed(_state(eef=CUBE, fingers=(False, False)))
+    low = _state(eef=CUBE, fingers=(True, True))
+    assert lift.can_start(low) and lift.oracle(low)[2] > 0
+    assert lift.to_controller(np.zeros(3))[3] == 1.0  # gripper stays closed

@@ -1,0 +1,60 @@
+"""Every registered skill: spec parses, env passes check_env, oracle solves it, policy loads.
+
+Parametrised over the registry, so a new skill is covered as soon as it is registered.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from skillchain.skills import SKILLS
+from skillchain.skills.env import SkillEnv
+from skillchain.skills.library import LIBRARY, load_policy
+from skillchain.skills.spec import load_skill_spec
+
+from .conftest import ROOT
+
+pytestmark = pytest.mark.mujoco
+NAMES = SKILLS.names()
+
+
+@pytest.fixture(scope="module", params=NAMES)
+def env(request: pytest.FixtureRequest) -> SkillEnv:
+    e = SkillEnv(load_skill_spec(ROOT / "skills" / f"{request.param}.yaml"))
+    yield e
+    e.close()
+
+
+def test_every_skill_has_a_spec() -> None:
+    missing = [n for n in NAMES if not (ROOT / "skills" / f"{n}.yaml").exists()]
+    assert not missing
+
+
+def test_check_env(env: SkillEnv) -> None:
+    check_env(env, skip_render_check=True)
+    assert env.observation_space.shape == (env.skill_cls.obs_dim,)
+
+
+def test_oracle_solves_five_seeds(env: SkillEnv) -> None:
+    wins = 0
+    for seed in range(5):
+        env.reset(seed=500 + seed)
+        for _ in range(env.skill_spec.max_steps):
+            _, _, terminated, truncated, info = env.step(env.oracle_action())
+            if terminated or truncated:
+                break
+        wins += bool(info["is_success"])
+    assert wins == 5
+
+
+def test_shipped_policy_loads_and_acts(env: SkillEnv) -> None:
+    folder = LIBRARY / env.skill_spec.skill
+    if not (folder / "policy.zip").exists():
+        pytest.skip(f"{env.skill_spec.skill} is not shipped yet")
+    model, card = load_policy(folder, env.skill_spec, env)
+    obs, _ = env.reset(seed=1)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.contains(np.asarray(action, dtype=np.float32))
+    assert card.held_out.episodes >= 200
