@@ -133,6 +133,34 @@ def eval_skill_cmd(
         out.print(f"wrote {video}")
 
 
+@app.command("bank")
+def bank_cmd(
+    skill: Annotated[str, typer.Argument(help="Skill whose predecessors' terminal states to collect.")],
+    episodes: Annotated[int, typer.Option(help="Number of start states.")] = 500,
+    seed: Annotated[int, typer.Option(help="Seed of the bank's episode stream.")] = 0,
+    policy: Annotated[
+        str, typer.Option(help="Run predecessors by 'library' policies or 'oracle'.")
+    ] = "library",
+    out_path: Annotated[Path | None, typer.Option("--out", help="Default skills/banks/<skill>.npz.")] = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Collect a start-state bank: terminal states of SKILL's preceding chain, as snapshots."""
+    from skillchain.skills.bank import StartBank, collect
+    from skillchain.skills.env import SkillEnv
+    from skillchain.skills.evaluate import chain_start_env
+    from skillchain.skills.spec import resolve_skill_spec
+
+    spec, _ = resolve_skill_spec(skill)
+    spec = spec.model_copy(update={"start": spec.start.model_copy(update={"bank": None, "type": "chain"})})
+    env = chain_start_env(spec) if policy == "library" else SkillEnv(spec)
+    snaps, failed = collect(env, episodes, seed, progress)
+    env.close()
+    chain = " → ".join(c.skill for c in spec.start.chain)
+    path = out_path or Path("skills/banks") / f"{spec.skill}.npz"
+    StartBank(tuple(snaps), spec.scene_hash(), f"{chain} by {policy}, seed {seed}").save(path)
+    out.print(f"wrote {len(snaps)} start states to {path} ({failed} predecessor runs failed on the way)")
+
+
 def _print_eval_table(res: object) -> None:
     from skillchain.skills.evaluate import SkillEvalResult
 

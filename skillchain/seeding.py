@@ -14,6 +14,7 @@ class Stream(IntEnum):
     DEMOS = 2
     VALIDATION = 3  # evaluation during training
     HELD_OUT = 4  # final evaluation, cards, eval-skill
+    BANK = 5  # start-state banks
 
 
 def seeds(stream: Stream, seed: int, n: int) -> list[int]:

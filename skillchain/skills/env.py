@@ -8,6 +8,7 @@ failure; ``reset(seed=...)`` seeds both our generator and robosuite's.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -17,6 +18,7 @@ from skillchain.errors import SimulationError
 from skillchain.sim.scene import Scene
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.bank import StartBank
 from skillchain.skills.base import SKILLS, GoalSkill, Skill
 from skillchain.skills.runner import Actor, oracle_actor, run_skill
 from skillchain.skills.spec import SkillSpec
@@ -76,6 +78,8 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         if len(self._chain_actors) != len(chain):
             raise SimulationError(f"{len(chain)} chain steps but {len(self._chain_actors)} actors")
         self.chain_failures = 0
+        start = spec.start
+        self.bank = StartBank.load(Path(start.bank), spec.scene_hash()) if start.bank else None
         self.skill_cls = SKILLS.get(spec.skill)
         self.params = spec.parsed_params()
         self.goal_obs = spec.train.her is not None if goal_obs is None else goal_obs
@@ -106,6 +110,8 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
             state = self.scene.reset(self._rng)
             if options and isinstance(options.get("snapshot"), Snapshot):
                 state = self.scene.restore(options["snapshot"])
+            elif self.bank is not None and self._rng.random() < self.skill_spec.start.bank_fraction:
+                state = self.scene.restore(self.bank.sample(self._rng))
             elif not self._run_chain(state):
                 self.chain_failures += 1
                 continue

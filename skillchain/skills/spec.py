@@ -77,16 +77,27 @@ class StartSpec(FrozenModel):
     ``scene``: the scene's own placement ranges and joint noise. ``chain``: from there, the
     ``chain`` of preceding skills is run to success (by their oracles in training, or by the
     library's policies for chain-start evaluation), and this skill starts where they end.
+    ``bank``: a ``bank_fraction`` of episodes start from a snapshot drawn from the start-state
+    bank ``bank`` (terminal states of the predecessors, made by ``skillchain bank``); the rest
+    start as ``chain`` would.
     """
 
-    type: Literal["scene", "chain"] = "scene"
+    type: Literal["scene", "chain", "bank"] = "scene"
     chain: tuple[ChainStepSpec, ...] = ()
     noise: float = Field(0.0, ge=0.0, description="std of noise on the preceding skills' actions")
+    bank: str | None = None
+    bank_fraction: float = Field(1.0, ge=0.0, le=1.0)
 
     @model_validator(mode="after")
-    def _chain_given(self) -> StartSpec:
-        if (self.type == "chain") != bool(self.chain):
-            raise ValueError("type: chain needs a non-empty chain:, and only it takes one")
+    def _consistent(self) -> StartSpec:
+        if self.type == "chain" and not self.chain:
+            raise ValueError("type: chain needs a non-empty chain:")
+        if self.type == "scene" and (self.chain or self.bank):
+            raise ValueError("type: scene takes neither chain: nor bank:")
+        if self.type == "bank" and not self.bank:
+            raise ValueError("type: bank needs bank: (a path made by 'skillchain bank SKILL')")
+        if self.type == "bank" and self.bank_fraction < 1.0 and not self.chain:
+            raise ValueError("bank_fraction < 1 needs a chain: for the other starts")
         return self
 
 
@@ -122,6 +133,10 @@ class SkillSpec(FrozenModel):
     def parsed_params(self) -> SkillParams:
         """The ``params`` mapping validated by the skill's own parameter model."""
         return SKILLS.get(self.skill).params_model.model_validate(self.params)
+
+    def scene_hash(self) -> str:
+        """Hash of the scene alone (start-state banks are tied to it)."""
+        return spec_hash(self.scene)
 
     def env_hash(self) -> str:
         """Hash of everything that defines the skill's env (not the training recipe).

@@ -1,0 +1,102 @@
+"""Start-state banks: physics snapshots of the terminal states of preceding skills.
+
+A bank lets a skill start where its predecessor really ends (T-STAR style) at the cost of a
+restore instead of a replay. Banks are ``.npz`` files: the stacked MuJoCo states, robosuite's
+step counters, and the controllers' array attributes as JSON.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from skillchain.errors import CheckpointError
+from skillchain.sim.snapshot import Snapshot
+
+
+@dataclass(frozen=True)
+class StartBank:
+    """A set of start states for one scene.
+
+    Attributes:
+        snapshots: The states.
+        scene_hash: Hash of the scene spec they were taken in (restoring into another scene
+            would be meaningless).
+        source: How they were made (skills, policies), for the record.
+    """
+
+    snapshots: tuple[Snapshot, ...]
+    scene_hash: str
+    source: str
+
+    def sample(self, rng: np.random.Generator) -> Snapshot:
+        """A uniformly drawn snapshot."""
+        return self.snapshots[int(rng.integers(len(self.snapshots)))]
+
+    def save(self, path: Path) -> None:
+        """Writes the bank as ``.npz`` (atomically)."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        controllers = [[{k: v.tolist() for k, v in c.items()} for c in s.controllers] for s in self.snapshots]
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez_compressed(
+            tmp,
+            physics=np.stack([s.physics for s in self.snapshots]),
+            env_timestep=np.array([s.env_timestep for s in self.snapshots]),
+            controllers=np.array(json.dumps(controllers)),
+            meta=np.array(json.dumps({"scene_hash": self.scene_hash, "source": self.source})),
+        )
+        tmp.replace(path)
+
+    @classmethod
+    def load(cls, path: Path, scene_hash: str | None = None) -> StartBank:
+        """Reads a bank, optionally checking that it belongs to the scene ``scene_hash``.
+
+        Raises:
+            CheckpointError: Missing, unreadable, or made for another scene.
+        """
+        try:
+            with np.load(path) as f:
+                physics, steps = f["physics"], f["env_timestep"]
+                controllers = json.loads(str(f["controllers"]))
+                meta = json.loads(str(f["meta"]))
+        except FileNotFoundError:
+            raise CheckpointError(f"no start bank at {path}; make one with: skillchain bank SKILL") from None
+        except (OSError, ValueError, KeyError) as exc:
+            raise CheckpointError(f"{path}: not a start bank ({exc})") from None
+        if scene_hash is not None and meta["scene_hash"] != scene_hash:
+            raise CheckpointError(
+                f"{path} was made in another scene (hash {meta['scene_hash']}, current {scene_hash}); "
+                "make it again with: skillchain bank SKILL"
+            )
+        snaps = tuple(
+            Snapshot(
+                physics=p,
+                controllers=tuple({k: np.asarray(v) for k, v in c.items()} for c in ctrl),
+                env_timestep=int(n),
+            )
+            for p, n, ctrl in zip(physics, steps, controllers, strict=True)
+        )
+        return cls(snaps, meta["scene_hash"], meta["source"])
+
+
+def collect(env: Any, episodes: int, seed: int, progress: bool = True) -> tuple[list[Snapshot], int]:
+    """Start states of ``env`` (a SkillEnv whose chain runs the predecessors), as snapshots.
+
+    Each reset runs the preceding chain; the state it ends in is snapshotted.
+
+    Returns:
+        The snapshots and how many predecessor runs failed on the way.
+    """
+    from skillchain.seeding import Stream, seeds
+
+    before = env.chain_failures
+    out = []
+    for s in tqdm(seeds(Stream.BANK, seed, episodes), desc="bank", disable=not progress):
+        env.reset(seed=s)
+        out.append(env.scene.snapshot())
+    return out, env.chain_failures - before
