@@ -1,23 +1,33 @@
 # grasp(object): close the fingers on the object and raise it 2 cm without it slipping.
+# One policy for boxes, cups and table legs: the object's shape, size and density are redrawn
+# every 10 episodes (a model rebuild).
 # Starts where reach ends: the grip site above the object (reach run by its oracle in training;
 # by the shipped reach policy for chain-start evaluation).
 skill: grasp
 bind:
   object: cube
 params:
-  grasp_offset: [0.0, 0.0, 0.0]
+  depth: 0.03          # close 3 cm below the top (or at the centre of a small object)
   lift: 0.02
+  xy_tolerance: 0.005  # oracle: align within 5 mm before descending
+  xy_gain: 2.0
 max_steps: 60
 scene:
   sim_timestep: 0.005
   control_freq: 20
   robot_init_noise: 0.15
+  resample_every: 10     # a new object shape every 10 episodes
   objects:
     - name: cube
       type: box
       size: [0.02, 0.02, 0.02]
       rgba: [0.85, 0.25, 0.2, 1.0]
       placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+      density_range: [200.0, 800.0]
+      variants:
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
 start:
   type: chain
   noise: 0.1
@@ -25,8 +35,9 @@ start:
     - skill: reach
       bind: {target: cube}
       params:
-        offset_low: [-0.01, -0.01, 0.04]
-        offset_high: [0.01, 0.01, 0.08]
+        relative_to: top
+        offset_low: [-0.01, -0.01, 0.02]
+        offset_high: [0.01, 0.01, 0.06]
       max_steps: 50
 train:
   timesteps: 60000

@@ -11,12 +11,18 @@ scene:
   sim_timestep: 0.005
   control_freq: 20
   robot_init_noise: 0.15
+  resample_every: 10     # a new object shape every 10 episodes
   objects:
     - name: cube
       type: box
       size: [0.02, 0.02, 0.02]
       rgba: [0.85, 0.25, 0.2, 1.0]
       placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+      density_range: [200.0, 800.0]
+      variants:
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
 start:
   type: chain
   noise: 0.1
@@ -24,11 +30,13 @@ start:
     - skill: reach
       bind: {target: cube}
       params:
-        offset_low: [-0.01, -0.01, 0.04]
-        offset_high: [0.01, 0.01, 0.08]
+        relative_to: top
+        offset_low: [-0.01, -0.01, 0.02]
+        offset_high: [0.01, 0.01, 0.06]
       max_steps: 50
     - skill: grasp
       bind: {object: cube}
+      params: {depth: 0.03, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
       max_steps: 60
 train:
   timesteps: 15000

@@ -7,6 +7,7 @@ controller steps, a :class:`WorldState` per step, snapshots and offscreen frames
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -66,11 +67,13 @@ def _scene_env_class() -> type:
         def __init__(self, scene_spec: SceneSpec, **kwargs: Any) -> None:
             self.scene_spec = scene_spec
             self.table_offset = np.array((0.0, 0.0, scene_spec.table.height))
-            self.object_models = [_object_model(o) for o in scene_spec.objects]
+            self.objects: list[ObjectSpec] = list(scene_spec.objects)
             super().__init__(robots=[scene_spec.robot], **kwargs)
 
         def _load_model(self) -> None:
             super()._load_model()
+            # Built from self.objects on every (hard) load, so a rebuild picks up new variants.
+            self.object_models = [_object_model(o) for o in self.objects]
             table = self.scene_spec.table
             xpos = self.robots[0].robot_model.base_xpos_offset["table"](table.size[0])
             self.robots[0].robot_model.set_base_xpos(xpos)
@@ -131,21 +134,27 @@ class Scene:
         for name in list(self.env._observables):
             self.env.modify_observable(name, "enabled", False)
         self.env.reset()
+        self._resets = 0
+        self._bind_model()
+        self._state: WorldState | None = None
+
+    def _bind_model(self) -> None:
+        """Caches ids and names of the compiled model (again after every rebuild)."""
         sim = self.env.sim
         robot = self.env.robots[0]
         self._eef_site = robot.eef_site_id["right"]
         self._gripper_qpos_idx = np.array(robot._ref_gripper_joint_pos_indexes["right"])
         self._object_body = {
             o.name: sim.model.body_name2id(m.root_body)
-            for o, m in zip(spec.objects, self.env.object_models, strict=True)
+            for o, m in zip(self.env.objects, self.env.object_models, strict=True)
         }
         self._object_joint = {
-            o.name: m.joints[0] for o, m in zip(spec.objects, self.env.object_models, strict=True)
+            o.name: m.joints[0] for o, m in zip(self.env.objects, self.env.object_models, strict=True)
         }
         self._arm_joints = list(robot.robot_joints)
         self._arm_qpos_idx = np.array(robot._ref_joint_pos_indexes)
-        self.table_top = np.array([0.0, 0.0, spec.table.height])
-        self._extents = {o.name: np.array(o.half_extents) for o in spec.objects}
+        self.table_top = np.array([0.0, 0.0, self.spec.table.height])
+        self._extents = {o.name: np.array(o.half_extents) for o in self.env.objects}
         geom_body = sim.model.geom_bodyid
         self._geom_body_id = np.asarray(geom_body)
         fingers = robot.gripper["right"].important_geoms
@@ -154,21 +163,48 @@ class Scene:
             for side in ("left_finger", "right_finger")
         )
         self._geom_body_name = [sim.model.body_id2name(int(b)) for b in geom_body]
-        self._state: WorldState | None = None
 
     # -- episode control -------------------------------------------------------------------
 
     def reset(self, rng: np.random.Generator) -> WorldState:
         """Resets robot and objects: joint noise and object placement both drawn from ``rng``."""
         self.env.rng = np.random.default_rng(rng.integers(2**63))
+        every = self.spec.resample_every
+        if (
+            every
+            and self._resets % every == 0
+            and any(o.variants or o.density_range for o in self.spec.objects)
+        ):
+            self._rebuild(rng)
+        self._resets += 1
         self.env.reset()
         self._place_objects(rng)
         self.env.sim.forward()
         return self._refresh()
 
+    def _rebuild(self, rng: np.random.Generator) -> None:
+        """Draws new object variants and recompiles the model (a robosuite hard reset)."""
+        self._rebuild_with([o.sample(rng) for o in self.spec.objects])
+
+    def _rebuild_with(self, objects: list[ObjectSpec]) -> None:
+        self.env.objects = objects
+        self.env.hard_reset = True
+        try:
+            self.env.reset()
+        finally:
+            self.env.hard_reset = False
+        for name in list(self.env._observables):
+            self.env.modify_observable(name, "enabled", False)
+        self._bind_model()
+
+    @property
+    def objects(self) -> list[ObjectSpec]:
+        """The objects as currently built (concrete variants)."""
+        return list(self.env.objects)
+
     def _place_objects(self, rng: np.random.Generator) -> None:
         placed: list[tuple[float, float, float]] = []  # x, y, radius
-        for obj in self.spec.objects:
+        for obj in self.env.objects:
             p = obj.placement
             for _ in range(_PLACEMENT_TRIES):
                 x, y = rng.uniform(*p.x), rng.uniform(*p.y)
@@ -206,11 +242,15 @@ class Scene:
     # -- snapshots -------------------------------------------------------------------------
 
     def snapshot(self) -> Snapshot:
-        """A restorable copy of the current physics and controller state."""
-        return snapshots.take(self.env)
+        """A restorable copy of the current physics and controller state (and object variants)."""
+        snap = snapshots.take(self.env)
+        objects = tuple(o.model_dump(mode="json") for o in self.env.objects)
+        return dataclasses.replace(snap, objects=objects)
 
     def restore(self, snap: Snapshot) -> WorldState:
-        """Restores ``snap`` and returns the state it holds."""
+        """Restores ``snap`` and returns the state it holds (rebuilding for other variants)."""
+        if snap.objects and list(snap.objects) != [o.model_dump(mode="json") for o in self.env.objects]:
+            self._rebuild_with([ObjectSpec.model_validate(o) for o in snap.objects])
         snapshots.restore(self.env, snap)
         return self._refresh()
 

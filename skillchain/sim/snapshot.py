@@ -21,11 +21,14 @@ class Snapshot:
         physics: ``mj_getState(..., mjSTATE_INTEGRATION)``.
         controllers: Array-valued attributes of every part controller (goals, filters).
         env_timestep: robosuite's control-step counter.
+        objects: The concrete objects (variants) the model was built with, as JSON-able dicts;
+            restoring into a model built otherwise rebuilds it first.
     """
 
     physics: np.ndarray
     controllers: tuple[dict[str, Any], ...]
     env_timestep: int
+    objects: tuple[dict[str, Any], ...] = ()
 
 
 def _part_controllers(env: Any) -> list[Any]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import Field, model_validator
 
 from skillchain.specio import FrozenModel
@@ -35,11 +36,33 @@ class PlacementSpec(FrozenModel):
         return self
 
 
+_SIZE_LEN = {"box": 3, "cylinder": 2, "ball": 1}
+
+
+class VariantSpec(FrozenModel):
+    """One shape an object may take when the scene is rebuilt: a type and a size range."""
+
+    type: Literal["box", "cylinder", "ball"]
+    size_low: tuple[float, ...]
+    size_high: tuple[float, ...]
+
+    @model_validator(mode="after")
+    def _sizes(self) -> VariantSpec:
+        want = _SIZE_LEN[self.type]
+        if len(self.size_low) != want or len(self.size_high) != want:
+            raise ValueError(f"a {self.type} variant takes {want} values in size_low and size_high")
+        if any(lo <= 0 or lo > hi for lo, hi in zip(self.size_low, self.size_high, strict=True)):
+            raise ValueError("variant sizes must satisfy 0 < size_low <= size_high")
+        return self
+
+
 class ObjectSpec(FrozenModel):
     """A primitive object resting on the table.
 
     ``size`` follows robosuite: box half-extents ``[x, y, z]``; cylinder ``[radius, half_height]``;
-    ball ``[radius]``.
+    ball ``[radius]``. With ``variants``, every rebuild of the scene (``resample_every``) draws
+    one variant uniformly and a size uniformly in its range (and a density in ``density_range``);
+    ``type``/``size`` are then the shape of the first build.
     """
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
@@ -48,10 +71,25 @@ class ObjectSpec(FrozenModel):
     rgba: tuple[float, float, float, float] = (0.8, 0.2, 0.2, 1.0)
     density: float = Field(500.0, gt=0.0)
     placement: PlacementSpec = PlacementSpec()
+    variants: tuple[VariantSpec, ...] = ()
+    density_range: Range | None = None
+
+    def sample(self, rng: np.random.Generator) -> ObjectSpec:
+        """A concrete object: a variant and size drawn from the ranges (itself if it has none)."""
+        if not self.variants and self.density_range is None:
+            return self
+        update: dict[str, object] = {"variants": (), "density_range": None}
+        if self.variants:
+            v = self.variants[int(rng.integers(len(self.variants)))]
+            update["type"] = v.type
+            update["size"] = tuple(float(x) for x in rng.uniform(v.size_low, v.size_high))
+        if self.density_range is not None:
+            update["density"] = float(rng.uniform(*self.density_range))
+        return self.model_copy(update=update)
 
     @model_validator(mode="after")
     def _size_matches_type(self) -> ObjectSpec:
-        want = {"box": 3, "cylinder": 2, "ball": 1}[self.type]
+        want = _SIZE_LEN[self.type]
         if len(self.size) != want or min(self.size) <= 0:
             raise ValueError(
                 f"object {self.name!r}: a {self.type} takes {want} positive size values, got "
@@ -89,6 +127,8 @@ class SceneSpec(FrozenModel):
     control_freq: Annotated[float, Field(gt=0.0)] = 20.0
     sim_timestep: Annotated[float, Field(gt=0.0, le=0.01)] = 0.002
     robot_init_noise: Annotated[float, Field(ge=0.0)] = 0.0
+    resample_every: Annotated[int, Field(ge=0)] = 0
+    """Rebuild the scene with freshly drawn object variants every this many resets (0: never)."""
     table: TableSpec = TableSpec()
     objects: tuple[ObjectSpec, ...] = ()
 

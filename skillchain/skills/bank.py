@@ -48,6 +48,7 @@ class StartBank:
             physics=np.stack([s.physics for s in self.snapshots]),
             env_timestep=np.array([s.env_timestep for s in self.snapshots]),
             controllers=np.array(json.dumps(controllers)),
+            objects=np.array(json.dumps([list(s.objects) for s in self.snapshots])),
             meta=np.array(json.dumps({"scene_hash": self.scene_hash, "source": self.source})),
         )
         tmp.replace(path)
@@ -63,6 +64,7 @@ class StartBank:
             with np.load(path) as f:
                 physics, steps = f["physics"], f["env_timestep"]
                 controllers = json.loads(str(f["controllers"]))
+                objects = json.loads(str(f["objects"]))
                 meta = json.loads(str(f["meta"]))
         except FileNotFoundError:
             raise CheckpointError(f"no start bank at {path}; make one with: skillchain bank SKILL") from None
@@ -78,8 +80,9 @@ class StartBank:
                 physics=p,
                 controllers=tuple({k: np.asarray(v) for k, v in c.items()} for c in ctrl),
                 env_timestep=int(n),
+                objects=tuple(objs),
             )
-            for p, n, ctrl in zip(physics, steps, controllers, strict=True)
+            for p, n, ctrl, objs in zip(physics, steps, controllers, objects, strict=True)
         )
         return cls(snaps, meta["scene_hash"], meta["source"])
 

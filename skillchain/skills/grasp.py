@@ -18,24 +18,29 @@ class GraspParams(SkillParams):
     """Parameters of ``grasp``.
 
     Attributes:
-        grasp_offset: Where the grip site should close, relative to the object's centre (m).
+        grasp_offset: Added to the grasp point (m).
+        depth: The grip site closes this far below the object's top, but never below its
+            centre (m): the centre of a small cube, near the top of a tall leg.
         lift: The object must rise this far (m) while both fingers touch it.
         max_push: Horizontal displacement of the object (m) that counts as a failure.
         max_tilt_deg: Tilt of the object's up axis that counts as a failure (knocked over).
         min_opening: A finger opening below this without both fingers touching is a miss.
         hover: Height above the grasp point at which the oracle travels horizontally (m).
         xy_tolerance: Horizontal error under which the oracle descends (m).
+        xy_gain: Gain of the oracle's horizontal corrections (1: the error in one step).
         success_bonus: Reward on success.
         failure_penalty: Reward on failure (negative).
     """
 
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
+    depth: float = Field(0.02, ge=0.0)
     lift: float = Field(0.02, gt=0.0)
     max_push: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
     min_opening: float = Field(0.004, ge=0.0)
     hover: float = Field(0.04, ge=0.0)
     xy_tolerance: float = Field(0.008, gt=0.0)
+    xy_gain: float = Field(1.0, gt=0.0)
     success_bonus: float = 10.0
     failure_penalty: float = -10.0
 
@@ -80,7 +85,8 @@ class Grasp(Skill):
 
     def grasp_point(self, state: WorldState) -> np.ndarray:
         """Where the grip site should close (world frame; follows the object)."""
-        return state.objects[self.obj].pos + np.asarray(self.p.grasp_offset)
+        up = max(0.0, float(state.extents[self.obj][2]) - self.p.depth)
+        return state.objects[self.obj].pos + np.array([0.0, 0.0, up]) + np.asarray(self.p.grasp_offset)
 
     def _rise(self, state: WorldState) -> float:
         return float(state.objects[self.obj].pos[2] - self.object_start[2])
@@ -133,14 +139,17 @@ class Grasp(Skill):
         d = self.grasp_point(state) - state.eef.pos
         if state.pinched(self.obj):
             return np.array([0.0, 0.0, 1.0, CLOSE])  # holding: raise
+        if any(state.finger_contacts.get(self.obj, (False, False))):
+            return np.array([0.0, 0.0, 0.0, CLOSE])  # one finger touches: keep still, finish closing
+        gain = np.array([self.p.xy_gain, self.p.xy_gain, 1.0]) / _ACTION_SCALE
         if np.linalg.norm(d[:2]) > self.p.xy_tolerance:
             # Align above the grasp point first, at hover height, so the fingers clear the object.
             dz = d[2] + self.p.hover if np.linalg.norm(d[:2]) > 2 * self.p.xy_tolerance else 0.0
             move = np.array([d[0], d[1], dz])
-            return np.concatenate([np.clip(move / _ACTION_SCALE, -1, 1), [OPEN]])
+            return np.concatenate([np.clip(move * gain, -1, 1), [OPEN]])
         if d[2] < -0.01:
-            return np.concatenate([np.clip(d / _ACTION_SCALE, -1, 1), [OPEN]])  # descend
-        return np.concatenate([np.clip(d / _ACTION_SCALE, -1, 1), [CLOSE]])  # close
+            return np.concatenate([np.clip(d * gain, -1, 1), [OPEN]])  # descend
+        return np.concatenate([np.clip(d * gain, -1, 1), [CLOSE]])  # close
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.clip(action, -1.0, 1.0)

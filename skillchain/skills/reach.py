@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -18,7 +19,8 @@ class ReachParams(SkillParams):
     """Parameters of ``reach``.
 
     Attributes:
-        offset_low: Lowest target offset from the object's centre (m), per axis.
+        offset_low: Lowest target offset from the object's reference point (m), per axis.
+        relative_to: The reference point: the object's ``center`` or the centre of its ``top``.
         offset_high: Highest target offset; each episode draws uniformly in between.
         tolerance: Success radius (m).
         max_displacement: The object moving farther than this (m) is a failure: reaching must
@@ -30,6 +32,7 @@ class ReachParams(SkillParams):
 
     offset_low: Vec3 = (0.0, 0.0, 0.0)
     offset_high: Vec3 = (0.0, 0.0, 0.0)
+    relative_to: Literal["center", "top"] = "center"
     tolerance: float = Field(0.02, gt=0.0)
     max_displacement: float = Field(0.03, gt=0.0)
     success_bonus: float = 10.0
@@ -91,7 +94,11 @@ class Reach(GoalSkill):
 
     def target(self, state: WorldState) -> np.ndarray:
         """The point to reach, in the world frame (moves with the object)."""
-        return state.objects[self.bindings["target"]].pos + self.offset
+        obj = self.bindings["target"]
+        point = state.objects[obj].pos + self.offset
+        if self.p.relative_to == "top":
+            point = point + np.array([0.0, 0.0, float(state.extents[obj][2])])
+        return point
 
     def _distance(self, state: WorldState) -> float:
         return state.distance(self.target(state), state.eef.pos)
