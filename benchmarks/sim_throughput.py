@@ -31,27 +31,45 @@ def _with_timestep(spec: SkillSpec, ts: float) -> SkillSpec:
     return spec.model_copy(update={"scene": spec.scene.model_copy(update={"sim_timestep": ts})})
 
 
-def _rate(step: Any, n: int, rng: np.random.Generator, dim: int) -> float:
-    actions = rng.uniform(-1, 1, (n, dim))
-    t = time.perf_counter()
-    for a in actions:
-        step(a)
-    return n / (time.perf_counter() - t)
-
-
-def _skill_env_rate(env: SkillEnv, n: int, rng: np.random.Generator) -> float:
-    """Steps/s of SkillEnv.step alone (resets excluded, as the raw envs never reset)."""
-    env.reset(seed=int(rng.integers(1 << 30)))
-    busy, done = 0.0, 0
-    while done < n:
-        a = rng.uniform(-1, 1, 3).astype(np.float32)
+def _lift_rate(lift: Any, n: int, episode: int, rng: np.random.Generator) -> float:
+    """Steps/s of stock robosuite Lift (random actions, a reset every ``episode`` steps, untimed)."""
+    busy = 0.0
+    for i, a in enumerate(rng.uniform(-1, 1, (n, 4))):
+        if i % episode == 0:
+            lift.reset()
         t = time.perf_counter()
-        _, _, term, trunc, _ = env.step(a)
+        lift.step(a)
         busy += time.perf_counter() - t
-        done += 1
-        if term or trunc:
-            env.reset(seed=int(rng.integers(1 << 30)))
     return n / busy
+
+
+def _paired_rates(env: SkillEnv, n: int, rng: np.random.Generator) -> tuple[float, float]:
+    """Steps/s of SkillEnv.step and of the same robosuite env stepped directly, on identical
+    trajectories: each episode starts from the same snapshot and replays the same actions, so
+    the physics work is equal and the difference is our overhead. Resets are not timed."""
+    busy_ours = busy_raw = 0.0
+    done = 0
+    while done < n:
+        env.reset(seed=int(rng.integers(1 << 30)))
+        snap = env.scene.snapshot()
+        actions = rng.uniform(-1, 1, (env.skill_spec.max_steps, 3)).astype(np.float32)
+        steps = 0
+        for a in actions:
+            t = time.perf_counter()
+            _, _, term, trunc, _ = env.step(a)
+            busy_ours += time.perf_counter() - t
+            steps += 1
+            if term or trunc:
+                break
+        env.scene.restore(snap)
+        raw = env.scene.env
+        for a in actions[:steps]:
+            ctrl = np.concatenate([a, [-1.0]])
+            t = time.perf_counter()
+            raw.step(ctrl)
+            busy_raw += time.perf_counter() - t
+        done += steps
+    return done / busy_ours, done / busy_raw
 
 
 def throughput(spec: SkillSpec, ts: float, steps: int, rounds: int) -> dict[str, float]:
@@ -72,15 +90,14 @@ def throughput(spec: SkillSpec, ts: float, steps: int, rounds: int) -> dict[str,
         control_freq=s.scene.control_freq,
         horizon=10**9,
     )
-    lift.reset()
     env = SkillEnv(s)
-    env.reset(seed=0)
     rng = np.random.default_rng(0)
     res: dict[str, list[float]] = {"robosuite_lift": [], "robosuite_scene": [], "skill_env": []}
     for _ in range(rounds):  # interleaved so drift in machine load hits all three alike
-        res["robosuite_lift"].append(_rate(lift.step, steps, rng, 4))
-        res["robosuite_scene"].append(_rate(env.scene.env.step, steps, rng, 4))
-        res["skill_env"].append(_skill_env_rate(env, steps, rng))
+        res["robosuite_lift"].append(_lift_rate(lift, steps, s.max_steps, rng))
+        ours, raw = _paired_rates(env, steps, rng)
+        res["skill_env"].append(ours)
+        res["robosuite_scene"].append(raw)
     lift.close()
     env.close()
     return {k: statistics.median(v) for k, v in res.items()}
@@ -149,8 +166,9 @@ def main() -> None:
     )
     table += (
         f"\nMedian of {args.rounds} interleaved rounds of {args.steps} steps; Panda, OSC_POSITION, "
-        "20 Hz. Overhead is SkillEnv vs the same robosuite env stepped directly; SkillEnv also "
-        "computes the WorldState, reward and observation.\n"
+        "20 Hz, random actions, resets untimed. Overhead: SkillEnv.step vs the same robosuite env's "
+        "step on identical trajectories (same start snapshot, same actions), so it is the cost of our "
+        "WorldState, reward, observation and bookkeeping. Lift: stock robosuite, for scale.\n"
     )
     write_results("sim_throughput", payload, table)
 

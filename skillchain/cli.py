@@ -166,17 +166,15 @@ def _print_eval_table(res: object) -> None:
 
     assert isinstance(res, SkillEvalResult)
     t = Table(title=f"{res.skill} — {res.policy}")
-    for col in ("episodes", "successes", "success", "95% CI", "failures", "mean length"):
+    cols = ["episodes", "successes", "success", "95% CI", "failures", "mean length"]
+    row = [str(res.episodes), str(res.successes), f"{res.success_rate:.1%}"]
+    row += [f"{res.ci95[0]:.1%}–{res.ci95[1]:.1%}", str(res.failures), f"{res.mean_length:.1f}"]
+    if res.predecessor_failures:
+        cols.append("predecessor failures")
+        row.append(str(res.predecessor_failures))
+    for col in cols:
         t.add_column(col, justify="right")
-    lo, hi = res.ci95
-    t.add_row(
-        str(res.episodes),
-        str(res.successes),
-        f"{res.success_rate:.1%}",
-        f"{lo:.1%}–{hi:.1%}",
-        str(res.failures),
-        f"{res.mean_length:.1f}",
-    )
+    t.add_row(*row)
     out.print(t)
 
 

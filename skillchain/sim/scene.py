@@ -141,6 +141,7 @@ class Scene:
     def _bind_model(self) -> None:
         """Caches ids and names of the compiled model (again after every rebuild)."""
         sim = self.env.sim
+        self._model = sim.model._model
         robot = self.env.robots[0]
         self._eef_site = robot.eef_site_id["right"]
         self._gripper_qpos_idx = np.array(robot._ref_gripper_joint_pos_indexes["right"])
@@ -158,10 +159,10 @@ class Scene:
         geom_body = sim.model.geom_bodyid
         self._geom_body_id = np.asarray(geom_body)
         fingers = robot.gripper["right"].important_geoms
-        self._finger_geoms = tuple(
-            np.array([sim.model.geom_name2id(g) for g in fingers[side]])
-            for side in ("left_finger", "right_finger")
-        )
+        # Per geom: 1 if it belongs to the left finger, 2 the right, 0 neither (fast lookups).
+        self._finger_side = np.zeros(sim.model.ngeom, dtype=np.int8)
+        for code, side in ((1, "left_finger"), (2, "right_finger")):
+            self._finger_side[[sim.model.geom_name2id(g) for g in fingers[side]]] = code
         self._geom_body_name = [sim.model.body_id2name(int(b)) for b in geom_body]
 
     # -- episode control -------------------------------------------------------------------
@@ -257,31 +258,26 @@ class Scene:
     # -- reading ---------------------------------------------------------------------------
 
     def _refresh(self) -> WorldState:
-        sim = self.env.sim
-        data = sim.data
+        data = self.env.sim.data._data  # raw MjData: robosuite's wrapper adds a lookup per access
         objects, object_vel = {}, {}
+        xpos, xquat, cvel = data.xpos, data.xquat, data.cvel
         for name, body in self._object_body.items():
-            objects[name] = Pose(pos=data.xpos[body].copy(), quat=data.xquat[body].copy())
-            object_vel[name] = data.cvel[body][3:].copy()
+            objects[name] = Pose(pos=xpos[body].copy(), quat=xquat[body].copy())
+            object_vel[name] = cvel[body, 3:].copy()
         contacts: frozenset[frozenset[str]] = frozenset()
         finger_contacts = dict.fromkeys(self._object_body, (False, False))
         if data.ncon:
-            con = data._data.contact
-            g1, g2 = con.geom1.copy(), con.geom2.copy()
+            geoms = data.contact.geom  # (ncon, 2)
+            bodies = self._geom_body_id[geoms]
             names = self._geom_body_name
             contacts = frozenset(
-                frozenset((names[a], names[b]))
-                for a, b in zip(g1.tolist(), g2.tolist(), strict=True)
-                if names[a] != names[b]
+                frozenset((names[a], names[b])) for a, b in geoms.tolist() if names[a] != names[b]
             )
-            b1, b2 = self._geom_body_id[g1], self._geom_body_id[g2]
-            touching = []
-            for geoms in self._finger_geoms:
-                f1, f2 = np.isin(g1, geoms), np.isin(g2, geoms)
-                touching.append(set(b2[f1].tolist()) | set(b1[f2].tolist()))
-            finger_contacts = {
-                name: (body in touching[0], body in touching[1]) for name, body in self._object_body.items()
-            }
+            side = self._finger_side[geoms]
+            # Bodies touched by each finger: the other column of rows where one column is a finger.
+            left = set(bodies[side[:, 0] == 1, 1].tolist()) | set(bodies[side[:, 1] == 1, 0].tolist())
+            right = set(bodies[side[:, 0] == 2, 1].tolist()) | set(bodies[side[:, 1] == 2, 0].tolist())
+            finger_contacts = {name: (b in left, b in right) for name, b in self._object_body.items()}
         xmat = data.site_xmat[self._eef_site]
         eef_quat = np.empty(4)
         mujoco.mju_mat2Quat(eef_quat, xmat)
@@ -303,7 +299,7 @@ class Scene:
     def _site_velocity(self) -> np.ndarray:
         vel = np.empty(6)
         mujoco.mj_objectVelocity(
-            self.env.sim.model._model,
+            self._model,
             self.env.sim.data._data,
             mujoco.mjtObj.mjOBJ_SITE,
             self._eef_site,
