@@ -167,15 +167,18 @@ class Scene:
 
     # -- episode control -------------------------------------------------------------------
 
-    def reset(self, rng: np.random.Generator) -> WorldState:
-        """Resets robot and objects: joint noise and object placement both drawn from ``rng``."""
+    def reset(self, rng: np.random.Generator, *, reseeded: bool = False) -> WorldState:
+        """Resets robot and objects: joint noise and object placement both drawn from ``rng``.
+
+        Args:
+            rng: Source of all randomness of the reset.
+            reseeded: ``rng`` was just seeded: object variants are redrawn now (a rebuild), so
+                that a seeded reset gives the same scene whatever came before it.
+        """
         self.env.rng = np.random.default_rng(rng.integers(2**63))
         every = self.spec.resample_every
-        if (
-            every
-            and self._resets % every == 0
-            and any(o.variants or o.density_range for o in self.spec.objects)
-        ):
+        varies = any(o.variants or o.density_range for o in self.spec.objects)
+        if varies and (reseeded or (every and self._resets % every == 0)):
             self._rebuild(rng)
         self._resets += 1
         self.env.reset()

@@ -106,8 +106,8 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         super().reset(seed=seed)
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        for _ in range(_START_TRIES):
-            state = self.scene.reset(self._rng)
+        for attempt in range(_START_TRIES):
+            state = self.scene.reset(self._rng, reseeded=seed is not None and attempt == 0)
             if options and isinstance(options.get("snapshot"), Snapshot):
                 state = self.scene.restore(options["snapshot"])
             elif self.bank is not None and self._rng.random() < self.skill_spec.start.bank_fraction:

@@ -1,0 +1,124 @@
+"""``carry(object, to)``: move a held object over a target, at a given clearance above it."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from pydantic import Field
+
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
+
+_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
+
+
+class CarryParams(SkillParams):
+    """Parameters of ``carry``.
+
+    Attributes:
+        clearance_low: Lowest clearance (m) of the object's bottom above the target's top.
+        clearance_high: Highest clearance; each episode draws one uniformly in between.
+        xy_tolerance: Horizontal distance (m) to the point above the target that counts as there.
+        z_tolerance: Vertical distance (m) to the carrying height that counts as there.
+        success_bonus: Reward on success.
+        failure_penalty: Reward on dropping the object (negative).
+    """
+
+    clearance_low: float = Field(0.05, ge=0.0)
+    clearance_high: float = Field(0.10, ge=0.0)
+    xy_tolerance: float = Field(0.03, gt=0.0)
+    z_tolerance: float = Field(0.03, gt=0.0)
+    success_bonus: float = 10.0
+    failure_penalty: float = -10.0
+
+
+def target_top(state: WorldState, obj: str) -> np.ndarray:
+    """The centre of the top face of object ``obj`` (upright)."""
+    return state.objects[obj].pos + np.array([0.0, 0.0, float(state.extents[obj][2])])
+
+
+@SKILLS.register("carry")
+class Carry(Skill):
+    """Carry the held object until its centre is over the target at the carrying height.
+
+    Observation (12): carry point − object centre (3), object centre − grip site (3), object
+    half extents (3), finger opening (1), left/right finger contact (2). Action (3): grip-site
+    displacement scaled by 5 cm; the gripper stays closed.
+    """
+
+    name = "carry"
+    roles = ("object", "to")
+    params_model = CarryParams
+    obs_dim = 12
+    action_dim = 3
+
+    def __init__(
+        self, bindings: Mapping[str, str], params: CarryParams, max_steps: int, clearance: float
+    ) -> None:
+        super().__init__(bindings, params, max_steps)
+        self.p: CarryParams = params
+        self.obj, self.to = bindings["object"], bindings["to"]
+        self.clearance = clearance
+
+    @classmethod
+    def for_episode(
+        cls,
+        bindings: Mapping[str, str],
+        params: SkillParams,
+        max_steps: int,
+        state: WorldState,
+        rng: np.random.Generator,
+    ) -> Carry:
+        assert isinstance(params, CarryParams)
+        return cls(
+            bindings, params, max_steps, float(rng.uniform(params.clearance_low, params.clearance_high))
+        )
+
+    def carry_point(self, state: WorldState) -> np.ndarray:
+        """Where the object's centre should be: over the target, its bottom ``clearance`` above."""
+        lift = self.clearance + float(state.extents[self.obj][2])
+        return target_top(state, self.to) + np.array([0.0, 0.0, lift])
+
+    def _error(self, state: WorldState) -> np.ndarray:
+        return self.carry_point(state) - state.objects[self.obj].pos
+
+    def can_start(self, state: WorldState) -> bool:
+        return state.pinched(self.obj)
+
+    def succeeded(self, state: WorldState) -> bool:
+        e = self._error(state)
+        near = np.linalg.norm(e[:2]) < self.p.xy_tolerance and abs(e[2]) < self.p.z_tolerance
+        return bool(near and state.pinched(self.obj))
+
+    def failed(self, state: WorldState) -> bool:
+        return not state.pinched(self.obj)
+
+    def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
+        terms = {"distance": -float(np.tanh(10.0 * np.linalg.norm(self._error(state))))}
+        if self.succeeded(state):
+            terms["success"] = self.p.success_bonus
+        elif self.failed(state):
+            terms["failure"] = self.p.failure_penalty
+        return sum(terms.values()), terms
+
+    def observe(self, state: WorldState) -> np.ndarray:
+        left, right = state.finger_contacts.get(self.obj, (False, False))
+        return np.concatenate(
+            [
+                self._error(state),
+                state.objects[self.obj].pos - state.eef.pos,
+                state.extents[self.obj],
+                [state.gripper_opening, float(left), float(right)],
+            ]
+        ).astype(np.float32)
+
+    def oracle(self, state: WorldState) -> np.ndarray:
+        e = self._error(state)
+        # Rise first when far, so the load clears whatever stands between.
+        if np.linalg.norm(e[:2]) > 0.05 and e[2] > 0.0:
+            e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
+        return np.clip(e / _ACTION_SCALE, -1.0, 1.0)
+
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])

@@ -1,0 +1,133 @@
+"""``place(object, on)``: lower a held object onto a target, release it, and leave it resting."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from pydantic import Field
+
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams
+from skillchain.skills.carry import target_top
+
+_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
+
+
+class PlaceParams(SkillParams):
+    """Parameters of ``place``.
+
+    Attributes:
+        xy_tolerance: Horizontal distance (m) of the object's centre from the target's centre
+            that still counts as on it.
+        rest_gap: The object's bottom may be at most this far (m) above the target's top.
+        release_height: The oracle opens the hand when the bottom is this close (m).
+        max_speed: Object speed (m/s) below which it counts as resting.
+        max_tilt_deg: Tilt beyond which the placed object counts as fallen over.
+        success_bonus: Reward on success.
+        failure_penalty: Reward on failure (negative).
+    """
+
+    xy_tolerance: float = Field(0.03, gt=0.0)
+    rest_gap: float = Field(0.01, gt=0.0)
+    release_height: float = Field(0.008, ge=0.0)
+    max_speed: float = Field(0.05, gt=0.0)
+    max_tilt_deg: float = Field(20.0, gt=0.0, le=90.0)
+    success_bonus: float = 10.0
+    failure_penalty: float = -10.0
+
+
+@SKILLS.register("place")
+class Place(Skill):
+    """Set the held object down on the target and let go.
+
+    Observation (13): target top − object bottom (3), object centre − grip site (3), object half
+    extents (3), finger opening (1), left/right finger contact (2), object speed (1). Action (4):
+    grip-site displacement scaled by 5 cm, and the gripper command.
+    """
+
+    name = "place"
+    roles = ("object", "on")
+    params_model = PlaceParams
+    obs_dim = 13
+    action_dim = 4
+
+    def __init__(self, bindings: Mapping[str, str], params: PlaceParams, max_steps: int) -> None:
+        super().__init__(bindings, params, max_steps)
+        self.p: PlaceParams = params
+        self.obj, self.on = bindings["object"], bindings["on"]
+
+    @classmethod
+    def for_episode(
+        cls,
+        bindings: Mapping[str, str],
+        params: SkillParams,
+        max_steps: int,
+        state: WorldState,
+        rng: np.random.Generator,
+    ) -> Place:
+        assert isinstance(params, PlaceParams)
+        return cls(bindings, params, max_steps)
+
+    def _gap(self, state: WorldState) -> np.ndarray:
+        """Target top centre − object bottom centre."""
+        bottom = state.objects[self.obj].pos - np.array([0.0, 0.0, float(state.extents[self.obj][2])])
+        return target_top(state, self.on) - bottom
+
+    def _tilted(self, state: WorldState) -> bool:
+        return bool(state.up_axis(self.obj)[2] < np.cos(np.radians(self.p.max_tilt_deg)))
+
+    def can_start(self, state: WorldState) -> bool:
+        return state.pinched(self.obj)
+
+    def succeeded(self, state: WorldState) -> bool:
+        g = self._gap(state)
+        on = np.linalg.norm(g[:2]) < self.p.xy_tolerance and -self.p.rest_gap <= g[2] <= 0.005
+        released = not any(state.finger_contacts.get(self.obj, (False, False)))
+        resting = float(np.linalg.norm(state.object_vel[self.obj])) < self.p.max_speed
+        return bool(on and released and resting and not self._tilted(state))
+
+    def failed(self, state: WorldState) -> bool:
+        g = self._gap(state)
+        released = not any(state.finger_contacts.get(self.obj, (False, False)))
+        missed = released and np.linalg.norm(g[:2]) > 2 * self.p.xy_tolerance
+        return bool(missed or (released and self._tilted(state)))
+
+    def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
+        g = self._gap(state)
+        released = not any(state.finger_contacts.get(self.obj, (False, False)))
+        terms = {
+            "distance": -float(np.tanh(10.0 * np.linalg.norm(g))),
+            "release": 0.0 if released else -0.5,
+        }
+        if self.succeeded(state):
+            terms["success"] = self.p.success_bonus
+        elif self.failed(state):
+            terms["failure"] = self.p.failure_penalty
+        return sum(terms.values()), terms
+
+    def observe(self, state: WorldState) -> np.ndarray:
+        left, right = state.finger_contacts.get(self.obj, (False, False))
+        return np.concatenate(
+            [
+                self._gap(state),
+                state.objects[self.obj].pos - state.eef.pos,
+                state.extents[self.obj],
+                [state.gripper_opening, float(left), float(right)],
+                [float(np.linalg.norm(state.object_vel[self.obj]))],
+            ]
+        ).astype(np.float32)
+
+    def oracle(self, state: WorldState) -> np.ndarray:
+        g = self._gap(state)
+        touching = any(state.finger_contacts.get(self.obj, (False, False)))
+        if touching and -g[2] > self.p.release_height:
+            # Lower onto the target (xy first when off), still holding.
+            move = np.array([g[0], g[1], g[2] if np.linalg.norm(g[:2]) < 0.01 else 0.0])
+            return np.concatenate([np.clip(2 * move / _ACTION_SCALE, -1, 1) * [1, 1, 0.5], [CLOSE]])
+        if touching:
+            return np.array([0.0, 0.0, 0.0, OPEN])  # let go
+        return np.array([0.0, 0.0, 0.3, OPEN])  # released: back off upwards
+
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        return np.clip(action, -1.0, 1.0)

@@ -1,0 +1,68 @@
+# place(object, on): lower the held object onto the target, let go, leave it resting upright.
+# Starts where carry ends.
+skill: place
+bind:
+  object: cube
+  on: pad
+params:
+  xy_tolerance: 0.03
+max_steps: 60
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  robot_init_noise: 0.15
+  resample_every: 10     # a new object shape every 10 episodes
+  objects:
+    - name: cube
+      type: box
+      size: [0.02, 0.02, 0.02]
+      rgba: [0.85, 0.25, 0.2, 1.0]
+      placement: {x: [-0.2, 0.2], y: [-0.25, -0.02], yaw: [0.0, 1.5708]}
+      density_range: [200.0, 800.0]
+      variants:
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
+    - name: pad
+      type: box
+      size: [0.05, 0.05, 0.005]
+      rgba: [0.2, 0.6, 0.3, 1.0]
+      density: 2000.0
+      placement: {x: [-0.2, 0.2], y: [0.08, 0.25]}
+start:
+  type: chain
+  noise: 0.1
+  chain:
+    - skill: reach
+      bind: {target: cube}
+      params:
+        relative_to: top
+        offset_low: [-0.01, -0.01, 0.02]
+        offset_high: [0.01, 0.01, 0.06]
+      max_steps: 50
+    - skill: grasp
+      bind: {object: cube}
+      params: {depth: 0.03, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+      max_steps: 60
+    - skill: lift
+      bind: {object: cube}
+      params: {height: 0.10, lifted: 0.02}
+      max_steps: 40
+    - skill: carry
+      bind: {object: cube, to: pad}
+      params: {clearance_low: 0.02, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
+      max_steps: 60
+train:
+  timesteps: 40000
+  seed: 0
+  demos: 30
+  demo_noise: 0.2
+  bc_steps: 2000
+  sac:
+    gamma: 0.95
+    learning_starts: 0
+    net_arch: [256, 256]
+  eval_every: 2500
+  eval_episodes: 20
+  checkpoint_every: 2500
+  final_eval_episodes: 200
