@@ -86,3 +86,26 @@ def test_reach_oracle_solves_95_percent_of_20_seeds(env: SkillEnv) -> None:
                 break
         wins += bool(info["is_success"])
     assert wins >= 19
+
+
+def test_seeded_reset_fixes_object_variant_whatever_came_before() -> None:
+    e = SkillEnv(load_skill_spec(ROOT / "skills" / "lift.yaml"))
+    a, _ = e.reset(seed=3)
+    first = e.scene.objects[0]
+    for s in (4, 5):
+        e.reset(seed=s)
+    b, _ = e.reset(seed=3)
+    assert e.scene.objects[0] == first
+    np.testing.assert_allclose(a, b, atol=1e-6)
+    e.close()
+
+
+def test_snapshot_restores_object_variant() -> None:
+    e = SkillEnv(load_skill_spec(ROOT / "skills" / "grasp.yaml"))
+    e.reset(seed=1)
+    snap, variant = e.scene.snapshot(), e.scene.objects[0]
+    e.reset(seed=2)
+    assert e.scene.objects[0] != variant
+    e.scene.restore(snap)
+    assert e.scene.objects[0] == variant
+    e.close()

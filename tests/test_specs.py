@@ -108,3 +108,23 @@ def test_env_hash_ignores_training_recipe(tmp_path: Path) -> None:
     data["params"]["tolerance"] = 0.05
     other = _write(tmp_path, yaml.safe_dump(data))
     assert load_skill_spec(other).env_hash() != base.env_hash()
+
+
+def test_yaml_on_is_a_key_not_a_boolean(tmp_path: Path) -> None:
+    spec = load_skill_spec(ROOT / "skills" / "place.yaml")
+    assert spec.bind == {"object": "cube", "on": "pad"}
+
+
+def test_chain_step_params_error_names_its_line(tmp_path: Path) -> None:
+    text = (ROOT / "skills" / "grasp.yaml").read_text().replace("relative_to: top", "relative_too: top")
+    p = _write(tmp_path, text)
+    with pytest.raises(SpecError) as exc:
+        load_skill_spec(p)
+    assert f":{_line_of(p, 'relative_too')}:" in str(exc.value)
+    assert "start.chain.0.params.relative_too" in str(exc.value)
+
+
+def test_start_chain_needs_steps(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "train:", "start:\n  type: chain\ntrain:")
+    with pytest.raises(SpecError, match="type: chain needs a non-empty chain"):
+        load_skill_spec(p)

@@ -1,0 +1,51 @@
+"""carry and place predicates and oracle branches on hand-made states."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skillchain.skills.carry import Carry, CarryParams
+from skillchain.skills.place import Place, PlaceParams
+
+from .conftest import make_state
+
+PAD = (0.1, 0.1, 0.805)
+
+
+def _state(cube, fingers=(True, True), vel=(0.0, 0.0, 0.0), eef=None):  # type: ignore[no-untyped-def]
+    s = make_state(eef=eef or (cube[0], cube[1], cube[2]), objects={"cube": cube, "pad": PAD})
+    object.__setattr__(s, "finger_contacts", {"cube": fingers, "pad": (False, False)})
+    object.__setattr__(
+        s, "extents", {"cube": np.array([0.02, 0.02, 0.02]), "pad": np.array([0.05, 0.05, 0.005])}
+    )
+    object.__setattr__(s, "object_vel", {"cube": np.array(vel), "pad": np.zeros(3)})
+    return s
+
+
+def test_carry_success_over_target_at_height() -> None:
+    c = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)
+    # pad top 0.81, clearance 0.05, half height 0.02 -> centre at 0.88
+    assert c.succeeded(_state((0.11, 0.1, 0.88)))
+    assert not c.succeeded(_state((0.16, 0.1, 0.88)))  # 6 cm off horizontally
+    assert not c.succeeded(_state((0.11, 0.1, 0.88), fingers=(True, False)))
+    assert c.failed(_state((0.0, 0.0, 0.9), fingers=(False, False)))
+    a = c.oracle(_state((0.0, 0.1, 0.88)))
+    assert a[0] > 0 and c.to_controller(a)[3] == 1.0
+
+
+def test_place_success_needs_release_rest_and_alignment() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    resting = (0.1, 0.1, 0.81 + 0.02)
+    assert p.succeeded(_state(resting, fingers=(False, False)))
+    assert not p.succeeded(_state(resting, fingers=(True, False)))  # still touching
+    assert not p.succeeded(_state(resting, fingers=(False, False), vel=(0.0, 0.0, -0.3)))  # falling
+    assert not p.succeeded(_state((0.1, 0.1, 0.9), fingers=(False, False)))  # in the air
+    assert p.failed(_state((0.3, 0.1, 0.83), fingers=(False, False)))  # dropped beside
+
+
+def test_place_oracle_lowers_then_releases() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    high = p.oracle(_state((0.1, 0.1, 0.9)))
+    assert high[2] < 0 and high[3] > 0  # lower, holding
+    low = p.oracle(_state((0.1, 0.1, 0.835)))
+    assert low[3] < 0  # open
