@@ -15,7 +15,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from skillchain.errors import SkillchainError
+from skillchain.errors import SkillchainError, SpecError
 
 app = typer.Typer(
     add_completion=False,
@@ -33,11 +33,7 @@ def _main(
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks of errors.")] = False,
 ) -> None:
     """Long-horizon robot manipulation by skill chaining."""
-    _State.debug = debug
-
-
-class _State:
-    debug = False  # set once per process by the --debug flag
+    # --debug is read by main() before the app runs (it decides how errors are shown).
 
 
 @app.command("train-skill")
@@ -90,6 +86,9 @@ def eval_skill_cmd(
     chain_start: Annotated[
         bool, typer.Option("--chain-start", help="Start from the shipped predecessors' terminal states.")
     ] = False,
+    record_chain_start: Annotated[
+        bool, typer.Option("--record-chain-start", help="Write the chain-start result into the card.")
+    ] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
@@ -126,6 +125,12 @@ def eval_skill_cmd(
     )
     env.close()
     _print_eval_table(res)
+    if record_chain_start:
+        if not (chain_start and policy == "library"):
+            raise SpecError("--record-chain-start needs --chain-start and the library policy")
+        from skillchain.skills.library import record_chain_start as record
+
+        out.print(f"recorded chain-start success in {record(spec.skill, res)}")
     if json_path is not None:
         res.to_json(json_path)
         out.print(f"wrote {json_path}")

@@ -8,6 +8,7 @@ controller steps, a :class:`WorldState` per step, snapshots and offscreen frames
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import Any
 
@@ -22,7 +23,6 @@ from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
 
 _PLACEMENT_TRIES = 200
-_SCENE_ENV_CLASS: type | None = None
 
 
 def _object_model(spec: ObjectSpec) -> Any:
@@ -47,16 +47,13 @@ def _controller_config(spec: SceneSpec) -> dict[str, Any]:
     return dict(config)
 
 
+@functools.cache
 def _scene_env_class() -> type:
-    """The robosuite ``ManipulationEnv`` subclass shared by all scenes (defined lazily).
+    """The robosuite ``ManipulationEnv`` subclass shared by all scenes (defined once, lazily).
 
     Defined on first use so importing skillchain does not import robosuite; robosuite's
     metaclass registers it under the name ``SkillchainScene``.
     """
-    global _SCENE_ENV_CLASS  # a class cache, not mutable state: it never changes once set
-    if _SCENE_ENV_CLASS is not None:
-        return _SCENE_ENV_CLASS
-
     from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
     from robosuite.models.arenas import TableArena
     from robosuite.models.tasks import ManipulationTask
@@ -95,7 +92,6 @@ def _scene_env_class() -> type:
         def _check_success(self) -> bool:
             return False
 
-    _SCENE_ENV_CLASS = SkillchainScene
     return SkillchainScene
 
 

@@ -132,6 +132,29 @@ def library_actor(skill: str, library: Path = LIBRARY) -> Any:
     return sb3_actor(model)
 
 
+def record_chain_start(skill: str, result: Any, library: Path = LIBRARY) -> Path:
+    """Writes a chain-start evaluation of the shipped ``skill`` into its card.
+
+    Args:
+        skill: The skill.
+        result: A :class:`~skillchain.skills.evaluate.SkillEvalResult` of the library policy
+            started from its shipped predecessors' terminal states.
+        library: The library folder.
+    """
+    folder = library / skill
+    card = read_card(folder)
+    held = HeldOut(
+        episodes=result.episodes,
+        successes=result.successes,
+        success_rate=result.success_rate,
+        ci95=result.ci95,
+        seed=result.seed,
+        seed_stream="HELD_OUT, predecessors from skills/library",
+    )
+    card.model_copy(update={"chain_start": held}).write(folder)
+    return folder / CARD_FILE
+
+
 def ship(run_dir: Path, name: str, library: Path = LIBRARY) -> Path:
     """Copies a finished run's ``policy.zip`` and ``card.json`` (and video) into the library."""
     if not (run_dir / POLICY_FILE).exists() or not (run_dir / CARD_FILE).exists():
