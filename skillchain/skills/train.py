@@ -173,11 +173,15 @@ def train_skill(
             )
         run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "eval.jsonl").unlink(missing_ok=True)
+        (run_dir / "commands.txt").unlink(missing_ok=True)
         (run_dir / CONFIG_FILE).write_text(
             f"# resolved from {spec_path}; env hash {spec.env_hash()}\n"
             + yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
         )
     t = spec.train
+    # Every invocation of the run (the first and each --resume) is recorded for the card.
+    with open(run_dir / "commands.txt", "a") as f:
+        f.write((command or "train_skill() from Python") + "\n")
 
     train_env = Monitor(SkillEnv(spec), filename=str(run_dir / "monitor"))
     eval_env = SkillEnv(spec)
@@ -292,7 +296,7 @@ def train_skill(
         chain_start=chain_start,
         sim_timestep=spec.scene.sim_timestep,
         control_freq=spec.scene.control_freq,
-        command=command,
+        command=" ; ".join((run_dir / "commands.txt").read_text().splitlines()),
         created=dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         versions=package_versions(),
     )
