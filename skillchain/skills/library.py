@@ -51,6 +51,7 @@ class Card(FrozenModel):
     sim_timestep: float
     control_freq: float
     command: str
+    run_dir: str | None = None
     created: str
     versions: dict[str, str]
 

@@ -297,6 +297,7 @@ def train_skill(
         sim_timestep=spec.scene.sim_timestep,
         control_freq=spec.scene.control_freq,
         command=" ; ".join((run_dir / "commands.txt").read_text().splitlines()),
+        run_dir=str(run_dir),
         created=dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         versions=package_versions(),
     )
