@@ -58,6 +58,7 @@ train:
   bc_steps: 2000
   sac:
     gamma: 0.95
+    ent_coef: auto_0.05   # start with little entropy bonus, so SAC keeps the BC warm start
     learning_starts: 0
     net_arch: [256, 256]
   eval_every: 2500

@@ -32,6 +32,18 @@ class HeldOut(FrozenModel):
     seed: int
     seed_stream: str = "HELD_OUT"
 
+    @classmethod
+    def from_result(cls, result: Any, stream: str = "HELD_OUT") -> HeldOut:
+        """From a :class:`~skillchain.skills.evaluate.SkillEvalResult`."""
+        return cls(
+            episodes=result.episodes,
+            successes=result.successes,
+            success_rate=result.success_rate,
+            ci95=result.ci95,
+            seed=result.seed,
+            seed_stream=stream,
+        )
+
 
 class Card(FrozenModel):
     """What a shipped policy is and how it was made."""
@@ -144,14 +156,7 @@ def record_chain_start(skill: str, result: Any, library: Path = LIBRARY) -> Path
     """
     folder = library / skill
     card = read_card(folder)
-    held = HeldOut(
-        episodes=result.episodes,
-        successes=result.successes,
-        success_rate=result.success_rate,
-        ci95=result.ci95,
-        seed=result.seed,
-        seed_stream="HELD_OUT, predecessors from skills/library",
-    )
+    held = HeldOut.from_result(result, "HELD_OUT, predecessors from skills/library")
     card.model_copy(update={"chain_start": held}).write(folder)
     return folder / CARD_FILE
 

@@ -25,7 +25,7 @@ from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress
 from skillchain.skills.demos import add_demonstrations
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.evaluate import SkillEvalResult, chain_start_env, run_episodes, sb3_policy
-from skillchain.skills.library import CARD_FILE, POLICY_FILE, Card, HeldOut
+from skillchain.skills.library import POLICY_FILE, Card, HeldOut
 from skillchain.skills.pretrain import pretrain_from_demos
 from skillchain.skills.spec import SkillSpec, TrainSpec, load_skill_spec
 from skillchain.versions import package_versions
@@ -123,6 +123,63 @@ def _load_checkpoint(run_dir: Path, env: Any, spec: SkillSpec) -> tuple[Any, che
     raise CheckpointError(f"no loadable checkpoint in {run_dir / 'checkpoints'}; start again with: {hint}")
 
 
+def _open_run(
+    spec: SkillSpec,
+    spec_path: Path,
+    run_dir: Path | None,
+    timesteps: int | None,
+    seed: int | None,
+    demos: int | None,
+    resume: bool,
+) -> tuple[SkillSpec, Path]:
+    """The run's resolved spec and folder: read back on resume, written on a fresh start."""
+    if resume:
+        if run_dir is None:
+            run_dir = default_run_dir(spec, seed if seed is not None else spec.train.seed)
+        if not (run_dir / CONFIG_FILE).exists():
+            raise CheckpointError(
+                f"--resume: {run_dir} holds no run; start it with: skillchain train-skill {spec.skill}"
+            )
+        spec = _resolve(load_skill_spec(run_dir / CONFIG_FILE), timesteps, None, None)
+    else:
+        spec = _resolve(spec, timesteps, seed, demos)
+        run_dir = run_dir or default_run_dir(spec, spec.train.seed)
+        if checkpoints.candidates(run_dir / "checkpoints") or (run_dir / POLICY_FILE).exists():
+            raise CheckpointError(
+                f"{run_dir} already holds a run; continue it with --resume or pick another --run-dir"
+            )
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "eval.jsonl").unlink(missing_ok=True)
+        (run_dir / "commands.txt").unlink(missing_ok=True)
+        (run_dir / CONFIG_FILE).write_text(
+            f"# resolved from {spec_path}; env hash {spec.env_hash()}\n"
+            + yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
+        )
+    return spec, run_dir
+
+
+def _chain_start(spec: SkillSpec, model: Any, progress: bool) -> HeldOut | None:
+    """Held-out success from the shipped predecessors' terminal states (None without them)."""
+    if not spec.start.chain:
+        return None
+    try:
+        env = chain_start_env(spec)
+    except CheckpointError as exc:
+        print(f"no chain-start evaluation: {exc}", file=sys.stderr)
+        return None
+    t = spec.train
+    res = run_episodes(
+        env,
+        sb3_policy(model),
+        seeding.seeds(Stream.HELD_OUT, t.seed, t.final_eval_episodes),
+        name="chain start",
+        seed=t.seed,
+        progress=progress,
+    )
+    env.close()
+    return HeldOut.from_result(res, "HELD_OUT, predecessors from skills/library")
+
+
 def train_skill(
     spec: SkillSpec,
     spec_path: Path,
@@ -156,28 +213,7 @@ def train_skill(
 
     torch.set_num_threads(1)  # faster than 2 threads for these small networks (measured)
     command = shlex.join(["skillchain", *sys.argv[1:]]) if sys.argv[0].endswith("skillchain") else ""
-    if resume:
-        if run_dir is None:
-            run_dir = default_run_dir(spec, seed if seed is not None else spec.train.seed)
-        if not (run_dir / CONFIG_FILE).exists():
-            raise CheckpointError(
-                f"--resume: {run_dir} holds no run; start it with: skillchain train-skill {spec.skill}"
-            )
-        spec = _resolve(load_skill_spec(run_dir / CONFIG_FILE), timesteps, None, None)
-    else:
-        spec = _resolve(spec, timesteps, seed, demos)
-        run_dir = run_dir or default_run_dir(spec, spec.train.seed)
-        if checkpoints.candidates(run_dir / "checkpoints") or (run_dir / POLICY_FILE).exists():
-            raise CheckpointError(
-                f"{run_dir} already holds a run; continue it with --resume or pick another --run-dir"
-            )
-        run_dir.mkdir(parents=True, exist_ok=True)
-        (run_dir / "eval.jsonl").unlink(missing_ok=True)
-        (run_dir / "commands.txt").unlink(missing_ok=True)
-        (run_dir / CONFIG_FILE).write_text(
-            f"# resolved from {spec_path}; env hash {spec.env_hash()}\n"
-            + yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
-        )
+    spec, run_dir = _open_run(spec, spec_path, run_dir, timesteps, seed, demos, resume)
     t = spec.train
     # Every invocation of the run (the first and each --resume) is recorded for the card.
     with open(run_dir / "commands.txt", "a") as f:
@@ -251,30 +287,7 @@ def train_skill(
         video=run_dir / "video.mp4" if video else None,
         progress=progress,
     )
-    chain_start = None
-    if spec.start.type == "chain":
-        try:
-            cs_env = chain_start_env(spec)
-        except CheckpointError as exc:
-            print(f"no chain-start evaluation: {exc}", file=sys.stderr)
-        else:
-            cs = run_episodes(
-                cs_env,
-                sb3_policy(model),
-                seeding.seeds(Stream.HELD_OUT, t.seed, t.final_eval_episodes),
-                name="chain start",
-                seed=t.seed,
-                progress=progress,
-            )
-            cs_env.close()
-            chain_start = HeldOut(
-                episodes=cs.episodes,
-                successes=cs.successes,
-                success_rate=cs.success_rate,
-                ci95=cs.ci95,
-                seed=t.seed,
-                seed_stream="HELD_OUT, predecessors from skills/library",
-            )
+    chain_start = _chain_start(spec, model, progress)
     card = Card(
         skill=spec.skill,
         spec_path=str(spec_path),
@@ -286,13 +299,7 @@ def train_skill(
         demo_transitions=int(demo_stats["transitions"]),
         wall_time_s=round(train_wall, 1),
         seed=t.seed,
-        held_out=HeldOut(
-            episodes=held.episodes,
-            successes=held.successes,
-            success_rate=held.success_rate,
-            ci95=held.ci95,
-            seed=t.seed,
-        ),
+        held_out=HeldOut.from_result(held),
         chain_start=chain_start,
         sim_timestep=spec.scene.sim_timestep,
         control_freq=spec.scene.control_freq,
@@ -302,7 +309,6 @@ def train_skill(
         versions=package_versions(),
     )
     card.write(run_dir)
-    assert (run_dir / CARD_FILE).exists()
     for env in (train_env, eval_env, held_out_env):
         env.close()
     return TrainOutcome(run_dir, int(model.num_timesteps), train_wall, held, card, resumed_from)
