@@ -58,6 +58,7 @@ train:
   demos: 30
   demo_noise: 0.2
   bc_steps: 2000
+  bc_weight: 1.0       # keep learning from the demos (Q-filtered BC, DemoSAC)
   sac:
     gamma: 0.95
     ent_coef: auto_0.05   # start with little entropy bonus, so SAC keeps the BC warm start

@@ -16,15 +16,15 @@ def _batch(obs: Any) -> Any:
 
 
 def add_demonstrations(
-    env: SkillEnv, replay_buffer: Any, episodes: int, noise: float, rng: np.random.Generator
+    env: SkillEnv, buffers: list[Any], episodes: int, noise: float, rng: np.random.Generator
 ) -> dict[str, float]:
-    """Runs the noisy oracle for ``episodes`` episodes and adds every transition to the buffer.
+    """Runs the noisy oracle for ``episodes`` episodes and adds every transition to the buffers.
 
     Time-limit ends are marked ``TimeLimit.truncated`` so SB3 still bootstraps through them.
 
     Args:
         env: A skill env (not the training env, so its episode stream is untouched).
-        replay_buffer: An SB3 ``ReplayBuffer`` or ``HerReplayBuffer`` with one env.
+        buffers: SB3 ``ReplayBuffer`` / ``HerReplayBuffer`` objects with one env each.
         episodes: Number of demonstration episodes.
         noise: Std of Gaussian noise added to the oracle's actions.
         rng: Source of the episode seeds and the action noise.
@@ -42,14 +42,15 @@ def add_demonstrations(
             action = np.clip(action, -1.0, 1.0).astype(np.float32)
             next_obs, reward, terminated, truncated, info = env.step(action)
             done = terminated or truncated
-            replay_buffer.add(
-                _batch(obs),
-                _batch(next_obs),
-                action[None],
-                np.array([reward], dtype=np.float32),
-                np.array([done]),
-                [{**info, "TimeLimit.truncated": truncated and not terminated}],
-            )
+            for buffer in buffers:
+                buffer.add(
+                    _batch(obs),
+                    _batch(next_obs),
+                    action[None],
+                    np.array([reward], dtype=np.float32),
+                    np.array([done]),
+                    [{**info, "TimeLimit.truncated": truncated and not terminated}],
+                )
             obs = next_obs
             transitions += 1
         successes += bool(info.get("is_success"))

@@ -38,11 +38,18 @@ class HERSpec(FrozenModel):
 class TrainSpec(FrozenModel):
     """How ``train-skill`` trains the skill."""
 
+    @model_validator(mode="after")
+    def _bc_needs_demos(self) -> TrainSpec:
+        if self.bc_weight > 0 and (self.demos == 0 or self.her is not None):
+            raise ValueError("bc_weight > 0 needs demos > 0 and no her (DemoSAC keeps flat demos)")
+        return self
+
     timesteps: int = Field(30_000, gt=0)
     seed: int = 0
     demos: int = Field(30, ge=0, description="oracle demonstration episodes put in the replay buffer")
     demo_noise: float = Field(0.3, ge=0.0, description="std of Gaussian noise on demo actions")
     bc_steps: int = Field(0, ge=0, description="BC actor + TD critic warm-start steps on the demos")
+    bc_weight: float = Field(0.0, ge=0.0, description="Q-filtered BC weight in SAC's actor loss (DemoSAC)")
     her: HERSpec | None = None
     sac: SACSpec = SACSpec()
     eval_every: int = Field(2_500, gt=0)

@@ -17,11 +17,13 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 
 from skillchain import checkpoints, seeding
 from skillchain.errors import CheckpointError
 from skillchain.seeding import Stream
 from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress, WallClock
+from skillchain.skills.demo_sac import DemoSAC
 from skillchain.skills.demos import add_demonstrations
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.evaluate import SkillEvalResult, chain_start_env, run_episodes, sb3_policy
@@ -74,7 +76,10 @@ def _make_model(spec: SkillSpec, env: Any, run_dir: Path) -> Any:
             "n_sampled_goal": t.her.n_sampled_goal,
             "goal_selection_strategy": t.her.goal_selection_strategy,
         }
-    return SAC(
+    if t.bc_weight > 0:
+        kwargs["bc_weight"] = t.bc_weight
+    cls = DemoSAC if t.bc_weight > 0 else SAC
+    return cls(
         "MultiInputPolicy" if t.her is not None else "MlpPolicy",
         env,
         learning_rate=t.sac.learning_rate,
@@ -113,10 +118,13 @@ def _load_checkpoint(run_dir: Path, env: Any, spec: SkillSpec) -> tuple[Any, che
         raise CheckpointError(
             f"--resume: no complete checkpoint in {run_dir / 'checkpoints'}; start with: {hint}"
         )
+    cls = DemoSAC if spec.train.bc_weight > 0 else SAC
     for ckpt in found:
         try:
-            model = SAC.load(ckpt.path / "model.zip", env=env, device="cpu")
+            model = cls.load(ckpt.path / "model.zip", env=env, device="cpu")
             model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
+            if isinstance(model, DemoSAC):
+                model.demo_buffer = load_from_pkl(ckpt.path / "demo_buffer.pkl")
             return model, ckpt
         except Exception as exc:  # a damaged zip or pickle: try the previous checkpoint
             log.warning("checkpoint %s is unusable (%s); trying an older one", ckpt.path, exc)
@@ -233,12 +241,11 @@ def train_skill(
     else:
         model = _make_model(spec, train_env, run_dir)
         clock = WallClock()
+        buffers = [model.replay_buffer]
+        if isinstance(model, DemoSAC):
+            buffers.append(model.make_demo_buffer(max(1, t.demos * spec.max_steps)))
         demo_stats = add_demonstrations(
-            eval_env,
-            model.replay_buffer,
-            t.demos,
-            t.demo_noise,
-            seeding.generator(Stream.DEMOS, t.seed),
+            eval_env, buffers, t.demos, t.demo_noise, seeding.generator(Stream.DEMOS, t.seed)
         )
         demo_stats |= pretrain_from_demos(model, t.bc_steps, t.sac.batch_size)
 
@@ -246,6 +253,8 @@ def train_skill(
         def write(folder: Path) -> None:
             model.save(folder / "model.zip")
             model.save_replay_buffer(folder / "replay_buffer.pkl")
+            if isinstance(model, DemoSAC):
+                save_to_pkl(folder / "demo_buffer.pkl", model.demo_buffer)
 
         state = {
             "wall_time_s": clock.total(),
@@ -294,7 +303,7 @@ def train_skill(
         spec_hash=spec.env_hash(),
         observation_space=repr(eval_env.observation_space),
         action_space=repr(eval_env.action_space),
-        algorithm="SAC+HER" if t.her else "SAC",
+        algorithm="SAC+HER" if t.her else ("SAC+Q-filtered BC" if t.bc_weight > 0 else "SAC"),
         env_steps=int(model.num_timesteps),
         demo_transitions=int(demo_stats["transitions"]),
         wall_time_s=round(train_wall, 1),
