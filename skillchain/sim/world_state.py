@@ -49,6 +49,10 @@ class WorldState:
     table_top: np.ndarray = field(default_factory=lambda: np.zeros(3))
     extents: dict[str, np.ndarray] = field(default_factory=dict)
 
+    def upright(self, obj: str, max_tilt_deg: float) -> bool:
+        """Whether object ``obj``'s own z axis is within ``max_tilt_deg`` of vertical."""
+        return bool(self.up_axis(obj)[2] >= np.cos(np.radians(max_tilt_deg)))
+
     def up_axis(self, obj: str) -> np.ndarray:
         """The object's own z axis in the world frame."""
         w, x, y, z = self.objects[obj].quat

@@ -21,6 +21,7 @@ class CarryParams(SkillParams):
         clearance_high: Highest clearance; each episode draws one uniformly in between.
         xy_tolerance: Horizontal distance (m) to the point above the target that counts as there.
         z_tolerance: Vertical distance (m) to the carrying height that counts as there.
+        max_tilt_deg: The object turning further than this in the hand is a failure.
         success_bonus: Reward on success.
         failure_penalty: Reward on dropping the object (negative).
     """
@@ -29,6 +30,7 @@ class CarryParams(SkillParams):
     clearance_high: float = Field(0.10, ge=0.0)
     xy_tolerance: float = Field(0.03, gt=0.0)
     z_tolerance: float = Field(0.03, gt=0.0)
+    max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
     success_bonus: float = 10.0
     failure_penalty: float = -10.0
 
@@ -84,7 +86,7 @@ class Carry(Skill):
         return self.carry_point(state) - state.objects[self.obj].pos
 
     def can_start(self, state: WorldState) -> bool:
-        return state.pinched(self.obj)
+        return state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg)
 
     def succeeded(self, state: WorldState) -> bool:
         e = self._error(state)
@@ -92,7 +94,7 @@ class Carry(Skill):
         return bool(near and state.pinched(self.obj))
 
     def failed(self, state: WorldState) -> bool:
-        return not state.pinched(self.obj)
+        return not (state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg))
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         terms = {"distance": -float(np.tanh(10.0 * np.linalg.norm(self._error(state))))}

@@ -105,7 +105,7 @@ class Grasp(Skill):
 
     def failed(self, state: WorldState) -> bool:
         push = np.linalg.norm((state.objects[self.obj].pos - self.object_start)[:2])
-        tipped = self._tilt_cos(state) < np.cos(np.radians(self.p.max_tilt_deg))
+        tipped = not state.upright(self.obj, self.p.max_tilt_deg)
         missed = state.gripper_opening < self.p.min_opening and not state.pinched(self.obj)
         return bool(push > self.p.max_push or tipped or missed)
 

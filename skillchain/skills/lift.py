@@ -21,12 +21,14 @@ class LiftParams(SkillParams):
             the object must be.
         lifted: How far the object is already up when lift starts (grasp raises it by this
             much); the support is taken to be that far below the object's starting height.
+        max_tilt_deg: The object turning further than this in the hand is a failure.
         success_bonus: Reward on success.
         failure_penalty: Reward on dropping the object (negative).
     """
 
     height: float = Field(0.10, gt=0.0)
     lifted: float = Field(0.02, ge=0.0)
+    max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
     success_bonus: float = 10.0
     failure_penalty: float = -10.0
 
@@ -71,13 +73,13 @@ class Lift(Skill):
         return float(self.support_z + self.p.height - state.objects[self.obj].pos[2])
 
     def can_start(self, state: WorldState) -> bool:
-        return state.pinched(self.obj)
+        return state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg)
 
     def succeeded(self, state: WorldState) -> bool:
         return state.pinched(self.obj) and self._to_go(state) <= 0.0
 
     def failed(self, state: WorldState) -> bool:
-        return not state.pinched(self.obj)
+        return not (state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg))
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         terms = {"height": -float(np.tanh(10.0 * max(0.0, self._to_go(state))))}

@@ -75,10 +75,10 @@ class Place(Skill):
         return target_top(state, self.on) - bottom
 
     def _tilted(self, state: WorldState) -> bool:
-        return bool(state.up_axis(self.obj)[2] < np.cos(np.radians(self.p.max_tilt_deg)))
+        return not state.upright(self.obj, self.p.max_tilt_deg)
 
     def can_start(self, state: WorldState) -> bool:
-        return state.pinched(self.obj)
+        return state.pinched(self.obj) and not self._tilted(state)
 
     def succeeded(self, state: WorldState) -> bool:
         g = self._gap(state)
