@@ -10,6 +10,11 @@ import logging
 import os
 
 
+def _only_errors(record: logging.LogRecord) -> bool:
+    """robosuite warns at every import about optional extras we do not use; keep errors only."""
+    return record.levelno >= logging.ERROR
+
+
 def configure(sim_timestep: float) -> None:
     """Sets robosuite's macros for the next model build.
 
@@ -18,10 +23,9 @@ def configure(sim_timestep: float) -> None:
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
     os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+    logging.getLogger("robosuite_logs").addFilter(_only_errors)  # before the import that warns
     import robosuite.macros as macros
 
     macros.SIMULATION_TIMESTEP = sim_timestep
     macros.CONSOLE_LOGGING_LEVEL = "WARNING"
     macros.IMAGE_CONVENTION = "opencv"  # rendered frames come out upright
-    # robosuite warns on every import that no private macro file exists; that is by design here.
-    logging.getLogger("robosuite_logs").setLevel(logging.ERROR)
