@@ -13,7 +13,7 @@ from skillchain.skills.library import list_cards
 
 README = Path("README.md")
 START, END = "<!-- results:start -->", "<!-- results:end -->"
-ORDER = ("sim_throughput", "reach_learning_curve", "skill_curves")
+ORDER = ("sim_throughput", "reach_learning_curve", "skill_curves", "oracles")
 
 
 def skills_table() -> str:

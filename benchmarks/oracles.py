@@ -1,0 +1,62 @@
+"""Success of every skill's scripted oracle on held-out episodes (the demonstrator's quality).
+
+Run: ``.venv/bin/python -m benchmarks.oracles [--episodes 200]``.
+Writes ``benchmarks/results/oracles.{json,md}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import asdict
+from pathlib import Path
+
+from benchmarks.common import md_table, write_results
+from skillchain.seeding import Stream, seeds
+from skillchain.skills import SKILLS
+from skillchain.skills.env import SkillEnv
+from skillchain.skills.evaluate import oracle_policy, run_episodes
+from skillchain.skills.spec import load_skill_spec
+
+
+def main() -> None:
+    """Evaluates each registered skill's oracle and writes the table."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--episodes", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    rows, results = [], []
+    for name in SKILLS.names():
+        env = SkillEnv(load_skill_spec(Path("skills") / f"{name}.yaml"))
+        res = run_episodes(
+            env,
+            oracle_policy,
+            seeds(Stream.HELD_OUT, args.seed, args.episodes),
+            name="oracle",
+            seed=args.seed,
+            progress=True,
+        )
+        env.close()
+        results.append({k: v for k, v in asdict(res).items() if k != "episode_success"})
+        lo, hi = res.ci95
+        rows.append(
+            [
+                f"`{name}`",
+                f"{res.success_rate:.1%}",
+                f"{lo:.1%}–{hi:.1%}",
+                res.episodes,
+                res.failures,
+                f"{res.mean_length:.1f}",
+            ]
+        )
+        print(rows[-1], flush=True)
+    table = "## Oracles (scripted controllers) on held-out episodes\n\n" + md_table(
+        ["skill", "success", "95% CI", "episodes", "failures", "mean length"], rows
+    )
+    table += (
+        f"\nHeld-out seed stream, seed {args.seed}; training start distributions (chains run by oracles).\n"
+    )
+    write_results("oracles", {"episodes": args.episodes, "seed": args.seed, "results": results}, table)
+
+
+if __name__ == "__main__":
+    main()
