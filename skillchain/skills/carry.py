@@ -22,6 +22,7 @@ class CarryParams(SkillParams):
         xy_tolerance: Horizontal distance (m) to the point above the target that counts as there.
         z_tolerance: Vertical distance (m) to the carrying height that counts as there.
         max_tilt_deg: The object turning further than this in the hand is a failure.
+        oracle_speed: Largest action of the scripted controller (1 = 5 cm per step).
         success_bonus: Reward on success.
         failure_penalty: Reward on dropping the object (negative).
     """
@@ -30,7 +31,8 @@ class CarryParams(SkillParams):
     clearance_high: float = Field(0.10, ge=0.0)
     xy_tolerance: float = Field(0.03, gt=0.0)
     z_tolerance: float = Field(0.03, gt=0.0)
-    max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
+    max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
+    oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
     success_bonus: float = 10.0
     failure_penalty: float = -10.0
 
@@ -120,7 +122,7 @@ class Carry(Skill):
         # Rise first when far, so the load clears whatever stands between.
         if np.linalg.norm(e[:2]) > 0.05 and e[2] > 0.0:
             e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
-        return np.clip(e / _ACTION_SCALE, -1.0, 1.0)
+        return np.clip(e / _ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])

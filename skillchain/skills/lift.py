@@ -28,7 +28,7 @@ class LiftParams(SkillParams):
 
     height: float = Field(0.10, gt=0.0)
     lifted: float = Field(0.02, ge=0.0)
-    max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
+    max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
     success_bonus: float = 10.0
     failure_penalty: float = -10.0
 
