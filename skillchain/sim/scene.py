@@ -153,13 +153,14 @@ class Scene:
         self.table_top = np.array([0.0, 0.0, self.spec.table.height])
         self._extents = {o.name: np.array(o.half_extents) for o in self.env.objects}
         geom_body = sim.model.geom_bodyid
-        self._geom_body_id = np.asarray(geom_body)
         fingers = robot.gripper["right"].important_geoms
         # Per geom: 1 if it belongs to the left finger, 2 the right, 0 neither (fast lookups).
         self._finger_side = np.zeros(sim.model.ngeom, dtype=np.int8)
         for code, side in ((1, "left_finger"), (2, "right_finger")):
             self._finger_side[[sim.model.geom_name2id(g) for g in fingers[side]]] = code
         self._geom_body_name = [sim.model.body_id2name(int(b)) for b in geom_body]
+        self._geom_body_list = [int(b) for b in geom_body]
+        self._finger_side_list = self._finger_side.tolist()
 
     # -- episode control -------------------------------------------------------------------
 
@@ -266,16 +267,17 @@ class Scene:
         contacts: frozenset[frozenset[str]] = frozenset()
         finger_contacts = dict.fromkeys(self._object_body, (False, False))
         if data.ncon:
-            geoms = data.contact.geom  # (ncon, 2)
-            bodies = self._geom_body_id[geoms]
-            names = self._geom_body_name
-            contacts = frozenset(
-                frozenset((names[a], names[b])) for a, b in geoms.tolist() if names[a] != names[b]
-            )
-            side = self._finger_side[geoms]
-            # Bodies touched by each finger: the other column of rows where one column is a finger.
-            left = set(bodies[side[:, 0] == 1, 1].tolist()) | set(bodies[side[:, 1] == 1, 0].tolist())
-            right = set(bodies[side[:, 0] == 2, 1].tolist()) | set(bodies[side[:, 1] == 2, 0].tolist())
+            # A plain loop: with the handful of contacts a step has, numpy calls cost more.
+            body, names, side = self._geom_body_list, self._geom_body_name, self._finger_side_list
+            pairs = set()
+            touched: tuple[set[int], set[int], set[int]] = (set(), set(), set())  # none, left, right
+            for a, b in data.contact.geom.tolist():
+                if names[a] != names[b]:
+                    pairs.add(frozenset((names[a], names[b])))
+                touched[side[a]].add(body[b])
+                touched[side[b]].add(body[a])
+            contacts = frozenset(pairs)
+            left, right = touched[1], touched[2]
             finger_contacts = {name: (b in left, b in right) for name, b in self._object_body.items()}
         xmat = data.site_xmat[self._eef_site]
         eef_quat = np.empty(4)
