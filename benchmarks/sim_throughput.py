@@ -43,32 +43,53 @@ def _lift_rate(lift: Any, n: int, episode: int, rng: np.random.Generator) -> flo
     return n / busy
 
 
+def _raw_steps(env: SkillEnv, snap: Any, actions: np.ndarray) -> list[float]:
+    """Per-step times of the robosuite env's own step, from ``snap`` with ``actions``."""
+    env.scene.restore(snap)
+    times = []
+    for a in actions:
+        ctrl = np.concatenate([a, [-1.0]])
+        t = time.perf_counter()
+        env.scene.env.step(ctrl)
+        times.append(time.perf_counter() - t)
+    return times
+
+
+def _our_steps(env: SkillEnv, snap: Any, actions: np.ndarray) -> tuple[float, int]:
+    """Time and count of SkillEnv steps from ``snap`` with ``actions`` (until it terminates)."""
+    env.reset(options={"snapshot": snap})
+    busy, steps = 0.0, 0
+    for a in actions:
+        t = time.perf_counter()
+        _, _, term, trunc, _ = env.step(a)
+        busy += time.perf_counter() - t
+        steps += 1
+        if term or trunc:
+            break
+    return busy, steps
+
+
 def _paired_rates(env: SkillEnv, n: int, rng: np.random.Generator) -> tuple[float, float]:
     """Steps/s of SkillEnv.step and of the same robosuite env stepped directly, on identical
     trajectories: each episode starts from the same snapshot and replays the same actions, so
-    the physics work is equal and the difference is our overhead. Resets are not timed."""
+    the physics work is equal and the difference is our overhead. Which of the two runs first
+    alternates per episode, so cache warmth favours neither. Resets are not timed."""
     busy_ours = busy_raw = 0.0
-    done = 0
+    done = episode = 0
     while done < n:
         env.reset(seed=int(rng.integers(1 << 30)))
         snap = env.scene.snapshot()
         actions = rng.uniform(-1, 1, (env.skill_spec.max_steps, 3)).astype(np.float32)
-        steps = 0
-        for a in actions:
-            t = time.perf_counter()
-            _, _, term, trunc, _ = env.step(a)
-            busy_ours += time.perf_counter() - t
-            steps += 1
-            if term or trunc:
-                break
-        env.scene.restore(snap)
-        raw = env.scene.env
-        for a in actions[:steps]:
-            ctrl = np.concatenate([a, [-1.0]])
-            t = time.perf_counter()
-            raw.step(ctrl)
-            busy_raw += time.perf_counter() - t
+        if episode % 2:
+            raw = _raw_steps(env, snap, actions)
+            ours, steps = _our_steps(env, snap, actions)
+        else:
+            ours, steps = _our_steps(env, snap, actions)
+            raw = _raw_steps(env, snap, actions)
+        busy_ours += ours
+        busy_raw += sum(raw[:steps])  # the same steps of the same trajectory
         done += steps
+        episode += 1
     return done / busy_ours, done / busy_raw
 
 
@@ -167,7 +188,8 @@ def main() -> None:
     table += (
         f"\nMedian of {args.rounds} interleaved rounds of {args.steps} steps; Panda, OSC_POSITION, "
         "20 Hz, random actions, resets untimed. Overhead: SkillEnv.step vs the same robosuite env's "
-        "step on identical trajectories (same start snapshot, same actions), so it is the cost of our "
+        "step on identical trajectories (same start snapshot, same actions, which runs first alternating), "
+        "so it is the cost of our "
         "WorldState, reward, observation and bookkeeping. Lift: stock robosuite, for scale.\n"
     )
     write_results("sim_throughput", payload, table)

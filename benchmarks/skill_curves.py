@@ -12,11 +12,14 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common import RESULTS, md_table, write_results
-from skillchain.skills.library import list_cards
+from skillchain.skills.library import LIBRARY, list_cards
 
 
 def _load(run: Path) -> dict[str, Any]:
     card = json.loads((run / "card.json").read_text())
+    shipped = LIBRARY / card["skill"] / "card.json"
+    if shipped.exists():  # the library card also holds results recorded after shipping
+        card = json.loads(shipped.read_text())
     curve = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines() if ln]
     return {"skill": card["skill"], "run": str(run), "curve": curve, "card": card}
 
