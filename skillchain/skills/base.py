@@ -22,7 +22,15 @@ OPEN, CLOSE = -1.0, 1.0  # gripper commands of robosuite's GRIP controller
 
 
 class SkillParams(FrozenModel):
-    """Base of every skill's parameter model (validated from the spec's ``params:``)."""
+    """Base of every skill's parameter model (validated from the spec's ``params:``).
+
+    Attributes:
+        success_bonus: Reward on the step that succeeds.
+        failure_penalty: Reward on the step that fails (negative).
+    """
+
+    success_bonus: float = 10.0
+    failure_penalty: float = -10.0
 
 
 class Skill(ABC):
@@ -103,6 +111,14 @@ class Skill(ABC):
     @abstractmethod
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         """Maps a policy action to the robot controller's ``[dx, dy, dz, gripper]``."""
+
+    def with_outcome(self, state: WorldState, terms: dict[str, float]) -> tuple[float, dict[str, float]]:
+        """Adds the success bonus or the failure penalty to shaping ``terms``; returns the sum."""
+        if self.succeeded(state):
+            terms["success"] = self.params.success_bonus
+        elif self.failed(state):
+            terms["failure"] = self.params.failure_penalty
+        return sum(terms.values()), terms
 
     def describe(self) -> dict[str, Any]:
         """Per-episode facts worth logging (bindings and sampled parameters)."""

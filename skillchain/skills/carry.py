@@ -23,8 +23,6 @@ class CarryParams(SkillParams):
         z_tolerance: Vertical distance (m) to the carrying height that counts as there.
         max_tilt_deg: The object turning further than this in the hand is a failure.
         oracle_speed: Largest action of the scripted controller (1 = 5 cm per step).
-        success_bonus: Reward on success.
-        failure_penalty: Reward on dropping the object (negative).
     """
 
     clearance_low: float = Field(0.05, ge=0.0)
@@ -33,8 +31,6 @@ class CarryParams(SkillParams):
     z_tolerance: float = Field(0.03, gt=0.0)
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
-    success_bonus: float = 10.0
-    failure_penalty: float = -10.0
 
 
 def target_top(state: WorldState, obj: str) -> np.ndarray:
@@ -100,11 +96,7 @@ class Carry(Skill):
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         terms = {"distance": -float(np.tanh(10.0 * np.linalg.norm(self._error(state))))}
-        if self.succeeded(state):
-            terms["success"] = self.p.success_bonus
-        elif self.failed(state):
-            terms["failure"] = self.p.failure_penalty
-        return sum(terms.values()), terms
+        return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
         left, right = state.finger_contacts.get(self.obj, (False, False))

@@ -28,8 +28,6 @@ class GraspParams(SkillParams):
         hover: Height above the grasp point at which the oracle travels horizontally (m).
         xy_tolerance: Horizontal error under which the oracle descends (m).
         xy_gain: Gain of the oracle's horizontal corrections (1: the error in one step).
-        success_bonus: Reward on success.
-        failure_penalty: Reward on failure (negative).
     """
 
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
@@ -41,8 +39,6 @@ class GraspParams(SkillParams):
     hover: float = Field(0.04, ge=0.0)
     xy_tolerance: float = Field(0.008, gt=0.0)
     xy_gain: float = Field(1.0, gt=0.0)
-    success_bonus: float = 10.0
-    failure_penalty: float = -10.0
 
 
 @SKILLS.register("grasp")
@@ -118,11 +114,7 @@ class Grasp(Skill):
             "pinch": 0.0 if pinched else -0.5,
             "rise": -0.5 * (1.0 - float(np.clip(self._rise(state) / self.p.lift, 0.0, 1.0))),
         }
-        if self.succeeded(state):
-            terms["success"] = self.p.success_bonus
-        elif self.failed(state):
-            terms["failure"] = self.p.failure_penalty
-        return sum(terms.values()), terms
+        return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
         left, right = state.finger_contacts.get(self.obj, (False, False))

@@ -22,15 +22,11 @@ class LiftParams(SkillParams):
         lifted: How far the object is already up when lift starts (grasp raises it by this
             much); the support is taken to be that far below the object's starting height.
         max_tilt_deg: The object turning further than this in the hand is a failure.
-        success_bonus: Reward on success.
-        failure_penalty: Reward on dropping the object (negative).
     """
 
     height: float = Field(0.10, gt=0.0)
     lifted: float = Field(0.02, ge=0.0)
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
-    success_bonus: float = 10.0
-    failure_penalty: float = -10.0
 
 
 @SKILLS.register("lift")
@@ -83,11 +79,7 @@ class Lift(Skill):
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         terms = {"height": -float(np.tanh(10.0 * max(0.0, self._to_go(state))))}
-        if self.succeeded(state):
-            terms["success"] = self.p.success_bonus
-        elif self.failed(state):
-            terms["failure"] = self.p.failure_penalty
-        return sum(terms.values()), terms
+        return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
         left, right = state.finger_contacts.get(self.obj, (False, False))

@@ -24,8 +24,6 @@ class PlaceParams(SkillParams):
         release_height: The oracle opens the hand when the bottom is this close (m).
         max_speed: Object speed (m/s) below which it counts as resting.
         max_tilt_deg: Tilt beyond which the placed object counts as fallen over.
-        success_bonus: Reward on success.
-        failure_penalty: Reward on failure (negative).
     """
 
     xy_tolerance: float = Field(0.03, gt=0.0)
@@ -33,8 +31,6 @@ class PlaceParams(SkillParams):
     release_height: float = Field(0.008, ge=0.0)
     max_speed: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(20.0, gt=0.0, le=90.0)
-    success_bonus: float = 10.0
-    failure_penalty: float = -10.0
 
 
 @SKILLS.register("place")
@@ -100,11 +96,7 @@ class Place(Skill):
             "distance": -float(np.tanh(10.0 * np.linalg.norm(g))),
             "release": 0.0 if released else -0.5,
         }
-        if self.succeeded(state):
-            terms["success"] = self.p.success_bonus
-        elif self.failed(state):
-            terms["failure"] = self.p.failure_penalty
-        return sum(terms.values()), terms
+        return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
         left, right = state.finger_contacts.get(self.obj, (False, False))

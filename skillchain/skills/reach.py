@@ -25,8 +25,6 @@ class ReachParams(SkillParams):
         tolerance: Success radius (m).
         max_displacement: The object moving farther than this (m) is a failure: reaching must
             not disturb the scene.
-        success_bonus: Reward on success.
-        failure_penalty: Reward on failure (negative).
         oracle_gain: Proportional gain of the scripted controller.
     """
 
@@ -35,8 +33,6 @@ class ReachParams(SkillParams):
     relative_to: Literal["center", "top"] = "center"
     tolerance: float = Field(0.02, gt=0.0)
     max_displacement: float = Field(0.03, gt=0.0)
-    success_bonus: float = 10.0
-    failure_penalty: float = -10.0
     oracle_gain: float = Field(1.0, gt=0.0)
 
     @model_validator(mode="after")
@@ -118,11 +114,7 @@ class Reach(GoalSkill):
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         # Shaping stays <= 0 so that finishing beats hovering near the target.
         terms = {"distance": -float(np.tanh(10.0 * self._distance(state)))}
-        if self.succeeded(state):
-            terms["success"] = self.p.success_bonus
-        elif self.failed(state):
-            terms["failure"] = self.p.failure_penalty
-        return sum(terms.values()), terms
+        return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
         rel = self.target(state) - state.eef.pos
