@@ -45,6 +45,9 @@ def test_oracle_solves_nine_of_ten_seeds(env: SkillEnv) -> None:
         env.reset(seed=500 + seed)
         for _ in range(env.skill_spec.max_steps):
             _, _, terminated, truncated, info = env.step(env.oracle_action())
+            # The reward's outcome terms must agree with the predicates (SkillEnv relies on it).
+            assert info["is_success"] == env.skill.succeeded(env.state)  # type: ignore[union-attr]
+            assert terminated == (env.skill.succeeded(env.state) or env.skill.failed(env.state))  # type: ignore[union-attr]
             if terminated or truncated:
                 break
         wins += bool(info["is_success"])

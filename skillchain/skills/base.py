@@ -98,7 +98,11 @@ class Skill(ABC):
 
     @abstractmethod
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
-        """Dense shaped reward and its named terms (which sum to it)."""
+        """Dense shaped reward and its named terms (which sum to it).
+
+        Implementations end with :meth:`with_outcome`, which adds a ``success`` or ``failure``
+        term exactly when the state succeeds or fails; SkillEnv terminates on those terms.
+        """
 
     @abstractmethod
     def observe(self, state: WorldState) -> np.ndarray:

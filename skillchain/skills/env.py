@@ -134,8 +134,9 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         state = self.scene.step(skill.to_controller(np.asarray(action, dtype=np.float64)))
         self._steps += 1
         reward, terms = skill.reward(state)
-        success = skill.succeeded(state)
-        terminated = success or skill.failed(state)
+        # Skill.with_outcome marks success/failure in the terms: the predicates run once a step.
+        success = "success" in terms
+        terminated = success or "failure" in terms
         truncated = not terminated and self._steps >= skill.max_steps
         info: dict[str, Any] = {"is_success": success, "reward_terms": terms}
         return self._observe(state), float(reward), terminated, truncated, info
