@@ -158,4 +158,18 @@ class GoalSkill(Skill):
         """Sparse reward for batches of goals, shape ``(B,)``: 0 on success, −1 otherwise."""
 
 
+def hand_features(state: WorldState, obj: str) -> np.ndarray:
+    """What a skill holding ``obj`` sees of it in the hand (8 values, in this order): object
+    centre − grip site (3), the object's half extents (3), finger opening (1), and whether the
+    left and the right finger touch it (2)."""
+    left, right = state.finger_contacts.get(obj, (False, False))
+    return np.concatenate(
+        [
+            state.objects[obj].pos - state.eef.pos,
+            state.extents[obj],
+            [state.gripper_opening, float(left), float(right)],
+        ]
+    )
+
+
 SKILLS: Registry[type[Skill]] = Registry("skill")

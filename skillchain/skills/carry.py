@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
+from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
 
 _ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 
@@ -99,15 +99,7 @@ class Carry(Skill):
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
-        left, right = state.finger_contacts.get(self.obj, (False, False))
-        return np.concatenate(
-            [
-                self._error(state),
-                state.objects[self.obj].pos - state.eef.pos,
-                state.extents[self.obj],
-                [state.gripper_opening, float(left), float(right)],
-            ]
-        ).astype(np.float32)
+        return np.concatenate([self._error(state), hand_features(state, self.obj)]).astype(np.float32)
 
     def oracle(self, state: WorldState) -> np.ndarray:
         e = self._error(state)

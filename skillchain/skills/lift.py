@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
+from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
 
 _ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 
@@ -82,15 +82,10 @@ class Lift(Skill):
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
-        left, right = state.finger_contacts.get(self.obj, (False, False))
-        return np.concatenate(
-            [
-                state.objects[self.obj].pos - state.eef.pos,
-                state.extents[self.obj],
-                [state.gripper_opening, float(left), float(right), self._to_go(state)],
-                [state.eef.pos[2] - state.table_top[2]],
-            ]
-        ).astype(np.float32)
+        height = state.eef.pos[2] - state.table_top[2]
+        return np.concatenate([hand_features(state, self.obj), [self._to_go(state), height]]).astype(
+            np.float32
+        )
 
     def oracle(self, state: WorldState) -> np.ndarray:
         up = np.clip((self._to_go(state) + 0.02) / _ACTION_SCALE, 0.3, 1.0)

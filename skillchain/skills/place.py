@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams
+from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams, hand_features
 from skillchain.skills.carry import target_top
 
 _ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
@@ -99,16 +99,8 @@ class Place(Skill):
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
-        left, right = state.finger_contacts.get(self.obj, (False, False))
-        return np.concatenate(
-            [
-                self._gap(state),
-                state.objects[self.obj].pos - state.eef.pos,
-                state.extents[self.obj],
-                [state.gripper_opening, float(left), float(right)],
-                [float(np.linalg.norm(state.object_vel[self.obj]))],
-            ]
-        ).astype(np.float32)
+        speed = float(np.linalg.norm(state.object_vel[self.obj]))
+        return np.concatenate([self._gap(state), hand_features(state, self.obj), [speed]]).astype(np.float32)
 
     def oracle(self, state: WorldState) -> np.ndarray:
         g = self._gap(state)
