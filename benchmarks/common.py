@@ -36,3 +36,25 @@ def md_table(header: list[str], rows: list[list[Any]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
     return "\n".join(lines) + "\n"
+
+
+def plot_success_curves(series: list[tuple[str, list[dict[str, Any]]]], title: str, path: Path) -> None:
+    """Validation success vs env steps, one line per ``(label, eval.jsonl rows)``, as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
+    for label, curve in series:
+        ax.plot([p["step"] for p in curve], [p["success_rate"] for p in curve], marker="o", ms=3, label=label)
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("validation success (20 episodes)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)

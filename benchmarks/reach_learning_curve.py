@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, md_table, write_results
+from benchmarks.common import RESULTS, md_table, plot_success_curves, write_results
 from skillchain import checkpoints
 from skillchain.skills.spec import load_skill_spec
 from skillchain.skills.train import train_skill
@@ -45,31 +45,6 @@ def _run(demos: int, seed: int, timesteps: int, root: Path) -> dict[str, Any]:
 
 def _first_step_at(curve: list[dict[str, Any]], level: float) -> int | None:
     return next((r["step"] for r in curve if r["success_rate"] >= level), None)
-
-
-def plot(runs: list[dict[str, Any]], path: Path) -> None:
-    """Success vs env steps, one line per run."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
-    for r in runs:
-        xs = [p["step"] for p in r["curve"]]
-        ys = [p["success_rate"] for p in r["curve"]]
-        label = (
-            f"{r['demos']} oracle demos, seed {r['seed']}" if r["demos"] else f"no demos, seed {r['seed']}"
-        )
-        ax.plot(xs, ys, marker="o", ms=3, label=label)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("validation success (20 episodes)")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("reach: SAC learning curve")
-    fig.tight_layout()
-    fig.savefig(path)
 
 
 def main() -> None:
@@ -111,7 +86,12 @@ def main() -> None:
     )
     table += "\nValidation: 20 fixed episodes every 2,500 steps. ![curve](reach_learning_curve.png)\n"
     write_results("reach_learning_curve", {"runs": runs}, table)
-    plot(runs, RESULTS / "reach_learning_curve.png")
+    labels = [f"{r['demos']} oracle demos" if r["demos"] else "no demos" for r in runs]
+    plot_success_curves(
+        [(f"{lab}, seed {r['seed']}", r["curve"]) for lab, r in zip(labels, runs, strict=True)],
+        "reach: SAC learning curve",
+        RESULTS / "reach_learning_curve.png",
+    )
 
 
 if __name__ == "__main__":

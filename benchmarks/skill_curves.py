@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, md_table, write_results
+from benchmarks.common import RESULTS, md_table, plot_success_curves, write_results
 from skillchain.skills.library import LIBRARY, list_cards
 
 
@@ -32,16 +32,8 @@ def main() -> None:
     runs = args.runs or [Path(c.run_dir) for c in list_cards() if c.run_dir]
     data = [_load(r) for r in runs]
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
     rows = []
     for d in data:
-        xs = [p["step"] for p in d["curve"]]
-        ax.plot(xs, [p["success_rate"] for p in d["curve"]], marker="o", ms=3, label=d["skill"])
         c = d["card"]
         h, cs = c["held_out"], c.get("chain_start")
         rows.append(
@@ -56,15 +48,11 @@ def main() -> None:
                 f"{cs['success_rate']:.1%}" if cs else "—",
             ]
         )
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("validation success (20 episodes)")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("skill library: SAC learning curves (step 0 = after the demo warm-start)")
-    fig.tight_layout()
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    fig.savefig(RESULTS / "skill_curves.png")
+    plot_success_curves(
+        [(d["skill"], d["curve"]) for d in data],
+        "skill library: SAC learning curves (step 0 = after the demo warm-start)",
+        RESULTS / "skill_curves.png",
+    )
     table = "## Skill learning curves\n\n" + md_table(
         [
             "skill",

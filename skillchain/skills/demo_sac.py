@@ -20,6 +20,20 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.utils import polyak_update
 
 
+def critic_td_step(model: SAC, batch: Any, ent_coef: th.Tensor) -> float:
+    """One gradient step of SAC's twin critics towards the soft TD target; returns the loss."""
+    with th.no_grad():
+        next_a, next_logp = model.actor.action_log_prob(batch.next_observations)
+        next_q = th.cat(model.critic_target(batch.next_observations, next_a), dim=1)
+        next_q = th.min(next_q, dim=1, keepdim=True)[0] - ent_coef * next_logp.reshape(-1, 1)
+        target = batch.rewards + (1 - batch.dones) * model.gamma * next_q
+    loss = 0.5 * sum(F.mse_loss(q, target) for q in model.critic(batch.observations, batch.actions))
+    model.critic.optimizer.zero_grad()
+    loss.backward()  # type: ignore[union-attr]
+    model.critic.optimizer.step()
+    return float(loss.item())  # type: ignore[union-attr]
+
+
 class DemoSAC(SAC):
     """SAC + a Q-filtered behaviour-cloning loss on a separate demonstration buffer.
 
@@ -76,22 +90,7 @@ class DemoSAC(SAC):
                 ent_coef = self.ent_coef_tensor
             logs["ent_coef"].append(float(ent_coef.item()))
 
-            # Critic: soft TD target from the target critics.
-            with th.no_grad():
-                next_a, next_logp = self.actor.action_log_prob(batch.next_observations)
-                next_q = th.min(
-                    th.cat(self.critic_target(batch.next_observations, next_a), dim=1), dim=1, keepdim=True
-                )[0]
-                target = batch.rewards + (1 - batch.dones) * self.gamma * (
-                    next_q - ent_coef * next_logp.reshape(-1, 1)
-                )
-            critic_loss = 0.5 * sum(
-                F.mse_loss(q, target) for q in self.critic(batch.observations, batch.actions)
-            )
-            self.critic.optimizer.zero_grad()
-            critic_loss.backward()  # type: ignore[union-attr]
-            self.critic.optimizer.step()
-            logs["critic"].append(float(critic_loss.item()))  # type: ignore[union-attr]
+            logs["critic"].append(critic_td_step(self, batch, ent_coef))
 
             # Actor: the SAC objective, plus BC on demos where the demo action looks better.
             q_pi = th.min(th.cat(self.critic(batch.observations, actions_pi), dim=1), dim=1, keepdim=True)[0]

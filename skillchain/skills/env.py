@@ -7,7 +7,7 @@ failure; ``reset(seed=...)`` seeds both our generator and robosuite's.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, SupportsFloat
 
@@ -60,8 +60,6 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
     """
 
     metadata = {"render_modes": ["rgb_array"]}
-    frame_hook: Callable[[WorldState], None] | None = None
-    """Called with every state of the preceding chain (e.g. to record it in a video)."""
 
     def __init__(
         self,
@@ -160,7 +158,7 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
                 return False
             if skill.succeeded(self.scene.state):
                 continue
-            if not run_skill(self.scene, skill, actor, self._rng, noise, self.frame_hook).success:
+            if not run_skill(self.scene, skill, actor, self._rng, noise).success:
                 return False
         return True
 

@@ -25,8 +25,9 @@ def pretrain_from_demos(model: Any, steps: int, batch_size: int) -> dict[str, fl
         Final ``{"bc_nll", "critic_loss"}``.
     """
     import torch as th
-    import torch.nn.functional as F
     from stable_baselines3.common.utils import polyak_update
+
+    from skillchain.skills.demo_sac import critic_td_step
 
     if steps <= 0 or model.replay_buffer.size() == 0:
         return {"bc_nll": float("nan"), "critic_loss": float("nan")}
@@ -36,17 +37,7 @@ def pretrain_from_demos(model: Any, steps: int, batch_size: int) -> dict[str, fl
     for _ in range(steps):
         data = model.replay_buffer.sample(batch_size, env=model._vec_normalize_env)
         ent_coef = th.exp(model.log_ent_coef.detach()) if model.ent_coef_optimizer else model.ent_coef_tensor
-        with th.no_grad():
-            next_a, next_logp = actor.action_log_prob(data.next_observations)
-            next_q = th.min(th.cat(target(data.next_observations, next_a), dim=1), dim=1, keepdim=True)[0]
-            td_target = data.rewards + (1 - data.dones) * model.gamma * (
-                next_q - ent_coef * next_logp.reshape(-1, 1)
-            )
-        q = critic(data.observations, data.actions)
-        c_loss = 0.5 * sum(F.mse_loss(qi, td_target) for qi in q)
-        critic.optimizer.zero_grad()
-        c_loss.backward()  # type: ignore[union-attr]
-        critic.optimizer.step()
+        critic_loss = critic_td_step(model, data, ent_coef)
 
         mean, log_std, kwargs = actor.get_action_dist_params(data.observations)
         dist = actor.action_dist.proba_distribution(mean, log_std, **kwargs)
@@ -55,5 +46,5 @@ def pretrain_from_demos(model: Any, steps: int, batch_size: int) -> dict[str, fl
         nll.backward()
         actor.optimizer.step()
         polyak_update(critic.parameters(), target.parameters(), model.tau)
-        bc_nll, critic_loss = float(nll.detach()), float(c_loss.detach())  # type: ignore[union-attr]
+        bc_nll = float(nll.detach())
     return {"bc_nll": bc_nll, "critic_loss": critic_loss}

@@ -58,6 +58,13 @@ class TrainSpec(FrozenModel):
     final_eval_episodes: int = Field(200, gt=0)
 
 
+def _check_skill_name(cls: type, v: str) -> str:
+    """Pydantic validator: ``v`` names a registered skill (else a did-you-mean message)."""
+    if v not in SKILLS:
+        raise ValueError(SKILLS.unknown_message(v))
+    return v
+
+
 class ChainStepSpec(FrozenModel):
     """A preceding skill run to termination to produce this skill's start state."""
 
@@ -66,12 +73,7 @@ class ChainStepSpec(FrozenModel):
     params: dict[str, Any] = Field(default_factory=dict)
     max_steps: int = Field(50, gt=0)
 
-    @field_validator("skill")
-    @classmethod
-    def _known_skill(cls, v: str) -> str:
-        if v not in SKILLS:
-            raise ValueError(SKILLS.unknown_message(v))
-        return v
+    _known_skill = field_validator("skill")(_check_skill_name)
 
     def parsed_params(self) -> SkillParams:
         """``params`` validated by the skill's parameter model."""
@@ -119,12 +121,7 @@ class SkillSpec(FrozenModel):
     start: StartSpec = StartSpec()
     train: TrainSpec = TrainSpec()
 
-    @field_validator("skill")
-    @classmethod
-    def _known_skill(cls, v: str) -> str:
-        if v not in SKILLS:
-            raise ValueError(SKILLS.unknown_message(v))
-        return v
+    _known_skill = field_validator("skill")(_check_skill_name)
 
     @model_validator(mode="after")
     def _bindings(self) -> SkillSpec:
