@@ -10,14 +10,18 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from skillchain.errors import SimulationError
+from skillchain.sim import objects as objects_lib
 from skillchain.sim import robosuite_setup
 from skillchain.sim import snapshot as snapshots
+from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
+from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_offsets
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -25,22 +29,16 @@ from skillchain.sim.world_state import Pose, WorldState
 _PLACEMENT_TRIES = 200
 
 
-def _object_model(spec: ObjectSpec) -> Any:
-    from robosuite.models.objects import BallObject, BoxObject, CylinderObject
-
-    cls = {"box": BoxObject, "cylinder": CylinderObject, "ball": BallObject}[spec.type]
-    return cls(name=spec.name, size=list(spec.size), rgba=list(spec.rgba), density=spec.density)
-
-
 def _controller_config(spec: SceneSpec) -> dict[str, Any]:
     from robosuite.controllers import load_composite_controller_config
 
     config = load_composite_controller_config(controller="BASIC", robot=spec.robot)
     arm = config["body_parts"]["right"]
+    rot = [0.3, 0.3, 0.3] if spec.controller == "OSC_POSE" else []  # rad per step at action 1
     arm.update(
         type=spec.controller,
-        output_max=[0.05, 0.05, 0.05],
-        output_min=[-0.05, -0.05, -0.05],
+        output_max=[0.05, 0.05, 0.05, *rot],
+        output_min=[-0.05, -0.05, -0.05, *(-r for r in rot)],
     )
     for key in ("orientation_limits", "uncouple_pos_ori"):
         arm.pop(key, None)
@@ -56,21 +54,40 @@ def _scene_env_class() -> type:
     """
     from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
     from robosuite.models.arenas import TableArena
+    from robosuite.models.objects import BallObject
     from robosuite.models.tasks import ManipulationTask
 
     class SkillchainScene(ManipulationEnv):
         """A table, one robot and primitive objects, all taken from a SceneSpec."""
 
-        def __init__(self, scene_spec: SceneSpec, **kwargs: Any) -> None:
+        def __init__(self, scene_spec: SceneSpec, workdir: Path, **kwargs: Any) -> None:
             self.scene_spec = scene_spec
+            self.workdir = workdir
             self.table_offset = np.array((0.0, 0.0, scene_spec.table.height))
-            self.objects: list[ObjectSpec] = list(scene_spec.objects)
+            # The first build puts fixed objects at the middle of their placement ranges.
+            self.objects: list[ObjectSpec] = [_midpoint_pose(o) for o in scene_spec.objects]
             super().__init__(robots=[scene_spec.robot], **kwargs)
 
         def _load_model(self) -> None:
             super()._load_model()
             # Built from self.objects on every (hard) load, so a rebuild picks up new variants.
-            self.object_models = [_object_model(o) for o in self.objects]
+            self.object_models = [object_model(o, self.workdir) for o in self.objects]
+            for spec, model in zip(self.objects, self.object_models, strict=True):
+                if spec.fixed and spec.pose is not None:
+                    x, y, yaw = spec.pose
+                    z = self.table_offset[2] + spec.half_height
+                    model.get_obj().set("pos", f"{x} {y} {z}")
+                    model.get_obj().set("quat", f"{math.cos(yaw / 2)} 0 0 {math.sin(yaw / 2)}")
+            for group in self.scene_spec.particles:
+                self.object_models += [
+                    BallObject(
+                        name=f"{group.name}{i}",
+                        size=[group.radius],
+                        rgba=list(group.rgba),
+                        density=group.density,
+                    )
+                    for i in range(group.count)
+                ]
             table = self.scene_spec.table
             xpos = self.robots[0].robot_model.base_xpos_offset["table"](table.size[0])
             self.robots[0].robot_model.set_base_xpos(xpos)
@@ -95,6 +112,13 @@ def _scene_env_class() -> type:
     return SkillchainScene
 
 
+def _midpoint_pose(spec: ObjectSpec) -> ObjectSpec:
+    if not spec.fixed or spec.pose is not None:
+        return spec
+    p = spec.placement
+    return spec.model_copy(update={"pose": (sum(p.x) / 2, sum(p.y) / 2, sum(p.yaw) / 2)})
+
+
 class Scene:
     """A built scene: a robosuite env plus the bookkeeping to read and reset it.
 
@@ -107,10 +131,12 @@ class Scene:
     def __init__(self, spec: SceneSpec, *, render: bool = False, seed: int | None = None) -> None:
         robosuite_setup.configure(spec.sim_timestep)
         cls = _scene_env_class()
+        self._scratch = objects_lib.scratch_dir()  # generated MJCF of this scene's objects
         noise = {"magnitude": spec.robot_init_noise, "type": "gaussian"}
         try:
             self.env = cls(
                 scene_spec=spec,
+                workdir=Path(self._scratch.name),
                 controller_configs=_controller_config(spec),
                 initialization_noise=noise,
                 use_camera_obs=False,
@@ -133,6 +159,8 @@ class Scene:
         self._resets = 0
         self._bind_model()
         self._state: WorldState | None = None
+        self._pose_control = spec.controller == "OSC_POSE"
+        self._no_rotation = np.zeros(3)
 
     def _bind_model(self) -> None:
         """Caches ids and names of the compiled model (again after every rebuild)."""
@@ -141,26 +169,55 @@ class Scene:
         robot = self.env.robots[0]
         self._eef_site = robot.eef_site_id["right"]
         self._gripper_qpos_idx = np.array(robot._ref_gripper_joint_pos_indexes["right"])
+        catalogue = self.env.object_models[: len(self.env.objects)]
         self._object_body = {
             o.name: sim.model.body_name2id(m.root_body)
-            for o, m in zip(self.env.objects, self.env.object_models, strict=True)
+            for o, m in zip(self.env.objects, catalogue, strict=True)
         }
+        self._particle_bodies = {
+            g.name: np.array(
+                [sim.model.body_name2id(f"{g.name}{i}_main") for i in range(g.count)], dtype=np.int64
+            )
+            for g in self.spec.particles
+        }
+        self._particle_joints = {
+            g.name: [f"{g.name}{i}_joint0" for i in range(g.count)] for g in self.spec.particles
+        }
+        self._object_names = list(self._object_body)
+        self._object_body_ids = np.array(list(self._object_body.values()), dtype=np.int64)
         self._object_joint = {
-            o.name: m.joints[0] for o, m in zip(self.env.objects, self.env.object_models, strict=True)
+            o.name: m.joints[0] for o, m in zip(self.env.objects, catalogue, strict=True) if not o.fixed
         }
-        self._arm_joints = list(robot.robot_joints)
-        self._arm_qpos_idx = np.array(robot._ref_joint_pos_indexes)
+        # Arm joints by robosuite name, articulations as "<object>/<joint>".
+        joint_names = list(robot.robot_joints)
+        qpos_idx = list(robot._ref_joint_pos_indexes)
+        site_names: list[str] = []
+        self._site_ids: list[int] = []
+        for o in self.env.objects:
+            if o.type == "drawer_cabinet":
+                joint_names.append(f"{o.name}/{DRAWER_JOINT}")
+                qpos_idx.append(int(sim.model.get_joint_qpos_addr(f"{o.name}_{DRAWER_JOINT}")))
+                for site in ("handle", "inside"):
+                    site_names.append(f"{o.name}/{site}")
+                    self._site_ids.append(sim.model.site_name2id(f"{o.name}_{site}"))
+        self._arm_joints = joint_names
+        self._arm_qpos_idx = np.array(qpos_idx)
+        self._site_names = site_names
         self.table_top = np.array([0.0, 0.0, self.spec.table.height])
         self._extents = {o.name: np.array(o.half_extents) for o in self.env.objects}
         geom_body = sim.model.geom_bodyid
         fingers = robot.gripper["right"].important_geoms
         # Per geom: 1 if it belongs to the left finger, 2 the right, 0 neither (fast lookups).
-        self._finger_side = np.zeros(sim.model.ngeom, dtype=np.int8)
+        finger_side = np.zeros(sim.model.ngeom, dtype=np.int8)
         for code, side in ((1, "left_finger"), (2, "right_finger")):
-            self._finger_side[[sim.model.geom_name2id(g) for g in fingers[side]]] = code
-        self._geom_body_name = [sim.model.body_id2name(int(b)) for b in geom_body]
-        self._geom_body_list = [int(b) for b in geom_body]
-        self._finger_side_list = self._finger_side.tolist()
+            finger_side[[sim.model.geom_name2id(g) for g in fingers[side]]] = code
+        self._geom_tables = GeomTables(
+            body=[int(b) for b in geom_body],
+            body_name=[sim.model.body_id2name(int(b)) for b in geom_body],
+            finger_side=finger_side.tolist(),
+            object_body=dict(self._object_body),
+        )
+        self._arm_joint_index = {name: i for i, name in enumerate(self._arm_joints)}
 
     # -- episode control -------------------------------------------------------------------
 
@@ -174,7 +231,7 @@ class Scene:
         """
         self.env.rng = np.random.default_rng(rng.integers(2**63))
         every = self.spec.resample_every
-        varies = any(o.variants or o.density_range for o in self.spec.objects)
+        varies = any(o.varies for o in self.spec.objects)
         if varies and (reseeded or (every and self._resets % every == 0)):
             self._rebuild(rng)
         self._resets += 1
@@ -204,8 +261,10 @@ class Scene:
         return list(self.env.objects)
 
     def _place_objects(self, rng: np.random.Generator) -> None:
-        placed: list[tuple[float, float, float]] = []  # x, y, radius
+        placed = [(*o.pose[:2], o.horizontal_radius) for o in self.env.objects if o.fixed and o.pose]
         for obj in self.env.objects:
+            if obj.fixed:
+                continue
             p = obj.placement
             for _ in range(_PLACEMENT_TRIES):
                 x, y = rng.uniform(*p.x), rng.uniform(*p.y)
@@ -222,9 +281,33 @@ class Scene:
             pos = self.table_top + np.array([x, y, obj.half_height + 0.001])
             quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
             self.env.sim.data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
+        for group in self.spec.particles:
+            host = next(o for o in self.env.objects if o.name == group.inside)
+            qpos = self.env.sim.data.get_joint_qpos(self._object_joint[host.name])
+            for joint, offset in zip(
+                self._particle_joints[group.name],
+                particle_offsets(host, group.radius, group.count),
+                strict=True,
+            ):
+                self.env.sim.data.set_joint_qpos(joint, np.concatenate([qpos[:3] + offset, [1.0, 0, 0, 0]]))
 
     def step(self, controller_action: np.ndarray) -> WorldState:
-        """Applies one controller action (``[dx, dy, dz, gripper]`` in [-1, 1]) for one control step."""
+        """Applies one controller action for one control step.
+
+        Args:
+            controller_action: ``[dx, dy, dz, gripper]``, or with an OSC_POSE controller
+                ``[dx, dy, dz, rx, ry, rz, gripper]`` (axis-angle rotation); a 4-vector in an
+                OSC_POSE scene rotates by nothing. All in [-1, 1].
+        """
+        if self._pose_control and len(controller_action) == 4:
+            controller_action = np.concatenate(
+                [controller_action[:3], self._no_rotation, controller_action[3:]]
+            )
+        elif len(controller_action) != self.action_dim:
+            raise SimulationError(
+                f"controller action of length {len(controller_action)}; {self.spec.controller} takes "
+                f"{self.action_dim}"
+            )
         self.env.step(controller_action)
         return self._refresh()
 
@@ -259,55 +342,34 @@ class Scene:
 
     def _refresh(self) -> WorldState:
         data = self.env.sim.data._data  # raw MjData: robosuite's wrapper adds a lookup per access
-        objects, object_vel = {}, {}
-        xpos, xquat, cvel = data.xpos, data.xquat, data.cvel
-        for name, body in self._object_body.items():
-            objects[name] = Pose(pos=xpos[body].copy(), quat=xquat[body].copy())
-            object_vel[name] = cvel[body, 3:].copy()
-        contacts: frozenset[frozenset[str]] = frozenset()
-        finger_contacts = dict.fromkeys(self._object_body, (False, False))
-        if data.ncon:
-            # A plain loop: with the handful of contacts a step has, numpy calls cost more.
-            body, names, side = self._geom_body_list, self._geom_body_name, self._finger_side_list
-            pairs = set()
-            touched: tuple[set[int], set[int], set[int]] = (set(), set(), set())  # none, left, right
-            for a, b in data.contact.geom.tolist():
-                if names[a] != names[b]:
-                    pairs.add(frozenset((names[a], names[b])))
-                touched[side[a]].add(body[b])
-                touched[side[b]].add(body[a])
-            contacts = frozenset(pairs)
-            left, right = touched[1], touched[2]
-            finger_contacts = {name: (b in left, b in right) for name, b in self._object_body.items()}
-        xmat = data.site_xmat[self._eef_site]
+        # One fancy-indexed copy per array; the per-object poses are views into it.
+        bodies = self._object_body_ids
+        pos, quat, vel = data.xpos[bodies], data.xquat[bodies], data.cvel[bodies, 3:]
+        objects = {n: Pose(pos=pos[i], quat=quat[i]) for i, n in enumerate(self._object_names)}
+        object_vel = {n: vel[i] for i, n in enumerate(self._object_names)}
+        table = ContactTable(data.contact.geom.copy(), self._geom_tables)
         eef_quat = np.empty(4)
-        mujoco.mju_mat2Quat(eef_quat, xmat)
+        mujoco.mju_mat2Quat(eef_quat, data.site_xmat[self._eef_site])
+        vel6 = np.empty(6)
+        mujoco.mj_objectVelocity(self._model, data, mujoco.mjtObj.mjOBJ_SITE, self._eef_site, vel6, 0)
         self._state = WorldState(
             step=int(self.env.timestep),
             eef=Pose(pos=data.site_xpos[self._eef_site].copy(), quat=eef_quat),
-            eef_vel=self._site_velocity(),
-            gripper_qpos=data.qpos[self._gripper_qpos_idx].copy(),
+            eef_vel=vel6[3:],
+            gripper_qpos=data.qpos[self._gripper_qpos_idx],
             objects=objects,
             object_vel=object_vel,
-            joints=dict(zip(self._arm_joints, data.qpos[self._arm_qpos_idx].tolist(), strict=True)),
-            contacts=contacts,
-            finger_contacts=finger_contacts,
+            joints=ArrayMapping(data.qpos[self._arm_qpos_idx], self._arm_joint_index),
+            contacts=BodyContacts(table),
+            finger_contacts=FingerContacts(table),
             table_top=self.table_top,
             extents=self._extents,
+            particles={g: data.xpos[ids] for g, ids in self._particle_bodies.items()},
+            sites=dict(zip(self._site_names, data.site_xpos[self._site_ids], strict=True))
+            if self._site_ids
+            else {},
         )
         return self._state
-
-    def _site_velocity(self) -> np.ndarray:
-        vel = np.empty(6)
-        mujoco.mj_objectVelocity(
-            self._model,
-            self.env.sim.data._data,
-            mujoco.mjtObj.mjOBJ_SITE,
-            self._eef_site,
-            vel,
-            0,
-        )
-        return vel[3:].copy()
 
     def body_name(self, obj: str) -> str:
         """The MuJoCo body name of object ``obj`` (as used in contacts)."""
@@ -321,5 +383,6 @@ class Scene:
         return np.ascontiguousarray(frame[::-1])
 
     def close(self) -> None:
-        """Frees the simulator and any renderer."""
+        """Frees the simulator, any renderer and the generated MJCF files."""
         self.env.close()
+        self._scratch.cleanup()

@@ -36,13 +36,16 @@ class PlacementSpec(FrozenModel):
         return self
 
 
-_SIZE_LEN = {"box": 3, "cylinder": 2, "ball": 1}
+ObjectType = Literal["box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet"]
+_SIZE_LEN = {"box": 3, "cylinder": 2, "ball": 1, "cup": 2, "bowl": 2, "drawer_cabinet": 3}
+FIXED_TYPES = frozenset({"drawer_cabinet"})
+"""Object types bolted to the table: posed when the model is built, not at every reset."""
 
 
 class VariantSpec(FrozenModel):
     """One shape an object may take when the scene is rebuilt: a type and a size range."""
 
-    type: Literal["box", "cylinder", "ball"]
+    type: Literal["box", "cylinder", "ball", "cup", "bowl"]
     size_low: tuple[float, ...]
     size_high: tuple[float, ...]
 
@@ -57,28 +60,50 @@ class VariantSpec(FrozenModel):
 
 
 class ObjectSpec(FrozenModel):
-    """A primitive object resting on the table.
+    """An object of the catalogue (:mod:`skillchain.sim.objects`) on the table.
 
     ``size`` follows robosuite: box half-extents ``[x, y, z]``; cylinder ``[radius, half_height]``;
-    ball ``[radius]``. With ``variants``, every rebuild of the scene (``resample_every``) draws
-    one variant uniformly and a size uniformly in its range (and a density in ``density_range``);
-    ``type``/``size`` are then the shape of the first build.
+    ball ``[radius]``; cup and bowl (open-top containers) ``[outer radius, half_height]``;
+    drawer_cabinet the carcass half-extents ``[x (depth), y, z]``, bolted to the table with its
+    drawer opening towards the robot (−x). With ``variants``, every rebuild of the scene
+    (``resample_every``) draws one variant uniformly and a size uniformly in its range (and a
+    density in ``density_range``); ``type``/``size`` are then the shape of the first build.
     """
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
-    type: Literal["box", "cylinder", "ball"]
+    type: ObjectType
     size: tuple[float, ...]
+    wall: float = Field(0.005, gt=0.0, description="wall thickness of a cup or bowl (m)")
+    drawer_travel: float = Field(0.2, gt=0.0, description="how far a drawer pulls out (m)")
+    pose: tuple[float, float, float] | None = None
+    """Concrete ``(x, y, yaw)`` of a fixed object, drawn from ``placement`` when the model is built."""
     rgba: tuple[float, float, float, float] = (0.8, 0.2, 0.2, 1.0)
     density: float = Field(500.0, gt=0.0)
     placement: PlacementSpec = PlacementSpec()
     variants: tuple[VariantSpec, ...] = ()
     density_range: Range | None = None
 
+    @property
+    def fixed(self) -> bool:
+        """Whether the object is bolted to the table (no free joint)."""
+        return self.type in FIXED_TYPES
+
+    @property
+    def varies(self) -> bool:
+        """Whether rebuilding the model can change this object."""
+        p = self.placement
+        moves = self.fixed and (p.x[0] < p.x[1] or p.y[0] < p.y[1] or p.yaw[0] < p.yaw[1])
+        return bool(self.variants) or self.density_range is not None or moves
+
     def sample(self, rng: np.random.Generator) -> ObjectSpec:
-        """A concrete object: a variant and size drawn from the ranges (itself if it has none)."""
-        if not self.variants and self.density_range is None:
+        """A concrete object: a variant and size drawn from the ranges, and the pose of a fixed
+        object (itself if nothing varies)."""
+        if not self.varies and not (self.fixed and self.pose is None):
             return self
         update: dict[str, object] = {"variants": (), "density_range": None}
+        if self.fixed:
+            p = self.placement
+            update["pose"] = (float(rng.uniform(*p.x)), float(rng.uniform(*p.y)), float(rng.uniform(*p.yaw)))
         if self.variants:
             v = self.variants[int(rng.integers(len(self.variants)))]
             update["type"] = v.type
@@ -105,25 +130,47 @@ class ObjectSpec(FrozenModel):
     @property
     def half_extents(self) -> tuple[float, float, float]:
         """Half sizes along the object's own x, y, z axes (upright)."""
-        if self.type == "box":
+        if self.type in ("box", "drawer_cabinet"):
             return (self.size[0], self.size[1], self.size[2])
-        if self.type == "cylinder":
+        if self.type in ("cylinder", "cup", "bowl"):
             return (self.size[0], self.size[0], self.size[1])
         return (self.size[0], self.size[0], self.size[0])
 
     @property
     def horizontal_radius(self) -> float:
         """Radius of the object's footprint circle (for collision-free placement)."""
-        if self.type == "box":
+        if self.type in ("box", "drawer_cabinet"):
             return float((self.size[0] ** 2 + self.size[1] ** 2) ** 0.5)
         return self.size[0]
+
+    @property
+    def inner_radius(self) -> float:
+        """Radius of a container's opening (cup, bowl)."""
+        return self.size[0] - self.wall
+
+
+class ParticlesSpec(FrozenModel):
+    """Small balls that start inside a container (what ``pour`` moves).
+
+    Attributes:
+        name: Group name; the balls are bodies ``<name>0``, ``<name>1``, …
+        inside: The container (a cup or bowl object) they start in.
+    """
+
+    name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
+    inside: str
+    count: int = Field(8, ge=1, le=64)
+    radius: float = Field(0.007, gt=0.0)
+    density: float = Field(1000.0, gt=0.0)
+    rgba: tuple[float, float, float, float] = (0.9, 0.75, 0.1, 1.0)
 
 
 class SceneSpec(FrozenModel):
     """A whole scene: one robot at a table with objects."""
 
     robot: Literal["Panda"] = "Panda"
-    controller: Literal["OSC_POSITION"] = "OSC_POSITION"
+    controller: Literal["OSC_POSITION", "OSC_POSE"] = "OSC_POSITION"
+    """OSC_POSE adds a rotation to the action; with zero rotation it moves exactly as OSC_POSITION."""
     control_freq: Annotated[float, Field(gt=0.0)] = 20.0
     sim_timestep: Annotated[float, Field(gt=0.0, le=0.01)] = 0.002
     robot_init_noise: Annotated[float, Field(ge=0.0)] = 0.0
@@ -131,10 +178,17 @@ class SceneSpec(FrozenModel):
     """Rebuild the scene with freshly drawn object variants every this many resets (0: never)."""
     table: TableSpec = TableSpec()
     objects: tuple[ObjectSpec, ...] = ()
+    particles: tuple[ParticlesSpec, ...] = ()
 
     @model_validator(mode="after")
     def _check(self) -> SceneSpec:
-        names = [o.name for o in self.objects]
+        names = [o.name for o in self.objects] + [p.name for p in self.particles]
+        for p in self.particles:
+            host = next((o for o in self.objects if o.name == p.inside), None)
+            if host is None or host.type not in ("cup", "bowl"):
+                raise ValueError(
+                    f"particles {p.name!r}: inside: must name a cup or bowl object, got {p.inside!r}"
+                )
         dup = {n for n in names if names.count(n) > 1}
         if dup:
             raise ValueError(f"duplicate object names: {sorted(dup)}")

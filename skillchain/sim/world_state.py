@@ -6,9 +6,12 @@ can be tested with a hand-made state and cannot change the world by accident.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Set
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from skillchain import geometry
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,8 @@ class WorldState:
         finger_contacts: Per object, whether the left and the right finger touch it.
         table_top: World position of the table top's centre.
         extents: Half sizes of every object along its own axes (upright), by name.
+        particles: Positions ``(n, 3)`` of every particle group, by group name.
+        sites: World positions of named points of articulated objects (``"cabinet/handle"``).
     """
 
     step: int
@@ -43,11 +48,13 @@ class WorldState:
     gripper_qpos: np.ndarray
     objects: dict[str, Pose]
     object_vel: dict[str, np.ndarray]
-    joints: dict[str, float]
-    contacts: frozenset[frozenset[str]] = field(default_factory=frozenset)
-    finger_contacts: dict[str, tuple[bool, bool]] = field(default_factory=dict)
+    joints: Mapping[str, float]
+    contacts: Set[frozenset[str]] = field(default_factory=frozenset)
+    finger_contacts: Mapping[str, tuple[bool, bool]] = field(default_factory=dict)
     table_top: np.ndarray = field(default_factory=lambda: np.zeros(3))
     extents: dict[str, np.ndarray] = field(default_factory=dict)
+    particles: dict[str, np.ndarray] = field(default_factory=dict)
+    sites: dict[str, np.ndarray] = field(default_factory=dict)
 
     def upright(self, obj: str, max_tilt_deg: float) -> bool:
         """Whether object ``obj``'s own z axis is within ``max_tilt_deg`` of vertical."""
@@ -74,4 +81,4 @@ class WorldState:
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> float:
         """Euclidean distance between two points."""
-        return float(np.linalg.norm(np.asarray(a) - np.asarray(b)))
+        return geometry.distance(a, b)

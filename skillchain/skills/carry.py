@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
 from pydantic import Field
 
+from skillchain.geometry import norm
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
 
@@ -88,14 +90,14 @@ class Carry(Skill):
 
     def succeeded(self, state: WorldState) -> bool:
         e = self._error(state)
-        near = np.linalg.norm(e[:2]) < self.p.xy_tolerance and abs(e[2]) < self.p.z_tolerance
+        near = norm(e[:2]) < self.p.xy_tolerance and abs(e[2]) < self.p.z_tolerance
         return bool(near and state.pinched(self.obj))
 
     def failed(self, state: WorldState) -> bool:
         return not (state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg))
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
-        terms = {"distance": -float(np.tanh(10.0 * np.linalg.norm(self._error(state))))}
+        terms = {"distance": -math.tanh(10.0 * norm(self._error(state)))}
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -104,7 +106,7 @@ class Carry(Skill):
     def oracle(self, state: WorldState) -> np.ndarray:
         e = self._error(state)
         # Rise first when far, so the load clears whatever stands between.
-        if np.linalg.norm(e[:2]) > 0.05 and e[2] > 0.0:
+        if norm(e[:2]) > 0.05 and e[2] > 0.0:
             e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
         return np.clip(e / _ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
 

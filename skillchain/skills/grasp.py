@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
 from pydantic import Field
 
+from skillchain.geometry import norm
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams
 
@@ -100,7 +102,7 @@ class Grasp(Skill):
         return state.pinched(self.obj) and self._rise(state) >= self.p.lift
 
     def failed(self, state: WorldState) -> bool:
-        push = np.linalg.norm((state.objects[self.obj].pos - self.object_start)[:2])
+        push = norm((state.objects[self.obj].pos - self.object_start)[:2])
         tipped = not state.upright(self.obj, self.p.max_tilt_deg)
         missed = state.gripper_opening < self.p.min_opening and not state.pinched(self.obj)
         return bool(push > self.p.max_push or tipped or missed)
@@ -110,7 +112,7 @@ class Grasp(Skill):
         d = state.distance(self.grasp_point(state), state.eef.pos)
         pinched = state.pinched(self.obj)
         terms = {
-            "approach": -float(np.tanh(10.0 * d)),
+            "approach": -math.tanh(10.0 * d),
             "pinch": 0.0 if pinched else -0.5,
             "rise": -0.5 * (1.0 - float(np.clip(self._rise(state) / self.p.lift, 0.0, 1.0))),
         }
@@ -134,9 +136,9 @@ class Grasp(Skill):
         if any(state.finger_contacts.get(self.obj, (False, False))):
             return np.array([0.0, 0.0, 0.0, CLOSE])  # one finger touches: keep still, finish closing
         gain = np.array([self.p.xy_gain, self.p.xy_gain, 1.0]) / _ACTION_SCALE
-        if np.linalg.norm(d[:2]) > self.p.xy_tolerance:
+        if norm(d[:2]) > self.p.xy_tolerance:
             # Align above the grasp point first, at hover height, so the fingers clear the object.
-            dz = d[2] + self.p.hover if np.linalg.norm(d[:2]) > 2 * self.p.xy_tolerance else 0.0
+            dz = d[2] + self.p.hover if norm(d[:2]) > 2 * self.p.xy_tolerance else 0.0
             move = np.array([d[0], d[1], dz])
             return np.concatenate([np.clip(move * gain, -1, 1), [OPEN]])
         if d[2] < -0.01:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
@@ -78,7 +79,7 @@ class Lift(Skill):
         return not (state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg))
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
-        terms = {"height": -float(np.tanh(10.0 * max(0.0, self._to_go(state))))}
+        terms = {"height": -math.tanh(10.0 * max(0.0, self._to_go(state)))}
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:

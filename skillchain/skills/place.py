@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
 from pydantic import Field
 
+from skillchain.geometry import norm
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams, hand_features
 from skillchain.skills.carry import target_top
@@ -78,28 +80,28 @@ class Place(Skill):
 
     def succeeded(self, state: WorldState) -> bool:
         g = self._gap(state)
-        on = np.linalg.norm(g[:2]) < self.p.xy_tolerance and -self.p.rest_gap <= g[2] <= 0.005
+        on = norm(g[:2]) < self.p.xy_tolerance and -self.p.rest_gap <= g[2] <= 0.005
         released = not any(state.finger_contacts.get(self.obj, (False, False)))
-        resting = float(np.linalg.norm(state.object_vel[self.obj])) < self.p.max_speed
+        resting = norm(state.object_vel[self.obj]) < self.p.max_speed
         return bool(on and released and resting and not self._tilted(state))
 
     def failed(self, state: WorldState) -> bool:
         g = self._gap(state)
         released = not any(state.finger_contacts.get(self.obj, (False, False)))
-        missed = released and np.linalg.norm(g[:2]) > 2 * self.p.xy_tolerance
+        missed = released and norm(g[:2]) > 2 * self.p.xy_tolerance
         return bool(missed or (released and self._tilted(state)))
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         g = self._gap(state)
         released = not any(state.finger_contacts.get(self.obj, (False, False)))
         terms = {
-            "distance": -float(np.tanh(10.0 * np.linalg.norm(g))),
+            "distance": -math.tanh(10.0 * norm(g)),
             "release": 0.0 if released else -0.5,
         }
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
-        speed = float(np.linalg.norm(state.object_vel[self.obj]))
+        speed = norm(state.object_vel[self.obj])
         return np.concatenate([self._gap(state), hand_features(state, self.obj), [speed]]).astype(np.float32)
 
     def oracle(self, state: WorldState) -> np.ndarray:
@@ -107,7 +109,7 @@ class Place(Skill):
         touching = any(state.finger_contacts.get(self.obj, (False, False)))
         if touching and -g[2] > self.p.release_height:
             # Lower onto the target (xy first when off), still holding.
-            move = np.array([g[0], g[1], g[2] if np.linalg.norm(g[:2]) < 0.01 else 0.0])
+            move = np.array([g[0], g[1], g[2] if norm(g[:2]) < 0.01 else 0.0])
             return np.concatenate([np.clip(2 * move / _ACTION_SCALE, -1, 1) * [1, 1, 0.5], [CLOSE]])
         if touching:
             return np.array([0.0, 0.0, 0.0, OPEN])  # let go

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
 
+from skillchain.geometry import norm
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams
 
@@ -93,7 +95,7 @@ class Reach(GoalSkill):
         obj = self.bindings["target"]
         point = state.objects[obj].pos + self.offset
         if self.p.relative_to == "top":
-            point = point + np.array([0.0, 0.0, float(state.extents[obj][2])])
+            point[2] += state.extents[obj][2]
         return point
 
     def _distance(self, state: WorldState) -> float:
@@ -109,11 +111,11 @@ class Reach(GoalSkill):
 
     def failed(self, state: WorldState) -> bool:
         moved = state.objects[self.bindings["target"]].pos - self.object_start
-        return float(np.linalg.norm(moved)) > self.p.max_displacement
+        return norm(moved) > self.p.max_displacement
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         # Shaping stays <= 0 so that finishing beats hovering near the target.
-        terms = {"distance": -float(np.tanh(10.0 * self._distance(state)))}
+        terms = {"distance": -math.tanh(10.0 * self._distance(state))}
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:

@@ -1,0 +1,204 @@
+"""The object catalogue: from an :class:`ObjectSpec` to the robosuite model that simulates it.
+
+Primitives (box, cylinder, ball) are robosuite's generated objects. Containers (``cup``,
+``bowl``) are one rigid body of box walls around a disc floor, so a gripper pinches the outer
+wall and particles stay inside. The ``drawer_cabinet`` is an articulated, fixed asset written as
+MJCF by :func:`drawer_cabinet_mjcf` (``assets/drawer_cabinet/`` holds the default one).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from skillchain.errors import SimulationError
+from skillchain.sim.spec import ObjectSpec
+
+CONTAINER_WALLS = 16  # box geoms around a container's circumference
+DRAWER_JOINT = "drawer"  # articulation name of a drawer cabinet, read as "<object>/drawer"
+
+
+def object_model(spec: ObjectSpec, workdir: Path) -> Any:
+    """The robosuite model of one concrete object.
+
+    Args:
+        spec: A concrete object (variants already drawn).
+        workdir: Where generated MJCF files may be written (kept until the scene closes).
+    """
+    from robosuite.models.objects import BallObject, BoxObject, CylinderObject, MujocoXMLObject
+
+    if spec.type in ("box", "cylinder", "ball"):
+        cls = {"box": BoxObject, "cylinder": CylinderObject, "ball": BallObject}[spec.type]
+        return cls(name=spec.name, size=list(spec.size), rgba=list(spec.rgba), density=spec.density)
+    if spec.type in ("cup", "bowl"):
+        return _container(spec)
+    path = workdir / f"{spec.name}.xml"
+    path.write_text(drawer_cabinet_mjcf(spec.size, spec.rgba, spec.drawer_travel))
+    return MujocoXMLObject(str(path), name=spec.name, joints=None, obj_type="all")
+
+
+def _container(spec: ObjectSpec) -> Any:
+    """An open-top cylinder of ``CONTAINER_WALLS`` box walls on a disc floor (one body)."""
+    from robosuite.models.objects import CompositeObject
+
+    radius, half_h = spec.size[0], spec.size[1]
+    wall = spec.wall
+    n = CONTAINER_WALLS
+    half_w = radius * math.sin(math.pi / n) * 1.05  # a little overlap closes the seams
+    ring = radius - wall / 2
+    geoms: dict[str, list[Any]] = {k: [] for k in ("types", "sizes", "locations", "quats", "names")}
+
+    def add(
+        kind: str, size: tuple[float, ...], loc: tuple[float, ...], quat: tuple[float, ...], name: str
+    ) -> None:
+        for key, value in zip(geoms, (kind, size, loc, quat, name), strict=True):
+            geoms[key].append(value)
+
+    add("cylinder", (radius - wall / 2, wall / 2), (0.0, 0.0, -half_h + wall / 2), (1, 0, 0, 0), "floor")
+    for i in range(n):
+        a = 2 * math.pi * i / n
+        add(
+            "box",
+            (wall / 2, half_w, half_h),
+            (ring * math.cos(a), ring * math.sin(a), 0.0),
+            (math.cos(a / 2), 0.0, 0.0, math.sin(a / 2)),
+            f"wall{i}",
+        )
+    return CompositeObject(
+        name=spec.name,
+        total_size=[radius, radius, half_h],
+        geom_types=geoms["types"],
+        geom_sizes=geoms["sizes"],
+        geom_locations=geoms["locations"],
+        geom_quats=geoms["quats"],
+        geom_names=geoms["names"],
+        rgba=list(spec.rgba),
+        density=spec.density,
+        locations_relative_to_center=True,
+        # condim 4 adds torsional friction, so a pinched cup does not spin about the finger axis.
+        geom_condims=[4] * len(geoms["types"]),
+    )
+
+
+def drawer_cabinet_mjcf(
+    size: tuple[float, ...], rgba: tuple[float, float, float, float], travel: float
+) -> str:
+    """MJCF of a cabinet with one drawer that slides out towards −x (towards the robot).
+
+    Args:
+        size: Half extents ``[x, y, z]`` of the carcass (x is its depth).
+        rgba: Colour of the carcass (the drawer is a lighter shade).
+        travel: How far the drawer can be pulled out (m).
+
+    The frame origin is the carcass centre. The drawer joint ``drawer`` reads 0 when closed and
+    the pulled-out distance (m) when open. The handle is a bar along y, held off the drawer
+    front by two posts, with a gap behind it that a closed gripper can hook into.
+    """
+    hx, hy, hz = size
+    t = 0.008  # carcass panel half thickness
+    dt = 0.005  # drawer panel half thickness
+    # Drawer box: fits inside the carcass with clearance; its front is flush with the carcass front.
+    dhx, dhy, dhz = hx - t, hy - 2 * t - 0.003, hz - 2 * t - 0.004
+    dz = -hz + 2 * t + dhz + 0.001  # drawer centre height (just above the carcass floor)
+    handle_gap, handle_r, handle_half = 0.035, 0.007, min(0.06, dhy - 0.01)
+    hxpos = -dhx - handle_gap - handle_r  # handle bar, in drawer coordinates
+    c = " ".join(f"{v:g}" for v in rgba)
+    d = " ".join(f"{min(1.0, v * 0.6 + 0.4):g}" for v in rgba[:3]) + " 1"
+    g = 'solref="0.01 1" solimp="0.95 0.99 0.001" friction="1 0.005 0.0001"'
+
+    def box(name: str, pos: tuple[float, float, float], half: tuple[float, float, float], colour: str) -> str:
+        p = " ".join(f"{v:.5g}" for v in pos)
+        s = " ".join(f"{v:.5g}" for v in half)
+        return f'<geom name="{name}" type="box" pos="{p}" size="{s}" rgba="{colour}" density="500" {g}/>'
+
+    carcass = [
+        box("floor", (0, 0, -hz + t), (hx, hy, t), c),
+        box("top", (0, 0, hz - t), (hx, hy, t), c),
+        box("left", (0, -hy + t, 0), (hx, t, hz), c),
+        box("right", (0, hy - t, 0), (hx, t, hz), c),
+        box("back", (hx - t, 0, 0), (t, hy, hz), c),
+    ]
+    drawer = [
+        box("d_floor", (0, 0, -dhz + dt), (dhx, dhy, dt), d),
+        box("d_front", (-dhx + dt, 0, 0), (dt, dhy, dhz), d),
+        box("d_back", (dhx - dt, 0, 0), (dt, dhy, dhz), d),
+        box("d_left", (0, -dhy + dt, 0), (dhx, dt, dhz), d),
+        box("d_right", (0, dhy - dt, 0), (dhx, dt, dhz), d),
+        box(
+            "post_l",
+            (-dhx - handle_gap / 2 - handle_r, -handle_half, 0),
+            (handle_gap / 2 + handle_r, 0.006, 0.006),
+            d,
+        ),
+        box(
+            "post_r",
+            (-dhx - handle_gap / 2 - handle_r, handle_half, 0),
+            (handle_gap / 2 + handle_r, 0.006, 0.006),
+            d,
+        ),
+        f'<geom name="handle" type="capsule" fromto="{hxpos:.5g} {-handle_half:.5g} 0 {hxpos:.5g} '
+        f'{handle_half:.5g} 0" size="{handle_r}" rgba="0.2 0.2 0.2 1" density="500" {g}/>',
+    ]
+    indent = "\n          "
+    return f"""<mujoco model="drawer_cabinet">
+  <worldbody>
+    <body>
+      <body name="object">
+        {indent.join(carcass)}
+        <body name="drawer" pos="0 0 {dz:.5g}">
+          <joint name="{DRAWER_JOINT}" type="slide" axis="-1 0 0" range="0 {travel:g}" limited="true"
+                 damping="5" frictionloss="0.5" armature="0.01"/>
+          {indent.join(drawer)}
+          <site name="handle" pos="{hxpos:.5g} 0 0" size="0.004" rgba="1 0 0 0"/>
+          <site name="inside" pos="0 0 {-dhz + 2 * dt:.5g}" size="0.004" rgba="0 1 0 0"/>
+        </body>
+      </body>
+      <site name="bottom_site" pos="0 0 {-hz:g}" size="0.005" rgba="0 0 0 0"/>
+      <site name="top_site" pos="0 0 {hz:g}" size="0.005" rgba="0 0 0 0"/>
+      <site name="horizontal_radius_site" pos="{hx:g} {hy:g} 0" size="0.005" rgba="0 0 0 0"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def particle_offsets(host: ObjectSpec, radius: float, count: int) -> np.ndarray:
+    """Start positions of ``count`` balls packed in layers inside container ``host``.
+
+    Returns offsets ``(count, 3)`` from the container's centre (upright). Each layer is a ring
+    of balls plus one in the middle when the ring leaves room for it.
+
+    Raises:
+        SimulationError: The balls do not fit below the container's rim.
+    """
+    gap = 0.001
+    ring = host.inner_radius - radius - gap
+    if ring < 0:
+        raise SimulationError(f"particles of radius {radius} do not fit into {host.name!r}")
+    per_ring = max(1, int(2 * math.pi * ring / (2 * radius + gap))) if ring >= radius else 1
+    layer: list[tuple[float, float]] = [(0.0, 0.0)] if per_ring == 1 else []
+    if per_ring > 1:
+        layer = [
+            (ring * math.cos(2 * math.pi * i / per_ring), ring * math.sin(2 * math.pi * i / per_ring))
+            for i in range(per_ring)
+        ]
+        if ring >= 2 * radius + gap:
+            layer.append((0.0, 0.0))
+    half_h = host.half_height
+    out = []
+    for i in range(count):
+        level, slot = divmod(i, len(layer))
+        z = -half_h + host.wall + radius + gap + level * (2 * radius + gap)
+        if z + radius > half_h:
+            raise SimulationError(f"{count} particles of radius {radius} overflow {host.name!r}")
+        out.append((*layer[slot], z))
+    return np.array(out)
+
+
+def scratch_dir() -> tempfile.TemporaryDirectory[str]:
+    """A private folder for a scene's generated MJCF files."""
+    return tempfile.TemporaryDirectory(prefix="skillchain-objects-")
