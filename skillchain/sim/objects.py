@@ -16,10 +16,15 @@ from typing import Any
 import numpy as np
 
 from skillchain.errors import SimulationError
-from skillchain.sim.spec import ObjectSpec
+from skillchain.sim.spec import ObjectSpec, ParticlesSpec
 
 CONTAINER_WALLS = 16  # box geoms around a container's circumference
 DRAWER_JOINT = "drawer"  # articulation name of a drawer cabinet, read as "<object>/drawer"
+# The handle bar stands far off the drawer front: the Panda hand is 6 cm deep and 21 cm wide,
+# so with its fingers hooked behind the bar it must stay clear of the cabinet's top panel even
+# when the cabinet is turned.
+HANDLE_REACH = 0.075  # distance of the handle bar's axis from the drawer front (m)
+HANDLE_RADIUS = 0.007  # radius of the handle bar (m)
 
 
 def object_model(spec: ObjectSpec, workdir: Path) -> Any:
@@ -58,13 +63,17 @@ def _container(spec: ObjectSpec) -> Any:
         for key, value in zip(geoms, (kind, size, loc, quat, name), strict=True):
             geoms[key].append(value)
 
-    add("cylinder", (radius - wall / 2, wall / 2), (0.0, 0.0, -half_h + wall / 2), (1, 0, 0, 0), "floor")
+    floor = spec.floor_thickness
+    add("cylinder", (radius, floor / 2), (0.0, 0.0, -half_h + floor / 2), (1, 0, 0, 0), "floor")
+    # The walls stand on the floor disc rather than on the table: four contacts per wall box with
+    # the table would multiply the contact count (and the step time) for nothing.
+    wall_half_h = half_h - floor / 2
     for i in range(n):
         a = 2 * math.pi * i / n
         add(
             "box",
-            (wall / 2, half_w, half_h),
-            (ring * math.cos(a), ring * math.sin(a), 0.0),
+            (wall / 2, half_w, wall_half_h),
+            (ring * math.cos(a), ring * math.sin(a), floor / 2),
             (math.cos(a / 2), 0.0, 0.0, math.sin(a / 2)),
             f"wall{i}",
         )
@@ -79,8 +88,10 @@ def _container(spec: ObjectSpec) -> Any:
         rgba=list(spec.rgba),
         density=spec.density,
         locations_relative_to_center=True,
-        # condim 4 adds torsional friction, so a pinched cup does not spin about the finger axis.
+        # condim 4 adds torsional friction (0.03 m, six times MuJoCo's default), so a pinched cup
+        # does not spin about the finger axis when it is tipped.
         geom_condims=[4] * len(geoms["types"]),
+        geom_frictions=[(1.0, 0.03, 0.0001)] * len(geoms["types"]),
     )
 
 
@@ -96,19 +107,21 @@ def drawer_cabinet_mjcf(
 
     The frame origin is the carcass centre. The drawer joint ``drawer`` reads 0 when closed and
     the pulled-out distance (m) when open. The handle is a bar along y, held off the drawer
-    front by two posts, with a gap behind it that a closed gripper can hook into.
+    front by two posts, with room behind it for a closed gripper to hook into.
     """
     hx, hy, hz = size
     t = 0.008  # carcass panel half thickness
     dt = 0.005  # drawer panel half thickness
-    # Drawer box: fits inside the carcass with clearance; its front is flush with the carcass front.
-    dhx, dhy, dhz = hx - t, hy - 2 * t - 0.003, hz - 2 * t - 0.004
+    # Drawer box: fits inside the carcass with clearance (the carcass is welded to the world, so
+    # MuJoCo does not filter drawer-carcass contacts); its front is flush with the carcass front.
+    dhx, dhy, dhz = hx - t - 0.0015, hy - 2 * t - 0.003, hz - 2 * t - 0.004
+    cx = -hx + dhx
     dz = -hz + 2 * t + dhz + 0.001  # drawer centre height (just above the carcass floor)
-    handle_gap, handle_r, handle_half = 0.035, 0.007, min(0.06, dhy - 0.01)
-    hxpos = -dhx - handle_gap - handle_r  # handle bar, in drawer coordinates
+    reach, handle_r, handle_half = HANDLE_REACH, HANDLE_RADIUS, min(0.06, dhy - 0.01)
+    hxpos = -dhx - reach  # handle bar, in drawer coordinates
     c = " ".join(f"{v:g}" for v in rgba)
     d = " ".join(f"{min(1.0, v * 0.6 + 0.4):g}" for v in rgba[:3]) + " 1"
-    g = 'solref="0.01 1" solimp="0.95 0.99 0.001" friction="1 0.005 0.0001"'
+    g = 'group="0" solref="0.01 1" solimp="0.95 0.99 0.001" friction="1 0.005 0.0001"'
 
     def box(name: str, pos: tuple[float, float, float], half: tuple[float, float, float], colour: str) -> str:
         p = " ".join(f"{v:.5g}" for v in pos)
@@ -130,14 +143,14 @@ def drawer_cabinet_mjcf(
         box("d_right", (0, dhy - dt, 0), (dhx, dt, dhz), d),
         box(
             "post_l",
-            (-dhx - handle_gap / 2 - handle_r, -handle_half, 0),
-            (handle_gap / 2 + handle_r, 0.006, 0.006),
+            (-dhx - reach / 2, -handle_half, 0),
+            (reach / 2, 0.006, 0.006),
             d,
         ),
         box(
             "post_r",
-            (-dhx - handle_gap / 2 - handle_r, handle_half, 0),
-            (handle_gap / 2 + handle_r, 0.006, 0.006),
+            (-dhx - reach / 2, handle_half, 0),
+            (reach / 2, 0.006, 0.006),
             d,
         ),
         f'<geom name="handle" type="capsule" fromto="{hxpos:.5g} {-handle_half:.5g} 0 {hxpos:.5g} '
@@ -149,7 +162,7 @@ def drawer_cabinet_mjcf(
     <body>
       <body name="object">
         {indent.join(carcass)}
-        <body name="drawer" pos="0 0 {dz:.5g}">
+        <body name="drawer" pos="{cx:.5g} 0 {dz:.5g}">
           <joint name="{DRAWER_JOINT}" type="slide" axis="-1 0 0" range="0 {travel:g}" limited="true"
                  damping="5" frictionloss="0.5" armature="0.01"/>
           {indent.join(drawer)}
@@ -164,6 +177,27 @@ def drawer_cabinet_mjcf(
   </worldbody>
 </mujoco>
 """
+
+
+def particle_model(group: ParticlesSpec, index: int) -> Any:
+    """Ball ``index`` of a particle group.
+
+    The balls are slippery (friction 0.1), and their geoms take contact priority so that their
+    friction, not the container's, applies: with MuJoCo's default (the larger of the two) a
+    handful of balls wedge against each other and the wall and never pour out.
+    """
+    from robosuite.models.objects import BallObject
+
+    ball = BallObject(
+        name=f"{group.name}{index}",
+        size=[group.radius],
+        rgba=list(group.rgba),
+        density=group.density,
+        friction=[group.friction, 0.001, 0.0001],
+    )
+    for geom in ball.get_obj().iter("geom"):
+        geom.set("priority", "1")
+    return ball
 
 
 def particle_offsets(host: ObjectSpec, radius: float, count: int) -> np.ndarray:
@@ -192,7 +226,7 @@ def particle_offsets(host: ObjectSpec, radius: float, count: int) -> np.ndarray:
     out = []
     for i in range(count):
         level, slot = divmod(i, len(layer))
-        z = -half_h + host.wall + radius + gap + level * (2 * radius + gap)
+        z = -half_h + host.floor_thickness + radius + gap + level * (2 * radius + gap)
         if z + radius > half_h:
             raise SimulationError(f"{count} particles of radius {radius} overflow {host.name!r}")
         out.append((*layer[slot], z))

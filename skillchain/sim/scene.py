@@ -21,7 +21,7 @@ from skillchain.sim import objects as objects_lib
 from skillchain.sim import robosuite_setup
 from skillchain.sim import snapshot as snapshots
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
-from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_offsets
+from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_model, particle_offsets
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -34,7 +34,7 @@ def _controller_config(spec: SceneSpec) -> dict[str, Any]:
 
     config = load_composite_controller_config(controller="BASIC", robot=spec.robot)
     arm = config["body_parts"]["right"]
-    rot = [0.3, 0.3, 0.3] if spec.controller == "OSC_POSE" else []  # rad per step at action 1
+    rot = [0.5, 0.5, 0.5] if spec.controller == "OSC_POSE" else []  # rad per step at action 1
     arm.update(
         type=spec.controller,
         output_max=[0.05, 0.05, 0.05, *rot],
@@ -54,7 +54,6 @@ def _scene_env_class() -> type:
     """
     from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
     from robosuite.models.arenas import TableArena
-    from robosuite.models.objects import BallObject
     from robosuite.models.tasks import ManipulationTask
 
     class SkillchainScene(ManipulationEnv):
@@ -79,15 +78,7 @@ def _scene_env_class() -> type:
                     model.get_obj().set("pos", f"{x} {y} {z}")
                     model.get_obj().set("quat", f"{math.cos(yaw / 2)} 0 0 {math.sin(yaw / 2)}")
             for group in self.scene_spec.particles:
-                self.object_models += [
-                    BallObject(
-                        name=f"{group.name}{i}",
-                        size=[group.radius],
-                        rgba=list(group.rgba),
-                        density=group.density,
-                    )
-                    for i in range(group.count)
-                ]
+                self.object_models += [particle_model(group, i) for i in range(group.count)]
             table = self.scene_spec.table
             xpos = self.robots[0].robot_model.base_xpos_offset["table"](table.size[0])
             self.robots[0].robot_model.set_base_xpos(xpos)
@@ -166,6 +157,11 @@ class Scene:
         """Caches ids and names of the compiled model (again after every rebuild)."""
         sim = self.env.sim
         self._model = sim.model._model
+        if any(o.type in ("cup", "bowl") for o in self.env.objects):
+            # A flat container floor on the table gets a single convex contact point otherwise and
+            # sinks onto its walls; multi-point convex contacts let it stand (scenes without
+            # containers keep MuJoCo's default, which the shipped primitive skills were trained on).
+            self._model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_MULTICCD
         robot = self.env.robots[0]
         self._eef_site = robot.eef_site_id["right"]
         self._gripper_qpos_idx = np.array(robot._ref_gripper_joint_pos_indexes["right"])

@@ -144,6 +144,12 @@ class ObjectSpec(FrozenModel):
         return self.size[0]
 
     @property
+    def floor_thickness(self) -> float:
+        """Thickness of a container's floor: twice the wall, so that falling particles, which
+        move ~7 mm per 5 ms physics step, cannot pass through it."""
+        return 2.0 * self.wall
+
+    @property
     def inner_radius(self) -> float:
         """Radius of a container's opening (cup, bowl)."""
         return self.size[0] - self.wall
@@ -162,6 +168,7 @@ class ParticlesSpec(FrozenModel):
     count: int = Field(8, ge=1, le=64)
     radius: float = Field(0.007, gt=0.0)
     density: float = Field(1000.0, gt=0.0)
+    friction: float = Field(0.1, gt=0.0, description="sliding friction of the balls against anything")
     rgba: tuple[float, float, float, float] = (0.9, 0.75, 0.1, 1.0)
 
 

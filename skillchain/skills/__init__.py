@@ -3,7 +3,9 @@
 from skillchain.skills import carry as _carry  # noqa: F401  (registers the skill)
 from skillchain.skills import grasp as _grasp  # noqa: F401
 from skillchain.skills import lift as _lift  # noqa: F401
+from skillchain.skills import open as _open  # noqa: F401
 from skillchain.skills import place as _place  # noqa: F401
+from skillchain.skills import pour as _pour  # noqa: F401
 from skillchain.skills import reach as _reach  # noqa: F401
 from skillchain.skills.base import SKILLS, GoalSkill, Skill
 

@@ -159,7 +159,7 @@ class GoalSkill(Skill):
 
 
 def hand_features(state: WorldState, obj: str) -> np.ndarray:
-    """What a skill holding ``obj`` sees of it in the hand (8 values, in this order): object
+    """What a skill holding ``obj`` sees of it in the hand (9 values, in this order): object
     centre − grip site (3), the object's half extents (3), finger opening (1), and whether the
     left and the right finger touch it (2)."""
     left, right = state.finger_contacts.get(obj, (False, False))

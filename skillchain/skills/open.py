@@ -1,0 +1,153 @@
+"""``open(articulated)``: pull a cabinet's drawer out past a threshold.
+
+The hand hooks its closed fingers into the gap behind the drawer's handle bar and pulls the
+drawer towards the robot; no grasp is needed, so position control with a fixed gripper
+orientation suffices.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from pydantic import Field
+
+from skillchain.geometry import norm
+from skillchain.sim.objects import DRAWER_JOINT, HANDLE_RADIUS
+from skillchain.sim.spec import SceneSpec
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
+
+_ACTION_SCALE = 0.05  # OSC maps an action of 1 to 5 cm
+_HOOK = HANDLE_RADIUS + 0.012  # where the closed fingers sit: just behind the handle bar
+
+
+class OpenParams(SkillParams):
+    """Parameters of ``open``.
+
+    Attributes:
+        threshold: How far (m) the drawer must be out for success.
+        oracle_speed: Largest action of the scripted controller while pulling (1 = 5 cm/step).
+    """
+
+    threshold: float = Field(0.15, gt=0.0)
+    oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
+
+
+def _frame(state: WorldState, cabinet: str) -> tuple[np.ndarray, np.ndarray]:
+    """The cabinet's depth axis (into the drawer) and lateral axis, in the world's xy plane."""
+    w, _, _, z = state.objects[cabinet].quat  # cabinets only turn about the vertical
+    inward = np.array([1 - 2 * z * z, 2 * w * z, 0.0])
+    inward /= norm(inward)
+    return inward, np.array([-inward[1], inward[0], 0.0])
+
+
+@SKILLS.register("open")
+class Open(Skill):
+    """Open a drawer by hooking behind its handle and pulling.
+
+    Observation (9): hook point − grip site (3), the direction the drawer opens in (2, xy),
+    drawer opening (1), opening still to go (1), grip-site height above the table (1), grip
+    site's lateral offset from the handle's middle (1). Action (3): grip-site displacement
+    scaled by 5 cm; the gripper stays closed (closed fingers fit the gap behind the bar).
+    """
+
+    name = "open"
+    roles = ("articulated",)
+    params_model = OpenParams
+    obs_dim = 9
+    action_dim = 3
+
+    def __init__(self, bindings: Mapping[str, str], params: OpenParams, max_steps: int) -> None:
+        super().__init__(bindings, params, max_steps)
+        self.p: OpenParams = params
+        self.cab = bindings["articulated"]
+        self.joint = f"{self.cab}/{DRAWER_JOINT}"
+
+    @classmethod
+    def for_episode(
+        cls,
+        bindings: Mapping[str, str],
+        params: SkillParams,
+        max_steps: int,
+        state: WorldState,
+        rng: np.random.Generator,
+    ) -> Open:
+        assert isinstance(params, OpenParams)
+        return cls(bindings, params, max_steps)
+
+    @classmethod
+    def check_bindings(cls, bindings: Mapping[str, str], scene: SceneSpec) -> None:
+        super().check_bindings(bindings, scene)
+        obj = scene.object(bindings["articulated"])
+        if obj.type != "drawer_cabinet":
+            raise ValueError(f"open binds articulated: to a drawer_cabinet; {obj.name!r} is a {obj.type}")
+
+    # -- geometry --------------------------------------------------------------------------
+
+    def opening(self, state: WorldState) -> float:
+        """How far the drawer is out (m)."""
+        return state.joints[self.joint]
+
+    def hook_point(self, state: WorldState) -> np.ndarray:
+        """Where the closed fingers pull from: just behind the handle bar, at its height."""
+        inward, _ = _frame(state, self.cab)
+        return state.sites[f"{self.cab}/handle"] + _HOOK * inward
+
+    def _local(self, state: WorldState) -> tuple[float, float, float]:
+        """Grip site relative to the hook point: along the depth axis, lateral, and height."""
+        inward, lateral = _frame(state, self.cab)
+        d = state.eef.pos - self.hook_point(state)
+        return float(d @ inward), float(d @ lateral), float(d[2])
+
+    # -- the option ------------------------------------------------------------------------
+
+    def can_start(self, state: WorldState) -> bool:
+        return self.joint in state.joints
+
+    def succeeded(self, state: WorldState) -> bool:
+        return self.opening(state) >= self.p.threshold
+
+    def failed(self, state: WorldState) -> bool:
+        return False  # nothing the hand does here cannot be undone within the episode
+
+    def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
+        progress = min(1.0, max(0.0, self.opening(state)) / self.p.threshold)
+        terms = {
+            "hook": -0.5 * math.tanh(10.0 * norm(self.hook_point(state) - state.eef.pos)),
+            "opening": -(1.0 - progress),
+        }
+        return self.with_outcome(state, terms)
+
+    def observe(self, state: WorldState) -> np.ndarray:
+        inward, _ = _frame(state, self.cab)
+        q = self.opening(state)
+        _, lateral, _ = self._local(state)
+        height = state.eef.pos[2] - state.table_top[2]
+        return np.concatenate(
+            [self.hook_point(state) - state.eef.pos, -inward[:2], [q, self.p.threshold - q, height, lateral]]
+        ).astype(np.float32)
+
+    def oracle(self, state: WorldState) -> np.ndarray:
+        inward, lateral_axis = _frame(state, self.cab)
+        depth, lateral, dz = self._local(state)
+        hook = self.hook_point(state)
+        hooked = abs(lateral) < 0.03 and abs(dz) < 0.02 and -0.02 < depth < 0.03
+        if hooked:
+            # Pull out, keeping the fingers at the bar's height and at its middle.
+            move = -self.p.oracle_speed * _ACTION_SCALE * inward - lateral * lateral_axis
+            move[2] = -dz
+            return np.clip(move / _ACTION_SCALE, -1.0, 1.0)
+        above = abs(lateral) < 0.01 and abs(depth) < 0.006
+        if above:
+            return np.clip((hook - state.eef.pos) / _ACTION_SCALE, -1.0, 1.0)  # straight down
+        # Go to the point above the gap first, so the fingers never land on the bar.
+        target = hook + np.array([0.0, 0.0, 0.06])
+        delta = target - state.eef.pos
+        if state.eef.pos[2] < hook[2] + 0.03:
+            delta = np.array([0.0, 0.0, delta[2]])  # too low: rise before moving sideways
+        return np.clip(delta / _ACTION_SCALE, -1.0, 1.0)
+
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])

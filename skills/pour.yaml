@@ -1,0 +1,79 @@
+# pour(container, into): tip the held cup over the bowl until at least 80% of its beads are in
+# the bowl, then tip it back within 15° of upright, still held. Actions: grip-site displacement
+# (5 cm per unit), a rotation about a horizontal axis across the fingers (tipping) and one about
+# the spout direction (levelling), 0.5 rad per unit, mapped onto the
+# OSC_POSE controller; the gripper stays closed. Starts where carry ends: the cup held over the
+# bowl (carry run by its oracle in training; by the shipped policies for chain-start evaluation).
+skill: pour
+bind:
+  container: cup
+  into: bowl
+params:
+  fraction: 0.8
+  upright_deg: 15.0
+max_steps: 150
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  controller: OSC_POSE
+  robot_init_noise: 0.15
+  resample_every: 10     # new cup and bowl shapes every 10 episodes
+  objects:
+    - name: cup
+      type: cup
+      size: [0.03, 0.045]
+      rgba: [0.85, 0.85, 0.9, 1.0]
+      placement: {x: [-0.15, 0.05], y: [-0.25, -0.12], yaw: [0.0, 0.3927]}
+      density_range: [300.0, 600.0]
+      variants:
+        - {type: cup, size_low: [0.027, 0.04], size_high: [0.034, 0.05]}
+    - name: bowl
+      type: bowl
+      size: [0.08, 0.03]
+      rgba: [0.3, 0.45, 0.8, 1.0]
+      density: 1500.0
+      placement: {x: [-0.15, 0.03], y: [0.05, 0.2]}   # the arm tips the cup away from itself: keep that in reach
+      variants:
+        - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035]}
+  particles:
+    - {name: beads, inside: cup, count: 10, radius: 0.005, density: 2500.0, friction: 0.2}
+start:
+  type: chain
+  noise: 0.1
+  chain:
+    - skill: reach
+      bind: {target: cup}
+      params:
+        relative_to: top
+        offset_low: [-0.01, -0.01, 0.02]
+        offset_high: [0.01, 0.01, 0.06]
+      max_steps: 50
+    - skill: grasp
+      bind: {object: cup}
+      # Pinch the rim (1.2 cm deep), so the palm stays clear of the cup's opening.
+      params: {depth: 0.012, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+      max_steps: 60
+    - skill: lift
+      bind: {object: cup}
+      params: {height: 0.10, lifted: 0.02}
+      max_steps: 40
+    - skill: carry
+      bind: {object: cup, to: bowl}
+      params: {clearance_low: 0.03, clearance_high: 0.07}
+      max_steps: 60
+train:
+  timesteps: 50000
+  seed: 0
+  demos: 40
+  demo_noise: 0.2
+  bc_steps: 3000
+  bc_weight: 1.0
+  sac:
+    gamma: 0.95
+    ent_coef: auto_0.05
+    learning_starts: 0
+    net_arch: [256, 256]
+  eval_every: 2500
+  eval_episodes: 20
+  checkpoint_every: 2500
+  final_eval_episodes: 200

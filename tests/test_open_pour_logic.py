@@ -1,0 +1,86 @@
+"""open and pour predicates, rewards and oracle branches on hand-made states."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from skillchain.sim.world_state import Pose
+from skillchain.skills.open import Open, OpenParams
+from skillchain.skills.pour import Pour, PourParams
+
+from .conftest import make_state
+
+
+def _cabinet_state(eef, opening, handle=(-0.1, 0.0, 0.87)):  # type: ignore[no-untyped-def]
+    s = make_state(eef=eef, objects={"cab": (0.0, 0.0, 0.87)})
+    object.__setattr__(s, "joints", {"cab/drawer": opening})
+    object.__setattr__(s, "sites", {"cab/handle": np.array(handle)})
+    return s
+
+
+def test_open_succeeds_past_the_threshold_and_rewards_progress() -> None:
+    o = Open({"articulated": "cab"}, OpenParams(threshold=0.15), 100)
+    hook = o.hook_point(_cabinet_state((0, 0, 1), 0.0))
+    assert hook[0] > -0.1  # just behind the bar, towards the drawer (+x for an unturned cabinet)
+    assert not o.succeeded(_cabinet_state(hook, 0.1)) and o.succeeded(_cabinet_state(hook, 0.16))
+    r_closed, _ = o.reward(_cabinet_state(hook, 0.0))
+    r_half, terms = o.reward(_cabinet_state(hook, 0.075))
+    assert r_closed < r_half <= 0.0 and set(terms) == {"hook", "opening"}
+
+
+def test_open_oracle_approaches_from_above_then_pulls() -> None:
+    o = Open({"articulated": "cab"}, OpenParams(), 100)
+    far = o.oracle(_cabinet_state((-0.3, 0.1, 1.0), 0.0))
+    assert far[1] < 0  # towards the handle sideways
+    hook = o.hook_point(_cabinet_state((0, 0, 1), 0.0))
+    pull = o.oracle(_cabinet_state(hook, 0.05))
+    assert pull[0] < -0.5  # out of the drawer, towards the robot
+    assert o.to_controller(pull)[3] == 1.0  # fingers closed
+
+
+def _cup_state(tilt_deg, beads, cup=(0.0, 0.0, 1.0), bowl=(0.05, 0.0, 0.83)):  # type: ignore[no-untyped-def]
+    s = make_state(eef=(cup[0], cup[1], cup[2] + 0.03), objects={"cup": cup, "bowl": bowl})
+    t = math.radians(tilt_deg)  # about the world y axis: the cup top turns towards +x
+    quat = np.array([math.cos(t / 2), 0.0, math.sin(t / 2), 0.0])
+    objects = dict(s.objects)
+    objects["cup"] = Pose(pos=np.array(cup), quat=quat)
+    object.__setattr__(s, "objects", objects)
+    object.__setattr__(s, "finger_contacts", {"cup": (True, True), "bowl": (False, False)})
+    object.__setattr__(
+        s, "extents", {"cup": np.array([0.03, 0.03, 0.045]), "bowl": np.array([0.08, 0.08, 0.03])}
+    )
+    object.__setattr__(s, "particles", {"beads": np.array(beads, dtype=float)})
+    return s
+
+
+def _pour() -> Pour:
+    # Tilt axis +y: tipping turns the opening towards +x (the spout, axis × z).
+    return Pour(
+        {"container": "cup", "into": "bowl"}, PourParams(), 120, hold_z=1.03, axis=np.array([0.0, 1.0, 0.0])
+    )
+
+
+def test_pour_counts_beads_in_each_container() -> None:
+    p = _pour()
+    in_cup = [(0.0, 0.0, 0.97)] * 10
+    assert p.shares(_cup_state(0, in_cup)) == (0.0, 1.0)
+    poured = [(0.05, 0.0, 0.82)] * 9 + [(0.0, 0.0, 0.97)]
+    assert p.shares(_cup_state(0, poured)) == (0.9, 0.1)
+    assert p.succeeded(_cup_state(5, poured)) and not p.succeeded(_cup_state(40, poured))  # not upright
+    spilled = [(0.5, 0.5, 0.81)] * 3 + [(0.0, 0.0, 0.97)] * 7
+    assert p.failed(_cup_state(0, spilled))
+    flying = [(0.05, 0.0, 0.95)] * 3 + [(0.0, 0.0, 0.97)] * 7  # above the rim: may still land
+    assert not p.failed(_cup_state(0, flying))
+
+
+def test_pour_tilt_sign_and_oracle_tips_then_rights() -> None:
+    p = _pour()
+    assert math.isclose(p.tilt(_cup_state(60, [(0.0, 0.0, 0.97)])), math.radians(60), abs_tol=1e-6)
+    tip = p.oracle(_cup_state(10, [(0.0, 0.0, 0.97)] * 10))
+    assert tip[3] > 0.5  # beads inside: tip further
+    back = p.oracle(_cup_state(100, [(0.05, 0.0, 0.82)] * 10))
+    assert back[3] < -0.5 and np.allclose(back[:3], 0.0)  # empty: tip back in place
+    ctrl = p.to_controller(np.array([0.0, 0.0, 0.0, 1.0, 0.0]))
+    assert ctrl.shape == (7,) and np.allclose(ctrl[3:6], [0.0, 1.0, 0.0]) and ctrl[6] == 1.0

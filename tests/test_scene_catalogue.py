@@ -1,0 +1,76 @@
+"""Scenes with every catalogue object compile, stand still, read back, and step warning-free."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from skillchain.sim.scene import Scene
+from skillchain.sim.spec import SceneSpec
+
+pytestmark = pytest.mark.mujoco
+
+KITCHENISH = {
+    "sim_timestep": 0.005,
+    "controller": "OSC_POSE",
+    "objects": [
+        {
+            "name": "cabinet",
+            "type": "drawer_cabinet",
+            "size": [0.12, 0.12, 0.07],
+            "placement": {"x": [0.1, 0.15], "y": [0.1, 0.15], "yaw": [-0.2, 0.2]},
+        },
+        {
+            "name": "cup",
+            "type": "cup",
+            "size": [0.03, 0.045],
+            "placement": {"x": [-0.1, 0.0], "y": [-0.25, -0.15]},
+        },
+        {
+            "name": "bowl",
+            "type": "bowl",
+            "size": [0.08, 0.03],
+            "placement": {"x": [-0.15, 0.0], "y": [-0.05, 0.0]},
+        },
+    ],
+    "particles": [{"name": "beads", "inside": "cup", "count": 10, "radius": 0.005}],
+}
+
+
+def test_catalogue_scene_settles_without_warnings() -> None:
+    scene = Scene(SceneSpec.model_validate(KITCHENISH))
+    try:
+        state = scene.reset(np.random.default_rng(0), reseeded=True)
+        for _ in range(40):
+            state = scene.step(np.array([0.0, 0.0, 0.0, -1.0]))
+        data = scene.env.sim.data._data
+        assert all(w.number == 0 for w in data.warning), [w.number for w in data.warning]
+        # containers stand on their floors, the drawer stays shut, beads stay in the cup
+        assert state.objects["cup"].pos[2] == pytest.approx(0.8 + 0.045, abs=0.002)
+        assert state.objects["bowl"].pos[2] == pytest.approx(0.8 + 0.03, abs=0.002)
+        assert state.joints["cabinet/drawer"] == pytest.approx(0.0, abs=1e-3)
+        beads = state.particles["beads"]
+        assert beads.shape == (10, 3)
+        assert np.all(np.hypot(*(beads[:, :2] - state.objects["cup"].pos[:2]).T) < 0.03)
+        assert set(state.sites) == {"cabinet/handle", "cabinet/inside"}
+    finally:
+        scene.close()
+
+
+def test_pose_controller_without_rotation_moves_exactly_like_position_control() -> None:
+    actions = np.random.default_rng(1).uniform(-1, 1, (40, 4))
+    paths = []
+    for controller in ("OSC_POSITION", "OSC_POSE"):
+        spec = SceneSpec.model_validate(
+            {
+                "sim_timestep": 0.005,
+                "controller": controller,
+                "objects": [{"name": "cube", "type": "box", "size": [0.02, 0.02, 0.02]}],
+            }
+        )
+        scene = Scene(spec)
+        scene.reset(np.random.default_rng(0), reseeded=True)
+        paths.append(np.array([scene.step(a).eef.pos for a in actions]))
+        scene.close()
+    # Skills trained under OSC_POSITION therefore run unchanged in a scene that pours.
+    assert np.array_equal(paths[0], paths[1])
