@@ -1,16 +1,18 @@
 """Success of every skill's scripted oracle on held-out episodes (the demonstrator's quality).
 
-Run: ``.venv/bin/python -m benchmarks.oracles [--episodes 200]``.
-Writes ``benchmarks/results/oracles.{json,md}``.
+Run: ``.venv/bin/python -m benchmarks.oracles [--episodes 200] [--skills open pour]``.
+Writes ``benchmarks/results/oracles.{json,md}``; with ``--skills`` only those are rerun and the
+other skills' earlier results are kept.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from dataclasses import asdict
 from pathlib import Path
 
-from benchmarks.common import md_table, write_results
+from benchmarks.common import RESULTS, md_table, write_results
 from skillchain.seeding import Stream, seeds
 from skillchain.skills import SKILLS
 from skillchain.skills.env import SkillEnv
@@ -23,9 +25,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--skills", nargs="*", help="only these skills (default: every registered skill)")
     args = ap.parse_args()
-    rows, results = [], []
-    for name in SKILLS.names():
+    names = args.skills or SKILLS.names()
+    earlier = RESULTS / "oracles.json"
+    kept: dict[str, dict[str, object]] = {}
+    if args.skills and earlier.exists():
+        kept = {r["skill"]: r for r in json.loads(earlier.read_text())["results"]}
+    fresh: dict[str, dict[str, object]] = {}
+    for name in names:
         env = SkillEnv(load_skill_spec(Path("skills") / f"{name}.yaml"))
         res = run_episodes(
             env,
@@ -36,19 +44,22 @@ def main() -> None:
             progress=True,
         )
         env.close()
-        results.append({k: v for k, v in asdict(res).items() if k != "episode_success"})
-        lo, hi = res.ci95
+        fresh[name] = {k: v for k, v in asdict(res).items() if k != "episode_success"}
+        print(name, f"{res.success_rate:.1%}", flush=True)
+    results = [r for _, r in sorted({**kept, **fresh}.items())]
+    rows = []
+    for r in results:
+        lo, hi = r["ci95"]  # type: ignore[misc]
         rows.append(
             [
-                f"`{name}`",
-                f"{res.success_rate:.1%}",
+                f"`{r['skill']}`",
+                f"{r['success_rate']:.1%}",
                 f"{lo:.1%}–{hi:.1%}",
-                res.episodes,
-                res.failures,
-                f"{res.mean_length:.1f}",
+                r["episodes"],
+                r["failures"],
+                f"{r['mean_length']:.1f}",
             ]
         )
-        print(rows[-1], flush=True)
     table = "## Oracles (scripted controllers) on held-out episodes\n\n" + md_table(
         ["skill", "success", "95% CI", "episodes", "failures", "mean length"], rows
     )

@@ -166,6 +166,25 @@ def bank_cmd(
     out.print(f"wrote {len(snaps)} start states to {path} ({failed} predecessor runs failed on the way)")
 
 
+@app.command("validate")
+def validate_cmd(
+    file: Annotated[Path, typer.Argument(help="A task spec, or a skill spec (top-level skill: key).")],
+) -> None:
+    """Check a task or skill spec without simulating anything; report the first problem."""
+    from skillchain.graph.graph import TaskGraph
+    from skillchain.graph.spec import load_task_spec
+    from skillchain.skills.spec import load_skill_spec
+    from skillchain.specio import read_yaml
+
+    data, _ = read_yaml(file)
+    if isinstance(data, dict) and "skill" in data:
+        skill = load_skill_spec(file)
+        out.print(f"{file}: ok (skill {skill.skill}, {len(skill.start.chain)} chain steps)")
+        return
+    graph = TaskGraph(load_task_spec(file))
+    out.print(f"{file}: ok ({len(graph.ids)} subtasks, DAG depth {graph.depth})")
+
+
 def _print_eval_table(res: object) -> None:
     from skillchain.skills.evaluate import SkillEvalResult
 

@@ -8,6 +8,8 @@ import pytest
 from skillchain.sim.scene import Scene
 from skillchain.sim.spec import SceneSpec
 
+from .conftest import ROOT
+
 pytestmark = pytest.mark.mujoco
 
 KITCHENISH = {
@@ -74,3 +76,20 @@ def test_pose_controller_without_rotation_moves_exactly_like_position_control() 
         scene.close()
     # Skills trained under OSC_POSITION therefore run unchanged in a scene that pours.
     assert np.array_equal(paths[0], paths[1])
+
+
+def test_assets_folder_is_generated_and_compiles(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import mujoco
+
+    from skillchain.sim import assets
+
+    for folder in assets.write(tmp_path):
+        shipped = ROOT / "assets" / folder.name
+        # In sync with the generator (python -m skillchain.sim.assets regenerates it) ...
+        assert (shipped / "model.xml").read_text() == (folder / "model.xml").read_text(), folder.name
+        assert (shipped / "README.md").exists()
+        # ... and loadable by plain MuJoCo, without skillchain.
+        model = mujoco.MjModel.from_xml_path(str(shipped / "model.xml"))
+        data = mujoco.MjData(model)
+        mujoco.mj_step(model, data)
+        assert model.ngeom > 0 and all(w.number == 0 for w in data.warning)

@@ -259,7 +259,7 @@ class Scene:
     def _place_objects(self, rng: np.random.Generator) -> None:
         placed = [(*o.pose[:2], o.horizontal_radius) for o in self.env.objects if o.fixed and o.pose]
         for obj in self.env.objects:
-            if obj.fixed:
+            if obj.fixed or obj.placement.inside is not None:
                 continue
             p = obj.placement
             for _ in range(_PLACEMENT_TRIES):
@@ -277,6 +277,9 @@ class Scene:
             pos = self.table_top + np.array([x, y, obj.half_height + 0.001])
             quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
             self.env.sim.data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
+        for obj in self.env.objects:  # after the table: a bowl host has its place by now
+            if obj.placement.inside is not None:
+                self._place_inside(obj, rng)
         for group in self.spec.particles:
             host = next(o for o in self.env.objects if o.name == group.inside)
             qpos = self.env.sim.data.get_joint_qpos(self._object_joint[host.name])
@@ -286,6 +289,25 @@ class Scene:
                 strict=True,
             ):
                 self.env.sim.data.set_joint_qpos(joint, np.concatenate([qpos[:3] + offset, [1.0, 0, 0, 0]]))
+
+    def _place_inside(self, obj: ObjectSpec, rng: np.random.Generator) -> None:
+        """Stands ``obj`` on its host's floor, offset in the host's frame (hosts are upright)."""
+        host = next(o for o in self.env.objects if o.name == obj.placement.inside)
+        data = self.env.sim.data
+        if host.type == "drawer_cabinet":
+            floor = np.array(data.site_xpos[self.env.sim.model.site_name2id(f"{host.name}_inside")])
+        else:  # a bowl, already on the table
+            pos = data.get_joint_qpos(self._object_joint[host.name])[:3]
+            floor = pos - np.array([0.0, 0.0, host.half_height - host.floor_thickness])
+        w, _, _, z = data.xquat[self._object_body[host.name]]
+        host_yaw = 2.0 * math.atan2(z, w)
+        p = obj.placement
+        dx, dy = rng.uniform(*p.x), rng.uniform(*p.y)
+        c, s_ = math.cos(host_yaw), math.sin(host_yaw)
+        pos = floor + np.array([c * dx - s_ * dy, s_ * dx + c * dy, obj.half_height + 0.001])
+        yaw = host_yaw + rng.uniform(*p.yaw)
+        quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+        data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
 
     def step(self, controller_action: np.ndarray) -> WorldState:
         """Applies one controller action for one control step.

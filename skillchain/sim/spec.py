@@ -21,11 +21,14 @@ class TableSpec(FrozenModel):
 
 
 class PlacementSpec(FrozenModel):
-    """Uniform placement of an object on the table, relative to the table centre."""
+    """Uniform placement of an object on the table, relative to the table centre, or with
+    ``inside:`` on the floor of another object (a drawer cabinet's drawer, a bowl), relative to
+    the middle of that floor in the host's own frame."""
 
     x: Range = (0.0, 0.0)
     y: Range = (0.0, 0.0)
     yaw: Range = (0.0, 0.0)
+    inside: str | None = None
 
     @model_validator(mode="after")
     def _ordered(self) -> PlacementSpec:
@@ -190,6 +193,17 @@ class SceneSpec(FrozenModel):
     @model_validator(mode="after")
     def _check(self) -> SceneSpec:
         names = [o.name for o in self.objects] + [p.name for p in self.particles]
+        for o in self.objects:
+            host = next((h for h in self.objects if h.name == o.placement.inside), None)
+            if o.placement.inside is not None and (
+                host is None or host.type not in ("drawer_cabinet", "bowl")
+            ):
+                raise ValueError(
+                    f"object {o.name!r}: placement inside: must name a drawer_cabinet or bowl object, "
+                    f"got {o.placement.inside!r}"
+                )
+            if host is not None and host.placement.inside is not None:
+                raise ValueError(f"object {o.name!r}: its host {host.name!r} is itself placed inside another")
         for p in self.particles:
             host = next((o for o in self.objects if o.name == p.inside), None)
             if host is None or host.type not in ("cup", "bowl"):

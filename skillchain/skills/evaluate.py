@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -115,7 +116,12 @@ def run_episodes(
         lengths.append(n)
         returns.append(ret)
     if video is not None:
-        write_video(video, frames, fps=env.skill_spec.scene.control_freq)
+        try:
+            write_video(video, frames, fps=env.skill_spec.scene.control_freq)
+        except OSError as exc:
+            # ffmpeg runs as a child process; a failed spawn (e.g. ENOMEM while forking a large
+            # training process) must not cost the evaluation it illustrates.
+            print(f"warning: no video written to {video}: {exc}", file=sys.stderr)
     k = sum(outcomes)
     return SkillEvalResult(
         skill=env.skill_spec.skill,

@@ -1,0 +1,110 @@
+"""The task graph at run time: which subtasks may run next, and when the task is done.
+
+Subtasks form a DAG through their ``after`` lists (a :class:`TaskSpec` is checked to be
+acyclic when it is validated). Every ordering the graph gives is stable: among subtasks that
+are equally ready, declaration order wins, so runs are reproducible.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Set
+from pathlib import Path
+
+from skillchain.graph.spec import SubtaskSpec, TaskSpec
+from skillchain.registry import Registry
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import Skill
+
+
+class TaskGraph:
+    """The runtime view of a :class:`TaskSpec`.
+
+    The graph holds no progress itself: callers pass the set of done subtask ids, so one graph
+    serves any number of episodes.
+
+    Args:
+        spec: The validated task.
+        skills_dir: Where ``<skill>.yaml`` files give default step budgets.
+    """
+
+    def __init__(self, spec: TaskSpec, skills_dir: Path = Path("skills")) -> None:
+        self.spec = spec
+        self.ids: tuple[str, ...] = tuple(s.id for s in spec.subtasks)
+        self.goal: frozenset[str] = frozenset(spec.goal_ids)
+        self._subtasks: Registry[SubtaskSpec] = Registry("subtask")
+        for s in spec.subtasks:
+            self._subtasks.add(s.id, s)
+        self._max_steps = {s.id: s.resolved_max_steps(skills_dir) for s in spec.subtasks}
+        self.order: tuple[str, ...] = self._topological_order()
+        self.depth: int = self._depth()
+
+    def _topological_order(self) -> tuple[str, ...]:
+        done: set[str] = set()
+        order: list[str] = []
+        while len(order) < len(self.ids):
+            ready = self.available(done)
+            if not ready:  # unreachable for a validated spec (it is acyclic)
+                raise ValueError(f"task {self.spec.name!r} has a dependency cycle")
+            order.append(ready[0])
+            done.add(ready[0])
+        return tuple(order)
+
+    def _depth(self) -> int:
+        level: dict[str, int] = {}
+        for sid in self.order:  # dependencies come first in a topological order
+            level[sid] = 1 + max((level[d] for d in self.subtask(sid).after), default=0)
+        return max(level.values())
+
+    def subtask(self, sid: str) -> SubtaskSpec:
+        """The subtask with id ``sid``.
+
+        Raises:
+            UnknownNameError: If there is none (suggesting close ids).
+        """
+        return self._subtasks.get(sid)
+
+    def _check(self, done: Set[str]) -> None:
+        for sid in done:
+            self._subtasks.get(sid)  # raises on an id that is not in the task
+
+    def available(self, done: Set[str]) -> list[str]:
+        """Subtasks not done whose dependencies are all done, in declaration order.
+
+        Raises:
+            UnknownNameError: If ``done`` holds an id that is not in the task.
+        """
+        self._check(done)
+        return [
+            sid for sid in self.ids if sid not in done and all(d in done for d in self.subtask(sid).after)
+        ]
+
+    def is_complete(self, done: Set[str]) -> bool:
+        """Whether every goal subtask is done."""
+        self._check(done)
+        return self.goal <= done
+
+    def flags(self, done: Set[str]) -> dict[str, bool]:
+        """Completion flag of every subtask, in declaration order."""
+        self._check(done)
+        return {sid: sid in done for sid in self.ids}
+
+    def levels(self) -> list[list[str]]:
+        """Subtasks by depth: those with no dependencies first, then those needing only them…"""
+        out: list[list[str]] = []
+        done: set[str] = set()
+        while len(done) < len(self.ids):
+            ready = self.available(done)
+            out.append(ready)
+            done.update(ready)
+        return out
+
+    def max_steps(self, sid: str) -> int:
+        """The step budget of subtask ``sid`` (its ``max_steps``, or its skill's default)."""
+        self.subtask(sid)
+        return self._max_steps[sid]
+
+    def succeeded(self, sid: str, state: WorldState, skill: Skill) -> bool:
+        """Whether subtask ``sid`` is done in ``state``: its ``success`` predicate, or else the
+        bound ``skill``'s own :meth:`~skillchain.skills.base.Skill.succeeded`."""
+        pred = self.subtask(sid).success
+        return pred.evaluate(state) if pred is not None else skill.succeeded(state)

@@ -1,0 +1,302 @@
+"""Typed success predicates of task subtasks, read from YAML as data (never ``eval``).
+
+A predicate is a mapping with a ``type`` and that type's fields, e.g.
+``{type: on, object: cup, support: counter}``; ``all_of``, ``any_of`` and ``not`` combine them.
+Every predicate answers :meth:`~PredicateBase.evaluate` from a :class:`WorldState` alone, and
+:meth:`~PredicateBase.references` names the scene objects, particle groups and joints it reads, so
+a task spec can be checked against its scene before anything runs.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Iterator, Set
+from dataclasses import dataclass
+from typing import Annotated, Any, ClassVar, Literal, get_args
+
+import numpy as np
+from pydantic import ConfigDict, Field
+
+from skillchain import geometry
+from skillchain.sim.world_state import WorldState
+from skillchain.specio import FrozenModel, Loc
+
+RefKind = Literal["object", "particles", "joint"]
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A name a predicate reads, and where it stands inside the predicate.
+
+    Attributes:
+        loc: Path of the field inside the predicate (``("of", 1, "object")``).
+        kind: What the name must be: a scene ``object``, a ``particles`` group, or a ``joint``.
+        name: The name.
+    """
+
+    loc: Loc
+    kind: RefKind
+    name: str
+
+
+def points_inside(points: np.ndarray, state: WorldState, obj: str) -> np.ndarray:
+    """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly
+    tilted) frame: radius ``extents[0]``, between its bottom and its top."""
+    w, x, y, z = state.objects[obj].quat
+    rot = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    local = (np.atleast_2d(points) - state.objects[obj].pos) @ rot  # rows: rot.T @ (p - c)
+    r, h = state.extents[obj][0], state.extents[obj][2]
+    return np.asarray((np.hypot(local[:, 0], local[:, 1]) < r) & (np.abs(local[:, 2]) < h))
+
+
+def _bottom(state: WorldState, obj: str) -> float:
+    return float(state.objects[obj].pos[2] - state.extents[obj][2])
+
+
+def _top(state: WorldState, obj: str) -> float:
+    return float(state.objects[obj].pos[2] + state.extents[obj][2])
+
+
+def _require_type(schema: dict[str, Any]) -> None:
+    # ``type`` has a default for Python callers, but a spec file must always say it (the union
+    # is told apart by it), so editors should ask for it.
+    schema["required"] = ["type", *(k for k in schema.get("required", []) if k != "type")]
+
+
+class PredicateBase(FrozenModel, ABC):
+    """Base of every predicate.
+
+    Leaf predicates list the fields holding names in ``_object_fields`` (scene objects) and
+    ``_particle_fields`` (particle groups); combinators override :meth:`references`.
+    """
+
+    model_config = ConfigDict(json_schema_extra=_require_type)
+
+    _object_fields: ClassVar[tuple[str, ...]] = ()
+    _particle_fields: ClassVar[tuple[str, ...]] = ()
+
+    @abstractmethod
+    def evaluate(self, state: WorldState) -> bool:
+        """Whether the predicate holds in ``state``."""
+
+    def references(self) -> Iterator[Reference]:
+        """Every name the predicate reads, with its place inside the predicate."""
+        for f in self._object_fields:
+            yield Reference((f,), "object", getattr(self, f))
+        for f in self._particle_fields:
+            yield Reference((f,), "particles", getattr(self, f))
+
+    def objects(self) -> set[str]:
+        """Names of the scene objects the predicate reads (an articulation's joint
+        ``cabinet/drawer`` counts as its object ``cabinet``; particle groups are not objects)."""
+        names = set()
+        for ref in self.references():
+            if ref.kind == "object":
+                names.add(ref.name)
+            elif ref.kind == "joint" and "/" in ref.name:
+                names.add(ref.name.split("/", 1)[0])
+        return names
+
+
+class JointAbove(PredicateBase):
+    """A named joint (``cabinet/drawer``, ``robot0_joint1``) is at least ``value``."""
+
+    type: Literal["joint_above"] = "joint_above"
+    joint: str
+    value: float
+
+    def evaluate(self, state: WorldState) -> bool:
+        return bool(state.joints[self.joint] >= self.value)
+
+    def references(self) -> Iterator[Reference]:
+        yield Reference(("joint",), "joint", self.joint)
+
+
+class InGripper(PredicateBase):
+    """Both fingers touch ``object``."""
+
+    type: Literal["in_gripper"] = "in_gripper"
+    object: str
+    _object_fields = ("object",)
+
+    def evaluate(self, state: WorldState) -> bool:
+        return state.pinched(self.object)
+
+
+class On(PredicateBase):
+    """``object``'s bottom rests on ``support``'s top, and the gripper does not hold it.
+
+    Attributes:
+        xy_tolerance: Largest horizontal distance of the two centres (m).
+        z_tolerance: Largest gap between object bottom and support top, either way (m).
+    """
+
+    type: Literal["on"] = "on"
+    object: str
+    support: str
+    xy_tolerance: float = Field(0.03, gt=0.0)
+    z_tolerance: float = Field(0.01, gt=0.0)
+    _object_fields = ("object", "support")
+
+    def evaluate(self, state: WorldState) -> bool:
+        a, b = state.objects[self.object].pos, state.objects[self.support].pos
+        gap = _bottom(state, self.object) - _top(state, self.support)
+        close = geometry.distance(a[:2], b[:2]) <= self.xy_tolerance and abs(gap) <= self.z_tolerance
+        return close and not state.pinched(self.object)
+
+
+class Inside(PredicateBase):
+    """``object``'s centre is within ``container``'s cylinder (footprint radius, bottom to top)."""
+
+    type: Literal["inside"] = "inside"
+    object: str
+    container: str
+    _object_fields = ("object", "container")
+
+    def evaluate(self, state: WorldState) -> bool:
+        return bool(points_inside(state.objects[self.object].pos, state, self.container)[0])
+
+
+class Near(PredicateBase):
+    """The centres of ``object`` and ``to`` are at most ``distance`` apart (m)."""
+
+    type: Literal["near"] = "near"
+    object: str
+    to: str
+    distance: float = Field(gt=0.0)
+    _object_fields = ("object", "to")
+
+    def evaluate(self, state: WorldState) -> bool:
+        d = geometry.distance(state.objects[self.object].pos, state.objects[self.to].pos)
+        return d <= self.distance
+
+
+class Lifted(PredicateBase):
+    """``object``'s bottom is at least ``height`` (m) above the table top."""
+
+    type: Literal["lifted"] = "lifted"
+    object: str
+    height: float = Field(ge=0.0)
+    _object_fields = ("object",)
+
+    def evaluate(self, state: WorldState) -> bool:
+        return _bottom(state, self.object) - float(state.table_top[2]) >= self.height
+
+
+class Upright(PredicateBase):
+    """``object``'s own z axis is within ``max_tilt_deg`` of vertical."""
+
+    type: Literal["upright"] = "upright"
+    object: str
+    max_tilt_deg: float = Field(gt=0.0, le=180.0)
+    _object_fields = ("object",)
+
+    def evaluate(self, state: WorldState) -> bool:
+        return state.upright(self.object, self.max_tilt_deg)
+
+
+class ParticlesIn(PredicateBase):
+    """At least ``fraction`` of particle group ``group`` lies inside ``container``'s cylinder."""
+
+    type: Literal["particles_in"] = "particles_in"
+    group: str
+    container: str
+    fraction: float = Field(0.8, gt=0.0, le=1.0)
+    _object_fields = ("container",)
+    _particle_fields = ("group",)
+
+    def evaluate(self, state: WorldState) -> bool:
+        pts = state.particles[self.group]
+        if not len(pts):
+            return False
+        return float(points_inside(pts, state, self.container).mean()) >= self.fraction
+
+
+class Connected(PredicateBase):
+    """Parts ``a`` and ``b`` are joined (read from ``state.connections``, a set of unordered
+    pairs of part names; a state without it has no connections)."""
+
+    type: Literal["connected"] = "connected"
+    a: str
+    b: str
+    _object_fields = ("a", "b")
+
+    def evaluate(self, state: WorldState) -> bool:
+        connections: Set[frozenset[str]] = getattr(state, "connections", frozenset())
+        return frozenset((self.a, self.b)) in connections
+
+
+class AllOf(PredicateBase):
+    """Every predicate in ``of`` holds."""
+
+    type: Literal["all_of"] = "all_of"
+    of: tuple[Predicate, ...] = Field(min_length=1)
+
+    def evaluate(self, state: WorldState) -> bool:
+        return all(p.evaluate(state) for p in self.of)
+
+    def references(self) -> Iterator[Reference]:
+        for i, p in enumerate(self.of):
+            for ref in p.references():
+                yield Reference(("of", i, *ref.loc), ref.kind, ref.name)
+
+
+class AnyOf(PredicateBase):
+    """At least one predicate in ``of`` holds."""
+
+    type: Literal["any_of"] = "any_of"
+    of: tuple[Predicate, ...] = Field(min_length=1)
+
+    def evaluate(self, state: WorldState) -> bool:
+        return any(p.evaluate(state) for p in self.of)
+
+    def references(self) -> Iterator[Reference]:
+        for i, p in enumerate(self.of):
+            for ref in p.references():
+                yield Reference(("of", i, *ref.loc), ref.kind, ref.name)
+
+
+class Not(PredicateBase):
+    """The predicate ``of`` does not hold."""
+
+    type: Literal["not"] = "not"
+    of: Predicate
+
+    def evaluate(self, state: WorldState) -> bool:
+        return not self.of.evaluate(state)
+
+    def references(self) -> Iterator[Reference]:
+        for ref in self.of.references():
+            yield Reference(("of", *ref.loc), ref.kind, ref.name)
+
+
+Predicate = Annotated[
+    JointAbove
+    | InGripper
+    | On
+    | Inside
+    | Near
+    | Lifted
+    | Upright
+    | ParticlesIn
+    | Connected
+    | AllOf
+    | AnyOf
+    | Not,
+    Field(discriminator="type"),
+]
+"""Any predicate, told apart by its ``type`` field."""
+
+PREDICATE_TYPES: tuple[str, ...] = tuple(
+    m.model_fields["type"].default for m in get_args(get_args(Predicate)[0])
+)
+"""The ``type`` of every predicate (for messages)."""
+
+for _model in (AllOf, AnyOf, Not):
+    _model.model_rebuild()

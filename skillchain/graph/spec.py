@@ -1,0 +1,405 @@
+"""The task spec (``tasks/<name>.yaml``): a scene and a partial order of skill subtasks.
+
+A task binds skills of the library to the objects of one scene. Each subtask names the subtasks
+it must run ``after``; together they form a DAG, so independent subtasks (four table legs) may
+run in any order. :func:`load_task_spec` checks everything a task can get wrong without running
+it and reports the first problem as one line ``file:line:col: key: message``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import Any, get_args
+
+from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+import skillchain.skills  # noqa: F401  (registers the skills)
+from skillchain.errors import SkillchainError, SpecError
+from skillchain.graph.predicates import PREDICATE_TYPES, Predicate, Reference
+from skillchain.registry import Registry
+from skillchain.sim.objects import DRAWER_JOINT
+from skillchain.sim.spec import SceneSpec
+from skillchain.skills.base import SKILLS, SkillParams
+from skillchain.specio import FrozenModel, Loc, format_validation_error, read_yaml
+
+ID_PATTERN = r"^[a-z][a-z0-9_]*$"
+DEFAULT_MAX_STEPS = 100
+"""Step budget of a subtask whose skill has no spec file with ``max_steps``."""
+ARM_JOINTS = tuple(f"robot0_joint{i}" for i in range(1, 8))
+"""Joint names of the Panda arm, as :class:`~skillchain.sim.world_state.WorldState` has them."""
+
+
+def default_max_steps(skill: str, skills_dir: Path = Path("skills")) -> int:
+    """The ``max_steps`` of the skill's own spec ``<skills_dir>/<skill>.yaml``, else 100.
+
+    Only that one key is read (the skill spec is not validated here), so a task stays loadable
+    while a skill spec is being edited.
+
+    Raises:
+        SpecError: If the skill's spec file exists but is not valid YAML.
+    """
+    path = skills_dir / f"{skill}.yaml"
+    if not path.exists():
+        return DEFAULT_MAX_STEPS
+    data, _ = read_yaml(path)
+    value = data.get("max_steps") if isinstance(data, dict) else None
+    return value if isinstance(value, int) and value > 0 else DEFAULT_MAX_STEPS
+
+
+class SubtaskSpec(FrozenModel):
+    """One skill run on bound objects, with its success test and dependencies.
+
+    Attributes:
+        id: Name of the subtask within the task.
+        skill: Registered skill name.
+        bind: The skill's roles → scene object names.
+        params: The skill's parameters (validated by its ``params_model``).
+        max_steps: Step budget; ``None``: the skill spec's ``max_steps`` (:func:`default_max_steps`).
+        success: When the subtask is done; ``None``: the bound skill's own ``succeeded()``.
+        after: Ids of the subtasks that must be done before this one may start.
+        retries: How often the subtask may be tried again after it fails or times out.
+    """
+
+    id: str = Field(pattern=ID_PATTERN)
+    skill: str
+    bind: dict[str, str]
+    params: dict[str, Any] = Field(default_factory=dict)
+    max_steps: int | None = Field(
+        None, gt=0, description="default: max_steps of skills/<skill>.yaml, else 100"
+    )
+    success: Predicate | None = Field(None, description="default: the skill's own success test")
+    after: tuple[str, ...] = ()
+    retries: int = Field(2, ge=0)
+
+    @field_validator("skill")
+    @classmethod
+    def _known_skill(cls, v: str) -> str:
+        if v not in SKILLS:
+            raise ValueError(SKILLS.unknown_message(v))
+        return v
+
+    def parsed_params(self) -> SkillParams:
+        """``params`` validated by the skill's parameter model."""
+        return SKILLS.get(self.skill).params_model.model_validate(self.params)
+
+    def resolved_max_steps(self, skills_dir: Path = Path("skills")) -> int:
+        """``max_steps``, or the default of the skill (:func:`default_max_steps`)."""
+        return self.max_steps if self.max_steps is not None else default_max_steps(self.skill, skills_dir)
+
+
+class TaskSpec(FrozenModel):
+    """A long-horizon task: one scene and the subtasks that solve it.
+
+    Attributes:
+        name: Task name.
+        description: What the task is, for people.
+        scene: The scene every subtask runs in.
+        subtasks: The subtasks, in declaration order (the tie-break of every ordering).
+        goal: Ids of the subtasks that must all be done for the task to be done (default: all).
+    """
+
+    name: str = Field(pattern=ID_PATTERN)
+    description: str = ""
+    scene: SceneSpec
+    subtasks: tuple[SubtaskSpec, ...] = Field(min_length=1)
+    goal: tuple[str, ...] | None = Field(None, min_length=1, description="default: every subtask")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TaskSpec:
+        problem = next(task_problems(self), None)
+        if problem is not None:
+            raise problem
+        return self
+
+    @property
+    def goal_ids(self) -> tuple[str, ...]:
+        """The subtasks that must be done (``goal``, or every subtask)."""
+        return self.goal if self.goal is not None else tuple(s.id for s in self.subtasks)
+
+    def subtask(self, sid: str) -> SubtaskSpec:
+        """The subtask with id ``sid``.
+
+        Raises:
+            UnknownNameError: If there is none (suggesting close ids).
+        """
+        reg: Registry[SubtaskSpec] = Registry("subtask")
+        for s in self.subtasks:
+            reg.add(s.id, s)
+        return reg.get(sid)
+
+
+# -- checks that need the whole task -------------------------------------------------------------
+
+
+class TaskConsistencyError(ValueError):
+    """A task spec that parses but is inconsistent, and where (raised during validation).
+
+    Args:
+        loc: Where in the spec the problem stands.
+        message: What is wrong and how to fix it.
+        cause: The skill parameter model's own error, when ``params`` are wrong (``loc`` is then
+            the ``params`` mapping and ``model`` the parameter model).
+        model: See ``cause``.
+    """
+
+    def __init__(
+        self,
+        loc: Loc,
+        message: str,
+        cause: ValidationError | None = None,
+        model: type[BaseModel] | None = None,
+    ) -> None:
+        super().__init__(f"{'.'.join(str(p) for p in loc)}: {message}")
+        self.loc = loc
+        self.message = message
+        self.cause = cause
+        self.model = model
+
+
+def _registry(kind: str, names: Iterable[str]) -> Registry[None]:
+    """A registry of bare names, for "did you mean" messages."""
+    reg: Registry[None] = Registry(kind)
+    for n in names:
+        if n not in reg:
+            reg.add(n, None)
+    return reg
+
+
+def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[TaskConsistencyError]:
+    where: Loc = ("subtasks", i, "bind")
+    objects = _registry("object", [o.name for o in scene.objects])
+    groups = {p.name for p in scene.particles}
+    for role, obj in sub.bind.items():
+        if obj not in objects:
+            hint = f"; {obj!r} is a particle group" if obj in groups else ""
+            yield TaskConsistencyError((*where, role), objects.unknown_message(obj) + hint)
+            return
+    try:
+        SKILLS.get(sub.skill).check_bindings(sub.bind, scene)
+    except (SkillchainError, ValueError) as exc:
+        # Point at the binding the message is about: a role the skill does not have, else one
+        # whose object the message quotes (the skills' messages do), else the whole bind:.
+        text = str(exc)
+        roles = SKILLS.get(sub.skill).roles
+        extra = [r for r in sub.bind if r not in roles]
+        blamed = extra[0] if extra else next((r for r, o in sub.bind.items() if repr(o) in text), None)
+        yield TaskConsistencyError(where if blamed is None else (*where, blamed), text)
+
+
+def _reference_problem(ref: Reference, scene: SceneSpec) -> str | None:
+    objects = [o.name for o in scene.objects]
+    groups = [p.name for p in scene.particles]
+    if ref.kind == "object" and ref.name not in objects:
+        hint = f"; {ref.name!r} is a particle group (particles_in takes it)" if ref.name in groups else ""
+        return _registry("object", objects).unknown_message(ref.name) + hint
+    if ref.kind == "particles" and ref.name not in groups:
+        hint = f"; {ref.name!r} is an object, not a particle group" if ref.name in objects else ""
+        return _registry("particle group", groups).unknown_message(ref.name) + hint
+    if ref.kind == "joint":
+        joints = [
+            *ARM_JOINTS,
+            *(f"{o.name}/{DRAWER_JOINT}" for o in scene.objects if o.type == "drawer_cabinet"),
+        ]
+        if ref.name not in joints:
+            return _registry("joint", joints).unknown_message(ref.name)
+    return None
+
+
+def _cycle(subtasks: tuple[SubtaskSpec, ...]) -> tuple[list[str], Loc] | None:
+    """A dependency cycle in execution order (``[a, b, c, a]``: b after a, c after b, a after c)
+    and the ``after`` entry that closes it, or ``None`` for a DAG.
+
+    The search follows dependents from the first declared subtask, so the entry blamed is one
+    where a subtask waits for a later-declared one: usually the mistake, as tasks tend to be
+    written in execution order.
+    """
+    index = {s.id: i for i, s in enumerate(subtasks)}
+    dependents: dict[str, list[str]] = {s.id: [] for s in subtasks}
+    for s in subtasks:
+        for dep in s.after:
+            if dep in dependents:  # unknown ids are reported on their own
+                dependents[dep].append(s.id)
+    state: dict[str, int] = {}  # 1: on the DFS stack, 2: finished
+    stack: list[str] = []
+
+    def visit(sid: str) -> tuple[list[str], Loc] | None:
+        state[sid] = 1
+        stack.append(sid)
+        for nxt in dependents[sid]:
+            if state.get(nxt) == 1:
+                k = subtasks[index[nxt]].after.index(sid)
+                return [*stack[stack.index(nxt) :], nxt], ("subtasks", index[nxt], "after", k)
+            if nxt not in state and (found := visit(nxt)) is not None:
+                return found
+        stack.pop()
+        state[sid] = 2
+        return None
+
+    for s in subtasks:
+        if s.id not in state and (found := visit(s.id)) is not None:
+            return found
+    return None
+
+
+def task_problems(spec: TaskSpec) -> Iterator[TaskConsistencyError]:
+    """Every inconsistency of a parsed task, in a fixed order: duplicate ids, then per subtask
+    its bindings, params, success predicate and ``after``, then ``goal``, then cycles."""
+    first: dict[str, int] = {}
+    for i, s in enumerate(spec.subtasks):
+        if s.id in first:
+            msg = f"duplicate subtask id {s.id!r} (also subtasks.{first[s.id]}); give each subtask its own id"
+            yield TaskConsistencyError(("subtasks", i, "id"), msg)
+            return  # the checks below look subtasks up by id
+        first[s.id] = i
+    ids = _registry("subtask", first)
+    for i, s in enumerate(spec.subtasks):
+        yield from _binding_problems(i, s, spec.scene)
+        params_model = SKILLS.get(s.skill).params_model
+        try:
+            params_model.model_validate(s.params)
+        except ValidationError as exc:
+            yield TaskConsistencyError(("subtasks", i, "params"), str(exc), cause=exc, model=params_model)
+        if s.success is not None:
+            for ref in s.success.references():
+                if (problem := _reference_problem(ref, spec.scene)) is not None:
+                    yield TaskConsistencyError(("subtasks", i, "success", *ref.loc), problem)
+        for k, dep in enumerate(s.after):
+            if dep not in ids:
+                yield TaskConsistencyError(("subtasks", i, "after", k), ids.unknown_message(dep))
+    for k, gid in enumerate(spec.goal or ()):
+        if gid not in ids:
+            yield TaskConsistencyError(("goal", k), ids.unknown_message(gid))
+    found = _cycle(spec.subtasks)
+    if found is not None:
+        loop, loc = found
+        msg = f"dependency cycle {' -> '.join(loop)}; remove one of these after: entries"
+        yield TaskConsistencyError(loc, msg)
+
+
+# -- turning pydantic's errors into one precise line ----------------------------------------------
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """The model classes an annotation holds (through Optional, tuple, Annotated, unions)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in get_args(annotation) for m in _models_in(arg)]
+
+
+def _pick(candidates: list[type[BaseModel]], node: Any) -> type[BaseModel] | None:
+    """The one model among ``candidates`` for the mapping ``node`` (by its tag, in a union)."""
+    if len(candidates) > 1 and isinstance(node, dict):
+        candidates = [m for m in candidates if "type" in m.model_fields]
+        candidates = [m for m in candidates if m.model_fields["type"].default == node.get("type")]
+    return candidates[0] if len(candidates) == 1 else None
+
+
+def _model_at(loc: Loc, data: Any) -> type[BaseModel] | None:
+    """The model that validates the mapping at ``loc`` of the task ``data`` (for suggestions)."""
+    candidates: list[type[BaseModel]] = [TaskSpec]
+    node = data
+    for part in loc:
+        if isinstance(part, str):
+            current = _pick(candidates, node)
+            field = current.model_fields.get(part) if current is not None else None
+            if field is None:
+                return None
+            candidates = _models_in(field.annotation)
+        node = _child(node, part)
+    return _pick(candidates, node)
+
+
+def _child(node: Any, part: str | int) -> Any:
+    """``node[part]`` of parsed YAML, or ``None`` where there is no such item."""
+    if isinstance(node, dict):
+        return node.get(part)
+    if isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+        return node[part]
+    return None
+
+
+def _untagged(loc: Loc, data: Any) -> Loc:
+    """``loc`` without the tags pydantic inserts for tagged unions (``success.on.object`` →
+    ``success.object``), so that it matches the file's keys."""
+    out: list[str | int] = []
+    node = data
+    for part in loc:
+        if isinstance(node, dict) and part not in node and node.get("type") == part:
+            continue
+        out.append(part)
+        node = _child(node, part)
+    return tuple(out)
+
+
+def _custom(message: str) -> PydanticCustomError:
+    return PydanticCustomError("task_spec", "{message}", {"message": message})
+
+
+def _rewrite(err: Any, data: Any) -> InitErrorDetails:
+    """One pydantic error with a file-shaped loc and a plain message."""
+    loc = _untagged(tuple(err["loc"]), data)
+    out: InitErrorDetails = {"type": err["type"], "loc": loc, "input": err["input"]}
+    if "ctx" in err:
+        out["ctx"] = err["ctx"]
+    types = _registry("predicate type", PREDICATE_TYPES)
+    if err["type"] == "union_tag_invalid":
+        out = {"type": _custom(types.unknown_message(err["ctx"]["tag"])), "loc": (*loc, "type"), "input": {}}
+    elif err["type"] == "union_tag_not_found":
+        known = ", ".join(PREDICATE_TYPES)
+        out = {"type": _custom(f"a predicate needs a type: key, one of {known}"), "loc": loc, "input": {}}
+    elif err["type"] == "value_error":
+        message = str(err["ctx"]["error"])
+        # The messages of our validators quote the bad value already.
+        shown = err["input"] if repr(err["input"]) not in message else {}
+        out = {"type": _custom(message), "loc": loc, "input": shown}
+    return out
+
+
+def describe_validation_error(
+    exc: ValidationError, data: Any, path: Path, marks: dict[Loc, tuple[int, int]]
+) -> str:
+    """The one-line message of a failed :class:`TaskSpec` validation of ``data`` read from ``path``.
+
+    An unknown key is reported before a missing one (it is usually the same typo), with a
+    suggestion from the model that owns the key, however deep it stands.
+    """
+    errors = exc.errors()
+    problem = errors[0].get("ctx", {}).get("error")
+    if isinstance(problem, TaskConsistencyError):
+        if problem.cause is not None and problem.model is not None:
+            return format_validation_error(problem.cause, path, marks, problem.model, prefix=problem.loc)
+        details: list[InitErrorDetails] = [
+            {"type": _custom(problem.message), "loc": problem.loc, "input": {}}
+        ]
+        return format_validation_error(
+            ValidationError.from_exception_data("TaskSpec", details), path, marks, TaskSpec
+        )
+    details = sorted((_rewrite(e, data) for e in errors), key=lambda e: e["type"] != "extra_forbidden")
+    model: type[BaseModel] = TaskSpec
+    prefix: Loc = ()
+    first = details[0]
+    if first["type"] == "extra_forbidden":
+        owner = _model_at(first["loc"][:-1], data)
+        if owner is not None:
+            model, prefix = owner, tuple(first["loc"][:-1])
+            details[0] = {**first, "loc": tuple(first["loc"][-1:])}
+    rebuilt = ValidationError.from_exception_data("TaskSpec", details)
+    return format_validation_error(rebuilt, path, marks, model, prefix=prefix)
+
+
+def load_task_spec(path: str | Path) -> TaskSpec:
+    """Reads and validates a task spec, including every subtask's ``params`` and predicates.
+
+    Raises:
+        SpecError: Naming file, line and key of the first problem, what is wrong and how to fix it.
+    """
+    path = Path(path)
+    data, marks = read_yaml(path)
+    if not isinstance(data, dict):
+        raise SpecError(f"{path}: expected a mapping at the top level")
+    try:
+        return TaskSpec.model_validate(data)
+    except ValidationError as exc:
+        raise SpecError(describe_validation_error(exc, data, path, marks)) from None

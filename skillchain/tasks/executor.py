@@ -1,0 +1,156 @@
+"""Executors: run a task's skill graph with oracles or with the shipped skill policies.
+
+An executor repeatedly picks the first available subtask of the DAG whose skill may start
+(its initiation set accepts the state), runs the skill to its termination or its step budget,
+and marks the subtask done when its success predicate holds. A subtask that fails is tried
+again, up to its ``retries``; when no available subtask can start or has tries left, the
+episode ends.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from skillchain.graph.graph import TaskGraph
+from skillchain.graph.spec import TaskSpec
+from skillchain.sim.scene import Scene
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import SKILLS, Skill
+from skillchain.skills.runner import Actor, oracle_actor, run_skill
+
+ActorKind = Literal["oracle", "skills"]
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One run of one subtask's skill.
+
+    Attributes:
+        subtask: Subtask id.
+        success: Whether the subtask's success predicate held when the skill stopped.
+        outcome: ``"success"``, ``"failure"`` (the skill's failure predicate), ``"timeout"``
+            (its step budget ran out) or ``"cannot_start"`` (its initiation set refused).
+        steps: Control steps used.
+    """
+
+    subtask: str
+    success: bool
+    outcome: str
+    steps: int
+
+
+@dataclass
+class TaskEpisode:
+    """How one episode of a task went.
+
+    Attributes:
+        seed: The episode's reset seed.
+        done: Completion flag per subtask, in declaration order.
+        attempts: Every skill run, in order.
+        steps: Control steps of the whole episode.
+    """
+
+    seed: int
+    done: dict[str, bool]
+    attempts: list[Attempt] = field(default_factory=list)
+    steps: int = 0
+
+    @property
+    def completed(self) -> int:
+        """Number of subtasks completed."""
+        return sum(self.done.values())
+
+    @property
+    def success(self) -> bool:
+        """Whether every subtask was completed."""
+        return all(self.done.values())
+
+
+def make_actors(spec: TaskSpec, kind: ActorKind, library: Path | None = None) -> dict[str, Actor]:
+    """One actor per skill the task uses: its oracle, or its shipped policy.
+
+    Raises:
+        CheckpointError: A shipped policy is missing or does not match its spec.
+    """
+    if kind == "oracle":
+        return {s.skill: oracle_actor for s in spec.subtasks}
+    from skillchain.skills.library import LIBRARY, library_actor
+
+    return {name: library_actor(name, library or LIBRARY) for name in {s.skill for s in spec.subtasks}}
+
+
+class ChainExecutor:
+    """Runs a task graph in its scene with the given actors.
+
+    Args:
+        spec: The task.
+        actors: An actor per skill name (see :func:`make_actors`).
+        render: Build an offscreen renderer (for videos).
+        skills_dir: Where ``<skill>.yaml`` give subtasks their default step budgets.
+    """
+
+    def __init__(
+        self,
+        spec: TaskSpec,
+        actors: Mapping[str, Actor],
+        *,
+        render: bool = False,
+        skills_dir: Path = Path("skills"),
+    ) -> None:
+        self.spec = spec
+        self.graph = TaskGraph(spec, skills_dir)
+        self.actors = dict(actors)
+        self.scene = Scene(spec.scene, render=render)
+        self._params = {s.id: s.parsed_params() for s in spec.subtasks}
+
+    def run(self, seed: int, on_step: Callable[[WorldState], None] | None = None) -> TaskEpisode:
+        """Runs one episode from the scene's start distribution seeded with ``seed``."""
+        rng = np.random.default_rng(seed)
+        state = self.scene.reset(rng, reseeded=True)
+        if on_step is not None:
+            on_step(state)
+        done: set[str] = set()
+        tries: Counter[str] = Counter()
+        episode = TaskEpisode(seed=seed, done=self.graph.flags(done))
+        while not self.graph.is_complete(done):
+            picked = self._pick(done, tries, state, rng)
+            if picked is None:
+                break
+            sid, skill = picked
+            tries[sid] += 1
+            if not skill.can_start(state):
+                episode.attempts.append(Attempt(sid, False, "cannot_start", 0))
+                continue
+            run = run_skill(self.scene, skill, self.actors[skill.name], rng, on_step=on_step)
+            state = run.state
+            ok = self.graph.succeeded(sid, state, skill)
+            outcome = "success" if ok else ("failure" if run.failed else "timeout")
+            episode.attempts.append(Attempt(sid, ok, outcome, run.steps))
+            episode.steps += run.steps
+            if ok:
+                done.add(sid)
+        episode.done = self.graph.flags(done)
+        return episode
+
+    def _pick(
+        self, done: set[str], tries: Counter[str], state: WorldState, rng: np.random.Generator
+    ) -> tuple[str, Skill] | None:
+        """The first available subtask with tries left, bound for this state."""
+        for sid in self.graph.available(done):
+            sub = self.graph.subtask(sid)
+            if tries[sid] > sub.retries:
+                continue
+            cls = SKILLS.get(sub.skill)
+            skill = cls.for_episode(sub.bind, self._params[sid], self.graph.max_steps(sid), state, rng)
+            return sid, skill
+        return None
+
+    def close(self) -> None:
+        """Frees the scene."""
+        self.scene.close()
