@@ -30,7 +30,11 @@ scene:
       density: 2000.0
       placement: {x: [-0.2, 0.2], y: [0.08, 0.25]}
 start:
-  type: chain
+  # 70% of episodes start from terminal states of the shipped carry policy (the bank, made by
+  # `skillchain bank place`), the rest from the oracle chain below with action noise.
+  type: bank
+  bank: skills/banks/place.npz
+  bank_fraction: 0.7
   noise: 0.1
   chain:
     - skill: reach
@@ -53,7 +57,7 @@ start:
       params: {clearance_low: 0.02, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
       max_steps: 60
 train:
-  timesteps: 40000
+  timesteps: 30000
   seed: 0
   demos: 30
   demo_noise: 0.2
