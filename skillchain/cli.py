@@ -103,8 +103,7 @@ def eval_skill_cmd(
     if sim_timestep is not None:
         scene = spec.scene.model_copy(update={"sim_timestep": sim_timestep})
         env_spec = spec.model_copy(update={"scene": scene})
-    render = video is not None
-    env = chain_start_env(env_spec, render=render) if chain_start else SkillEnv(env_spec, render=render)
+    env = chain_start_env(env_spec) if chain_start else SkillEnv(env_spec)
     act: Policy
     if policy == "oracle":
         act, name = oracle_policy, "oracle"
@@ -164,6 +163,62 @@ def bank_cmd(
     path = out_path or Path("skills/banks") / f"{spec.skill}.npz"
     StartBank(tuple(snaps), spec.scene_hash(), f"{chain} by {policy}, seed {seed}").save(path)
     out.print(f"wrote {len(snaps)} start states to {path} ({failed} predecessor runs failed on the way)")
+
+
+@app.command("evaluate")
+def evaluate_cmd(
+    task: Annotated[Path, typer.Argument(help="Task spec (tasks/<name>.yaml).")],
+    policy: Annotated[
+        str, typer.Option(help="'oracle', 'skills' (the shipped library) or a checkpoint.")
+    ] = "skills",
+    episodes: Annotated[int, typer.Option(help="Number of episodes.")] = 50,
+    seed: Annotated[int, typer.Option(help="Seed of the held-out episode stream.")] = 0,
+    video: Annotated[Path | None, typer.Option(help="Write an mp4 of the first episode.")] = None,
+    json_path: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
+    plot: Annotated[Path | None, typer.Option(help="Write a per-subtask bar chart (PNG).")] = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Run a task graph with oracles or learned skills; print success per subtask and per chain."""
+    from skillchain.eval.task_eval import evaluate_task, plot_subtasks
+    from skillchain.graph.spec import load_task_spec
+    from skillchain.seeding import Stream, seeds
+    from skillchain.tasks.executor import ChainExecutor, make_actors
+
+    spec = load_task_spec(task)
+    if policy not in ("oracle", "skills"):
+        raise SpecError(
+            f"--policy {policy!r}: high-level checkpoints are not supported yet; use 'oracle' or 'skills'"
+        )
+    actors = make_actors(spec, policy)  # type: ignore[arg-type]
+    executor = ChainExecutor(spec, actors)
+    camera = ChainExecutor(spec, actors, render=True) if video is not None else None
+    res = evaluate_task(
+        executor,
+        policy,
+        seeds(Stream.HELD_OUT, seed, episodes),
+        camera=camera,
+        video=video,
+        progress=progress,
+    )
+    for ex in (executor, camera):
+        if ex is not None:
+            ex.close()
+    table = Table(title=f"{spec.name} — {policy} ({res.episodes} episodes, seed {seed})")
+    for col in ("subtask", "completed"):
+        table.add_column(col)
+    for sid, rate in res.subtask_success.items():
+        table.add_row(sid, f"{rate:.1%}")
+    lo, hi = res.chain_ci95
+    table.add_row("full chain", f"{res.chain_success:.1%} (95% CI {lo:.1%}–{hi:.1%})")
+    out.print(table)
+    out.print(
+        f"mean subtasks completed {res.mean_completed:.2f} of {len(res.subtask_success)}; "
+        f"mean steps {res.mean_steps:.0f}"
+    )
+    if json_path is not None:
+        res.write_json(json_path)
+    if plot is not None:
+        plot_subtasks([res], plot)
 
 
 @app.command("validate")

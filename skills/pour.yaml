@@ -62,7 +62,7 @@ start:
       params: {clearance_low: 0.03, clearance_high: 0.07}
       max_steps: 60
 train:
-  timesteps: 50000
+  timesteps: 40000
   seed: 0
   demos: 40
   demo_noise: 0.2

@@ -90,6 +90,10 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         self._steps = 0
         self.observation_space, self.action_space = skill_spaces(self.skill_cls, self.goal_obs)
 
+    def with_renderer(self) -> SkillEnv:
+        """A copy of this env (same spec, goal observations and chain actors) with a renderer."""
+        return SkillEnv(self.skill_spec, goal_obs=self.goal_obs, render=True, chain_actors=self._chain_actors)
+
     # -- gymnasium API ---------------------------------------------------------------------
 
     def reset(

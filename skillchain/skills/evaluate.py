@@ -81,7 +81,7 @@ def run_episodes(
     """Runs one episode per seed and collects success statistics.
 
     Args:
-        env: The skill env (built with ``render=True`` if ``video`` is given).
+        env: The skill env (no renderer needed: filmed episodes run in a copy that has one).
         policy: Maps (observation, env) to an action.
         seeds: One reset seed per episode.
         name: Policy name for the report (``"oracle"``, a path, …).
@@ -96,25 +96,33 @@ def run_episodes(
     lengths: list[int] = []
     returns: list[float] = []
     chain_failures_before = env.chain_failures
+    # The filmed episodes run in an env of their own with a renderer: a renderer lives through
+    # every model rebuild of its env, so the other episodes must not carry one.
+    filmed = min(video_episodes, len(seeds)) if video is not None else 0
+    camera_env = env.with_renderer() if filmed else None
     for i, s in enumerate(tqdm(seeds, desc=f"eval {env.skill_spec.skill}", disable=not progress)):
-        obs, _ = env.reset(seed=s)
-        record = video is not None and i < video_episodes
+        run_env = camera_env if camera_env is not None and i < filmed else env
+        obs, _ = run_env.reset(seed=s)
+        record = run_env is camera_env
         if record:
-            frames.append(env.scene.render())
+            frames.append(run_env.scene.render())
         done, ret, n = False, 0.0, 0
         info: dict[str, Any] = {}
         while not done:
-            obs, r, terminated, truncated, info = env.step(policy(obs, env))
+            obs, r, terminated, truncated, info = run_env.step(policy(obs, run_env))
             ret += float(r)
             n += 1
             done = terminated or truncated
             if record:
-                frames.append(env.scene.render())
+                frames.append(run_env.scene.render())
         success = bool(info.get("is_success"))
         failures += int(terminated and not success)
         outcomes.append(success)
         lengths.append(n)
         returns.append(ret)
+    if camera_env is not None:
+        env.chain_failures += camera_env.chain_failures
+        camera_env.close()
     if video is not None:
         try:
             write_video(video, frames, fps=env.skill_spec.scene.control_freq)
@@ -153,10 +161,12 @@ def chain_start_env(spec: SkillSpec, *, render: bool = False) -> SkillEnv:
     from skillchain.errors import SpecError
     from skillchain.skills.library import library_actor
 
-    if spec.start.type != "chain":
-        raise SpecError(f"{spec.skill}: start.type is {spec.start.type!r}; chain-start needs a chain")
+    if not spec.start.chain:
+        raise SpecError(f"{spec.skill}: start has no chain:, so there is no chain start to evaluate")
     actors = [library_actor(step.skill) for step in spec.start.chain]
-    quiet = spec.model_copy(update={"start": spec.start.model_copy(update={"noise": 0.0})})
+    # Always the chain (never the bank), run by the shipped policies without action noise.
+    start = spec.start.model_copy(update={"type": "chain", "noise": 0.0, "bank": None, "bank_fraction": 1.0})
+    quiet = spec.model_copy(update={"start": start})
     return SkillEnv(quiet, render=render, chain_actors=actors)
 
 

@@ -30,6 +30,9 @@ class PourParams(SkillParams):
         particles: Particle group to pour (default: every group of the scene).
     """
 
+    # An episode runs ~70-150 steps: the failure penalty must outweigh the shaping that failing
+    # early cuts off (at most 0.25 per step), or SAC learns to drop the cup at once.
+    failure_penalty: float = -50.0
     fraction: float = Field(0.8, gt=0.0, le=1.0)
     upright_deg: float = Field(15.0, gt=0.0, lt=90.0)
     pour_deg: float = Field(125.0, gt=45.0, le=170.0)
@@ -168,13 +171,13 @@ class Pour(Skill):
         offset = target_top(state, self.into)[:2] - self.mouth(state)[:2]
         tipped = min(1.0, max(0.0, self.tilt(state) / math.radians(self.p.pour_deg)))
         terms = {
-            "poured": -(1.0 - in_target),
-            "over_target": -0.5 * math.tanh(10.0 * norm(offset)),
+            "poured": -0.1 * (1.0 - in_target),
+            "over_target": -0.05 * math.tanh(10.0 * norm(offset)),
             # The beads only move once the cup is tipped far: reward tipping while any are in it.
-            "tip": -0.5 * (1.0 - tipped) if in_cup > 0.0 else 0.0,
+            "tip": -0.05 * (1.0 - tipped) if in_cup > 0.0 else 0.0,
         }
         if in_target >= self.p.fraction:  # poured: now tip back
-            terms["upright"] = -0.5 * abs(self.tilt(state)) / math.pi
+            terms["upright"] = -0.05 * abs(self.tilt(state)) / math.pi
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -194,7 +197,7 @@ class Pour(Skill):
         goal = math.radians(self.p.pour_deg) if in_cup > 0.0 else 0.0
         # Keep the opening, not the centre, over the target and a few cm above its rim, a little
         # short of the middle: the beads leave the opening moving towards the spout side.
-        want = target_top(state, self.into) + np.array([0.0, 0.0, 0.05]) - 0.025 * self.spout
+        want = target_top(state, self.into) + np.array([0.0, 0.0, 0.04]) - 0.025 * self.spout
         move = (want - self.mouth(state)) / _ACTION_SCALE
         if tilt < math.radians(60.0):
             move[2] = (self.hold_z - state.eef.pos[2]) / _ACTION_SCALE

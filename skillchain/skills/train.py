@@ -286,7 +286,7 @@ def train_skill(
     model.save(run_dir / POLICY_FILE)
     train_wall = clock.total()
 
-    held_out_env = SkillEnv(spec, render=video)
+    held_out_env = SkillEnv(spec)
     held = run_episodes(
         held_out_env,
         sb3_policy(model),
