@@ -1,0 +1,138 @@
+"""``TaskEnv``: a whole task as one low-level gymnasium env (the flat baseline's env).
+
+Actions are the scene's controller commands (``[dx, dy, dz, gripper]``, or with OSC_POSE
+``[dx, dy, dz, rx, ry, rz, gripper]``); the observation is task-level state; the reward is +1 for
+each newly completed subtask and a bonus when all are done. Subtasks complete in DAG order:
+one is checked only once its ``after`` subtasks are done, by its success predicate (or its
+skill's own test, with the skill bound when the subtask becomes available).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from skillchain.graph.graph import TaskGraph
+from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.sim.scene import Scene
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import SKILLS, Skill
+
+TASKS_DIR = Path(__file__).resolve().parents[2] / "tasks"
+
+
+class TaskEnv(gym.Env[np.ndarray, np.ndarray]):
+    """One task, stepped with low-level controller actions.
+
+    Args:
+        task: A task spec, or the path of one.
+        completion_bonus: Extra reward when every subtask is done.
+        step_cost: Reward per control step (negative: a small cost).
+        render: Build an offscreen renderer.
+
+    ``info`` carries ``subtasks`` (completion flag per subtask id), ``completed`` (their count)
+    and ``is_success`` (all done).
+    """
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(
+        self,
+        task: TaskSpec | str | Path,
+        *,
+        completion_bonus: float = 5.0,
+        step_cost: float = 0.0,
+        render: bool = False,
+    ) -> None:
+        self.task = task if isinstance(task, TaskSpec) else load_task_spec(Path(task))
+        self.graph = TaskGraph(self.task)
+        self.scene = Scene(self.task.scene, render=render)
+        self.render_mode = "rgb_array" if render else None
+        self.completion_bonus = completion_bonus
+        self.step_cost = step_cost
+        self.horizon = sum(self.graph.max_steps(s) for s in self.graph.ids)
+        self._params = {s.id: s.parsed_params() for s in self.task.subtasks}
+        self._objects = [o.name for o in self.task.scene.objects]
+        self._rng = np.random.default_rng()
+        self._done: set[str] = set()
+        self._bound: dict[str, Skill] = {}
+        self._steps = 0
+        state = self.scene.reset(self._rng, reseeded=True)
+        self._joint_names = [n for n in state.joints if "/" in n]
+        dim = len(self._features(state))
+        self.observation_space = gym.spaces.Box(-10.0, 10.0, shape=(dim,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(self.scene.action_dim,), dtype=np.float32)
+
+    # -- observation -----------------------------------------------------------------------
+
+    def _features(self, state: WorldState) -> np.ndarray:
+        """Gripper (position above the table, opening), every object relative to the gripper
+        (position and up axis), articulation values and the subtask completion flags."""
+        parts = [state.eef.pos - state.table_top, [state.gripper_opening]]
+        for name in self._objects:
+            parts += [state.objects[name].pos - state.eef.pos, state.up_axis(name)]
+        parts.append([state.joints[j] for j in self._joint_names])
+        parts.append([float(s in self._done) for s in self.graph.ids])
+        return np.clip(np.concatenate(parts), -10.0, 10.0).astype(np.float32)
+
+    # -- gymnasium API ---------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        state = self.scene.reset(self._rng, reseeded=seed is not None)
+        self._done = set()
+        self._bound = {}
+        self._steps = 0
+        self._bind_available(state)
+        return self._features(state), self._info()
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        state = self.scene.step(np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0))
+        self._steps += 1
+        newly = [sid for sid, skill in self._bound.items() if self.graph.succeeded(sid, state, skill)]
+        self._done.update(newly)
+        for sid in newly:
+            del self._bound[sid]
+        self._bind_available(state)
+        complete = self.graph.is_complete(self._done)
+        reward = len(newly) + (self.completion_bonus if complete and newly else 0.0) + self.step_cost
+        truncated = not complete and self._steps >= self.horizon
+        return self._features(state), reward, complete, truncated, self._info()
+
+    def _bind_available(self, state: WorldState) -> None:
+        """Binds the skills of subtasks that just became available (their default success test
+        needs the per-episode parameters a skill draws when it starts)."""
+        for sid in self.graph.available(self._done):
+            if sid not in self._bound:
+                sub = self.graph.subtask(sid)
+                self._bound[sid] = SKILLS.get(sub.skill).for_episode(
+                    sub.bind, self._params[sid], self.graph.max_steps(sid), state, self._rng
+                )
+
+    def _info(self) -> dict[str, Any]:
+        flags = self.graph.flags(self._done)
+        return {"subtasks": flags, "completed": sum(flags.values()), "is_success": all(flags.values())}
+
+    def render(self) -> np.ndarray | None:
+        return self.scene.render() if self.render_mode else None
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def register_tasks() -> list[str]:
+    """Registers every shipped task with gymnasium as ``skillchain/<CamelName>-v0``."""
+    ids = []
+    for path in sorted(TASKS_DIR.glob("*.yaml")):
+        env_id = "skillchain/" + "".join(p.capitalize() for p in path.stem.split("_")) + "-v0"
+        if env_id not in gym.registry:
+            gym.register(env_id, entry_point="skillchain.tasks.env:TaskEnv", kwargs={"task": str(path)})
+        ids.append(env_id)
+    return ids
