@@ -93,3 +93,60 @@ def test_assets_folder_is_generated_and_compiles(tmp_path) -> None:  # type: ign
         data = mujoco.MjData(model)
         mujoco.mj_step(model, data)
         assert model.ngeom > 0 and all(w.number == 0 for w in data.warning)
+
+
+FURNITURE = {
+    "sim_timestep": 0.005,
+    "objects": [
+        {
+            "name": "top",
+            "type": "table_top",
+            "size": [0.15, 0.12, 0.012],
+            "density": 600,
+            "placement": {"x": [0.05, 0.05], "y": [0.1, 0.1]},
+        },
+        {
+            "name": "leg0",
+            "type": "cylinder",
+            "size": [0.015, 0.07],
+            "placement": {"x": [-0.15, -0.1], "y": [-0.25, -0.15]},
+        },
+    ],
+    "connections": [{"part": "leg0", "to": "top", "socket": 0}],
+}
+
+
+def _leg_at_socket(tilt_deg: float) -> tuple[Scene, object]:
+    import math
+
+    scene = Scene(SceneSpec.model_validate(FURNITURE))
+    state = scene.reset(np.random.default_rng(0), reseeded=True)
+    t = math.radians(tilt_deg)
+    quat = [math.cos(t / 2), math.sin(t / 2), 0.0, 0.0]
+    above = state.sites["top/socket0"] + np.array([0.004, 0.0, 0.072])
+    scene.env.sim.data.set_joint_qpos("leg0_joint0", np.concatenate([above, quat]))
+    scene.env.sim.forward()
+    for _ in range(20):
+        state = scene.step(np.array([0.0, 0.0, 0.0, -1.0]))
+    return scene, state
+
+
+def test_a_leg_set_into_its_socket_is_welded_and_restores() -> None:
+    scene, state = _leg_at_socket(0.0)
+    try:
+        assert frozenset(("leg0", "top")) in state.connections  # type: ignore[attr-defined]
+        leg = state.objects["leg0"].pos  # type: ignore[attr-defined]
+        socket = state.sites["top/socket0"]  # type: ignore[attr-defined]
+        assert np.allclose(leg[:2], socket[:2], atol=0.003)  # the weld pulls it onto the socket
+        snap = scene.snapshot()
+        assert scene.restore(snap).connections == state.connections  # type: ignore[attr-defined]
+    finally:
+        scene.close()
+
+
+def test_a_leaning_leg_is_not_connected() -> None:
+    scene, state = _leg_at_socket(25.0)
+    try:
+        assert not state.connections  # type: ignore[attr-defined]
+    finally:
+        scene.close()

@@ -10,7 +10,7 @@ a task spec can be checked against its scene before anything runs.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Iterator, Set
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar, Literal, get_args
 
@@ -219,8 +219,7 @@ class ParticlesIn(PredicateBase):
 
 
 class Connected(PredicateBase):
-    """Parts ``a`` and ``b`` are joined (read from ``state.connections``, a set of unordered
-    pairs of part names; a state without it has no connections)."""
+    """Parts ``a`` and ``b`` are joined (``state.connections``: the welds the scene has made)."""
 
     type: Literal["connected"] = "connected"
     a: str
@@ -228,8 +227,7 @@ class Connected(PredicateBase):
     _object_fields = ("a", "b")
 
     def evaluate(self, state: WorldState) -> bool:
-        connections: Set[frozenset[str]] = getattr(state, "connections", frozenset())
-        return frozenset((self.a, self.b)) in connections
+        return frozenset((self.a, self.b)) in state.connections
 
 
 class AllOf(PredicateBase):

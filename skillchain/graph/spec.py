@@ -171,7 +171,10 @@ def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[Ta
     where: Loc = ("subtasks", i, "bind")
     objects = _registry("object", [o.name for o in scene.objects])
     groups = {p.name for p in scene.particles}
+    site_roles = SKILLS.get(sub.skill).site_roles
     for role, obj in sub.bind.items():
+        if "/" in obj and role in site_roles:
+            continue  # a site ("top/socket0"): the skill's check_bindings below checks it
         if obj not in objects:
             hint = f"; {obj!r} is a particle group" if obj in groups else ""
             yield TaskConsistencyError((*where, role), objects.unknown_message(obj) + hint)

@@ -38,9 +38,17 @@ def object_model(spec: ObjectSpec, workdir: Path) -> Any:
 
     if spec.type in ("box", "cylinder", "ball"):
         cls = {"box": BoxObject, "cylinder": CylinderObject, "ball": BallObject}[spec.type]
-        return cls(name=spec.name, size=list(spec.size), rgba=list(spec.rgba), density=spec.density)
+        model = cls(name=spec.name, size=list(spec.size), rgba=list(spec.rgba), density=spec.density)
+        if spec.torsional_friction is not None:
+            for geom in model.get_obj().iter("geom"):
+                if geom.get("group") == "0":  # collision geoms only
+                    geom.set("condim", "4")
+                    geom.set("friction", f"1 {spec.torsional_friction} 0.0001")
+        return model
     if spec.type in ("cup", "bowl"):
         return _container(spec)
+    if spec.type == "table_top":
+        return _table_top(spec)
     path = workdir / f"{spec.name}.xml"
     path.write_text(drawer_cabinet_mjcf(spec.size, spec.rgba, spec.drawer_travel))
     return MujocoXMLObject(str(path), name=spec.name, joints=None, obj_type="all")
@@ -92,6 +100,50 @@ def _container(spec: ObjectSpec) -> Any:
         # does not spin about the finger axis when it is tipped.
         geom_condims=[4] * len(geoms["types"]),
         geom_frictions=[(1.0, 0.03, 0.0001)] * len(geoms["types"]),
+    )
+
+
+SOCKET_WALL = 0.004  # half thickness of a socket ring's walls (m)
+SOCKET_HEIGHT = 0.012  # height of a socket ring above the slab (m)
+
+
+def _table_top(spec: ObjectSpec) -> Any:
+    """A slab with a ring of eight low box walls around each socket, one free body.
+
+    Sites ``socket0`` … ``socket3`` mark the socket centres on the slab's upward face.
+    """
+    from robosuite.models.objects import CompositeObject
+
+    hx, hy, hz = spec.size
+    r = spec.socket_radius + SOCKET_WALL
+    n = 8
+    half_w = r * math.sin(math.pi / n) * 1.1
+    types, sizes, names = ["box"], [(hx, hy, hz)], ["slab"]
+    locs: list[tuple[float, ...]] = [(0.0, 0.0, 0.0)]
+    quats: list[tuple[float, ...]] = [(1.0, 0.0, 0.0, 0.0)]
+    sites = []
+    for k, (sx, sy) in enumerate(spec.socket_offsets()):
+        for i in range(n):
+            a = 2 * math.pi * i / n
+            types.append("box")
+            sizes.append((SOCKET_WALL, half_w, SOCKET_HEIGHT / 2))
+            locs.append((sx + r * math.cos(a), sy + r * math.sin(a), hz + SOCKET_HEIGHT / 2))
+            quats.append((math.cos(a / 2), 0.0, 0.0, math.sin(a / 2)))
+            names.append(f"ring{k}_{i}")
+        sites.append({"name": f"socket{k}", "pos": f"{sx} {sy} {hz}", "size": "0.004", "rgba": "0 1 0 0"})
+    return CompositeObject(
+        name=spec.name,
+        # The bounding box includes the rings, so robosuite's bottom offset stays the slab's.
+        total_size=[hx, hy, hz],
+        geom_types=types,
+        geom_sizes=sizes,
+        geom_locations=locs,
+        geom_quats=quats,
+        geom_names=names,
+        rgba=list(spec.rgba),
+        density=spec.density,
+        locations_relative_to_center=True,
+        sites=sites,
     )
 
 

@@ -93,6 +93,27 @@ def _scene_env_class() -> type:
                 mujoco_robots=[r.robot_model for r in self.robots],
                 mujoco_objects=self.object_models,
             )
+            self._add_welds()
+
+        def _add_welds(self) -> None:
+            """One inactive weld per declared connection, holding the part upright in its socket."""
+            import xml.etree.ElementTree as ET
+
+            by_name = {o.name: (o, m) for o, m in zip(self.objects, self.object_models, strict=False)}
+            for c in self.scene_spec.connections:
+                part, part_model = by_name[c.part]
+                top, top_model = by_name[c.to]
+                sx, sy = top.socket_offsets()[c.socket]
+                z = top.size[2] + part.half_height
+                ET.SubElement(
+                    self.model.equality,
+                    "weld",
+                    name=f"connect_{c.part}_{c.to}{c.socket}",
+                    body1=top_model.root_body,
+                    body2=part_model.root_body,
+                    relpose=f"{sx} {sy} {z} 1 0 0 0",
+                    active="false",
+                )
 
         def reward(self, action: Any = None) -> float:
             return 0.0  # rewards belong to skills, computed from WorldState
@@ -196,6 +217,14 @@ class Scene:
                 for site in ("handle", "inside"):
                     site_names.append(f"{o.name}/{site}")
                     self._site_ids.append(sim.model.site_name2id(f"{o.name}_{site}"))
+            if o.type == "table_top":
+                for site in o.site_names():
+                    site_names.append(site)
+                    self._site_ids.append(sim.model.site_name2id(site.replace("/", "_")))
+        self._weld_ids = [
+            mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_EQUALITY, f"connect_{c.part}_{c.to}{c.socket}")
+            for c in self.spec.connections
+        ]
         self._arm_joints = joint_names
         self._arm_qpos_idx = np.array(qpos_idx)
         self._site_names = site_names
@@ -327,7 +356,23 @@ class Scene:
                 f"{self.action_dim}"
             )
         self.env.step(controller_action)
+        if self._weld_ids and self._connect(self._refresh()):
+            self.env.sim.forward()
         return self._refresh()
+
+    def _connect(self, state: WorldState) -> bool:
+        """Switches on the weld of every connection whose part sits in its socket, aligned."""
+        data = self.env.sim.data._data
+        made = False
+        for c, weld in zip(self.spec.connections, self._weld_ids, strict=True):
+            if data.eq_active[weld]:
+                continue
+            bottom = state.objects[c.part].pos - state.extents[c.part][2] * state.up_axis(c.part)
+            gap = float(np.linalg.norm(bottom - state.sites[f"{c.to}/socket{c.socket}"]))
+            if gap < c.distance and float(state.up_axis(c.part) @ state.up_axis(c.to)) > c.min_cos:
+                data.eq_active[weld] = 1
+                made = True
+        return made
 
     @property
     def state(self) -> WorldState:
@@ -386,6 +431,11 @@ class Scene:
             sites=dict(zip(self._site_names, data.site_xpos[self._site_ids], strict=True))
             if self._site_ids
             else {},
+            connections=frozenset(
+                frozenset((c.part, c.to))
+                for c, weld in zip(self.spec.connections, self._weld_ids, strict=True)
+                if data.eq_active[weld]
+            ),
         )
         return self._state
 

@@ -39,8 +39,9 @@ class PlacementSpec(FrozenModel):
         return self
 
 
-ObjectType = Literal["box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet"]
-_SIZE_LEN = {"box": 3, "cylinder": 2, "ball": 1, "cup": 2, "bowl": 2, "drawer_cabinet": 3}
+ObjectType = Literal["box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet", "table_top"]
+_SIZE_LEN = {"box": 3, "cylinder": 2, "ball": 1, "cup": 2, "bowl": 2, "drawer_cabinet": 3, "table_top": 3}
+SOCKETS = 4  # a table top has a leg socket near each corner: sites "<top>/socket0" … "socket3"
 FIXED_TYPES = frozenset({"drawer_cabinet"})
 """Object types bolted to the table: posed when the model is built, not at every reset."""
 
@@ -68,9 +69,12 @@ class ObjectSpec(FrozenModel):
     ``size`` follows robosuite: box half-extents ``[x, y, z]``; cylinder ``[radius, half_height]``;
     ball ``[radius]``; cup and bowl (open-top containers) ``[outer radius, half_height]``;
     drawer_cabinet the carcass half-extents ``[x (depth), y, z]``, bolted to the table with its
-    drawer opening towards the robot (−x). With ``variants``, every rebuild of the scene
-    (``resample_every``) draws one variant uniformly and a size uniformly in its range (and a
-    density in ``density_range``); ``type``/``size`` are then the shape of the first build.
+    drawer opening towards the robot (−x); table_top the slab's half-extents ``[x, y, z]``,
+    lying upside down with a shallow leg socket (a ring) near each corner of its upward face.
+
+    With ``variants``, every rebuild of the scene (``resample_every``) draws one variant
+    uniformly and a size uniformly in its range (and a density in ``density_range``);
+    ``type``/``size`` are then the shape of the first build.
     """
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
@@ -78,6 +82,14 @@ class ObjectSpec(FrozenModel):
     size: tuple[float, ...]
     wall: float = Field(0.005, gt=0.0, description="wall thickness of a cup or bowl (m)")
     drawer_travel: float = Field(0.2, gt=0.0, description="how far a drawer pulls out (m)")
+    torsional_friction: float | None = Field(
+        None,
+        gt=0.0,
+        description="box/cylinder/ball: contacts get condim 4 with this torsional friction (m), so a "
+        "pinched part does not swing about the finger axis",
+    )
+    socket_radius: float = Field(0.028, gt=0.0, description="inner radius of a table top's leg sockets (m)")
+    socket_inset: float = Field(0.06, gt=0.0, description="socket centres' distance from the top's edges (m)")
     pose: tuple[float, float, float] | None = None
     """Concrete ``(x, y, yaw)`` of a fixed object, drawn from ``placement`` when the model is built."""
     rgba: tuple[float, float, float, float] = (0.8, 0.2, 0.2, 1.0)
@@ -133,7 +145,7 @@ class ObjectSpec(FrozenModel):
     @property
     def half_extents(self) -> tuple[float, float, float]:
         """Half sizes along the object's own x, y, z axes (upright)."""
-        if self.type in ("box", "drawer_cabinet"):
+        if self.type in ("box", "drawer_cabinet", "table_top"):
             return (self.size[0], self.size[1], self.size[2])
         if self.type in ("cylinder", "cup", "bowl"):
             return (self.size[0], self.size[0], self.size[1])
@@ -142,9 +154,22 @@ class ObjectSpec(FrozenModel):
     @property
     def horizontal_radius(self) -> float:
         """Radius of the object's footprint circle (for collision-free placement)."""
-        if self.type in ("box", "drawer_cabinet"):
+        if self.type in ("box", "drawer_cabinet", "table_top"):
             return float((self.size[0] ** 2 + self.size[1] ** 2) ** 0.5)
         return self.size[0]
+
+    def site_names(self) -> tuple[str, ...]:
+        """Named points of this object that skills may bind to (``"<object>/<site>"``)."""
+        if self.type == "drawer_cabinet":
+            return (f"{self.name}/handle", f"{self.name}/inside")
+        if self.type == "table_top":
+            return tuple(f"{self.name}/socket{i}" for i in range(SOCKETS))
+        return ()
+
+    def socket_offsets(self) -> list[tuple[float, float]]:
+        """Centres of a table top's sockets relative to its centre (x, y), corners in order."""
+        ix, iy = self.size[0] - self.socket_inset, self.size[1] - self.socket_inset
+        return [(-ix, -iy), (ix, -iy), (ix, iy), (-ix, iy)]
 
     @property
     def floor_thickness(self) -> float:
@@ -175,6 +200,21 @@ class ParticlesSpec(FrozenModel):
     rgba: tuple[float, float, float, float] = (0.9, 0.75, 0.1, 1.0)
 
 
+class ConnectionSpec(FrozenModel):
+    """A joint the scene may make: ``part`` (a leg) welded into socket ``socket`` of ``to``.
+
+    The weld switches on when the part's bottom centre is within ``distance`` of the socket
+    and the part's axis lines up with the top's (cosine above ``min_cos``), as the IKEA
+    furniture environment does; the assembled part then moves as one body.
+    """
+
+    part: str
+    to: str
+    socket: int = Field(ge=0, lt=SOCKETS)
+    distance: float = Field(0.02, gt=0.0)
+    min_cos: float = Field(0.99, gt=0.0, le=1.0)
+
+
 class SceneSpec(FrozenModel):
     """A whole scene: one robot at a table with objects."""
 
@@ -189,9 +229,17 @@ class SceneSpec(FrozenModel):
     table: TableSpec = TableSpec()
     objects: tuple[ObjectSpec, ...] = ()
     particles: tuple[ParticlesSpec, ...] = ()
+    connections: tuple[ConnectionSpec, ...] = ()
 
     @model_validator(mode="after")
     def _check(self) -> SceneSpec:
+        by_name = {o.name: o for o in self.objects}
+        for c in self.connections:
+            part, to = by_name.get(c.part), by_name.get(c.to)
+            if part is None or part.fixed or part.type == "table_top":
+                raise ValueError(f"connection part {c.part!r} must name a free object of the scene (a leg)")
+            if to is None or to.type != "table_top":
+                raise ValueError(f"connection to {c.to!r} must name a table_top object")
         names = [o.name for o in self.objects] + [p.name for p in self.particles]
         for o in self.objects:
             host = next((h for h in self.objects if h.name == o.placement.inside), None)

@@ -39,7 +39,8 @@ class WorldState:
         table_top: World position of the table top's centre.
         extents: Half sizes of every object along its own axes (upright), by name.
         particles: Positions ``(n, 3)`` of every particle group, by group name.
-        sites: World positions of named points of articulated objects (``"cabinet/handle"``).
+        sites: World positions of named points of objects (``"cabinet/handle"``, ``"top/socket0"``).
+        connections: Pairs of parts welded together (furniture connections made so far).
     """
 
     step: int
@@ -55,6 +56,7 @@ class WorldState:
     extents: dict[str, np.ndarray] = field(default_factory=dict)
     particles: dict[str, np.ndarray] = field(default_factory=dict)
     sites: dict[str, np.ndarray] = field(default_factory=dict)
+    connections: frozenset[frozenset[str]] = field(default_factory=frozenset)
 
     def upright(self, obj: str, max_tilt_deg: float) -> bool:
         """Whether object ``obj``'s own z axis is within ``max_tilt_deg`` of vertical."""

@@ -52,6 +52,8 @@ class Skill(ABC):
     params_model: ClassVar[type[SkillParams]]
     obs_dim: ClassVar[int]
     action_dim: ClassVar[int]
+    site_roles: ClassVar[tuple[str, ...]] = ()
+    """Roles that may also bind a site of an object (``"top/socket0"``) instead of an object."""
 
     def __init__(self, bindings: Mapping[str, str], params: SkillParams, max_steps: int) -> None:
         self.bindings = dict(bindings)
@@ -79,7 +81,13 @@ class Skill(ABC):
             raise ValueError(
                 f"skill {cls.name!r} binds roles {list(cls.roles)}; missing {missing}, unknown {extra}"
             )
-        for obj in bindings.values():
+        for role, obj in bindings.items():
+            if "/" in obj and role in cls.site_roles:
+                owner = scene.object(obj.split("/", 1)[0])  # raises UnknownNameError with a suggestion
+                if obj not in owner.site_names():
+                    sites = list(owner.site_names()) or "none"
+                    raise ValueError(f"{obj!r} is not a site of {owner.name!r}; its sites: {sites}")
+                continue
             scene.object(obj)  # raises UnknownNameError with a suggestion
 
     # -- the option ------------------------------------------------------------------------

@@ -36,7 +36,10 @@ class CarryParams(SkillParams):
 
 
 def target_top(state: WorldState, obj: str) -> np.ndarray:
-    """The centre of the top face of object ``obj`` (upright)."""
+    """The centre of the top face of object ``obj`` (upright), or the point itself when ``obj``
+    names a site (``"top/socket0"``: a table top's leg socket)."""
+    if "/" in obj:
+        return state.sites[obj]
     return state.objects[obj].pos + np.array([0.0, 0.0, float(state.extents[obj][2])])
 
 
@@ -51,6 +54,7 @@ class Carry(Skill):
 
     name = "carry"
     roles = ("object", "to")
+    site_roles = ("to",)
     params_model = CarryParams
     obs_dim = 12
     action_dim = 3

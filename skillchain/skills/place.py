@@ -46,6 +46,7 @@ class Place(Skill):
 
     name = "place"
     roles = ("object", "on")
+    site_roles = ("on",)
     params_model = PlaceParams
     obs_dim = 13
     action_dim = 4

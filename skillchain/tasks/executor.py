@@ -35,7 +35,8 @@ class Attempt:
         subtask: Subtask id.
         success: Whether the subtask's success predicate held when the skill stopped.
         outcome: ``"success"``, ``"failure"`` (the skill's failure predicate), ``"timeout"``
-            (its step budget ran out) or ``"cannot_start"`` (its initiation set refused).
+            (its step budget ran out), ``"unmet"`` (the skill succeeded but the subtask's
+            predicate does not hold) or ``"cannot_start"`` (its initiation set refused).
         steps: Control steps used.
     """
 
@@ -130,7 +131,12 @@ class ChainExecutor:
             run = run_skill(self.scene, skill, self.actors[skill.name], rng, on_step=on_step)
             state = run.state
             ok = self.graph.succeeded(sid, state, skill)
-            outcome = "success" if ok else ("failure" if run.failed else "timeout")
+            if ok:
+                outcome = "success"
+            elif run.success:
+                outcome = "unmet"  # the skill says done, the subtask's own predicate disagrees
+            else:
+                outcome = "failure" if run.failed else "timeout"
             episode.attempts.append(Attempt(sid, ok, outcome, run.steps))
             episode.steps += run.steps
             if ok:
