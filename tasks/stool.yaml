@@ -1,0 +1,95 @@
+# stool: the smaller furniture task: two legs into the far sockets of an upside-down top
+# (ten subtasks, the two legs in any order). Same parts and rules as table_assembly.yaml.
+# yaml-language-server: $schema=schema.json
+name: stool
+description: Insert two legs into the sockets of an upside-down top.
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  robot_init_noise: 0.15
+  objects:
+    - name: top
+      type: table_top
+      size: [0.16, 0.12, 0.012]
+      rgba: [0.75, 0.6, 0.4, 1.0]
+      density: 800.0
+      socket_radius: 0.032
+      socket_inset: 0.05
+      placement: {x: [0.0, 0.04], y: [0.1, 0.14]}
+    - name: leg0
+      type: cylinder
+      size: [0.015, 0.07]
+      rgba: [0.8, 0.65, 0.45, 1.0]
+      density: 600.0
+      torsional_friction: 0.03   # held near its top, a leg would otherwise swing in the fingers
+      placement: {x: [-0.16, -0.14], y: [-0.27, -0.23]}
+    - name: leg1
+      type: cylinder
+      size: [0.015, 0.07]
+      rgba: [0.8, 0.65, 0.45, 1.0]
+      density: 600.0
+      torsional_friction: 0.03   # held near its top, a leg would otherwise swing in the fingers
+      placement: {x: [-0.06, -0.04], y: [-0.27, -0.23]}
+  # A leg held near its top leans up to ~15° in the pinch (robosuite's OSC does not hold the
+  # hand's orientation), so the alignment test is cosine > 0.94 (20°) rather than the IKEA
+  # environment's 0.99; the weld then pulls the leg upright into its socket.
+  connections:
+    - {part: leg0, to: top, socket: 3, min_cos: 0.94}
+    - {part: leg1, to: top, socket: 2, min_cos: 0.94}
+subtasks:
+  # leg0 -> socket 3
+  - id: reach_leg0
+    skill: reach
+    bind: {target: leg0}
+    params: {relative_to: top, offset_low: [-0.01, -0.01, 0.02], offset_high: [0.01, 0.01, 0.06]}
+  - id: grasp_leg0
+    skill: grasp
+    bind: {object: leg0}
+    params: {depth: 0.03, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+    success: {type: in_gripper, object: leg0}
+    after: [reach_leg0]
+  - id: lift_leg0
+    skill: lift
+    bind: {object: leg0}
+    # 15 cm: the carried leg's foot clears the legs still standing (14 cm tall).
+    params: {height: 0.15, lifted: 0.02}
+    after: [grasp_leg0]
+  - id: carry_leg0
+    skill: carry
+    bind: {object: leg0, to: top/socket3}
+    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
+    after: [lift_leg0]
+  - id: insert_leg0
+    skill: place
+    bind: {object: leg0, on: top/socket3}
+    params: {xy_tolerance: 0.02}
+    success: {type: connected, a: leg0, b: top}
+    after: [carry_leg0]
+  # leg1 -> socket 2
+  - id: reach_leg1
+    skill: reach
+    bind: {target: leg1}
+    params: {relative_to: top, offset_low: [-0.01, -0.01, 0.02], offset_high: [0.01, 0.01, 0.06]}
+  - id: grasp_leg1
+    skill: grasp
+    bind: {object: leg1}
+    params: {depth: 0.03, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+    success: {type: in_gripper, object: leg1}
+    after: [reach_leg1]
+  - id: lift_leg1
+    skill: lift
+    bind: {object: leg1}
+    # 15 cm: the carried leg's foot clears the legs still standing (14 cm tall).
+    params: {height: 0.15, lifted: 0.02}
+    after: [grasp_leg1]
+  - id: carry_leg1
+    skill: carry
+    bind: {object: leg1, to: top/socket2}
+    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
+    after: [lift_leg1]
+  - id: insert_leg1
+    skill: place
+    bind: {object: leg1, on: top/socket2}
+    params: {xy_tolerance: 0.02}
+    success: {type: connected, a: leg1, b: top}
+    after: [carry_leg1]
