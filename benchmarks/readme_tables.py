@@ -13,7 +13,14 @@ from skillchain.skills.library import list_cards
 
 README = Path("README.md")
 START, END = "<!-- results:start -->", "<!-- results:end -->"
-ORDER = ("sim_throughput", "reach_learning_curve", "skill_curves", "oracles")
+ORDER = (
+    "sim_throughput",
+    "reach_learning_curve",
+    "skill_curves",
+    "oracles",
+    "task_chains_oracle",
+    "task_chains_skills",
+)
 
 
 def skills_table() -> str:

@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import skillchain.tasks  # noqa: F401  (registers the shipped tasks)
+import skillchain.tasks  # registers the shipped tasks
 
 pytestmark = pytest.mark.mujoco
 
 
-def test_kitchen_is_registered_and_passes_check_env() -> None:
-    env = gym.make("skillchain/Kitchen-v0")
+@pytest.mark.parametrize("env_id", skillchain.tasks.TASK_IDS)
+def test_every_task_is_registered_and_passes_check_env(env_id: str) -> None:
+    env = gym.make(env_id)
     try:
         check_env(env.unwrapped, skip_render_check=True)
         obs, info = env.reset(seed=0)
@@ -22,6 +23,7 @@ def test_kitchen_is_registered_and_passes_check_env() -> None:
         assert info["completed"] == 0 and not info["is_success"]
         _, reward, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
         assert reward == 0.0 and not terminated and not truncated
+        assert set(skillchain.tasks.TASK_IDS) >= {"skillchain/Kitchen-v0", "skillchain/TableAssembly-v0"}
     finally:
         env.close()
 
