@@ -14,7 +14,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar, Literal, get_args
 
-import numpy as np
 from pydantic import ConfigDict, Field
 
 from skillchain import geometry
@@ -37,22 +36,6 @@ class Reference:
     loc: Loc
     kind: RefKind
     name: str
-
-
-def points_inside(points: np.ndarray, state: WorldState, obj: str) -> np.ndarray:
-    """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly
-    tilted) frame: radius ``extents[0]``, between its bottom and its top."""
-    w, x, y, z = state.objects[obj].quat
-    rot = np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-    local = (np.atleast_2d(points) - state.objects[obj].pos) @ rot  # rows: rot.T @ (p - c)
-    r, h = state.extents[obj][0], state.extents[obj][2]
-    return np.asarray((np.hypot(local[:, 0], local[:, 1]) < r) & (np.abs(local[:, 2]) < h))
 
 
 def _bottom(state: WorldState, obj: str) -> float:
@@ -160,7 +143,7 @@ class Inside(PredicateBase):
     _object_fields = ("object", "container")
 
     def evaluate(self, state: WorldState) -> bool:
-        return bool(points_inside(state.objects[self.object].pos, state, self.container)[0])
+        return bool(state.points_inside(state.objects[self.object].pos, self.container)[0])
 
 
 class Near(PredicateBase):
@@ -215,7 +198,7 @@ class ParticlesIn(PredicateBase):
         pts = state.particles[self.group]
         if not len(pts):
             return False
-        return float(points_inside(pts, state, self.container).mean()) >= self.fraction
+        return float(state.points_inside(pts, self.container).mean()) >= self.fraction
 
 
 class Connected(PredicateBase):

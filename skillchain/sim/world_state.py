@@ -77,6 +77,21 @@ class WorldState:
         left, right = self.finger_contacts.get(obj, (False, False))
         return left and right
 
+    def points_inside(self, points: np.ndarray, obj: str) -> np.ndarray:
+        """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly
+        tilted) frame: radius ``extents[0]``, between its bottom and its top."""
+        w, x, y, z = self.objects[obj].quat
+        rot = np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+            ]
+        )
+        local = (np.atleast_2d(points) - self.objects[obj].pos) @ rot  # rows: rot.T @ (p - c)
+        r, h = self.extents[obj][0], self.extents[obj][2]
+        return np.asarray((np.hypot(local[:, 0], local[:, 1]) < r) & (np.abs(local[:, 2]) < h))
+
     def in_contact(self, body_a: str, body_b: str) -> bool:
         """Whether bodies ``body_a`` and ``body_b`` touch."""
         return frozenset((body_a, body_b)) in self.contacts

@@ -39,21 +39,6 @@ class PourParams(SkillParams):
     particles: str | None = None
 
 
-def _inside(points: np.ndarray, state: WorldState, obj: str) -> np.ndarray:
-    """Which ``points`` lie within object ``obj``'s cylinder (in its own, possibly tilted, frame)."""
-    w, x, y, z = state.objects[obj].quat
-    rot = np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-    local = (points - state.objects[obj].pos) @ rot  # rows: rot.T @ (p - c)
-    r, h = state.extents[obj][0], state.extents[obj][2]
-    return (np.hypot(local[:, 0], local[:, 1]) < r) & (np.abs(local[:, 2]) < h)
-
-
 @SKILLS.register("pour")
 class Pour(Skill):
     """Pour by tipping the held container about a horizontal axis across the pinch line (see
@@ -125,9 +110,9 @@ class Pour(Skill):
         pts = self._particles(state)
         if not len(pts):
             return 0.0, 0.0
-        in_cup = _inside(pts, state, self.cup)
+        in_cup = state.points_inside(pts, self.cup)
         # A cup dipped into the target does not count its own contents as poured.
-        return float((_inside(pts, state, self.into) & ~in_cup).mean()), float(in_cup.mean())
+        return float((state.points_inside(pts, self.into) & ~in_cup).mean()), float(in_cup.mean())
 
     def tilt(self, state: WorldState) -> float:
         """Signed tilt of the container about the tilt axis (rad; + turns the opening to the spout side)."""
@@ -155,7 +140,7 @@ class Pour(Skill):
         if not len(pts):
             return 0.0
         rim = state.objects[self.into].pos[2] + state.extents[self.into][2]
-        out = ~_inside(pts, state, self.into) & ~_inside(pts, state, self.cup) & (pts[:, 2] < rim)
+        out = ~state.points_inside(pts, self.into) & ~state.points_inside(pts, self.cup) & (pts[:, 2] < rim)
         return float(out.mean())
 
     def mouth(self, state: WorldState) -> np.ndarray:
