@@ -11,6 +11,7 @@ import difflib
 import hashlib
 import json
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -138,8 +139,17 @@ def format_validation_error(
     return f"{_where(path, full, marks)}: {key}: {msg}{tail}"
 
 
-def load_spec(path: str | Path, model: type[M]) -> M:
+Describe = Callable[[ValidationError, Any, Path, dict[Loc, tuple[int, int]]], str]
+"""Turns a failed validation of the data read from a file (with its marks) into one line."""
+
+
+def load_spec(path: str | Path, model: type[M], describe: Describe | None = None) -> M:
     """Reads ``path`` and validates it as ``model``.
+
+    Args:
+        path: The YAML file.
+        model: The pydantic model of its content.
+        describe: How to word a validation error (default :func:`format_validation_error`).
 
     Raises:
         SpecError: On a missing file, YAML syntax error, or validation error, as one line.
@@ -151,6 +161,8 @@ def load_spec(path: str | Path, model: type[M]) -> M:
     try:
         return model.model_validate(data)
     except ValidationError as exc:
+        if describe is not None:
+            raise SpecError(describe(exc, data, path, marks)) from None
         raise SpecError(format_validation_error(exc, path, marks, model)) from None
 
 

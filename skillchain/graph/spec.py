@@ -16,13 +16,13 @@ from pydantic import BaseModel, Field, ValidationError, field_validator, model_v
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 import skillchain.skills  # noqa: F401  (registers the skills)
-from skillchain.errors import SkillchainError, SpecError
+from skillchain.errors import SkillchainError
 from skillchain.graph.predicates import PREDICATE_TYPES, Predicate, Reference
 from skillchain.registry import Registry
 from skillchain.sim.objects import DRAWER_JOINT
 from skillchain.sim.spec import SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
-from skillchain.specio import FrozenModel, Loc, format_validation_error, read_yaml
+from skillchain.specio import FrozenModel, Loc, format_validation_error, load_spec, read_yaml
 
 ID_PATTERN = r"^[a-z][a-z0-9_]*$"
 DEFAULT_MAX_STEPS = 100
@@ -398,11 +398,4 @@ def load_task_spec(path: str | Path) -> TaskSpec:
     Raises:
         SpecError: Naming file, line and key of the first problem, what is wrong and how to fix it.
     """
-    path = Path(path)
-    data, marks = read_yaml(path)
-    if not isinstance(data, dict):
-        raise SpecError(f"{path}: expected a mapping at the top level")
-    try:
-        return TaskSpec.model_validate(data)
-    except ValidationError as exc:
-        raise SpecError(describe_validation_error(exc, data, path, marks)) from None
+    return load_spec(path, TaskSpec, describe_validation_error)

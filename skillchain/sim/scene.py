@@ -356,9 +356,11 @@ class Scene:
                 f"{self.action_dim}"
             )
         self.env.step(controller_action)
-        if self._weld_ids and self._connect(self._refresh()):
+        state = self._refresh()
+        if self._weld_ids and self._connect(state):
             self.env.sim.forward()
-        return self._refresh()
+            state = self._refresh()  # only when a weld was just switched on
+        return state
 
     def _connect(self, state: WorldState) -> bool:
         """Switches on the weld of every connection whose part sits in its socket, aligned."""

@@ -61,7 +61,6 @@ class Skill(ABC):
         self.max_steps = max_steps
 
     @classmethod
-    @abstractmethod
     def for_episode(
         cls,
         bindings: Mapping[str, str],
@@ -70,7 +69,13 @@ class Skill(ABC):
         state: WorldState,
         rng: np.random.Generator,
     ) -> Skill:
-        """Binds the skill for one episode, sampling its per-episode parameters from ``rng``."""
+        """Binds the skill for one episode, sampling its per-episode parameters from ``rng``.
+
+        The default draws nothing: skills with per-episode parameters override it.
+        """
+        if not isinstance(params, cls.params_model):
+            raise TypeError(f"{cls.name} takes {cls.params_model.__name__}, got {type(params).__name__}")
+        return cls(bindings, params, max_steps)
 
     @classmethod
     def check_bindings(cls, bindings: Mapping[str, str], scene: SceneSpec) -> None:

@@ -66,18 +66,6 @@ class Open(Skill):
         self.joint = f"{self.cab}/{DRAWER_JOINT}"
 
     @classmethod
-    def for_episode(
-        cls,
-        bindings: Mapping[str, str],
-        params: SkillParams,
-        max_steps: int,
-        state: WorldState,
-        rng: np.random.Generator,
-    ) -> Open:
-        assert isinstance(params, OpenParams)
-        return cls(bindings, params, max_steps)
-
-    @classmethod
     def check_bindings(cls, bindings: Mapping[str, str], scene: SceneSpec) -> None:
         super().check_bindings(bindings, scene)
         obj = scene.object(bindings["articulated"])

@@ -56,18 +56,6 @@ class Place(Skill):
         self.p: PlaceParams = params
         self.obj, self.on = bindings["object"], bindings["on"]
 
-    @classmethod
-    def for_episode(
-        cls,
-        bindings: Mapping[str, str],
-        params: SkillParams,
-        max_steps: int,
-        state: WorldState,
-        rng: np.random.Generator,
-    ) -> Place:
-        assert isinstance(params, PlaceParams)
-        return cls(bindings, params, max_steps)
-
     def _gap(self, state: WorldState) -> np.ndarray:
         """Target top centre − object bottom centre."""
         bottom = state.objects[self.obj].pos - np.array([0.0, 0.0, float(state.extents[self.obj][2])])

@@ -73,6 +73,7 @@ class Pour(Skill):
         self.hold_z = hold_z  # the oracle keeps the grip site at its starting height
         self.axis = axis  # horizontal tilt axis, across the fingers' pinch line
         self.spout = np.cross(axis, [0.0, 0.0, 1.0])  # where the opening turns when tipped
+        self._where_cache: tuple[WorldState, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
 
     @classmethod
     def for_episode(
@@ -105,14 +106,26 @@ class Pour(Skill):
             return state.particles[self.p.particles]
         return np.concatenate(list(state.particles.values())) if state.particles else np.zeros((0, 3))
 
+    def _where(self, state: WorldState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The particles and which of them are in the target and in the container.
+
+        Reward, termination, observation and oracle all ask within one step; the masks are
+        computed once per state.
+        """
+        if self._where_cache is not None and self._where_cache[0] is state:
+            return self._where_cache[1]
+        pts = self._particles(state)
+        where = (pts, state.points_inside(pts, self.into), state.points_inside(pts, self.cup))
+        self._where_cache = (state, where)
+        return where
+
     def shares(self, state: WorldState) -> tuple[float, float]:
         """Share of the particles in the target and share still in the container."""
-        pts = self._particles(state)
+        pts, in_target, in_cup = self._where(state)
         if not len(pts):
             return 0.0, 0.0
-        in_cup = state.points_inside(pts, self.cup)
         # A cup dipped into the target does not count its own contents as poured.
-        return float((state.points_inside(pts, self.into) & ~in_cup).mean()), float(in_cup.mean())
+        return float((in_target & ~in_cup).mean()), float(in_cup.mean())
 
     def tilt(self, state: WorldState) -> float:
         """Signed tilt of the container about the tilt axis (rad; + turns the opening to the spout side)."""
@@ -136,12 +149,11 @@ class Pour(Skill):
     def spilled(self, state: WorldState) -> float:
         """Share of the particles that fell past the target: outside both containers and lower
         than the target's rim (particles still in the air may yet land in it)."""
-        pts = self._particles(state)
+        pts, in_target, in_cup = self._where(state)
         if not len(pts):
             return 0.0
         rim = state.objects[self.into].pos[2] + state.extents[self.into][2]
-        out = ~state.points_inside(pts, self.into) & ~state.points_inside(pts, self.cup) & (pts[:, 2] < rim)
-        return float(out.mean())
+        return float((~in_target & ~in_cup & (pts[:, 2] < rim)).mean())
 
     def mouth(self, state: WorldState) -> np.ndarray:
         """Centre of the container's opening."""
