@@ -169,47 +169,59 @@ def bank_cmd(
 def evaluate_cmd(
     task: Annotated[Path, typer.Argument(help="Task spec (tasks/<name>.yaml).")],
     policy: Annotated[
-        str, typer.Option(help="'oracle', 'skills' (the shipped library) or a checkpoint.")
+        str,
+        typer.Option(help="'oracle', 'skills' (the shipped library) or a train-task run folder / model.zip."),
     ] = "skills",
     episodes: Annotated[int, typer.Option(help="Number of episodes.")] = 50,
     seed: Annotated[int, typer.Option(help="Seed of the held-out episode stream.")] = 0,
     video: Annotated[Path | None, typer.Option(help="Write an mp4 of the first episode.")] = None,
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
+    markdown: Annotated[Path | None, typer.Option(help="Write the per-subtask table as markdown.")] = None,
     plot: Annotated[Path | None, typer.Option(help="Write a per-subtask bar chart (PNG).")] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
-    """Run a task graph with oracles or learned skills; print success per subtask and per chain."""
-    from skillchain.eval.task_eval import evaluate_task, plot_subtasks
+    """Run a task with oracles, learned skills or a trained high-level policy; print success per
+    subtask (reached, succeeded, success when reached, cumulative) and for the full task."""
+    from skillchain.eval.task_eval import evaluate_policy, evaluate_task, plot_subtasks, subtask_table
     from skillchain.graph.spec import load_task_spec
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.executor import ChainExecutor, make_actors
 
     spec = load_task_spec(task)
-    if policy not in ("oracle", "skills"):
-        raise SpecError(
-            f"--policy {policy!r}: high-level checkpoints are not supported yet; use 'oracle' or 'skills'"
+    episode_seeds = seeds(Stream.HELD_OUT, seed, episodes)
+    if policy in ("oracle", "skills"):
+        actors = make_actors(spec, policy)  # type: ignore[arg-type]
+        executor = ChainExecutor(spec, actors)
+        camera = ChainExecutor(spec, actors, render=True) if video is not None else None
+        res = evaluate_task(executor, policy, episode_seeds, camera=camera, video=video, progress=progress)
+        for ex in (executor, camera):
+            if ex is not None:
+                ex.close()
+    else:
+        from skillchain.tasks.task_policy import load_task_policy
+
+        path = Path(policy)
+        if not path.exists():
+            raise SpecError(
+                f"--policy {policy!r}: not 'oracle', 'skills' or an existing train-task run / model.zip"
+            )
+        trained = load_task_policy(path)
+        if Path(trained.config.task).resolve() != task.resolve():
+            raise SpecError(f"{policy} was trained on {trained.config.task}, not {task}")
+        res = evaluate_policy(trained, episode_seeds, video=video, progress=progress)
+    table = Table(title=f"{spec.name} — {res.policy} ({res.episodes} episodes, seed {seed})")
+    for col in ("subtask", "reached", "succeeded", "success when reached", "cumulative"):
+        table.add_column(col, justify="left" if col == "subtask" else "right")
+    for r in res.subtasks:
+        table.add_row(
+            r["id"],
+            f"{r['reached']:.1%}",
+            f"{r['succeeded']:.1%}",
+            f"{r['conditional']:.1%}",
+            f"{r['cumulative']:.1%}",
         )
-    actors = make_actors(spec, policy)  # type: ignore[arg-type]
-    executor = ChainExecutor(spec, actors)
-    camera = ChainExecutor(spec, actors, render=True) if video is not None else None
-    res = evaluate_task(
-        executor,
-        policy,
-        seeds(Stream.HELD_OUT, seed, episodes),
-        camera=camera,
-        video=video,
-        progress=progress,
-    )
-    for ex in (executor, camera):
-        if ex is not None:
-            ex.close()
-    table = Table(title=f"{spec.name} — {policy} ({res.episodes} episodes, seed {seed})")
-    for col in ("subtask", "completed"):
-        table.add_column(col)
-    for sid, rate in res.subtask_success.items():
-        table.add_row(sid, f"{rate:.1%}")
     lo, hi = res.chain_ci95
-    table.add_row("full chain", f"{res.chain_success:.1%} (95% CI {lo:.1%}–{hi:.1%})")
+    table.add_row("full task", "", f"{res.chain_success:.1%}", f"95% CI {lo:.1%}–{hi:.1%}", "")
     out.print(table)
     out.print(
         f"mean subtasks completed {res.mean_completed:.2f} of {len(res.subtask_success)}; "
@@ -217,8 +229,92 @@ def evaluate_cmd(
     )
     if json_path is not None:
         res.write_json(json_path)
+    if markdown is not None:
+        markdown.parent.mkdir(parents=True, exist_ok=True)
+        markdown.write_text(
+            f"## {spec.name} — {res.policy} ({res.episodes} episodes)\n\n" + subtask_table(res)
+        )
     if plot is not None:
         plot_subtasks([res], plot)
+
+
+@app.command("train-task")
+def train_task_cmd(
+    task: Annotated[
+        Path | None, typer.Argument(help="Task spec (tasks/<name>.yaml); omit with --resume.")
+    ] = None,
+    algo: Annotated[
+        str, typer.Option(help="maskable-ppo, ppo (high level) or flat-sac (low level).")
+    ] = "maskable-ppo",
+    hours: Annotated[float | None, typer.Option(help="Wall-time budget, counted across resumes.")] = None,
+    timesteps: Annotated[
+        int | None,
+        typer.Option(help="Budget in the algorithm's steps (decisions; control steps for flat-sac)."),
+    ] = None,
+    actors: Annotated[
+        str, typer.Option(help="Who runs a chosen skill: 'skills' (shipped policies), 'mixed', 'oracle'.")
+    ] = "skills",
+    curriculum: Annotated[Path | None, typer.Option(help="A curricula/*.yaml spec.")] = None,
+    seed: Annotated[int, typer.Option(help="Training seed.")] = 0,
+    target_success: Annotated[
+        float | None, typer.Option(help="Stop once a validation evaluation reaches this full-task success.")
+    ] = None,
+    resume: Annotated[Path | None, typer.Option(help="Continue the run in this folder.")] = None,
+    run_dir: Annotated[
+        Path | None, typer.Option(help="Run folder (default runs/tasks/<task>-<algo>-s<seed>).")
+    ] = None,
+    checkpoint_minutes: Annotated[float, typer.Option(help="Minutes between checkpoints.")] = 10.0,
+    eval_every: Annotated[int | None, typer.Option(help="Steps between validation evaluations.")] = None,
+    eval_episodes: Annotated[int, typer.Option(help="Episodes per validation evaluation.")] = 10,
+    final_episodes: Annotated[int, typer.Option(help="Held-out episodes of the final report.")] = 50,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Train a task-level policy overnight: checkpoints, resume after a crash, periodic
+    per-subtask evaluation, a final report in the run folder."""
+    from skillchain.graph.spec import load_task_spec
+    from skillchain.tasks.task_policy import ALGOS, TaskRunConfig
+    from skillchain.tasks.train_task import RunOptions, train_task
+
+    if algo not in ALGOS:
+        raise SpecError(f"--algo {algo!r}: choose one of {', '.join(ALGOS)}")
+    if actors not in ("skills", "mixed", "oracle"):
+        raise SpecError(f"--actors {actors!r}: choose skills, mixed or oracle")
+    if curriculum is not None:
+        raise SpecError("--curriculum is not wired into train-task yet (see curricula/ for the specs)")
+    options = RunOptions(
+        checkpoint_minutes=checkpoint_minutes,
+        eval_every=eval_every,
+        eval_episodes=eval_episodes,
+        final_episodes=final_episodes,
+        progress=progress,
+    )
+    if resume is not None:
+        res = train_task(
+            None,
+            resume,
+            resume=True,
+            options=options,
+            extend={"timesteps": timesteps, "hours": hours, "target_success": target_success},
+        )
+    else:
+        if task is None:
+            raise SpecError("give a task spec (tasks/<name>.yaml) or --resume RUN")
+        load_task_spec(task)  # spec errors first, before any simulation
+        config = TaskRunConfig(
+            task=str(task.resolve()),
+            algo=algo,
+            actors=actors,
+            seed=seed,
+            timesteps=timesteps,
+            hours=hours,
+            target_success=target_success,
+        )
+        res = train_task(config, run_dir, options=options)
+    out.print(
+        f"{res.run_dir}: {res.steps:,} steps ({res.low_level_steps:,} low-level), "
+        f"{res.wall_time_s / 60:.1f} min, stopped: {res.stopped_because}; "
+        f"held-out full-task success {res.final['full_success']:.1%} — see {res.run_dir / 'report.md'}"
+    )
 
 
 @app.command("validate")

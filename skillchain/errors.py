@@ -34,3 +34,7 @@ class CheckpointError(SkillchainError):
 
 class SimulationError(SkillchainError):
     """The simulator could not be built or stepped as asked."""
+
+
+class CurriculumError(SkillchainError):
+    """A curriculum or teacher was built or fed inconsistently (bad bounds, task or reward)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from enum import IntEnum
+from typing import Any
 
 import numpy as np
 
@@ -25,3 +26,17 @@ def seeds(stream: Stream, seed: int, n: int) -> list[int]:
 def generator(stream: Stream, seed: int) -> np.random.Generator:
     """A generator of ``stream`` for the user-facing ``seed``."""
     return np.random.default_rng(np.random.SeedSequence([int(stream), seed]))
+
+
+class RngCheckpoint:
+    """Mixin for envs that draw from ``self._rng``: its state in and out of checkpoints."""
+
+    _rng: np.random.Generator
+
+    def get_rng_state(self) -> dict[str, Any]:
+        """The generator's state, for checkpoints."""
+        return dict(self._rng.bit_generator.state)
+
+    def set_rng_state(self, state: dict[str, Any]) -> None:
+        """Restores the generator's state from a checkpoint."""
+        self._rng.bit_generator.state = state

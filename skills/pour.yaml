@@ -38,7 +38,11 @@ scene:
   particles:
     - {name: beads, inside: cup, count: 10, radius: 0.005, density: 2500.0, friction: 0.2}
 start:
-  type: chain
+  # 80% of episodes start from terminal states of the shipped carry policy (the bank, made by
+  # `skillchain bank pour`): a restore instead of a 4-skill replay. The rest: the oracle chain.
+  type: bank
+  bank: skills/banks/pour.npz
+  bank_fraction: 0.8
   noise: 0.1
   chain:
     - skill: reach
@@ -62,18 +66,23 @@ start:
       params: {clearance_low: 0.03, clearance_high: 0.07}
       max_steps: 60
 train:
-  timesteps: 40000
+  timesteps: 60000
   seed: 0
-  demos: 40
+  demos: 80
   demo_noise: 0.2
-  bc_steps: 3000
+  bc_steps: 6000
   bc_weight: 1.0
+  # The cloned policy succeeds 70% of the time; plain online SAC then unlearnt it within 2,500
+  # steps (run pour-s0). Let the critics learn the cloned policy's values first, and keep the
+  # BC term comparable to the Q term whatever the return scale.
+  critic_warmup: 5000
+  q_normalize: true
   sac:
     gamma: 0.95
     ent_coef: auto_0.05
     learning_starts: 0
     net_arch: [256, 256]
-  eval_every: 2500
+  eval_every: 5000
   eval_episodes: 20
   checkpoint_every: 2500
   final_eval_episodes: 200

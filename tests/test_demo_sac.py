@@ -49,3 +49,42 @@ def test_bc_weight_needs_demos(tiny_reach_spec: Path, tmp_path: Path) -> None:
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(SpecError, match="bc_weight > 0 needs demos"):
         load_skill_spec(path)
+
+
+def test_critic_warmup_leaves_the_actor_alone(tiny_reach_spec: Path, tmp_path: Path) -> None:
+    import torch as th
+    from stable_baselines3.common.logger import configure
+
+    spec = load_skill_spec(tiny_reach_spec)
+    env = SkillEnv(spec)
+    model = DemoSAC(
+        "MlpPolicy", env, critic_warmup=3, q_normalize=True, learning_starts=0, device="cpu", seed=0
+    )
+    model.make_demo_buffer(100)
+    obs, _ = env.reset(seed=0)
+    for _ in range(40):  # a few transitions in both buffers
+        action = env.oracle_action()
+        nxt, reward, term, trunc, info = env.step(action)
+        for buf in (model.replay_buffer, model.demo_buffer):
+            assert buf is not None
+            buf.add(obs[None], nxt[None], action[None], reward, term, [info])
+        obs = nxt if not (term or trunc) else env.reset()[0]
+    model.set_logger(configure(None, []))
+
+    def snapshot() -> tuple[list[th.Tensor], list[th.Tensor]]:
+        return (
+            [p.detach().clone() for p in model.actor.parameters()],
+            [p.detach().clone() for p in model.critic.parameters()],
+        )
+
+    actor0, critic0 = snapshot()
+    ent0 = float(model.log_ent_coef.detach())  # type: ignore[union-attr]
+    model.train(gradient_steps=3, batch_size=16)
+    actor1, critic1 = snapshot()
+    assert all(th.equal(a, b) for a, b in zip(actor0, actor1, strict=True))
+    assert not all(th.equal(a, b) for a, b in zip(critic0, critic1, strict=True))
+    assert float(model.log_ent_coef.detach()) == ent0  # type: ignore[union-attr]
+    model.train(gradient_steps=2, batch_size=16)  # warm-up over: the actor moves now
+    actor2, _ = snapshot()
+    assert not all(th.equal(a, b) for a, b in zip(actor1, actor2, strict=True))
+    env.close()

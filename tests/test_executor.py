@@ -63,9 +63,12 @@ def test_evaluate_command_writes_per_subtask_json(tmp_path: Path) -> None:
         timeout=600,
     )
     assert res.returncode == 0, res.stderr[-2000:]
-    assert "full chain" in res.stdout
+    assert "full task" in res.stdout and "success when reached" in res.stdout
     data = json.loads(out.read_text())
     assert data["episodes"] == 1 and set(data["subtask_success"]) >= {"open_drawer", "pour_beads"}
+    rows = {r["id"]: r for r in data["subtasks"]}
+    assert rows["open_drawer"]["reached"] == 1.0  # the first subtask is always reachable
+    assert data["full_success_rate"] == data["chain_success"]
     assert (tmp_path / "k.png").stat().st_size > 0
 
 

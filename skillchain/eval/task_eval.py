@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -12,8 +12,10 @@ import numpy as np
 from tqdm import tqdm
 
 from skillchain.eval.stats import wilson_interval
+from skillchain.graph.spec import TaskSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.tasks.executor import ChainExecutor, TaskEpisode
+from skillchain.tasks.task_policy import TaskPolicy
 
 
 @dataclass
@@ -27,6 +29,11 @@ class TaskEvalResult:
         subtask_success: Per subtask, the share of episodes in which it was completed.
         chain_success: Share of episodes in which every subtask was completed.
         chain_ci95: Wilson 95% interval of ``chain_success``.
+        full_success_rate: ``chain_success`` (the name the JSON report promises).
+        subtasks: Per subtask, in declaration order: ``id``, ``reached`` (share of episodes in
+            which every subtask it depends on was completed, so it could start), ``succeeded``
+            (share completed), ``conditional`` (succeeded / reached) and ``cumulative`` (share
+            of episodes in which it and every subtask declared before it were completed).
         mean_completed: Mean number of completed subtasks.
         mean_steps: Mean control steps per episode.
         seeds: The episodes' reset seeds.
@@ -41,6 +48,8 @@ class TaskEvalResult:
     chain_ci95: tuple[float, float]
     mean_completed: float
     mean_steps: float
+    full_success_rate: float = 0.0
+    subtasks: list[dict[str, Any]] = field(default_factory=list)
     seeds: list[int] = field(default_factory=list)
     per_episode: list[dict[str, Any]] = field(default_factory=list)
 
@@ -50,8 +59,66 @@ class TaskEvalResult:
         path.write_text(json.dumps(asdict(self), indent=2) + "\n")
 
 
-def summarise(task: str, policy: str, episodes: Sequence[TaskEpisode]) -> TaskEvalResult:
-    """Aggregates episodes into per-subtask and full-chain success."""
+def subtask_rows(
+    episodes: Sequence[TaskEpisode], after: Mapping[str, Sequence[str]] | None = None
+) -> list[dict[str, Any]]:
+    """Reached / succeeded / conditional / cumulative per subtask (see :class:`TaskEvalResult`).
+
+    Args:
+        episodes: The episodes.
+        after: Each subtask's dependencies; without them a subtask counts as reached when it
+            was attempted.
+    """
+    n = max(1, len(episodes))
+    ids = list(episodes[0].done) if episodes else []
+    rows = []
+    for k, sid in enumerate(ids):
+        if after is not None:
+            reached = sum(all(e.done[d] for d in after[sid]) for e in episodes)
+        else:
+            reached = sum(any(a.subtask == sid for a in e.attempts) or e.done[sid] for e in episodes)
+        succeeded = sum(e.done[sid] for e in episodes)
+        cumulative = sum(all(e.done[i] for i in ids[: k + 1]) for e in episodes)
+        rows.append(
+            {
+                "id": sid,
+                "reached": reached / n,
+                "succeeded": succeeded / n,
+                "conditional": succeeded / reached if reached else 0.0,
+                "cumulative": cumulative / n,
+            }
+        )
+    return rows
+
+
+def subtask_table(res: TaskEvalResult) -> str:
+    """A markdown table of :attr:`TaskEvalResult.subtasks` and the full task's success."""
+    lines = [
+        "| subtask | reached | succeeded | success when reached | cumulative |",
+        "|---|---|---|---|---|",
+    ]
+    for r in res.subtasks:
+        rates = " | ".join(f"{r[k]:.1%}" for k in ("reached", "succeeded", "conditional", "cumulative"))
+        lines.append(f"| `{r['id']}` | {rates} |")
+    lo, hi = res.chain_ci95
+    lines.append(f"| **full task** | | {res.chain_success:.1%} (95% CI {lo:.1%}–{hi:.1%}) | | |")
+    return "\n".join(lines) + "\n"
+
+
+def summarise(
+    task: str,
+    policy: str,
+    episodes: Sequence[TaskEpisode],
+    after: Mapping[str, Sequence[str]] | None = None,
+) -> TaskEvalResult:
+    """Aggregates episodes into per-subtask and full-chain success.
+
+    Args:
+        task: Task name.
+        policy: Policy name.
+        episodes: The episodes.
+        after: Each subtask's dependencies (see :func:`subtask_rows`).
+    """
     n = len(episodes)
     ids = list(episodes[0].done) if episodes else []
     chains = sum(e.success for e in episodes)
@@ -64,6 +131,8 @@ def summarise(task: str, policy: str, episodes: Sequence[TaskEpisode]) -> TaskEv
         chain_ci95=wilson_interval(chains, n),
         mean_completed=float(np.mean([e.completed for e in episodes])) if n else 0.0,
         mean_steps=float(np.mean([e.steps for e in episodes])) if n else 0.0,
+        full_success_rate=chains / max(1, n),
+        subtasks=subtask_rows(episodes, after),
         seeds=[e.seed for e in episodes],
         per_episode=[
             {"seed": e.seed, "done": e.done, "steps": e.steps, "attempts": [asdict(a) for a in e.attempts]}
@@ -105,7 +174,54 @@ def evaluate_task(
             episodes.append(executor.run(int(s)))
     if video is not None:
         write_video(video, frames, fps=executor.spec.scene.control_freq)
-    return summarise(executor.spec.name, policy, episodes)
+    return summarise(executor.spec.name, policy, episodes, dependencies(executor.spec))
+
+
+def dependencies(spec: TaskSpec) -> dict[str, tuple[str, ...]]:
+    """Each subtask's ``after`` list."""
+    return {s.id: tuple(s.after) for s in spec.subtasks}
+
+
+def evaluate_policy(
+    policy: TaskPolicy,
+    seeds: Sequence[int],
+    *,
+    video: Path | None = None,
+    progress: bool = True,
+) -> TaskEvalResult:
+    """Runs a trained task policy (``train-task``) for one episode per seed and summarises.
+
+    Args:
+        policy: The loaded policy (:func:`~skillchain.tasks.task_policy.load_task_policy`).
+        seeds: Reset seeds, one per episode.
+        video: Where to write an mp4 of the first episode (run in a separate rendering env).
+        progress: Show a progress bar.
+    """
+    from skillchain.tasks.task_policy import make_env, run_episode
+
+    env = make_env(policy.config)
+    episodes = []
+    for i, s in enumerate(tqdm(seeds, desc=f"eval {env.task.name}", disable=not progress)):
+        if video is not None and i == 0:
+            episodes.append(_filmed_episode(policy, int(s), video))
+        else:
+            episodes.append(run_episode(policy, env, int(s)))
+    result = summarise(env.task.name, policy.source, episodes, dependencies(env.task))
+    env.close()
+    return result
+
+
+def _filmed_episode(policy: TaskPolicy, seed: int, video: Path) -> TaskEpisode:
+    """One episode in a separate rendering env, written to ``video``."""
+    from skillchain.skills.evaluate import write_video
+    from skillchain.tasks.task_policy import make_env, run_episode
+
+    camera = make_env(policy.config, render=True)
+    frames: list[np.ndarray] = []
+    episode = run_episode(policy, camera, seed, on_step=lambda _s: frames.append(camera.scene.render()))
+    write_video(video, frames, fps=camera.task.scene.control_freq)
+    camera.close()
+    return episode
 
 
 def _film(executor: ChainExecutor, frames: list[np.ndarray]) -> Callable[[WorldState], None]:

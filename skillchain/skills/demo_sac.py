@@ -6,6 +6,11 @@ took and the actor follows it. Following Nair et al. 2018 ("Overcoming explorati
 demonstrations"), every actor update here adds a behaviour-cloning term on a batch of
 demonstrations, applied only where the critic rates the demonstrated action above the policy's
 own (the Q-filter), so the demos steer the actor until it has learnt something better.
+
+Two further guards against that collapse, both off by default: a critic warm-up (the first
+``critic_warmup`` online updates train only the critics, on the cloned policy's own data,
+before the actor follows them) and, as in TD3+BC (Fujimoto & Gu 2021), dividing the actor's
+Q term by the batch's mean |Q| so that the BC weight means the same whatever the reward scale.
 """
 
 from __future__ import annotations
@@ -40,11 +45,23 @@ class DemoSAC(SAC):
     Args:
         *args: As for :class:`stable_baselines3.SAC`.
         bc_weight: Weight of the BC term in the actor loss (0: plain SAC).
+        critic_warmup: Online updates, counted from the first, that leave the actor and the
+            temperature alone.
+        q_normalize: Divide the actor's SAC term by the mean |Q| of its batch.
         **kwargs: As for :class:`stable_baselines3.SAC`.
     """
 
-    def __init__(self, *args: Any, bc_weight: float = 1.0, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        *args: Any,
+        bc_weight: float = 1.0,
+        critic_warmup: int = 0,
+        q_normalize: bool = False,
+        **kwargs: Any,
+    ) -> None:
         self.bc_weight = bc_weight
+        self.critic_warmup = critic_warmup
+        self.q_normalize = q_normalize
         self.demo_buffer: ReplayBuffer | None = None
         super().__init__(*args, **kwargs)
 
@@ -74,27 +91,36 @@ class DemoSAC(SAC):
         use_demos = self.bc_weight > 0 and self.demo_buffer is not None and self.demo_buffer.size() > 0
 
         for step in range(gradient_steps):
+            warming = self._n_updates + step < self.critic_warmup
             batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
             actions_pi, log_prob = self.actor.action_log_prob(batch.observations)
             log_prob = log_prob.reshape(-1, 1)
 
             # Temperature: automatic (towards the target entropy) or fixed.
-            if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
+            if self.ent_coef_optimizer is not None and self.log_ent_coef is not None and not warming:
                 ent_coef = th.exp(self.log_ent_coef.detach())
                 assert isinstance(self.target_entropy, float)
                 ent_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
                 self.ent_coef_optimizer.zero_grad()
                 ent_loss.backward()
                 self.ent_coef_optimizer.step()
+            elif self.log_ent_coef is not None:
+                ent_coef = th.exp(self.log_ent_coef.detach())
             else:
                 ent_coef = self.ent_coef_tensor
             logs["ent_coef"].append(float(ent_coef.item()))
 
             logs["critic"].append(critic_td_step(self, batch, ent_coef))
+            if warming:
+                if step % self.target_update_interval == 0:
+                    polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                continue
 
             # Actor: the SAC objective, plus BC on demos where the demo action looks better.
             q_pi = th.min(th.cat(self.critic(batch.observations, actions_pi), dim=1), dim=1, keepdim=True)[0]
             actor_loss = (ent_coef * log_prob - q_pi).mean()
+            if self.q_normalize:
+                actor_loss = actor_loss / q_pi.abs().mean().detach().clamp(min=1e-3)
             if use_demos:
                 assert self.demo_buffer is not None
                 demo = self.demo_buffer.sample(batch_size)

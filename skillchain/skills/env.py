@@ -15,6 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 from skillchain.errors import SimulationError
+from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.world_state import WorldState
@@ -49,7 +50,7 @@ def skill_observation(skill: Skill, state: WorldState, goal_obs: bool) -> Any:
     }
 
 
-class SkillEnv(gym.Env[Any, np.ndarray]):
+class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
     """Trains one skill.
 
     Args:
@@ -187,11 +188,3 @@ class SkillEnv(gym.Env[Any, np.ndarray]):
         """Vectorised sparse goal reward, as HerReplayBuffer needs it (shape ``(B,)``)."""
         assert issubclass(self.skill_cls, GoalSkill)
         return self.skill_cls.goal_reward(achieved_goal, desired_goal, self.params)
-
-    def get_rng_state(self) -> dict[str, Any]:
-        """The generator's state, for checkpoints."""
-        return dict(self._rng.bit_generator.state)
-
-    def set_rng_state(self, state: dict[str, Any]) -> None:
-        """Restores the generator's state from a checkpoint."""
-        self._rng.bit_generator.state = state

@@ -202,7 +202,7 @@ class Pour(Skill):
             move = np.zeros(3)  # poured: tip back in place
         turn = np.clip((goal - tilt) / _TILT_SCALE, -1.0, 1.0)
         if goal > 0.0 and tilt < math.radians(30.0):
-            turn = min(turn, 0.6)  # start gently: the rim pinch is shallow
+            turn = min(turn, 0.4)  # start gently: the rim pinch is shallow
         if goal > 0.0 and tilt > math.radians(80.0):
             turn = min(turn, 0.3)  # the beads start to run out: tip slower, so they fall in
         # Level the sideways lean (about the spout direction) that the hand's drift leaves; only

@@ -50,6 +50,10 @@ class TrainSpec(FrozenModel):
     demo_noise: float = Field(0.3, ge=0.0, description="std of Gaussian noise on demo actions")
     bc_steps: int = Field(0, ge=0, description="BC actor + TD critic warm-start steps on the demos")
     bc_weight: float = Field(0.0, ge=0.0, description="Q-filtered BC weight in SAC's actor loss (DemoSAC)")
+    critic_warmup: int = Field(
+        0, ge=0, description="first online updates that train only the critics (DemoSAC)"
+    )
+    q_normalize: bool = Field(False, description="divide the actor's Q term by its batch mean |Q| (DemoSAC)")
     her: HERSpec | None = None
     sac: SACSpec = SACSpec()
     eval_every: int = Field(2_500, gt=0)

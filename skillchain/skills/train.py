@@ -77,7 +77,7 @@ def _make_model(spec: SkillSpec, env: Any, run_dir: Path) -> Any:
             "goal_selection_strategy": t.her.goal_selection_strategy,
         }
     if t.bc_weight > 0:
-        kwargs["bc_weight"] = t.bc_weight
+        kwargs.update(bc_weight=t.bc_weight, critic_warmup=t.critic_warmup, q_normalize=t.q_normalize)
     cls = DemoSAC if t.bc_weight > 0 else SAC
     return cls(
         "MultiInputPolicy" if t.her is not None else "MlpPolicy",

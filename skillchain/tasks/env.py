@@ -9,6 +9,7 @@ skill's own test, with the skill bound when the subtask becomes available).
 
 from __future__ import annotations
 
+from collections.abc import Sequence, Set
 from pathlib import Path
 from typing import Any, SupportsFloat
 
@@ -17,6 +18,7 @@ import numpy as np
 
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import SKILLS, Skill
@@ -24,7 +26,31 @@ from skillchain.skills.base import SKILLS, Skill
 TASKS_DIR = Path(__file__).resolve().parents[2] / "tasks"
 
 
-class TaskEnv(gym.Env[np.ndarray, np.ndarray]):
+def task_features(
+    state: WorldState, objects: Sequence[str], joints: Sequence[str], done: Sequence[bool]
+) -> np.ndarray:
+    """Task-level state: gripper (position above the table, opening), each of ``objects``
+    relative to the gripper (position and up axis), the values of ``joints`` (articulations)
+    and the subtask completion flags ``done``; float32, clipped to [-10, 10].
+
+    Shared by :class:`TaskEnv` and :class:`~skillchain.tasks.high_level.HighLevelEnv`.
+    """
+    parts = [state.eef.pos - state.table_top, [state.gripper_opening]]
+    for name in objects:
+        parts += [state.objects[name].pos - state.eef.pos, state.up_axis(name)]
+    parts.append([state.joints[j] for j in joints])
+    parts.append([float(d) for d in done])
+    return np.clip(np.concatenate(parts), -10.0, 10.0).astype(np.float32)
+
+
+def task_info(graph: TaskGraph, done: Set[str]) -> dict[str, Any]:
+    """The progress part of a task env's ``info``: ``subtasks`` (completion flag per subtask
+    id, in declaration order), ``completed`` (their count) and ``is_success`` (all done)."""
+    flags = graph.flags(done)
+    return {"subtasks": flags, "completed": sum(flags.values()), "is_success": all(flags.values())}
+
+
+class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
     """One task, stepped with low-level controller actions.
 
     Args:
@@ -69,14 +95,9 @@ class TaskEnv(gym.Env[np.ndarray, np.ndarray]):
     # -- observation -----------------------------------------------------------------------
 
     def _features(self, state: WorldState) -> np.ndarray:
-        """Gripper (position above the table, opening), every object relative to the gripper
-        (position and up axis), articulation values and the subtask completion flags."""
-        parts = [state.eef.pos - state.table_top, [state.gripper_opening]]
-        for name in self._objects:
-            parts += [state.objects[name].pos - state.eef.pos, state.up_axis(name)]
-        parts.append([state.joints[j] for j in self._joint_names])
-        parts.append([float(s in self._done) for s in self.graph.ids])
-        return np.clip(np.concatenate(parts), -10.0, 10.0).astype(np.float32)
+        """See :func:`task_features` (over every object of the scene)."""
+        done = [s in self._done for s in self.graph.ids]
+        return task_features(state, self._objects, self._joint_names, done)
 
     # -- gymnasium API ---------------------------------------------------------------------
 
@@ -117,8 +138,7 @@ class TaskEnv(gym.Env[np.ndarray, np.ndarray]):
                 )
 
     def _info(self) -> dict[str, Any]:
-        flags = self.graph.flags(self._done)
-        return {"subtasks": flags, "completed": sum(flags.values()), "is_success": all(flags.values())}
+        return task_info(self.graph, self._done)
 
     def render(self) -> np.ndarray | None:
         return self.scene.render() if self.render_mode else None

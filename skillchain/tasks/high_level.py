@@ -1,0 +1,371 @@
+"""``HighLevelEnv``: the high level of the hierarchy, where one action runs one whole subtask.
+
+Action ``i`` runs the ``i``-th subtask of the task (a skill bound to its objects) with its actor
+(the skill's oracle or its shipped policy) until the skill terminates or the subtask's step
+budget runs out. :meth:`HighLevelEnv.action_masks` says which subtasks may run now: those the
+DAG makes available, not done, with tries left and whose skill's initiation set accepts the
+state. That is the method sb3_contrib's ``MaskablePPO`` reads; plain PPO works too, since a
+masked action only costs ``invalid_action_penalty`` and changes nothing.
+
+Reward per decision: +1 when the chosen subtask gets done, ``completion_bonus`` when that
+completes the task, and ``-step_cost`` per low-level control step the skill used.
+
+Importing :mod:`skillchain.tasks` registers every shipped task as ``skillchain/<Task>HL-v0``
+(with the shipped skill policies as actors).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any, Literal, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from skillchain.errors import CheckpointError
+from skillchain.graph.graph import TaskGraph
+from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.seeding import RngCheckpoint
+from skillchain.sim.scene import Scene
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import SKILLS, Skill
+from skillchain.skills.runner import Actor, SkillRun, oracle_actor, run_skill
+from skillchain.tasks.env import TASKS_DIR, task_features, task_info
+from skillchain.tasks.executor import Attempt, make_actors
+
+HLActorKind = Literal["oracle", "skills", "mixed"]
+"""``oracle``: every skill's scripted controller; ``skills``: the shipped policies (all must
+exist); ``mixed``: the shipped policy where ``skills/library/<skill>/policy.zip`` exists, the
+oracle otherwise (``info["actor"]`` and :attr:`HighLevelEnv.actor_sources` say which ran)."""
+
+SKILLS_DIR = TASKS_DIR.parent / "skills"
+"""The repository's ``skills/`` (absolute, so ``gym.make`` works from any directory)."""
+
+
+def high_level_actors(
+    spec: TaskSpec, kind: HLActorKind, library: Path
+) -> tuple[dict[str, Actor], dict[str, str]]:
+    """An actor per skill the task uses, and where each comes from (``"policy"``/``"oracle"``).
+
+    Raises:
+        CheckpointError: For ``skills``, when a shipped policy is missing or does not match its
+            spec; for ``mixed``, when a policy exists but does not match its spec (a missing one
+            falls back to the oracle, a stale one is an error, never silently replaced).
+    """
+    names = sorted({s.skill for s in spec.subtasks})
+    if kind == "oracle":
+        return {n: oracle_actor for n in names}, dict.fromkeys(names, "oracle")
+    if kind == "skills":
+        try:
+            shipped = make_actors(spec, "skills", library)
+        except CheckpointError as exc:
+            raise CheckpointError(
+                f"{exc} (task {spec.name!r}; actors='mixed' runs the oracle where no policy is shipped)"
+            ) from exc
+        return shipped, dict.fromkeys(names, "policy")
+    if kind != "mixed":
+        raise ValueError(f"actors must be one of 'oracle', 'skills', 'mixed'; got {kind!r}")
+    from skillchain.skills.library import POLICY_FILE, library_actor
+
+    actors: dict[str, Actor] = {}
+    sources: dict[str, str] = {}
+    for n in names:
+        has_policy = (library / n / POLICY_FILE).exists()
+        actors[n] = library_actor(n, library) if has_policy else oracle_actor
+        sources[n] = "policy" if has_policy else "oracle"
+    return actors, sources
+
+
+def _point(state: WorldState, name: str) -> np.ndarray:
+    """World position of a bound name: a site (``"top/socket3"``) or an object's centre."""
+    site = state.sites.get(name)
+    return site if site is not None else state.objects[name].pos
+
+
+class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
+    """A task whose actions are its subtasks.
+
+    Args:
+        task: A task spec, or the path of one.
+        actors: ``"oracle"``, ``"skills"`` or ``"mixed"`` (see :data:`HLActorKind`), or an
+            actor per skill name.
+        invalid_action_penalty: Reward of a masked-out action (which changes nothing).
+        completion_bonus: Extra reward on the decision that completes the task.
+        step_cost: Cost per low-level control step (subtracted from the reward).
+        max_decisions: Decisions (valid or not) before the episode is truncated; default
+            ``2 × subtasks + 2``.
+        max_low_level_steps: Optional budget of control steps per episode: a skill never runs
+            past it, and the episode is truncated when it is spent.
+        skills_dir: Where ``<skill>.yaml`` give subtasks their default step budgets; default
+            the repository's ``skills/``.
+        library: The shipped policies; default ``<skills_dir>/library``.
+        render: Build an offscreen renderer.
+
+    Observation (float32, clipped to [-10, 10], fixed size per task; :attr:`feature_names`
+    names every entry):
+
+    1. gripper position above the table top (3) and finger opening (1),
+    2. per object the task's subtasks bind or test, in scene order: position relative to
+       the gripper (3) and its up axis (3),
+    3. articulation joint values (the drawer's slide),
+    4. subtask completion flags (n),
+    5. per object of 2.: whether both fingers pinch it (1),
+    6. per distinct (object, target) pair the subtasks bind (``carry leg0 → top/socket3``):
+       target position − object position (3),
+    7. per subtask: tries used / tries allowed (``1 + retries``), so the mask is a function
+       of the observation.
+
+    1.–4. is :func:`~skillchain.tasks.env.task_features`, the flat task env's observation over
+    these objects. ``info`` has :func:`~skillchain.tasks.env.task_info`'s ``subtasks``,
+    ``completed``, ``is_success``, and per decision ``subtask`` (the chosen id), ``invalid``,
+    ``outcome`` (an :class:`~skillchain.tasks.executor.Attempt` outcome, or ``"invalid"``),
+    ``actor`` (``"policy"``/``"oracle"``/``"custom"``), ``low_level_steps``,
+    ``total_low_level_steps``, ``decisions`` and ``dead_end``; the reset's ``info`` also has
+    ``actors`` (:attr:`actor_sources`: where each skill's actor comes from).
+
+    Episodes end ``terminated`` when the task is complete, and also at a dead end: when no
+    subtask may run (each is done, out of tries, or refused by its initiation set) nothing can
+    change any more, so the state is absorbing and its value is 0. They end ``truncated`` at
+    ``max_decisions`` or ``max_low_level_steps``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(
+        self,
+        task: TaskSpec | str | Path,
+        *,
+        actors: HLActorKind | Mapping[str, Actor] = "skills",
+        invalid_action_penalty: float = -0.1,
+        completion_bonus: float = 1.0,
+        step_cost: float = 1e-3,
+        max_decisions: int | None = None,
+        max_low_level_steps: int | None = None,
+        skills_dir: Path | None = None,
+        library: Path | None = None,
+        render: bool = False,
+    ) -> None:
+        self.task = task if isinstance(task, TaskSpec) else load_task_spec(Path(task))
+        skills_dir = SKILLS_DIR if skills_dir is None else Path(skills_dir)
+        # Actors first: a missing policy fails before the scene is compiled.
+        if isinstance(actors, str):
+            lib = skills_dir / "library" if library is None else Path(library)
+            self.actors, self.actor_sources = high_level_actors(self.task, actors, lib)
+        else:
+            self.actors = dict(actors)
+            self.actor_sources = dict.fromkeys(self.actors, "custom")
+        missing = sorted({s.skill for s in self.task.subtasks} - set(self.actors))
+        if missing:
+            raise ValueError(f"no actor for skill(s) {missing} of task {self.task.name!r}")
+        self.graph = TaskGraph(self.task, skills_dir)
+        self.subtask_ids = self.graph.ids
+        self.invalid_action_penalty = invalid_action_penalty
+        self.completion_bonus = completion_bonus
+        self.step_cost = step_cost
+        self.max_decisions = 2 * len(self.subtask_ids) + 2 if max_decisions is None else max_decisions
+        self.max_low_level_steps = max_low_level_steps
+        self.render_mode = "rgb_array" if render else None
+        self._params = {s.id: s.parsed_params() for s in self.task.subtasks}
+        self._objects, self._pairs = self._layout()
+        self.scene = Scene(self.task.scene, render=render)
+        self._rng = np.random.default_rng()
+        self._done: set[str] = set()
+        self._tries: Counter[str] = Counter()
+        self._bound: dict[str, Skill] = {}
+        self._mask = np.zeros(len(self.subtask_ids), dtype=bool)
+        self._decisions = 0
+        self._total_steps = 0
+        self.attempts: list[Attempt] = []
+        """Every skill run of the current episode, in order."""
+        self.on_step: Callable[[WorldState], None] | None = None
+        """Called with every low-level state while a skill runs (e.g. to film an episode)."""
+        state = self.scene.reset(self._rng, reseeded=True)
+        self._joints = [n for n in state.joints if "/" in n]  # articulations, as in TaskEnv
+        self.feature_names = self._feature_names()
+        self.observation_space = gym.spaces.Box(
+            -10.0, 10.0, shape=(len(self.feature_names),), dtype=np.float32
+        )
+        self.action_space = gym.spaces.Discrete(len(self.subtask_ids))
+
+    # -- observation -----------------------------------------------------------------------
+
+    def _layout(self) -> tuple[list[str], list[tuple[str, str]]]:
+        """The objects the subtasks bind or test (scene order), and the distinct
+        (object, target) pairs they bind (declaration order, skill role order)."""
+        used: set[str] = set()
+        pairs: list[tuple[str, str]] = []
+        for sub in self.task.subtasks:
+            bound = [sub.bind[r] for r in SKILLS.get(sub.skill).roles]
+            used.update(b.split("/", 1)[0] for b in bound)  # a site counts as its object
+            if sub.success is not None:
+                used.update(sub.success.objects())
+            pairs += [(bound[0], b) for b in bound[1:] if (bound[0], b) not in pairs]
+        return [o.name for o in self.task.scene.objects if o.name in used], pairs
+
+    def _feature_names(self) -> list[str]:
+        names = ["gripper.x", "gripper.y", "gripper.z", "gripper.opening"]
+        for o in self._objects:
+            names += [f"{o}.rel.{a}" for a in "xyz"] + [f"{o}.up.{a}" for a in "xyz"]
+        names += [f"joint:{j}" for j in self._joints]
+        names += [f"done:{s}" for s in self.subtask_ids]
+        names += [f"pinched:{o}" for o in self._objects]
+        for a, b in self._pairs:
+            names += [f"{a}->{b}.{c}" for c in "xyz"]
+        names += [f"tries:{s}" for s in self.subtask_ids]
+        return names
+
+    def _observe(self, state: WorldState) -> np.ndarray:
+        done = [s in self._done for s in self.subtask_ids]
+        allowed = [1 + self.graph.subtask(s).retries for s in self.subtask_ids]
+        extra = [
+            [float(state.pinched(o)) for o in self._objects],
+            *(_point(state, b) - _point(state, a) for a, b in self._pairs),
+            [self._tries[s] / n for s, n in zip(self.subtask_ids, allowed, strict=True)],
+        ]
+        base = task_features(state, self._objects, self._joints, done)
+        return np.clip(np.concatenate([base, *extra]), -10.0, 10.0).astype(np.float32)
+
+    # -- masks -----------------------------------------------------------------------------
+
+    def _remaining(self) -> int | None:
+        """Control steps left in the episode's budget (``None``: no budget)."""
+        if self.max_low_level_steps is None:
+            return None
+        return max(0, self.max_low_level_steps - self._total_steps)
+
+    def _prepare(self, state: WorldState) -> None:
+        """Binds the skill of every subtask that may run next and computes the action mask.
+
+        Binding happens here, once per decision state, and not in :meth:`action_masks`: a
+        binding draws per-episode parameters from the env's RNG, so episodes must not depend
+        on whether (or how often) a learner asks for masks. :meth:`step` runs the very skill
+        instance the mask was computed with.
+        """
+        self._bound = {}
+        self._mask = np.zeros(len(self.subtask_ids), dtype=bool)
+        remaining = self._remaining()
+        if remaining == 0:
+            return
+        available = set(self.graph.available(self._done))
+        for i, sid in enumerate(self.subtask_ids):
+            sub = self.graph.subtask(sid)
+            if sid not in available or self._tries[sid] > sub.retries:
+                continue
+            budget = self.graph.max_steps(sid)
+            if remaining is not None:
+                budget = min(budget, remaining)  # a skill never overruns the episode's budget
+            skill = SKILLS.get(sub.skill).for_episode(sub.bind, self._params[sid], budget, state, self._rng)
+            if skill.can_start(state):
+                self._bound[sid] = skill
+                self._mask[i] = True
+
+    def action_masks(self) -> np.ndarray:
+        """Which subtasks may run now (bool per action), as ``MaskablePPO`` expects."""
+        return self._mask.copy()
+
+    # -- gymnasium API ---------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts an episode from the scene's start distribution.
+
+        Args:
+            seed: Reseeds the env's generator (and through it robosuite's).
+            options: Unused.
+        """
+        super().reset(seed=seed)
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        state = self.scene.reset(self._rng, reseeded=seed is not None)
+        self._done = set()
+        self._tries = Counter()
+        self._decisions = 0
+        self._total_steps = 0
+        self.attempts = []
+        self._prepare(state)
+        info = self._info(None, "reset", 0)
+        info.update(dead_end=False, actors=dict(self.actor_sources))
+        return self._observe(state), info
+
+    def step(self, action: int | np.integer) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Runs subtask ``action`` (when the mask allows it) to its skill's termination."""
+        a = int(action)
+        if not 0 <= a < len(self.subtask_ids):
+            raise ValueError(f"action {a} is not a subtask index (0…{len(self.subtask_ids) - 1})")
+        self._decisions += 1
+        sid = self.subtask_ids[a]
+        if not self._mask[a]:
+            reward, steps, outcome = self.invalid_action_penalty, 0, "invalid"
+            state = self.scene.state
+        else:
+            skill = self._bound[sid]
+            self._tries[sid] += 1
+            run = run_skill(self.scene, skill, self.actors[skill.name], self._rng, on_step=self.on_step)
+            state, steps = run.state, run.steps
+            ok = self.graph.succeeded(sid, state, skill)
+            outcome = _outcome(ok, run)
+            self.attempts.append(Attempt(sid, ok, outcome, steps))
+            self._total_steps += steps
+            if ok:
+                self._done.add(sid)
+            bonus = self.completion_bonus if ok and self.graph.is_complete(self._done) else 0.0
+            reward = float(ok) + bonus - self.step_cost * steps
+            self._prepare(state)
+        complete = self.graph.is_complete(self._done)
+        out_of_budget = self._remaining() == 0
+        dead_end = not complete and not out_of_budget and not self._mask.any()
+        terminated = complete or dead_end
+        truncated = not terminated and (out_of_budget or self._decisions >= self.max_decisions)
+        info = self._info(sid, outcome, steps)
+        info["dead_end"] = dead_end
+        return self._observe(state), reward, terminated, truncated, info
+
+    def _info(self, sid: str | None, outcome: str, steps: int) -> dict[str, Any]:
+        info = task_info(self.graph, self._done)
+        info.update(
+            subtask=sid,
+            invalid=outcome == "invalid",
+            outcome=outcome,
+            actor=None if sid is None or outcome == "invalid" else self.actor_sources[self._skill_of(sid)],
+            low_level_steps=steps,
+            total_low_level_steps=self._total_steps,
+            decisions=self._decisions,
+        )
+        return info
+
+    def _skill_of(self, sid: str) -> str:
+        return self.graph.subtask(sid).skill
+
+    def render(self) -> np.ndarray | None:
+        return self.scene.render() if self.render_mode else None
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def _outcome(ok: bool, run: SkillRun) -> str:
+    """An :class:`~skillchain.tasks.executor.Attempt` outcome, as the chain executor names it."""
+    if ok:
+        return "success"
+    if run.success:
+        return "unmet"  # the skill says done, the subtask's own predicate disagrees
+    return "failure" if run.failed else "timeout"
+
+
+def register_high_level() -> list[str]:
+    """Registers every shipped task's high-level env as ``skillchain/<CamelName>HL-v0``, with
+    the shipped skill policies as actors (override with ``gym.make(id, actors="mixed")``)."""
+    ids = []
+    for path in sorted(TASKS_DIR.glob("*.yaml")):
+        env_id = "skillchain/" + "".join(p.capitalize() for p in path.stem.split("_")) + "HL-v0"
+        if env_id not in gym.registry:
+            gym.register(
+                env_id,
+                entry_point="skillchain.tasks.high_level:HighLevelEnv",
+                kwargs={"task": str(path), "actors": "skills"},
+            )
+        ids.append(env_id)
+    return ids

@@ -1,0 +1,143 @@
+"""``train-task``: a run killed with SIGKILL resumes from its newest checkpoint (or the one
+before, when the newest is damaged) and ends at its step budget; its policy evaluates with
+``evaluate --policy RUN``; bad invocations fail with exit code 2 and one line."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from skillchain import checkpoints
+
+pytestmark = pytest.mark.mujoco
+
+REPO = Path(__file__).resolve().parents[1]
+STOOL = REPO / "tasks" / "stool.yaml"
+
+
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "skillchain", *args]
+
+
+def _train_args(run: Path, timesteps: int, algo: str = "maskable-ppo", eval_every: int = 64) -> list[str]:
+    return [
+        "train-task",
+        str(STOOL),
+        "--algo",
+        algo,
+        "--actors",
+        "oracle",
+        "--timesteps",
+        str(timesteps),
+        "--run-dir",
+        str(run),
+        "--checkpoint-minutes",
+        "0.005",
+        "--eval-every",
+        str(eval_every),
+        "--eval-episodes",
+        "1",
+        "--final-episodes",
+        "2",
+        "--no-progress",
+    ]
+
+
+@pytest.mark.slow
+def test_kill_resume_and_evaluate(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    proc = subprocess.Popen(_cli(*_train_args(run, 256)), cwd=REPO, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    # Wait for two checkpoints past step 0, then kill the run mid-flight.
+    while len([c for c in checkpoints.candidates(run / "checkpoints") if c.step > 0]) < 2:
+        assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    found = checkpoints.candidates(run / "checkpoints")
+    newest, older = found[0], found[1]
+    assert not (run / "final.json").exists()
+
+    # The newest checkpoint is damaged: resume falls back to the one before.
+    (newest.path / "model.zip").write_bytes(b"not a zip")
+    res = subprocess.run(
+        _cli(
+            "train-task", "--resume", str(run), "--final-episodes", "2", "--eval-every", "64", "--no-progress"
+        ),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stderr
+    assert f"resuming {run} from step {older.step}" in res.stderr
+    assert "unusable" in res.stderr
+    state = checkpoints.candidates(run / "checkpoints")[0].state
+    assert state["step"] == 256 and state["low_level_steps"] > 0
+    rows = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows] == sorted({r["step"] for r in rows})  # no duplicate after resume
+    assert (run / "report.md").exists() and (run / "curve.png").exists()
+    final = json.loads((run / "final.json").read_text())
+    assert final["episodes"] == 2 and len(final["subtasks"]) == 10
+
+    out = tmp_path / "eval.json"
+    ev = subprocess.run(
+        _cli(
+            "evaluate",
+            str(STOOL),
+            "--policy",
+            str(run),
+            "--episodes",
+            "2",
+            "--json",
+            str(out),
+            "--no-progress",
+        ),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert ev.returncode == 0, ev.stderr
+    data = json.loads(out.read_text())
+    assert data["episodes"] == 2 and 0.0 <= data["full_success_rate"] <= 1.0
+    assert {"id", "reached", "succeeded"} <= set(data["subtasks"][0])
+    assert "full task" in ev.stdout
+
+
+def test_flat_sac_runs_and_reports(tmp_path: Path) -> None:
+    run = tmp_path / "flat"
+    res = subprocess.run(
+        _cli(*_train_args(run, 120, algo="flat-sac", eval_every=100)),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stderr
+    report = (run / "report.md").read_text()
+    assert "flat-sac" in report and "low-level SAC" in report
+    assert checkpoints.candidates(run / "checkpoints")[0].state["low_level_steps"] == 120
+
+
+@pytest.mark.parametrize(
+    ("args", "code", "message"),
+    [
+        (["train-task", str(STOOL), "--timesteps", "10", "--algo", "dqn"], 2, "--algo 'dqn'"),
+        (["train-task", str(STOOL)], 2, "give a budget"),
+        (["train-task", str(STOOL), "--hours", "1", "--curriculum", "curricula/x.yaml"], 2, "--curriculum"),
+        (["evaluate", str(STOOL), "--policy", "/nonexistent/run"], 2, "not 'oracle', 'skills'"),
+        # Checkpoint problems exit 1, as for train-skill.
+        (["train-task", "--resume", "/nonexistent/run"], 1, "not a train-task run"),
+    ],
+)
+def test_bad_invocations_fail_in_one_line(args: list[str], code: int, message: str) -> None:
+    res = subprocess.run(_cli(*args), cwd=REPO, capture_output=True, text=True)
+    assert res.returncode == code
+    assert message in res.stderr and "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
