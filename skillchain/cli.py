@@ -16,6 +16,7 @@ from rich.console import Console
 from rich.table import Table
 
 from skillchain.errors import SkillchainError, SpecError
+from skillchain.paths import SKILLS_DIR
 
 app = typer.Typer(
     add_completion=False,
@@ -160,7 +161,7 @@ def bank_cmd(
     snaps, failed = collect(env, episodes, seed, progress)
     env.close()
     chain = " → ".join(c.skill for c in spec.start.chain)
-    path = out_path or Path("skills/banks") / f"{spec.skill}.npz"
+    path = out_path or SKILLS_DIR / "banks" / f"{spec.skill}.npz"
     StartBank(tuple(snaps), spec.scene_hash(), f"{chain} by {policy}, seed {seed}").save(path)
     out.print(f"wrote {len(snaps)} start states to {path} ({failed} predecessor runs failed on the way)")
 

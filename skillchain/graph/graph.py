@@ -11,6 +11,7 @@ from collections.abc import Set
 from pathlib import Path
 
 from skillchain.graph.spec import SubtaskSpec, TaskSpec
+from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import Skill
@@ -27,7 +28,7 @@ class TaskGraph:
         skills_dir: Where ``<skill>.yaml`` files give default step budgets.
     """
 
-    def __init__(self, spec: TaskSpec, skills_dir: Path = Path("skills")) -> None:
+    def __init__(self, spec: TaskSpec, skills_dir: Path = SKILLS_DIR) -> None:
         self.spec = spec
         self.ids: tuple[str, ...] = tuple(s.id for s in spec.subtasks)
         self.goal: frozenset[str] = frozenset(spec.goal_ids)

@@ -18,6 +18,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 import skillchain.skills  # noqa: F401  (registers the skills)
 from skillchain.errors import SkillchainError
 from skillchain.graph.predicates import PREDICATE_TYPES, Predicate, Reference
+from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
 from skillchain.sim.objects import DRAWER_JOINT
 from skillchain.sim.spec import SceneSpec
@@ -31,7 +32,7 @@ ARM_JOINTS = tuple(f"robot0_joint{i}" for i in range(1, 8))
 """Joint names of the Panda arm, as :class:`~skillchain.sim.world_state.WorldState` has them."""
 
 
-def default_max_steps(skill: str, skills_dir: Path = Path("skills")) -> int:
+def default_max_steps(skill: str, skills_dir: Path = SKILLS_DIR) -> int:
     """The ``max_steps`` of the skill's own spec ``<skills_dir>/<skill>.yaml``, else 100.
 
     Only that one key is read (the skill spec is not validated here), so a task stays loadable
@@ -84,7 +85,7 @@ class SubtaskSpec(FrozenModel):
         """``params`` validated by the skill's parameter model."""
         return SKILLS.get(self.skill).params_model.model_validate(self.params)
 
-    def resolved_max_steps(self, skills_dir: Path = Path("skills")) -> int:
+    def resolved_max_steps(self, skills_dir: Path = SKILLS_DIR) -> int:
         """``max_steps``, or the default of the skill (:func:`default_max_steps`)."""
         return self.max_steps if self.max_steps is not None else default_max_steps(self.skill, skills_dir)
 

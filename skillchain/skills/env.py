@@ -8,13 +8,13 @@ failure; ``reset(seed=...)`` seeds both our generator and robosuite's.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 
 from skillchain.errors import SimulationError
+from skillchain.paths import repo_path
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.snapshot import Snapshot
@@ -78,7 +78,7 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
             raise SimulationError(f"{len(chain)} chain steps but {len(self._chain_actors)} actors")
         self.chain_failures = 0
         start = spec.start
-        self.bank = StartBank.load(Path(start.bank), spec.scene_hash()) if start.bank else None
+        self.bank = StartBank.load(repo_path(start.bank), spec.scene_hash()) if start.bank else None
         self.skill_cls = SKILLS.get(spec.skill)
         self.params = spec.parsed_params()
         self.goal_obs = spec.train.her is not None if goal_obs is None else goal_obs

@@ -15,10 +15,10 @@ from typing import Any
 from pydantic import ValidationError
 
 from skillchain.errors import CheckpointError
+from skillchain.paths import LIBRARY
 from skillchain.skills.spec import SkillSpec
 from skillchain.specio import FrozenModel
 
-LIBRARY = Path("skills/library")
 POLICY_FILE, CARD_FILE = "policy.zip", "card.json"
 
 

@@ -8,6 +8,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from skillchain.errors import SkillchainError, SpecError
+from skillchain.paths import SKILLS_DIR
 from skillchain.sim.spec import SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.specio import FrozenModel, format_validation_error, read_yaml, spec_hash
@@ -182,7 +183,7 @@ def load_skill_spec(path: str | Path) -> SkillSpec:
     return spec
 
 
-def resolve_skill_spec(name_or_path: str, skills_dir: Path = Path("skills")) -> tuple[SkillSpec, Path]:
+def resolve_skill_spec(name_or_path: str, skills_dir: Path = SKILLS_DIR) -> tuple[SkillSpec, Path]:
     """Finds a spec by skill name (``skills/<name>.yaml``) or by path.
 
     Raises:

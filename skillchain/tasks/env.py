@@ -18,12 +18,11 @@ import numpy as np
 
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.paths import TASKS_DIR
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import SKILLS, Skill
-
-TASKS_DIR = Path(__file__).resolve().parents[2] / "tasks"
 
 
 def task_features(

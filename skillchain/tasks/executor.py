@@ -19,6 +19,7 @@ import numpy as np
 
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec
+from skillchain.paths import SKILLS_DIR
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import SKILLS, Skill
@@ -102,7 +103,7 @@ class ChainExecutor:
         actors: Mapping[str, Actor],
         *,
         render: bool = False,
-        skills_dir: Path = Path("skills"),
+        skills_dir: Path = SKILLS_DIR,
     ) -> None:
         self.spec = spec
         self.graph = TaskGraph(spec, skills_dir)

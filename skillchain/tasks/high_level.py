@@ -27,6 +27,7 @@ import numpy as np
 from skillchain.errors import CheckpointError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
@@ -39,9 +40,6 @@ HLActorKind = Literal["oracle", "skills", "mixed"]
 """``oracle``: every skill's scripted controller; ``skills``: the shipped policies (all must
 exist); ``mixed``: the shipped policy where ``skills/library/<skill>/policy.zip`` exists, the
 oracle otherwise (``info["actor"]`` and :attr:`HighLevelEnv.actor_sources` say which ran)."""
-
-SKILLS_DIR = TASKS_DIR.parent / "skills"
-"""The repository's ``skills/`` (absolute, so ``gym.make`` works from any directory)."""
 
 
 def high_level_actors(
