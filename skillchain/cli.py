@@ -281,7 +281,12 @@ def train_task_cmd(
     if actors not in ("skills", "mixed", "oracle"):
         raise SpecError(f"--actors {actors!r}: choose skills, mixed or oracle")
     if curriculum is not None:
-        raise SpecError("--curriculum is not wired into train-task yet (see curricula/ for the specs)")
+        from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
+
+        if not isinstance(cur := load_curriculum_spec(curriculum), BackwardSpec):
+            raise SpecError(
+                f"{curriculum}: train-task runs backward curricula (type: backward), not {cur.type}"
+            )
     options = RunOptions(
         checkpoint_minutes=checkpoint_minutes,
         eval_every=eval_every,
@@ -309,6 +314,7 @@ def train_task_cmd(
             timesteps=timesteps,
             hours=hours,
             target_success=target_success,
+            curriculum=str(curriculum.resolve()) if curriculum is not None else None,
         )
         res = train_task(config, run_dir, options=options)
     out.print(

@@ -16,6 +16,7 @@ class Stream(IntEnum):
     VALIDATION = 3  # evaluation during training
     HELD_OUT = 4  # final evaluation, cards, eval-skill
     BANK = 5  # start-state banks
+    CURRICULUM = 6  # curriculum decisions (stage choice, teacher sampling)
 
 
 def seeds(stream: Stream, seed: int, n: int) -> list[int]:

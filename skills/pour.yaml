@@ -71,18 +71,21 @@ train:
   demos: 80
   demo_noise: 0.2
   bc_steps: 6000
-  bc_weight: 1.0
-  # The cloned policy succeeds 70% of the time; plain online SAC then unlearnt it within 2,500
-  # steps (run pour-s0). Let the critics learn the cloned policy's values first, and keep the
-  # BC term comparable to the Q term whatever the return scale.
+  bc_weight: 2.0
+  # Online SAC unlearns the cloned policy (pour-s0: 70% → 0% in 2,500 steps; pour-s1, with a
+  # critic warm-up and Q normalisation: 90% → 10% in 10,000). So: let the critics learn the
+  # cloned policy's values first, keep the BC term comparable to the Q term whatever the return
+  # scale, learn slowly, and ship the best validation model.
   critic_warmup: 5000
   q_normalize: true
+  select: best
   sac:
     gamma: 0.95
     ent_coef: auto_0.05
     learning_starts: 0
+    learning_rate: 0.0001
     net_arch: [256, 256]
   eval_every: 5000
-  eval_episodes: 20
+  eval_episodes: 30
   checkpoint_every: 2500
   final_eval_episodes: 200

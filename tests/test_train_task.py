@@ -130,7 +130,11 @@ def test_flat_sac_runs_and_reports(tmp_path: Path) -> None:
     [
         (["train-task", str(STOOL), "--timesteps", "10", "--algo", "dqn"], 2, "--algo 'dqn'"),
         (["train-task", str(STOOL)], 2, "give a budget"),
-        (["train-task", str(STOOL), "--hours", "1", "--curriculum", "curricula/x.yaml"], 2, "--curriculum"),
+        (
+            ["train-task", str(STOOL), "--hours", "1", "--curriculum", "curricula/alp_gmm_reach.yaml"],
+            2,
+            "backward",
+        ),
         (["evaluate", str(STOOL), "--policy", "/nonexistent/run"], 2, "not 'oracle', 'skills'"),
         # Checkpoint problems exit 1, as for train-skill.
         (["train-task", "--resume", "/nonexistent/run"], 1, "not a train-task run"),
@@ -141,3 +145,36 @@ def test_bad_invocations_fail_in_one_line(args: list[str], code: int, message: s
     assert res.returncode == code
     assert message in res.stderr and "Traceback" not in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_backward_curriculum_moves_checkpoints_and_resumes(tmp_path: Path) -> None:
+    spec = tmp_path / "bw.yaml"
+    spec.write_text(
+        "type: backward\ntask: stool\nstages: [reach_leg0, reach_leg1, insert_leg1]\n"
+        "window: 2\nthreshold: 0.5\nreplay_fraction: 0.0\nbank_size: 4\n"
+    )
+    run = tmp_path / "bw"
+    first = subprocess.run(
+        _cli(*_train_args(run, 64), "--curriculum", str(spec)), cwd=REPO, capture_output=True, text=True
+    )
+    assert first.returncode == 0, first.stderr
+    events = [json.loads(ln) for ln in (run / "curriculum.jsonl").read_text().splitlines()]
+    assert events and events[0]["from_stage"] == 2 and events[0]["kind"] == "moved"
+    ckpt = checkpoints.candidates(run / "checkpoints")[0]
+    saved = ckpt.state["curriculum"]
+    assert len(saved["events"]) == len(events)
+    assert (ckpt.path / "curriculum_bank.npz").exists()
+
+    more = subprocess.run(
+        _cli(
+            "train-task", "--resume", str(run), "--timesteps", "128", "--final-episodes", "1", "--no-progress"
+        ),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert more.returncode == 0, more.stderr
+    after = checkpoints.candidates(run / "checkpoints")[0].state["curriculum"]
+    assert after["events"][: len(saved["events"])] == saved["events"]  # history kept across the resume
+    assert after["schedule"]["stage"] <= saved["schedule"]["stage"]

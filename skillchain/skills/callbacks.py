@@ -33,10 +33,19 @@ class PeriodicEval(BaseCallback):
     Appends ``{"step", "success_rate", …}`` lines to ``eval.jsonl`` and logs ``eval/*``.
     """
 
-    def __init__(self, env: SkillEnv, seeds: list[int], every: int, log_file: Path, clock: WallClock) -> None:
+    def __init__(
+        self,
+        env: SkillEnv,
+        seeds: list[int],
+        every: int,
+        log_file: Path,
+        clock: WallClock,
+        on_result: Callable[[dict[str, Any]], None] | None = None,
+    ) -> None:
         super().__init__()
         self.env, self.seeds, self.every = env, seeds, every
         self.log_file, self.clock = log_file, clock
+        self.on_result = on_result
         self.last_step = -1
         self.last_rate: float | None = None
 
@@ -60,6 +69,8 @@ class PeriodicEval(BaseCallback):
         self.logger.dump(self.model.num_timesteps)
         self.last_step = int(self.model.num_timesteps)
         self.last_rate = res.success_rate
+        if self.on_result is not None:
+            self.on_result(row)
         return row
 
     def _on_training_start(self) -> None:

@@ -64,6 +64,7 @@ class Card(FrozenModel):
     control_freq: float
     command: str
     run_dir: str | None = None
+    selected_step: int | None = None  # with train.select: best, the step of the shipped model
     created: str
     versions: dict[str, str]
 

@@ -56,6 +56,11 @@ class TrainSpec(FrozenModel):
     )
     q_normalize: bool = Field(False, description="divide the actor's Q term by its batch mean |Q| (DemoSAC)")
     her: HERSpec | None = None
+    select: Literal["final", "best"] = Field(
+        "final",
+        description="which model is evaluated and shipped: the final one, or the one with the best "
+        "validation success (ties: the later)",
+    )
     sac: SACSpec = SACSpec()
     eval_every: int = Field(2_500, gt=0)
     eval_episodes: int = Field(20, gt=0)

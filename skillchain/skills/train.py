@@ -100,6 +100,36 @@ def _make_model(spec: SkillSpec, env: Any, run_dir: Path) -> Any:
     )
 
 
+class BestModel:
+    """Keeps the model with the best validation success so far (``train.select: best``).
+
+    Args:
+        folder: Where ``model.zip`` and ``best.json`` go.
+        model: The model being trained.
+        resumed_from: A resume's checkpoint step: a best saved after it is forgotten.
+    """
+
+    def __init__(self, folder: Path, model: Any, resumed_from: int | None) -> None:
+        self.folder, self.model = folder, model
+        self.path = folder / "model.zip"
+        self.step: int | None = None
+        self.rate = -1.0
+        meta = folder / "best.json"
+        if meta.exists() and self.path.exists():
+            data = json.loads(meta.read_text())
+            if resumed_from is None or data["step"] <= resumed_from:
+                self.step, self.rate = int(data["step"]), float(data["success_rate"])
+
+    def offer(self, row: dict[str, Any]) -> None:
+        """Saves the model if ``row`` (an evaluation) is at least as good as the best so far."""
+        if row["success_rate"] >= self.rate:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            self.model.save(self.folder / "model.tmp.zip")
+            (self.folder / "model.tmp.zip").replace(self.path)
+            self.step, self.rate = int(row["step"]), float(row["success_rate"])
+            (self.folder / "best.json").write_text(json.dumps({"step": self.step, "success_rate": self.rate}))
+
+
 def _truncate_eval_log(path: Path, step: int) -> None:
     """Drops learning-curve rows written after the checkpoint a resume starts from."""
     if not path.exists():
@@ -264,12 +294,14 @@ def train_skill(
         }
         checkpoints.save(run_dir / "checkpoints", step, write, state)
 
+    best = BestModel(run_dir / "best", model, resumed_from) if t.select == "best" else None
     evaluator = PeriodicEval(
         eval_env,
         seeding.seeds(Stream.VALIDATION, t.seed, t.eval_episodes),
         t.eval_every,
         run_dir / "eval.jsonl",
         clock,
+        on_result=best.offer if best is not None else None,
     )
     start = int(model.num_timesteps)
     remaining = t.timesteps - start
@@ -283,8 +315,12 @@ def train_skill(
         )
         if model.num_timesteps % t.checkpoint_every:
             save(int(model.num_timesteps))
-    model.save(run_dir / POLICY_FILE)
     train_wall = clock.total()
+    selected_step = None
+    if best is not None and best.step is not None:
+        model = type(model).load(best.path, device="cpu")  # the best validation model is shipped
+        selected_step = best.step
+    model.save(run_dir / POLICY_FILE)
 
     held_out_env = SkillEnv(spec)
     held = run_episodes(
@@ -314,6 +350,7 @@ def train_skill(
         control_freq=spec.scene.control_freq,
         command=" ; ".join((run_dir / "commands.txt").read_text().splitlines()),
         run_dir=str(run_dir),
+        selected_step=selected_step,
         created=dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         versions=package_versions(),
     )

@@ -24,6 +24,7 @@ from typing import Any, Literal, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
+from skillchain.curricula.backward_starts import BackwardStarts, StageStart
 from skillchain.errors import CheckpointError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
@@ -179,6 +180,9 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         """Every skill run of the current episode, in order."""
         self.on_step: Callable[[WorldState], None] | None = None
         """Called with every low-level state while a skill runs (e.g. to film an episode)."""
+        self.curriculum: BackwardStarts | None = None
+        """Set by :meth:`set_curriculum`: episodes start at a stage of a backward curriculum."""
+        self._ff_actors: dict[str, Actor] = {}
         state = self.scene.reset(self._rng, reseeded=True)
         self._joints = [n for n in state.joints if "/" in n]  # articulations, as in TaskEnv
         self.feature_names = self._feature_names()
@@ -277,8 +281,13 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         super().reset(seed=seed)
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        state = self.scene.reset(self._rng, reseeded=seed is not None)
         self._done = set()
+        if self.curriculum is None:
+            state = self.scene.reset(self._rng, reseeded=seed is not None)
+        else:
+            start = self.curriculum.start(self._fast_forward)
+            state = self.scene.restore(start.snapshot)
+            self._done = set(start.done)
         self._tries = Counter()
         self._decisions = 0
         self._total_steps = 0
@@ -286,7 +295,47 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self._prepare(state)
         info = self._info(None, "reset", 0)
         info.update(dead_end=False, actors=dict(self.actor_sources))
+        if self.curriculum is not None:
+            info["start_stage"] = self.curriculum.current
         return self._observe(state), info
+
+    # -- backward curriculum (env hooks) ---------------------------------------------------
+
+    def set_curriculum(
+        self, starts: BackwardStarts | None, fast_forward: Mapping[str, Actor] | None = None
+    ) -> None:
+        """Starts later episodes at the stages ``starts`` chooses (None: the task's own start).
+
+        Args:
+            starts: The curriculum's stage choice and start banks.
+            fast_forward: Who plays the subtasks before a stage (an actor per skill); default
+                the env's own actors.
+        """
+        self.curriculum = starts
+        self._ff_actors = dict(fast_forward) if fast_forward is not None else dict(self.actors)
+
+    def _fast_forward(self, prefix: tuple[str, ...]) -> StageStart | None:
+        """Plays ``prefix`` in order from a fresh reset (with the subtasks' retries)."""
+        state = self.scene.reset(self._rng, reseeded=False)
+        done: set[str] = set()
+        for sid in prefix:
+            sub = self.graph.subtask(sid)
+            for _ in range(1 + sub.retries):
+                skill = SKILLS.get(sub.skill).for_episode(
+                    sub.bind, self._params[sid], self.graph.max_steps(sid), state, self._rng
+                )
+                if not skill.can_start(state):
+                    break
+                run = run_skill(self.scene, skill, self._ff_actors[skill.name], self._rng)
+                state = run.state
+                assert self.curriculum is not None
+                self.curriculum.fast_forward_steps += run.steps
+                if self.graph.succeeded(sid, state, skill):
+                    done.add(sid)
+                    break
+            if sid not in done:
+                return None
+        return StageStart(self.scene.snapshot(), frozenset(done))
 
     def step(self, action: int | np.integer) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         """Runs subtask ``action`` (when the mask allows it) to its skill's termination."""
@@ -319,6 +368,10 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         truncated = not terminated and (out_of_budget or self._decisions >= self.max_decisions)
         info = self._info(sid, outcome, steps)
         info["dead_end"] = dead_end
+        if self.curriculum is not None and (terminated or truncated):
+            event = self.curriculum.finish(complete)
+            if event is not None:
+                info["curriculum_event"] = event
         return self._observe(state), reward, terminated, truncated, info
 
     def _info(self, sid: str | None, outcome: str, steps: int) -> dict[str, Any]:

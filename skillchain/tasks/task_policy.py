@@ -40,6 +40,7 @@ class TaskRunConfig:
             SAC), or None for a wall-time budget only.
         hours: Wall-time budget (across resumes), or None.
         target_success: Stop once an evaluation's full-task success reaches this.
+        curriculum: Path of a ``curricula/*.yaml`` backward curriculum, or None.
     """
 
     task: str
@@ -49,6 +50,7 @@ class TaskRunConfig:
     timesteps: int | None
     hours: float | None
     target_success: float | None
+    curriculum: str | None = None
 
     def write(self, run_dir: Path) -> None:
         """Writes the config (atomically)."""

@@ -8,6 +8,8 @@ A run lives in one folder (``runs/tasks/<task>-<algo>-s<seed>/`` by default):
   atomically (:mod:`skillchain.checkpoints`) every ``checkpoint_minutes``, so a ``kill -9``
   costs at most that much work, and a damaged newest checkpoint falls back to the previous;
 - ``eval.jsonl``: a per-subtask evaluation every ``eval_every`` steps (validation seeds);
+- ``curriculum.jsonl``: with ``--curriculum``, every move of the start stage (the schedule and
+  its start banks are in each checkpoint);
 - ``tb/``: tensorboard; ``model.zip``, ``report.md``, ``final.json`` and ``curve.png`` at the end.
 
 Budgets: ``timesteps`` counts the algorithm's own steps (high-level decisions for PPO, in whole
@@ -30,9 +32,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
 from skillchain import checkpoints
+from skillchain.curricula.backward_starts import BackwardStarts
 from skillchain.errors import CheckpointError, SpecError
-from skillchain.seeding import Stream, seeds
+from skillchain.seeding import Stream, generator, seeds
 from skillchain.skills.callbacks import WallClock
+from skillchain.specio import spec_hash
 from skillchain.tasks.task_policy import (
     MODEL_FILE,
     TaskPolicy,
@@ -43,6 +47,7 @@ from skillchain.tasks.task_policy import (
 )
 
 log = logging.getLogger(__name__)
+BANK_FILE = "curriculum_bank.npz"
 
 
 @dataclass(frozen=True)
@@ -184,6 +189,7 @@ class TaskRunCallback(BaseCallback):
         )
         self.last_checkpoint = run.clock.total()
         self.stopped_because = "timesteps"
+        self.logged_events = len(run.starts.events) if run.starts is not None else 0
 
     def _on_training_start(self) -> None:
         if self.model.num_timesteps == 0 and not self.run.evaluated_at(0):
@@ -192,6 +198,7 @@ class TaskRunCallback(BaseCallback):
     def _on_step(self) -> bool:
         run, step = self.run, int(self.model.num_timesteps)
         self.bar.update(1)
+        self._log_curriculum()
         self.bar.set_postfix(low_level=run.counter.low_level_steps, success=run.last_success, refresh=False)
         if step % run.eval_every == 0:
             row = run.evaluate(self.model, self.logger)
@@ -207,6 +214,20 @@ class TaskRunCallback(BaseCallback):
         if run.config.algo == "flat-sac":
             self._checkpoint_if_due()  # off-policy: any step will do
         return True
+
+    def _log_curriculum(self) -> None:
+        starts = self.training_env.get_attr("curriculum")[0] if self.training_env is not None else None
+        if starts is None:
+            return
+        self.logger.record("curriculum/stage", starts.schedule.stage)
+        self.logger.record("curriculum/fast_forward_steps", starts.fast_forward_steps)
+        for event in starts.events[self.logged_events :]:
+            row = {**event.__dict__, "step": int(self.model.num_timesteps)}
+            row["to_subtask"] = starts.stage_ids[event.to_stage]
+            row["low_level_steps"] = self.run.counter.low_level_steps
+            with open(self.run.run_dir / "curriculum.jsonl", "a") as f:
+                f.write(json.dumps(row) + "\n")
+        self.logged_events = len(starts.events)
 
     def _on_rollout_start(self) -> None:
         # On-policy: checkpoint between rollouts, when the model has trained on everything it
@@ -233,9 +254,10 @@ class _Run:
         run_dir: Path,
         counter: LowLevelCounter,
         clock: WallClock,
+        starts: BackwardStarts | None,
     ) -> None:
         self.config, self.options, self.run_dir = config, options, run_dir
-        self.counter, self.clock = counter, clock
+        self.counter, self.clock, self.starts = counter, clock, starts
         default_every = 20_000 if config.algo == "flat-sac" else 100
         self.eval_every = options.eval_every or default_every
         self.evaluator = TaskEvaluator(config, options.eval_episodes, run_dir / "eval.jsonl")
@@ -269,6 +291,8 @@ class _Run:
             model.save(folder / MODEL_FILE)
             if self.config.algo == "flat-sac":
                 model.save_replay_buffer(folder / "replay_buffer.pkl")
+            if self.starts is not None:
+                self.starts.save_banks(folder / BANK_FILE, spec_hash(self.counter.unwrapped.task.scene))  # type: ignore[attr-defined]
 
         state = {
             "env_rng": self.counter.unwrapped.get_rng_state(),  # type: ignore[attr-defined]
@@ -276,6 +300,7 @@ class _Run:
             "low_level_steps": self.counter.low_level_steps,
             "episodes": self.counter.episodes,
             "wall_time_s": self.clock.total(),
+            "curriculum": self.starts.state_dict() if self.starts is not None else None,
         }
         return checkpoints.save(self.run_dir / "checkpoints", step, write, state)
 
@@ -295,6 +320,31 @@ def _load(config: TaskRunConfig, run_dir: Path, env: Any) -> tuple[Any, checkpoi
             log.warning("checkpoint %s is unusable (%s); trying an older one", ckpt.path, exc)
             print(f"checkpoint {ckpt.path.name} is unusable ({exc}); trying an older one", file=sys.stderr)
     raise CheckpointError(f"no loadable checkpoint in {run_dir / 'checkpoints'}")
+
+
+def _curriculum(config: TaskRunConfig, env: Any) -> BackwardStarts | None:
+    """The run's backward curriculum, installed into the training env (None without one).
+
+    Raises:
+        SpecError: A curriculum of another kind (ALP-GMM drives ``train-skill``).
+    """
+    if config.curriculum is None:
+        return None
+    from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
+    from skillchain.paths import LIBRARY
+    from skillchain.tasks.high_level import high_level_actors
+
+    spec = load_curriculum_spec(config.curriculum)
+    if not isinstance(spec, BackwardSpec):
+        raise SpecError(
+            f"{config.curriculum}: train-task runs backward curricula (type: backward), not {spec.type}"
+        )
+    if config.algo == "flat-sac":
+        raise SpecError("--curriculum: the backward curriculum starts high-level episodes; use a PPO algo")
+    starts = BackwardStarts(spec, env.task, generator(Stream.CURRICULUM, config.seed))
+    actors, _ = high_level_actors(env.task, spec.source, LIBRARY)
+    env.set_curriculum(starts, actors)
+    return starts
 
 
 def _truncate_eval_log(path: Path, step: int) -> None:
@@ -346,6 +396,7 @@ def train_task(
     config.write(run_dir)
 
     counter = LowLevelCounter(make_env(config))
+    starts = _curriculum(config, counter.unwrapped)
     resumed_from: int | None = None
     if resume:
         model, ckpt = _load(config, run_dir, counter)
@@ -355,12 +406,16 @@ def train_task(
         counter.low_level_steps = int(ckpt.state["low_level_steps"])
         counter.episodes = int(ckpt.state["episodes"])
         clock = WallClock(float(ckpt.state["wall_time_s"]))
+        if starts is not None:
+            starts.load_state_dict(ckpt.state["curriculum"])
+            starts.load_banks(ckpt.path / BANK_FILE, spec_hash(counter.unwrapped.task.scene))  # type: ignore[attr-defined]
         _truncate_eval_log(run_dir / "eval.jsonl", ckpt.step)
+        _truncate_eval_log(run_dir / "curriculum.jsonl", ckpt.step)
         print(f"resuming {run_dir} from step {ckpt.step}", file=sys.stderr)
     else:
         model = _make_model(config, counter, run_dir)
         clock = WallClock()
-    run = _Run(config, options, run_dir, counter, clock)
+    run = _Run(config, options, run_dir, counter, clock, starts)
     start = int(model.num_timesteps)
     total = config.timesteps if config.timesteps is not None else 10**12  # wall time decides
     callback = TaskRunCallback(run, config.timesteps, start)
