@@ -49,6 +49,10 @@ def train_skill_cmd(
     ] = None,
     ship: Annotated[bool, typer.Option("--ship", help="Install the result into skills/library/.")] = False,
     video: Annotated[bool, typer.Option("--video", help="Render one held-out episode to video.mp4.")] = False,
+    curriculum: Annotated[
+        Path | None,
+        typer.Option(help="An ALP-GMM spec (curricula/*.yaml) choosing each episode's parameters."),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train one skill with SAC (oracle demos, checkpoints, evaluation, card)."""
@@ -67,6 +71,7 @@ def train_skill_cmd(
         resume=resume,
         progress=progress,
         video=video,
+        curriculum=curriculum,
     )
     out.print(res.held_out.summary())
     out.print(f"{res.env_steps} env steps in {res.wall_time_s / 60:.1f} min; run folder {res.run_dir}")

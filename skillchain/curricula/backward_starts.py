@@ -69,6 +69,11 @@ class BackwardStarts:
         self.fast_forward_steps = 0
         """Control steps spent fast-forwarding (bank fills and replays), reported apart."""
 
+    @property
+    def current_stage(self) -> int:
+        """The schedule's current start stage."""
+        return self.schedule.stage
+
     def start(self, fast_forward: FastForward, tries: int = 20) -> StageStart:
         """Chooses this episode's stage and returns a start state for it.
 

@@ -13,6 +13,7 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
+from skillchain.curricula.skill_teacher import TeacherCurriculum
 from skillchain.errors import SimulationError
 from skillchain.paths import repo_path
 from skillchain.seeding import RngCheckpoint
@@ -90,6 +91,20 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         self.skill: Skill | None = None
         self._steps = 0
         self.observation_space, self.action_space = skill_spaces(self.skill_cls, self.goal_obs)
+        self.curriculum: TeacherCurriculum | None = None
+        self._task: np.ndarray | None = None  # this episode's curriculum task
+        self._return = 0.0
+
+    def set_curriculum(self, curriculum: TeacherCurriculum | None) -> None:
+        """Env hook: draw every later episode's skill parameters from ``curriculum`` and report
+        each ended episode to it (None: the spec's own parameters).
+
+        Raises:
+            SimulationError: With HER, whose relabelled rewards assume one parameter set.
+        """
+        if curriculum is not None and self.goal_obs:
+            raise SimulationError("a parameter curriculum cannot be combined with HER goal relabelling")
+        self.curriculum = curriculum
 
     def with_renderer(self) -> SkillEnv:
         """A copy of this env (same spec, goal observations and chain actors) with a renderer."""
@@ -109,6 +124,10 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         super().reset(seed=seed)
         if seed is not None:
             self._rng = np.random.default_rng(seed)
+        params = self.params
+        self._task, self._return = None, 0.0
+        if self.curriculum is not None:
+            self._task, params = self.curriculum.next_params()
         for attempt in range(_START_TRIES):
             state = self.scene.reset(self._rng, reseeded=seed is not None and attempt == 0)
             if options and isinstance(options.get("snapshot"), Snapshot):
@@ -120,7 +139,7 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
                 continue
             state = self.scene.state
             skill = self.skill_cls.for_episode(
-                self.skill_spec.bind, self.params, self.skill_spec.max_steps, state, self._rng
+                self.skill_spec.bind, params, self.skill_spec.max_steps, state, self._rng
             )
             if skill.can_start(state) and not skill.succeeded(state):
                 break
@@ -142,6 +161,11 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         terminated = success or "failure" in terms
         truncated = not terminated and self._steps >= skill.max_steps
         info: dict[str, Any] = {"is_success": success, "reward_terms": terms}
+        self._return += float(reward)
+        if self.curriculum is not None and self._task is not None and (terminated or truncated):
+            self.curriculum.record(self._task, success, self._return)
+            info["task"] = self.curriculum.spec.named(self._task)
+            self._task = None
         return self._observe(state), float(reward), terminated, truncated, info
 
     def render(self) -> np.ndarray | None:

@@ -17,10 +17,12 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 
 from skillchain import checkpoints, seeding
-from skillchain.errors import CheckpointError
+from skillchain.curricula.skill_teacher import TeacherCurriculum
+from skillchain.errors import CheckpointError, CurriculumError, SpecError
 from skillchain.seeding import Stream
 from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress, WallClock
 from skillchain.skills.demo_sac import DemoSAC
@@ -98,6 +100,66 @@ def _make_model(spec: SkillSpec, env: Any, run_dir: Path) -> Any:
         verbose=0,
         **kwargs,
     )
+
+
+CURRICULUM_FILE = "curriculum.yaml"
+
+
+def _teacher(
+    spec: SkillSpec, run_dir: Path, curriculum: Path | None, resume: bool
+) -> TeacherCurriculum | None:
+    """The run's ALP-GMM teacher (its spec is kept in the run folder for resumes), or None.
+
+    Raises:
+        SpecError: The curriculum is not an ALP-GMM spec for this skill.
+    """
+    from skillchain.curricula.spec import AlpGmmSpec, load_curriculum_spec
+
+    kept = run_dir / CURRICULUM_FILE
+    if curriculum is None and resume and kept.exists():
+        curriculum = kept
+    if curriculum is None:
+        return None
+    cur = load_curriculum_spec(curriculum)
+    if not isinstance(cur, AlpGmmSpec):
+        raise SpecError(f"{curriculum}: train-skill runs ALP-GMM curricula (type: alp_gmm), not {cur.type}")
+    if spec.train.her is not None:
+        raise SpecError(f"{curriculum}: a parameter curriculum cannot be combined with HER (train.her)")
+    try:
+        teacher = TeacherCurriculum(
+            cur, spec.skill, spec.params, seeding.generator(Stream.CURRICULUM, spec.train.seed)
+        )
+    except CurriculumError as exc:
+        raise SpecError(f"{curriculum}: {exc}") from None
+    if curriculum != kept:
+        kept.write_text(Path(curriculum).read_text())
+    return teacher
+
+
+class TeacherLog(BaseCallback):
+    """Logs the teacher under ``curriculum/*`` and appends a row to ``curriculum.jsonl`` at
+    every mixture refit (what the teacher believes, as the run goes)."""
+
+    def __init__(self, teacher: TeacherCurriculum, path: Path) -> None:
+        super().__init__()
+        self.teacher, self.path = teacher, path
+        self.fits = teacher.teacher.n_updates // teacher.spec.fit_rate
+
+    def _on_step(self) -> bool:
+        fits = self.teacher.teacher.n_updates // self.teacher.spec.fit_rate
+        if fits != self.fits:
+            self.fits = fits
+            stats = self.teacher.stats()
+            for k, v in stats.items():
+                self.logger.record(f"curriculum/{k}", v)
+            gmm = self.teacher.teacher.gmm
+            row: dict[str, Any] = {"step": int(self.model.num_timesteps), **stats}
+            if gmm is not None:
+                row["alp_means"] = gmm.alp_means.tolist()
+                row["means"] = [self.teacher.teacher.to_raw(m[:-1]).tolist() for m in gmm.means]
+            with open(self.path, "a") as f:
+                f.write(json.dumps(row) + "\n")
+        return True
 
 
 class BestModel:
@@ -229,6 +291,7 @@ def train_skill(
     resume: bool = False,
     progress: bool = True,
     video: bool = False,
+    curriculum: Path | None = None,
 ) -> TrainOutcome:
     """Trains one skill with SAC and writes everything into ``run_dir``.
 
@@ -242,6 +305,8 @@ def train_skill(
         resume: Continue from the newest complete checkpoint in ``run_dir``.
         progress: Show a progress bar.
         video: Also render one held-out episode into ``video.mp4``.
+        curriculum: An ALP-GMM spec (``curricula/*.yaml``) choosing each training episode's
+            skill parameters; copied into the run, so ``resume`` needs no repeat of it.
 
     Raises:
         CheckpointError: ``resume`` without a checkpoint, or a fresh start in a used folder.
@@ -259,11 +324,14 @@ def train_skill(
 
     train_env = Monitor(SkillEnv(spec), filename=str(run_dir / "monitor"))
     eval_env = SkillEnv(spec)
+    teacher = _teacher(spec, run_dir, curriculum, resume)
     resumed_from: int | None = None
     if resume:
         model, ckpt = _load_checkpoint(run_dir, train_env, spec)
         resumed_from = ckpt.step
         train_env.unwrapped.set_rng_state(ckpt.state["env_rng"])  # type: ignore[attr-defined]
+        if teacher is not None:
+            teacher.load_state_dict(ckpt.state["curriculum"])
         clock = WallClock(ckpt.state["wall_time_s"])
         demo_stats = ckpt.state["demos"]
         _truncate_eval_log(run_dir / "eval.jsonl", ckpt.step)
@@ -291,6 +359,7 @@ def train_skill(
             "env_rng": train_env.unwrapped.get_rng_state(),  # type: ignore[attr-defined]
             "demos": demo_stats,
             "env_hash": spec.env_hash(),
+            "curriculum": teacher.state_dict() if teacher is not None else None,
         }
         checkpoints.save(run_dir / "checkpoints", step, write, state)
 
@@ -305,11 +374,15 @@ def train_skill(
     )
     start = int(model.num_timesteps)
     remaining = t.timesteps - start
+    callbacks = [evaluator, AtomicCheckpoint(t.checkpoint_every, save)]
+    if teacher is not None:
+        model.get_env().env_method("set_curriculum", teacher)  # the env hook draws and reports
+        callbacks.append(TeacherLog(teacher, run_dir / "curriculum.jsonl"))
     if remaining > 0:
         bar = Progress(t.timesteps, start, evaluator, progress)
         model.learn(
             remaining,
-            callback=[evaluator, AtomicCheckpoint(t.checkpoint_every, save), bar],
+            callback=[*callbacks, bar],
             reset_num_timesteps=not resume,
             tb_log_name="sac",
         )

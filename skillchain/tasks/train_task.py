@@ -142,8 +142,10 @@ class TaskEvaluator:
         self.seeds = seeds(Stream.VALIDATION, config.seed, episodes)
         self.log_file = log_file
 
-    def evaluate(self, model: Any, step: int, low_level_steps: int, wall_time_s: float) -> dict[str, Any]:
-        """Runs the episodes, appends a row to ``eval.jsonl`` and returns it."""
+    def evaluate(
+        self, model: Any, step: int, low_level_steps: int, wall_time_s: float, **extra: Any
+    ) -> dict[str, Any]:
+        """Runs the episodes, appends a row to ``eval.jsonl`` (with ``extra`` fields) and returns it."""
         from skillchain.eval.task_eval import dependencies, summarise
 
         eps = run_episodes(TaskPolicy(model, self.config, "training"), self.env, self.seeds)
@@ -156,6 +158,7 @@ class TaskEvaluator:
             "subtasks": res.subtask_success,
             "episodes": res.episodes,
             "wall_time_s": round(wall_time_s, 2),
+            **extra,
         }
         with open(self.log_file, "a") as f:
             f.write(json.dumps(row) + "\n")
@@ -270,8 +273,11 @@ class _Run:
         )
 
     def evaluate(self, model: Any, logger: Any) -> dict[str, Any]:
+        extra = {}
+        if self.starts is not None:  # simulation spent outside the learner's own steps
+            extra = {"fast_forward_steps": self.starts.fast_forward_steps, "stage": self.starts.current_stage}
         row = self.evaluator.evaluate(
-            model, int(model.num_timesteps), self.counter.low_level_steps, self.clock.total()
+            model, int(model.num_timesteps), self.counter.low_level_steps, self.clock.total(), **extra
         )
         logger.record("eval/full_success", row["full_success"])
         logger.record("eval/mean_completed", row["mean_completed"])

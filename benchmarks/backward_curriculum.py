@@ -1,0 +1,155 @@
+"""Backward curriculum vs none: low-level steps until the high level reaches a success level.
+
+Run: ``.venv/bin/python -m benchmarks.backward_curriculum [--seeds 0 1 2] [--timesteps 1920]``.
+Each (condition, seed) is one ``train-task --algo maskable-ppo --actors oracle`` run in
+``runs/bench/backward/<condition>-s<seed>`` (resumed if interrupted, skipped if finished); the
+high level picks subtasks, the skills' oracles run them, so the comparison isolates what the
+curriculum does to the high level's learning. Steps to the level count the learner's own
+control steps and, separately, the fast-forward steps spent building curriculum starts.
+Writes ``benchmarks/results/backward_curriculum.{json,md}`` and a PNG of the curves.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from benchmarks.common import RESULTS, md_table, write_results
+from skillchain.tasks.task_policy import TaskRunConfig
+from skillchain.tasks.train_task import RunOptions, train_task
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(task: Path, curriculum: Path | None, seed: int, timesteps: int, out: Path, opts: RunOptions) -> Path:
+    run_dir = out / f"{'backward' if curriculum else 'none'}-s{seed}"
+    if (run_dir / "final.json").exists():
+        return run_dir
+    config = TaskRunConfig(
+        task=str(task),
+        algo="maskable-ppo",
+        actors="oracle",
+        seed=seed,
+        timesteps=timesteps,
+        hours=None,
+        target_success=None,
+        curriculum=str(curriculum) if curriculum else None,
+    )
+    resume = (run_dir / "checkpoints").exists() and any((run_dir / "checkpoints").glob("step_*"))
+    train_task(None if resume else config, run_dir, resume=resume, options=opts)
+    return run_dir
+
+
+def _steps_to(rows: list[dict[str, Any]], level: float) -> tuple[int | None, int | None]:
+    """Learner and fast-forward control steps at the first evaluation reaching ``level``."""
+    for r in rows:
+        if r["full_success"] >= level:
+            return int(r["low_level_steps"]), int(r.get("fast_forward_steps", 0))
+    return None, None
+
+
+def main() -> None:
+    """Runs every (condition, seed) and writes the comparison."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--task", type=Path, default=ROOT / "tasks" / "table_assembly.yaml")
+    ap.add_argument(
+        "--curriculum", type=Path, default=ROOT / "curricula" / "backward_table_assembly_fast.yaml"
+    )
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--timesteps", type=int, default=1280, help="high-level decisions per run")
+    ap.add_argument("--level", type=float, default=0.4, help="validation full-task success to reach")
+    ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "backward")
+    args = ap.parse_args()
+    opts = RunOptions(
+        checkpoint_minutes=5.0, eval_every=256, eval_episodes=10, final_episodes=20, progress=False
+    )
+    results = []
+    for seed in args.seeds:
+        for cur in (None, args.curriculum):
+            run_dir = _run(args.task.resolve(), cur, seed, args.timesteps, args.out, opts)
+            rows = [json.loads(ln) for ln in (run_dir / "eval.jsonl").read_text().splitlines() if ln]
+            final = json.loads((run_dir / "final.json").read_text())
+            learner, ff = _steps_to(rows, args.level)
+            results.append(
+                {
+                    "condition": "backward" if cur else "none",
+                    "seed": seed,
+                    "steps_to_level": learner,
+                    "fast_forward_steps_to_level": ff,
+                    "final_success": final["chain_success"],
+                    "final_episodes": final["episodes"],
+                    "curve": rows,
+                    "run_dir": str(run_dir),
+                }
+            )
+            print(results[-1]["condition"], seed, learner, ff, final["chain_success"], flush=True)
+    table_rows = []
+    for r in results:
+        reached = r["steps_to_level"] is not None
+        table_rows.append(
+            [
+                r["condition"],
+                r["seed"],
+                f"{r['steps_to_level']:,}" if reached else f"not within {args.timesteps} decisions",
+                f"{r['fast_forward_steps_to_level']:,}" if reached else "—",
+                f"{r['final_success']:.0%} ({r['final_episodes']} ep)",
+            ]
+        )
+    table = (
+        f"## Backward curriculum vs none on `{args.task.stem}` (MaskablePPO, oracle skills)\n\n"
+        + md_table(
+            [
+                "curriculum",
+                "seed",
+                f"learner control steps to {args.level:.0%} validation success",
+                "+ fast-forward steps",
+                "held-out full-task success",
+            ],
+            table_rows,
+        )
+    )
+    table += (
+        f"\n{args.timesteps} high-level decisions per run; validation every 256 decisions on 10 episodes; "
+        f"held-out 20 episodes. Curriculum: `{args.curriculum.relative_to(ROOT)}`.\n"
+    )
+    _plot(results, RESULTS / "backward_curriculum.png", args.task.stem)
+    write_results(
+        "backward_curriculum",
+        {"task": args.task.stem, "level": args.level, "timesteps": args.timesteps, "results": results},
+        table,
+    )
+
+
+def _plot(results: list[dict[str, Any]], path: Path, task: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
+    colors = {"none": "tab:gray", "backward": "tab:blue"}
+    for r in results:
+        xs = [c["low_level_steps"] for c in r["curve"]]
+        ax.plot(
+            xs,
+            [c["full_success"] for c in r["curve"]],
+            color=colors[r["condition"]],
+            alpha=0.8,
+            label=f"{r['condition']} s{r['seed']}",
+        )
+    ax.set_xlabel("learner control steps")
+    ax.set_ylabel("validation full-task success")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(f"{task}: backward curriculum vs none")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,81 @@
+"""ALP-GMM driving a skill's training: each episode's skill parameters come from the teacher.
+
+A :class:`TeacherCurriculum` is installed into a :class:`~skillchain.skills.env.SkillEnv` with
+``env_method("set_curriculum", ...)``; the env asks it for the parameters of every episode it
+starts and reports every episode it ends (success and return), so the teacher sees exactly the
+episodes the learner trained on, in order, without reading the algorithm's locals.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from skillchain.curricula.alp_gmm import ALPGMMTeacher
+from skillchain.curricula.spec import AlpGmmSpec
+from skillchain.errors import CurriculumError
+from skillchain.skills.base import SKILLS, SkillParams
+
+
+class TeacherCurriculum:
+    """An ALP-GMM teacher over a skill's parameters.
+
+    Args:
+        spec: The curriculum (``type: alp_gmm`` with ``skill.*`` dimensions).
+        skill: The skill being trained (must be ``spec.skill``).
+        base_params: The skill's parameters from its spec (the teacher overrides some).
+        rng: The teacher's generator.
+
+    Raises:
+        CurriculumError: The spec is for another skill or has non-skill dimensions.
+    """
+
+    def __init__(
+        self, spec: AlpGmmSpec, skill: str, base_params: Mapping[str, Any], rng: np.random.Generator
+    ) -> None:
+        if spec.skill != skill:
+            raise CurriculumError(f"the curriculum varies skill {spec.skill!r}'s parameters, not {skill!r}'s")
+        if any(p.skill_field is None for p in spec.params):
+            raise CurriculumError("train-skill's ALP-GMM varies skill.* parameters only")
+        self.spec = spec
+        self.params_model = SKILLS.get(skill).params_model
+        self.base = dict(base_params)
+        self.teacher: ALPGMMTeacher = spec.teacher(rng)
+        self.episodes = 0
+        self.last_alp = 0.0
+
+    def next_params(self) -> tuple[np.ndarray, SkillParams]:
+        """The next episode's task vector and the skill parameters it stands for."""
+        task = self.teacher.sample_task()
+        return task, self.params_model.model_validate(self.spec.skill_params(task, self.base))
+
+    def record(self, task: np.ndarray, success: bool, episode_return: float) -> None:
+        """Gives the teacher an ended episode's outcome."""
+        self.last_alp = self.teacher.update(task, self.spec.teacher_reward(success, episode_return))
+        self.episodes += 1
+
+    def stats(self) -> dict[str, float]:
+        """Numbers worth logging: episodes, mixture size, mean ALP and task of the last rows."""
+        gmm = self.teacher.gmm
+        out = {
+            "episodes": float(self.episodes),
+            "components": float(gmm.n_components if gmm is not None else 0),
+            "last_alp": self.last_alp,
+        }
+        recent = self.teacher.tasks[-self.spec.fit_rate :]
+        if len(recent):
+            raw = self.teacher.to_raw(recent.mean(axis=0))
+            out |= {f"task_mean/{n}": float(v) for n, v in zip(self.spec.names, raw, strict=True)}
+            out["alp_mean"] = float(self.teacher.alps[-self.spec.fit_rate :].mean())
+        return out
+
+    def state_dict(self) -> dict[str, Any]:
+        """JSON-able state for checkpoints."""
+        return {"teacher": self.teacher.state_dict(), "episodes": self.episodes}
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        """Restores :meth:`state_dict`'s output."""
+        self.teacher.load_state_dict(state["teacher"])
+        self.episodes = int(state["episodes"])
