@@ -20,6 +20,9 @@ ORDER = (
     "oracles",
     "task_chains_oracle",
     "task_chains_skills",
+    "high_level",
+    "backward_curriculum",
+    "alp_gmm_reach",
 )
 
 

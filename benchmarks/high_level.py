@@ -1,0 +1,116 @@
+"""Trained high levels (``train-task``) against the learned-skill chain executor and flat SAC.
+
+Run: ``.venv/bin/python -m benchmarks.high_level RUN [RUN ...]`` with ``train-task`` run folders.
+Each run's ``final.json`` (held-out episodes, seed 0) is compared with the chain executor
+running the same actors on the same held-out seeds (computed here, cached per task in
+``benchmarks/results/high_level_chain_<task>.json``). Writes ``benchmarks/results/high_level.{json,md}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from benchmarks.common import RESULTS, md_table, write_results
+from skillchain import checkpoints
+from skillchain.eval.stats import wilson_interval
+from skillchain.tasks.task_policy import TaskRunConfig
+
+
+def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
+    """The first-available chain executor's full-task success on the held-out seeds."""
+    from skillchain.eval.task_eval import evaluate_task
+    from skillchain.graph.spec import load_task_spec
+    from skillchain.paths import LIBRARY
+    from skillchain.seeding import Stream, seeds
+    from skillchain.tasks.executor import ChainExecutor
+    from skillchain.tasks.high_level import high_level_actors
+
+    cache = RESULTS / f"high_level_chain_{task.stem}_{actors}.json"
+    if cache.exists():
+        data: dict[str, Any] = json.loads(cache.read_text())
+        if data["episodes"] == episodes:
+            return data
+    spec = load_task_spec(task)
+    acts, _ = high_level_actors(spec, actors, LIBRARY)  # type: ignore[arg-type]
+    ex = ChainExecutor(spec, acts)
+    res = evaluate_task(ex, f"chain ({actors})", seeds(Stream.HELD_OUT, 0, episodes), progress=True)
+    ex.close()
+    data = {"episodes": res.episodes, "full_success": res.chain_success, "mean_completed": res.mean_completed}
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    cache.write_text(json.dumps(data) + "\n")
+    return data
+
+
+def main() -> None:
+    """Summarises the given runs."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("runs", type=Path, nargs="+")
+    args = ap.parse_args()
+    results = []
+    for run in args.runs:
+        config = TaskRunConfig.read(run)
+        final = json.loads((run / "final.json").read_text())
+        state = checkpoints.candidates(run / "checkpoints")[0].state
+        n = final["episodes"]
+        ok = round(final["chain_success"] * n)
+        entry = {
+            "run": str(run),
+            "task": Path(config.task).stem,
+            "algo": config.algo,
+            "actors": config.actors if config.algo != "flat-sac" else "—",
+            "curriculum": Path(config.curriculum).stem if config.curriculum else None,
+            "steps": state["step"],
+            "low_level_steps": state["low_level_steps"],
+            "wall_time_s": state["wall_time_s"],
+            "episodes": n,
+            "full_success": final["chain_success"],
+            "ci95": wilson_interval(ok, n),
+            "mean_completed": final["mean_completed"],
+        }
+        if config.algo != "flat-sac":
+            chain = _chain(Path(config.task), config.actors, n)
+            entry["chain_full_success"] = chain["full_success"]
+        results.append(entry)
+        print(entry, flush=True)
+    rows = []
+    for r in results:
+        chain = r.get("chain_full_success")
+        ratio = f"{r['full_success'] / chain:.0%}" if chain else "—"
+        rows.append(
+            [
+                f"`{r['task']}`",
+                r["algo"] + (f" + {r['curriculum']}" if r["curriculum"] else ""),
+                r["actors"],
+                f"{r['steps']:,}",
+                f"{r['low_level_steps']:,}",
+                f"{r['wall_time_s'] / 60:.0f} min",
+                f"{r['full_success']:.0%} ({r['ci95'][0]:.0%}–{r['ci95'][1]:.0%})",
+                f"{r['mean_completed']:.1f}",
+                f"{chain:.0%}" if chain is not None else "—",
+                ratio,
+            ]
+        )
+    table = "## Trained high levels vs the chain executor\n\n" + md_table(
+        [
+            "task",
+            "algorithm",
+            "skills run by",
+            "steps (decisions / control)",
+            "low-level steps",
+            "wall time",
+            "held-out full success (95% CI)",
+            "mean subtasks done",
+            "chain executor, same seeds",
+            "high level / chain",
+        ],
+        rows,
+    )
+    table += "\nHeld-out seed stream, seed 0; the chain executor runs the first available subtask.\n"
+    write_results("high_level", {"results": results}, table)
+
+
+if __name__ == "__main__":
+    main()
