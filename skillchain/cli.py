@@ -16,7 +16,7 @@ from rich.console import Console
 from rich.table import Table
 
 from skillchain.errors import SkillchainError, SpecError
-from skillchain.paths import SKILLS_DIR
+from skillchain.paths import SKILLS_DIR, repo_path
 
 app = typer.Typer(
     add_completion=False,
@@ -212,7 +212,7 @@ def evaluate_cmd(
                 f"--policy {policy!r}: not 'oracle', 'skills' or an existing train-task run / model.zip"
             )
         trained = load_task_policy(path)
-        if Path(trained.config.task).resolve() != task.resolve():
+        if repo_path(trained.config.task).resolve() != task.resolve():
             raise SpecError(f"{policy} was trained on {trained.config.task}, not {task}")
         res = evaluate_policy(trained, episode_seeds, video=video, progress=progress)
     table = Table(title=f"{spec.name} — {res.policy} ({res.episodes} episodes, seed {seed})")
@@ -327,6 +327,16 @@ def train_task_cmd(
         f"{res.wall_time_s / 60:.1f} min, stopped: {res.stopped_because}; "
         f"held-out full-task success {res.final['full_success']:.1%} — see {res.run_dir / 'report.md'}"
     )
+
+
+@app.command("ship-task")
+def ship_task_cmd(
+    run_dir: Annotated[Path, typer.Argument(help="A finished train-task run folder.")],
+) -> None:
+    """Install a finished train-task run's policy and report into tasks/policies/<task>-<algo>/."""
+    from skillchain.tasks.task_policy import ship_task_policy
+
+    out.print(f"shipped {run_dir} to {ship_task_policy(run_dir)}")
 
 
 @app.command("validate")

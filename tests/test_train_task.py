@@ -110,6 +110,13 @@ def test_kill_resume_and_evaluate(tmp_path: Path) -> None:
     assert {"id", "reached", "succeeded"} <= set(data["subtasks"][0])
     assert "full task" in ev.stdout
 
+    # Shipping copies the policy with a repository-relative task; it loads from there.
+    from skillchain.tasks.task_policy import load_task_policy, ship_task_policy
+
+    shipped = ship_task_policy(run, tmp_path / "policies")
+    assert json.loads((shipped / "config.json").read_text())["task"] == "tasks/stool.yaml"
+    assert load_task_policy(shipped).config.algo == "maskable-ppo"
+
 
 def test_flat_sac_runs_and_reports(tmp_path: Path) -> None:
     run = tmp_path / "flat"

@@ -80,13 +80,16 @@ class TaskRunConfig:
 
 def make_env(config: TaskRunConfig, render: bool = False) -> Any:
     """The env ``config.algo`` acts in (not yet wrapped)."""
+    from skillchain.paths import repo_path
+
+    task = repo_path(config.task)  # shipped configs name the task relative to the repository
     if config.algo == "flat-sac":
         from skillchain.tasks.env import TaskEnv
 
-        return TaskEnv(config.task, render=render)
+        return TaskEnv(task, render=render)
     from skillchain.tasks.high_level import HighLevelEnv
 
-    return HighLevelEnv(config.task, actors=config.actors, render=render)  # type: ignore[arg-type]
+    return HighLevelEnv(task, actors=config.actors, render=render)  # type: ignore[arg-type]
 
 
 def algo_class(algo: Algo) -> Any:
@@ -155,6 +158,34 @@ def load_task_policy(path: Path) -> TaskPolicy:
                 errors.append(f"{z}: {exc}")
     detail = f" ({'; '.join(errors)})" if errors else ""
     raise CheckpointError(f"no loadable task policy under {run_dir}{detail}")
+
+
+def ship_task_policy(run_dir: Path, dest_root: Path | None = None) -> Path:
+    """Installs a finished ``train-task`` run into ``tasks/policies/<task>-<algo>/``: its
+    ``model.zip``, ``config.json`` (task path made repository-relative), ``report.md``,
+    ``final.json`` and ``curve.png``.
+
+    Raises:
+        CheckpointError: The run has not finished (no final model or report).
+    """
+    import shutil
+
+    from skillchain.paths import REPO, TASKS_DIR
+
+    config = TaskRunConfig.read(run_dir)
+    missing = [f for f in (MODEL_FILE, "final.json", "report.md") if not (run_dir / f).exists()]
+    if missing:
+        raise CheckpointError(f"{run_dir} has not finished (missing {', '.join(missing)}); resume it first")
+    dest = (dest_root or TASKS_DIR / "policies") / f"{Path(config.task).stem}-{config.algo}"
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in (MODEL_FILE, "final.json", "report.md", "curve.png"):
+        if (run_dir / name).exists():
+            shutil.copy2(run_dir / name, dest / name)
+    task = Path(config.task)
+    if task.is_absolute() and task.is_relative_to(REPO):
+        task = task.relative_to(REPO)
+    TaskRunConfig(**{**config.__dict__, "task": str(task)}).write(dest)
+    return dest
 
 
 def run_episode(

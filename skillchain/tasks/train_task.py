@@ -383,6 +383,7 @@ def train_task(
     """
     import torch as th
 
+    th.set_num_threads(1)  # small networks: a second thread only contends with the simulator
     if resume:
         if run_dir is None:
             raise SpecError("--resume needs the run folder: skillchain train-task --resume runs/tasks/<run>")
