@@ -197,3 +197,44 @@ def test_maskable_ppo_learns_a_few_steps(env: HighLevelEnv) -> None:
     model.learn(total_timesteps=16)
     assert model.num_timesteps == 16 and counter.decisions >= 16
     assert counter.invalid == 0  # the policy only ever picks subtasks the mask allows
+
+
+def test_backward_curriculum_starts_late_and_records_outcomes(env: HighLevelEnv) -> None:
+    from skillchain.curricula.backward_starts import BackwardStarts
+    from skillchain.curricula.spec import BackwardSpec
+
+    spec = BackwardSpec.model_validate(
+        {
+            "type": "backward",
+            "task": "stool",
+            "stages": ["reach_leg0", "reach_leg1"],
+            "window": 1,
+            "threshold": 0.5,
+            "replay_fraction": 0.0,
+            "bank_size": 1,
+        }
+    )
+    starts = BackwardStarts(spec, env.task, np.random.default_rng(0))
+    env.set_curriculum(starts)
+    try:
+        outcome = None
+        for seed in range(4):  # the oracle chain sometimes fails to insert: find one that works
+            obs, info = env.reset(seed=seed)
+            assert info["start_stage"] == 1
+            leg0 = [s for s in env.subtask_ids if s.endswith("leg0")]
+            assert all(info["subtasks"][s] for s in leg0)  # the prefix was fast-forwarded
+            assert all(_feature(env, obs, f"done:{s}") == 1.0 for s in leg0)
+            assert env.action_masks().tolist() == [s == "reach_leg1" for s in env.subtask_ids]
+            done = False
+            while not done:
+                obs, _, term, trunc, info = env.step(int(np.flatnonzero(env.action_masks())[0]))
+                done = term or trunc
+            outcome = info.get("curriculum_event")
+            if outcome is not None:
+                break
+        assert outcome is not None and outcome.to_stage == 0  # a success moved the start earlier
+        assert len(starts.banks[1]) == 1 and starts.fast_forward_steps > 0
+        obs, info = env.reset(seed=9)
+        assert info["start_stage"] == 0 and not any(info["subtasks"].values())
+    finally:
+        env.set_curriculum(None)
