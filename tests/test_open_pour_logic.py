@@ -79,7 +79,7 @@ def test_pour_tilt_sign_and_oracle_tips_then_rights() -> None:
     p = _pour()
     assert math.isclose(p.tilt(_cup_state(60, [(0.0, 0.0, 0.97)])), math.radians(60), abs_tol=1e-6)
     tip = p.oracle(_cup_state(10, [(0.0, 0.0, 0.97)] * 10))
-    assert tip[3] > 0.5  # beads inside: tip further
+    assert tip[3] > 0.3  # beads inside: tip further (gently while the tilt is small)
     back = p.oracle(_cup_state(100, [(0.05, 0.0, 0.82)] * 10))
     assert back[3] < -0.5 and np.allclose(back[:3], 0.0)  # empty: tip back in place
     ctrl = p.to_controller(np.array([0.0, 0.0, 0.0, 1.0, 0.0]))

@@ -199,7 +199,9 @@ def resolve_skill_spec(name_or_path: str, skills_dir: Path = SKILLS_DIR) -> tupl
         return load_skill_spec(p), p
     candidate = skills_dir / f"{name_or_path}.yaml"
     if candidate.exists():
-        return load_skill_spec(candidate), candidate
+        # Report it as the user would type it (cards record this path) when under the cwd.
+        shown = candidate.relative_to(Path.cwd()) if candidate.is_relative_to(Path.cwd()) else candidate
+        return load_skill_spec(candidate), shown
     from skillchain.registry import Registry
 
     known: Registry[Path] = Registry("skill spec")

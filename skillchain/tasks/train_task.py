@@ -219,7 +219,7 @@ class TaskRunCallback(BaseCallback):
         return True
 
     def _log_curriculum(self) -> None:
-        starts = self.training_env.get_attr("curriculum")[0] if self.training_env is not None else None
+        starts = self.run.starts  # the same object the env hook reports to (in-process env)
         if starts is None:
             return
         self.logger.record("curriculum/stage", starts.schedule.stage)
