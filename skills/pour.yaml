@@ -66,16 +66,17 @@ start:
       params: {clearance_low: 0.03, clearance_high: 0.07}
       max_steps: 60
 train:
-  timesteps: 60000
+  timesteps: 30000
   seed: 0
-  demos: 80
+  demos: 120
   demo_noise: 0.2
-  bc_steps: 6000
+  bc_steps: 10000
   bc_weight: 2.0
   # Online SAC unlearns the cloned policy (pour-s0: 70% → 0% in 2,500 steps; pour-s1, with a
-  # critic warm-up and Q normalisation: 90% → 10% in 10,000). So: let the critics learn the
-  # cloned policy's values first, keep the BC term comparable to the Q term whatever the return
-  # scale, learn slowly, and ship the best validation model.
+  # critic warm-up and Q normalisation: 90% → 10% in 10,000; pour-s2, actor lr 1e-4: 77% →
+  # 53%). So: clone well (more demos and steps), let the critics learn the cloned policy's
+  # values first, keep the BC term comparable to the Q term whatever the return scale, and ship
+  # the best validation model.
   critic_warmup: 5000
   q_normalize: true
   select: best
@@ -83,9 +84,8 @@ train:
     gamma: 0.95
     ent_coef: auto_0.05
     learning_starts: 0
-    learning_rate: 0.0001
     net_arch: [256, 256]
-  eval_every: 5000
+  eval_every: 2500
   eval_episodes: 30
   checkpoint_every: 2500
   final_eval_episodes: 200

@@ -1,0 +1,304 @@
+"""Reset-free training of a forward skill with a learned reset policy (Leave No Trace).
+
+Both policies are SAC, trained alternately in one scene that is never reset between them: the
+forward policy works at its skill (e.g. ``open``) for up to ``switch_every`` steps or until it
+succeeds, then the reset policy tries to bring the scene back to the initial-state distribution
+(reward in [-1, 0] from the distance to the nearest initial state seen so far) for up to
+``reset_horizon`` steps. Only when a reset attempt fails is the scene hard-reset, and that is
+counted as an intervention. Leave No Trace's early abort (Eysenbach et al. 2018): before each
+forward action the reset critic's Q for it is read; below ``q_min`` the forward policy is
+stopped and the reset policy takes over. The episodic baseline (``mode="episodic"``) trains the
+forward policy alone with a hard reset after every forward episode, at the same step budget.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+
+from skillchain.curricula.spec import ResetFreeSpec
+from skillchain.sim.scene import Scene
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.base import SKILLS, Skill
+from skillchain.skills.spec import SkillSpec
+
+Mode = Literal["reset_free", "episodic"]
+
+
+def state_features(state: WorldState) -> np.ndarray:
+    """What 'back to the start' compares: articulation joints, grip site, free objects."""
+    joints = [state.joints[j] for j in sorted(state.joints) if "/" in j]
+    objects = [state.objects[o].pos for o in sorted(state.objects)]
+    return np.concatenate([np.asarray(joints, dtype=np.float64), state.eef.pos, *objects])
+
+
+class ResetGoal:
+    """The reset policy's task: the initial-state distribution, as the features of the initial
+    states seen at hard resets.
+
+    Args:
+        tolerance: Feature distance (m, rad) under which the scene counts as reset.
+        scale: Distance at which the reward reaches ``-tanh(1)``.
+    """
+
+    def __init__(self, tolerance: float = 0.05, scale: float = 0.1) -> None:
+        self.tolerance, self.scale = tolerance, scale
+        self.initial: list[np.ndarray] = []
+
+    def add_initial(self, state: WorldState) -> None:
+        """Records a hard reset's state as part of the distribution."""
+        self.initial.append(state_features(state))
+
+    def offset(self, state: WorldState) -> np.ndarray:
+        """Nearest initial state's features − this state's."""
+        f = state_features(state)
+        nearest = min(self.initial, key=lambda g: float(np.linalg.norm(g - f)))
+        return nearest - f
+
+    def distance(self, state: WorldState) -> float:
+        """Distance to the nearest initial state."""
+        return float(np.linalg.norm(self.offset(state)))
+
+    def reward(self, state: WorldState) -> float:
+        """In [-1, 0]: 0 at an initial state."""
+        return -math.tanh(self.distance(state) / self.scale)
+
+    def reached(self, state: WorldState) -> bool:
+        """Whether the scene is back within ``tolerance`` of an initial state."""
+        return self.distance(state) < self.tolerance
+
+
+def lnt_abort(q_reset: float, q_min: float) -> bool:
+    """Leave No Trace's early abort: the reset critic says this action leads where the reset
+    policy can no longer undo it (its value below ``q_min``)."""
+    return q_reset < q_min
+
+
+class _Spaces(gym.Env[np.ndarray, np.ndarray]):
+    """Carries the spaces an SB3 model is built for; the trainer steps the scene itself."""
+
+    def __init__(self, obs_dim: int, act_dim: int) -> None:
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (act_dim,), np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:
+        raise NotImplementedError("stepped by ResetFreeTrainer")
+
+    def step(self, action: np.ndarray) -> Any:
+        raise NotImplementedError("stepped by ResetFreeTrainer")
+
+
+@dataclass
+class Counters:
+    """What a run has done so far."""
+
+    env_steps: int = 0
+    hard_resets: int = 0
+    forward_episodes: int = 0
+    forward_successes: int = 0
+    reset_attempts: int = 0
+    reset_successes: int = 0
+    aborts: int = 0
+    curve: list[dict[str, Any]] = field(default_factory=list)
+
+
+class ResetFreeTrainer:
+    """Trains a forward skill reset-free (with its reset policy) or episodically.
+
+    Args:
+        skill_spec: The forward skill's spec (its scene, parameters and step budget).
+        spec: The reset-free settings.
+        mode: ``reset_free`` or ``episodic`` (the baseline).
+        seed: Seed of the scene, the policies and the exploration.
+        learning_starts: Steps of each policy before its first update.
+        demos: Noisy oracle episodes of the forward skill put in its replay buffer first (the
+            same in both modes; not counted in the step budget).
+    """
+
+    def __init__(
+        self,
+        skill_spec: SkillSpec,
+        spec: ResetFreeSpec,
+        mode: Mode,
+        seed: int,
+        learning_starts: int = 500,
+        demos: int = 0,
+    ) -> None:
+        from stable_baselines3 import SAC
+        from stable_baselines3.common.logger import configure
+
+        self.skill_spec, self.spec, self.mode = skill_spec, spec, mode
+        self.cls = SKILLS.get(skill_spec.skill)
+        self.params = skill_spec.parsed_params()
+        self.rng = np.random.default_rng(seed)
+        self.scene = Scene(skill_spec.scene)
+        self.goal = ResetGoal()
+        self.counters = Counters()
+        self.learning_starts = learning_starts
+        state = self._hard_reset(count=False)
+        self.forward = self._bind(state)
+        feat = len(state_features(state))
+        sac: dict[str, Any] = {
+            "learning_starts": 0,
+            "gamma": 0.95,
+            "seed": seed,
+            "device": "cpu",
+            "verbose": 0,
+        }
+        self.fwd_model = SAC("MlpPolicy", _Spaces(self.cls.obs_dim, self.cls.action_dim), **sac)
+        self.rst_model = SAC("MlpPolicy", _Spaces(self.cls.obs_dim + feat, self.cls.action_dim), **sac)
+        for m in (self.fwd_model, self.rst_model):
+            m.set_logger(configure(None, []))
+        if demos:
+            from skillchain.seeding import Stream, generator
+            from skillchain.skills.demos import add_demonstrations
+            from skillchain.skills.env import SkillEnv
+
+            demo_env = SkillEnv(skill_spec)
+            add_demonstrations(
+                demo_env, [self.fwd_model.replay_buffer], demos, 0.2, generator(Stream.DEMOS, seed)
+            )
+            demo_env.close()
+
+    # -- pieces ----------------------------------------------------------------------------
+
+    def _bind(self, state: WorldState) -> Skill:
+        return self.cls.for_episode(
+            self.skill_spec.bind, self.params, self.skill_spec.max_steps, state, self.rng
+        )
+
+    def _hard_reset(self, count: bool = True) -> WorldState:
+        state = self.scene.reset(self.rng)
+        self.goal.add_initial(state)
+        if count:
+            self.counters.hard_resets += 1
+        return state
+
+    def _reset_obs(self, state: WorldState) -> np.ndarray:
+        return np.concatenate([self.forward.observe(state), self.goal.offset(state)]).astype(np.float32)
+
+    def reset_q(self, state: WorldState, action: np.ndarray) -> float:
+        """The reset critic's (min of twin) Q for taking ``action`` in ``state``."""
+        import torch as th
+
+        obs = th.as_tensor(self._reset_obs(state)[None])
+        act = th.as_tensor(np.asarray(action, dtype=np.float32)[None])
+        with th.no_grad():
+            qs = self.rst_model.critic(obs, act)
+        return float(th.min(th.cat(qs, dim=1)).item())
+
+    def _reset_critic_ready(self) -> bool:
+        """LNT reads the reset critic once it has been trained on some data (reset-free only)."""
+        buffer = self.rst_model.replay_buffer
+        return self.mode == "reset_free" and buffer is not None and buffer.size() >= self.learning_starts
+
+    @staticmethod
+    def _act(model: Any, obs: np.ndarray) -> np.ndarray:
+        action, _ = model.predict(obs, deterministic=False)
+        return np.asarray(action, dtype=np.float32)
+
+    def _update(self, model: Any) -> None:
+        if model.replay_buffer.size() >= max(self.learning_starts, model.batch_size):
+            model.train(gradient_steps=1, batch_size=model.batch_size)
+
+    @staticmethod
+    def _store(
+        model: Any, obs: np.ndarray, nxt: np.ndarray, action: np.ndarray, reward: float, done: bool
+    ) -> None:
+        model.replay_buffer.add(
+            obs[None], nxt[None], action[None], np.array([reward]), np.array([done]), [{}]
+        )
+
+    # -- phases ----------------------------------------------------------------------------
+
+    def _forward_phase(self, budget: int) -> tuple[WorldState, int]:
+        """Runs the forward policy; returns the state and the steps used."""
+        state = self.scene.state
+        skill = self.forward = self._bind(state)
+        steps, limit = 0, min(self.spec.switch_every, skill.max_steps, budget)
+        self.counters.forward_episodes += 1
+        while steps < limit:
+            obs = skill.observe(state)
+            action = self._act(self.fwd_model, obs)
+            if self._reset_critic_ready() and lnt_abort(self.reset_q(state, action), self.spec.q_min):
+                self.counters.aborts += 1
+                break  # no `done`: the episode was cut short, not ended
+            state = self.scene.step(skill.to_controller(action.astype(np.float64)))
+            reward, terms = skill.reward(state)
+            steps += 1
+            ended = "success" in terms or "failure" in terms
+            self._store(self.fwd_model, obs, skill.observe(state), action, reward, ended)
+            self._update(self.fwd_model)
+            self._update(self.rst_model)
+            if ended:
+                self.counters.forward_successes += int("success" in terms)
+                break
+        return state, steps
+
+    def _reset_phase(self, budget: int) -> tuple[WorldState, int]:
+        """Runs the reset policy; a failed attempt ends in a counted hard reset."""
+        state = self.scene.state
+        steps, limit = 0, min(self.spec.reset_horizon, budget)
+        self.counters.reset_attempts += 1
+        while steps < limit and not self.goal.reached(state):
+            obs = self._reset_obs(state)
+            action = self._act(self.rst_model, obs)
+            state = self.scene.step(self.forward.to_controller(action.astype(np.float64)))
+            steps += 1
+            reached = self.goal.reached(state)
+            self._store(self.rst_model, obs, self._reset_obs(state), action, self.goal.reward(state), reached)
+            self._update(self.rst_model)
+            self._update(self.fwd_model)
+        if self.goal.reached(state):
+            self.counters.reset_successes += 1
+        elif steps >= self.spec.reset_horizon:  # a whole attempt failed (not the budget's end)
+            state = self._hard_reset()
+        return state, steps
+
+    # -- the run ---------------------------------------------------------------------------
+
+    def run(self, total_steps: int, eval_every: int, eval_episodes: int, log: Path | None = None) -> Counters:
+        """Trains for ``total_steps`` env steps (both policies' steps count), evaluating the
+        forward policy from the skill's start distribution every ``eval_every`` steps."""
+        next_eval = 0
+        while self.counters.env_steps < total_steps:
+            if self.counters.env_steps >= next_eval:
+                self._evaluate(eval_episodes, log)
+                next_eval += eval_every
+            left = total_steps - self.counters.env_steps
+            _, used = self._forward_phase(left)
+            self.counters.env_steps += used
+            left = total_steps - self.counters.env_steps
+            if self.mode == "episodic" or left <= 0:
+                if left > 0:
+                    self._hard_reset()
+                continue
+            _, used = self._reset_phase(left)
+            self.counters.env_steps += used
+        self._evaluate(eval_episodes, log)
+        return self.counters
+
+    def _evaluate(self, episodes: int, log: Path | None) -> None:
+        from skillchain.seeding import Stream, seeds
+        from skillchain.skills.env import SkillEnv
+        from skillchain.skills.evaluate import run_episodes, sb3_policy
+
+        env = getattr(self, "_eval_env", None) or SkillEnv(self.skill_spec)
+        self._eval_env = env
+        res = run_episodes(
+            env, sb3_policy(self.fwd_model), seeds(Stream.VALIDATION, 0, episodes), name="fwd", seed=0
+        )
+        row = {
+            "success_rate": res.success_rate,
+            **{k: v for k, v in asdict(self.counters).items() if k != "curve"},
+        }
+        self.counters.curve.append(row)
+        if log is not None:
+            with open(log, "a") as f:
+                f.write(json.dumps(row) + "\n")
