@@ -23,6 +23,7 @@ ORDER = (
     "high_level",
     "backward_curriculum",
     "alp_gmm_reach",
+    "reset_free",
 )
 
 

@@ -1,0 +1,118 @@
+"""Reset-free (forward + reset policy, Leave No Trace) vs episodic training of ``open``.
+
+Run: ``.venv/bin/python -m benchmarks.reset_free [--seeds 0 1 2] [--steps 20000]``. Each
+(mode, seed) trains for the same env-step budget (both policies' steps count) and evaluates the
+forward policy every ``--eval-every`` steps on validation episodes from the skill's own start
+distribution (deployed success). A finished run's curve is kept in ``runs/bench/reset_free/`` and
+not rerun. Writes ``benchmarks/results/reset_free.{json,md,png}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from benchmarks.common import RESULTS, md_table, write_results
+from skillchain.curricula.reset_free import ResetFreeTrainer
+from skillchain.curricula.spec import ResetFreeSpec, load_curriculum_spec
+from skillchain.skills.spec import load_skill_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    """Trains each (mode, seed) and compares deployed success and hard resets."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--steps", type=int, default=20_000)
+    ap.add_argument("--eval-every", type=int, default=2_500)
+    ap.add_argument("--eval-episodes", type=int, default=10)
+    ap.add_argument("--demos", type=int, default=30)
+    ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "reset_free")
+    args = ap.parse_args()
+    spec = load_curriculum_spec(ROOT / "curricula" / "reset_free_open.yaml")
+    assert isinstance(spec, ResetFreeSpec)
+    skill = load_skill_spec(ROOT / "skills" / f"{spec.forward_skill}.yaml")
+    args.out.mkdir(parents=True, exist_ok=True)
+    results: list[dict[str, Any]] = []
+    for seed in args.seeds:
+        for mode in ("reset_free", "episodic"):
+            done = args.out / f"{mode}-s{seed}.json"
+            if not done.exists():
+                log = args.out / f"{mode}-s{seed}.jsonl"
+                log.unlink(missing_ok=True)
+                trainer = ResetFreeTrainer(skill, spec, mode, seed, demos=args.demos)  # type: ignore[arg-type]
+                c = trainer.run(args.steps, args.eval_every, args.eval_episodes, log)
+                done.write_text(json.dumps({"mode": mode, "seed": seed, "curve": c.curve}) + "\n")
+            results.append(json.loads(done.read_text()))
+            last = results[-1]["curve"][-1]
+            print(mode, seed, last["success_rate"], last["hard_resets"], flush=True)
+    rows = []
+    for mode in ("reset_free", "episodic"):
+        mine = [r["curve"][-1] for r in results if r["mode"] == mode]
+        for r, last in zip([r for r in results if r["mode"] == mode], mine, strict=True):
+            rows.append(
+                [
+                    mode,
+                    r["seed"],
+                    f"{last['success_rate']:.0%}",
+                    last["hard_resets"],
+                    last["aborts"],
+                    last["forward_episodes"],
+                    last["env_steps"],
+                ]
+            )
+        rows.append(
+            [
+                f"**{mode} mean**",
+                "",
+                f"**{sum(m['success_rate'] for m in mine) / len(mine):.0%}**",
+                f"**{sum(m['hard_resets'] for m in mine) / len(mine):.0f}**",
+                "",
+                "",
+                "",
+            ]
+        )
+    table = "## Reset-free vs episodic training of `open`\n\n" + md_table(
+        ["mode", "seed", "deployed success", "hard resets", "LNT aborts", "forward episodes", "env steps"],
+        rows,
+    )
+    table += (
+        f"\n{args.steps:,} env steps per run (forward + reset), {args.demos} oracle demos of the "
+        f"forward skill; deployed success on {args.eval_episodes} validation episodes. "
+        "Spec: `curricula/reset_free_open.yaml`.\n"
+    )
+    _plot(results, RESULTS / "reset_free.png")
+    write_results("reset_free", {"steps": args.steps, "results": results}, table)
+
+
+def _plot(results: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9.0, 3.6), dpi=120)
+    colors = {"reset_free": "tab:blue", "episodic": "tab:gray"}
+    for r in results:
+        xs = [c["env_steps"] for c in r["curve"]]
+        ys = [c["success_rate"] for c in r["curve"]]
+        a.plot(xs, ys, color=colors[r["mode"]], alpha=0.8, label=f"{r['mode']} s{r['seed']}")
+        b.plot([c["hard_resets"] for c in r["curve"]], ys, color=colors[r["mode"]], alpha=0.8)
+    a.set_xlabel("env steps")
+    b.set_xlabel("hard resets (interventions)")
+    a.set_ylabel("deployed success")
+    b.set_xscale("symlog")
+    for ax in (a, b):
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
