@@ -181,10 +181,14 @@ class TaskRunCallback(BaseCallback):
     ) -> None:
         super().__init__()
         self.run = run
+        # A step budget: the bar counts steps. A wall-time budget only: it counts seconds (so
+        # its ETA is the budget's end) and shows the steps beside it.
+        self.by_time = total is None and run.config.hours is not None
+        hours = run.config.hours or 0.0
         self.bar = tqdm(
-            total=total,
-            initial=start if total else 0,
-            unit="step",
+            total=round(hours * 3600) if self.by_time else total,
+            initial=round(run.clock.total()) if self.by_time else start,
+            unit="s" if self.by_time else "step",
             desc=f"train-task {run.config.algo}",
             disable=not run.options.progress,
             dynamic_ncols=True,
@@ -200,9 +204,14 @@ class TaskRunCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         run, step = self.run, int(self.model.num_timesteps)
-        self.bar.update(1)
+        if self.by_time:
+            self.bar.update(max(0, round(run.clock.total()) - self.bar.n))
+        else:
+            self.bar.update(1)
         self._log_curriculum()
-        self.bar.set_postfix(low_level=run.counter.low_level_steps, success=run.last_success, refresh=False)
+        self.bar.set_postfix(
+            steps=step, low_level=run.counter.low_level_steps, success=run.last_success, refresh=False
+        )
         if step % run.eval_every == 0:
             row = run.evaluate(self.model, self.logger)
             target = run.config.target_success
