@@ -47,8 +47,10 @@ def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
 def main() -> None:
     """Summarises the given runs."""
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("runs", type=Path, nargs="+")
+    ap.add_argument("runs", type=Path, nargs="+", help="finished train-task runs (final.json)")
+    ap.add_argument("--curves", type=Path, nargs="*", default=[], help="more runs to plot (unfinished too)")
     args = ap.parse_args()
+    _plot([*args.runs, *args.curves], RESULTS / "high_level.png")
     results = []
     for run in args.runs:
         config = TaskRunConfig.read(run)
@@ -108,8 +110,43 @@ def main() -> None:
         ],
         rows,
     )
-    table += "\nHeld-out seed stream, seed 0; the chain executor runs the first available subtask.\n"
+    table += (
+        "\nHeld-out seed stream, seed 0; the chain executor runs the first available subtask. "
+        "Validation curves: [high_level.png](high_level.png).\n"
+    )
     write_results("high_level", {"results": results}, table)
+
+
+def _plot(runs: list[Path], path: Path) -> None:
+    """Validation full-task success vs low-level steps of each run (``eval.jsonl``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
+    for run in runs:
+        config = TaskRunConfig.read(run)
+        rows = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines() if ln]
+        label = f"{Path(config.task).stem} {config.algo}" + (
+            f" + {Path(config.curriculum).stem}" if config.curriculum else ""
+        )
+        ax.plot(
+            [r["low_level_steps"] for r in rows],
+            [r["full_success"] for r in rows],
+            marker="o",
+            ms=3,
+            label=label,
+        )
+    ax.set_xlabel("low-level control steps (learner)")
+    ax.set_ylabel("validation full-task success")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -91,3 +91,33 @@ def latest(root: Path, hint: str) -> Checkpoint:
     if not found:
         raise CheckpointError(f"no complete checkpoint in {root}; start the run with: {hint}")
     return found[0]
+
+
+class BestModel:
+    """Keeps the model with the best validation success so far (``train.select: best``).
+
+    Args:
+        folder: Where ``model.zip`` and ``best.json`` go.
+        model: The model being trained.
+        resumed_from: A resume's checkpoint step: a best saved after it is forgotten.
+    """
+
+    def __init__(self, folder: Path, model: Any, resumed_from: int | None) -> None:
+        self.folder, self.model = folder, model
+        self.path = folder / "model.zip"
+        self.step: int | None = None
+        self.rate = -1.0
+        meta = folder / "best.json"
+        if meta.exists() and self.path.exists():
+            data = json.loads(meta.read_text())
+            if resumed_from is None or data["step"] <= resumed_from:
+                self.step, self.rate = int(data["step"]), float(data["success_rate"])
+
+    def offer(self, row: dict[str, Any]) -> None:
+        """Saves the model if ``row`` (an evaluation) is at least as good as the best so far."""
+        if row["success_rate"] >= self.rate:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            self.model.save(self.folder / "model.tmp.zip")
+            (self.folder / "model.tmp.zip").replace(self.path)
+            self.step, self.rate = int(row["step"]), float(row["success_rate"])
+            (self.folder / "best.json").write_text(json.dumps({"step": self.step, "success_rate": self.rate}))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from skillchain.skills.train import BestModel
+from skillchain.checkpoints import BestModel
 
 
 class FakeModel:

@@ -61,6 +61,8 @@ class RunOptions:
         eval_episodes: Episodes per periodic evaluation.
         final_episodes: Episodes of the final evaluation (report).
         progress: Show a progress bar.
+        keep_best: Keep the model of the best validation evaluation (ties: the later) in
+            ``best/`` and make it the run's final policy (PPO's last iterate can be worse).
     """
 
     checkpoint_minutes: float = 10.0
@@ -68,6 +70,7 @@ class RunOptions:
     eval_episodes: int = 10
     final_episodes: int = 50
     progress: bool = True
+    keep_best: bool = True
 
 
 @dataclass(frozen=True)
@@ -267,9 +270,10 @@ class _Run:
         counter: LowLevelCounter,
         clock: WallClock,
         starts: BackwardStarts | None,
+        best: checkpoints.BestModel | None = None,
     ) -> None:
         self.config, self.options, self.run_dir = config, options, run_dir
-        self.counter, self.clock, self.starts = counter, clock, starts
+        self.counter, self.clock, self.starts, self.best = counter, clock, starts, best
         default_every = 20_000 if config.algo == "flat-sac" else 100
         self.eval_every = options.eval_every or default_every
         self.evaluator = TaskEvaluator(config, options.eval_episodes, run_dir / "eval.jsonl")
@@ -295,6 +299,8 @@ class _Run:
             logger.record(f"eval/subtask/{sid}", rate)
         logger.dump(int(model.num_timesteps))
         self.last_success = f"{row['full_success']:.0%}"
+        if self.best is not None:
+            self.best.offer({"step": row["step"], "success_rate": row["full_success"]})
         return row
 
     def save(self, model: Any) -> Path:
@@ -431,7 +437,8 @@ def train_task(
     else:
         model = _make_model(config, counter, run_dir)
         clock = WallClock()
-    run = _Run(config, options, run_dir, counter, clock, starts)
+    best = checkpoints.BestModel(run_dir / "best", model, resumed_from) if options.keep_best else None
+    run = _Run(config, options, run_dir, counter, clock, starts, best)
     start = int(model.num_timesteps)
     total = config.timesteps if config.timesteps is not None else 10**12  # wall time decides
     callback = TaskRunCallback(run, config.timesteps, start)
@@ -446,8 +453,12 @@ def train_task(
     else:
         callback.stopped_because = "already at its step budget"
     run.save(model)
+    selected = None
+    if best is not None and best.step is not None and best.step != int(model.num_timesteps):
+        selected = (best.step, best.rate)
+        model = algo_class(config.algo).load(best.path, device="cpu")
     model.save(run_dir / MODEL_FILE)
-    final = final_report(run, model, callback.stopped_because)
+    final = final_report(run, model, callback.stopped_because, selected)
     run.evaluator.close()
     counter.close()
     return TaskTrainResult(
@@ -461,8 +472,17 @@ def train_task(
     )
 
 
-def final_report(run: _Run, model: Any, stopped_because: str) -> dict[str, Any]:
-    """Evaluates on held-out seeds; writes ``final.json``, ``report.md`` and ``curve.png``."""
+def final_report(
+    run: _Run, model: Any, stopped_because: str, selected: tuple[int, float] | None = None
+) -> dict[str, Any]:
+    """Evaluates on held-out seeds; writes ``final.json``, ``report.md`` and ``curve.png``.
+
+    Args:
+        run: The run.
+        model: The policy to report (the last or the best validation model).
+        stopped_because: Why training stopped.
+        selected: ``(step, validation success)`` when ``model`` is the best validation model.
+    """
     from skillchain.eval.task_eval import dependencies, subtask_table, summarise
 
     config = run.config
@@ -482,6 +502,9 @@ def final_report(run: _Run, model: Any, stopped_because: str) -> dict[str, Any]:
         f"- steps: {int(model.num_timesteps):,} ({unit}); low-level control steps: "
         f"{run.counter.low_level_steps:,}; training episodes: {run.counter.episodes:,}",
         f"- wall time: {run.clock.total() / 60:.1f} min; stopped: {stopped_because}",
+        f"- policy: the best validation model, step {selected[0]:,} ({selected[1]:.0%} on validation)"
+        if selected
+        else "- policy: the last model",
         f"- actors: {config.actors}" if config.algo != "flat-sac" else "- low-level SAC (no skills)",
         f"- held-out evaluation: {res.episodes} episodes, full-task success {res.chain_success:.1%} "
         f"(95% CI {lo:.1%}–{hi:.1%}), mean subtasks completed {res.mean_completed:.2f}",
@@ -490,7 +513,10 @@ def final_report(run: _Run, model: Any, stopped_because: str) -> dict[str, Any]:
     ]
     (run.run_dir / "report.md").write_text("\n".join(lines) + "\n")
     plot_curve(run.run_dir / "eval.jsonl", run.run_dir / "curve.png", f"{res.task} — {config.algo}")
-    return {"full_success": res.chain_success, "ci95": res.chain_ci95, "episodes": res.episodes}
+    out = {"full_success": res.chain_success, "ci95": res.chain_ci95, "episodes": res.episodes}
+    if selected is not None:
+        out["selected_step"] = selected[0]
+    return out
 
 
 def plot_curve(eval_log: Path, path: Path, title: str) -> None:
