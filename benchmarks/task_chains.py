@@ -8,6 +8,7 @@ Writes ``benchmarks/results/task_chains_<policy>.{json,md}`` and one bar chart p
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -27,7 +28,7 @@ def main() -> None:
     ap.add_argument("--policy", choices=["oracle", "skills"], default="oracle")
     ap.add_argument("--tasks", nargs="*", default=["kitchen", "table_assembly", "stool", "drawer_to_table"])
     args = ap.parse_args()
-    rows, results = [], []
+    results = []
     for name in args.tasks:
         spec = load_task_spec(Path("tasks") / f"{name}.yaml")
         executor = ChainExecutor(spec, make_actors(spec, args.policy))
@@ -39,20 +40,27 @@ def main() -> None:
         out = asdict(res)
         out.pop("per_episode")
         results.append({**out, "wall_time_s": round(wall, 1)})
-        worst = min(res.subtask_success, key=res.subtask_success.__getitem__)
-        lo, hi = res.chain_ci95
+        print(name, f"{res.chain_success:.0%}", flush=True)
+    # Tasks not rerun keep their earlier results (one table per policy).
+    earlier = RESULTS / f"task_chains_{args.policy}.json"
+    if earlier.exists():
+        fresh = {r["task"] for r in results}
+        results = [r for r in json.loads(earlier.read_text())["results"] if r["task"] not in fresh] + results
+    rows = []
+    for r in results:
+        worst = min(r["subtask_success"], key=r["subtask_success"].__getitem__)
+        lo, hi = r["chain_ci95"]
         rows.append(
             [
-                f"`{name}`",
-                len(res.subtask_success),
-                f"{res.chain_success:.0%} ({lo:.0%}–{hi:.0%})",
-                f"{res.mean_completed:.1f}",
-                f"{worst} {res.subtask_success[worst]:.0%}",
-                f"{res.mean_steps:.0f}",
-                res.episodes,
+                f"`{r['task']}`",
+                len(r["subtask_success"]),
+                f"{r['chain_success']:.0%} ({lo:.0%}–{hi:.0%})",
+                f"{r['mean_completed']:.1f}",
+                f"{worst} {r['subtask_success'][worst]:.0%}",
+                f"{r['mean_steps']:.0f}",
+                r["episodes"],
             ]
         )
-        print(rows[-1], flush=True)
     table = f"## Task chains run by the {args.policy} executor\n\n" + md_table(
         [
             "task",
@@ -67,7 +75,7 @@ def main() -> None:
     )
     table += (
         f"\nHeld-out seed stream, seed {args.seed}; each subtask retried up to twice. Per-subtask bars: "
-        + ", ".join(f"`task_{n}_{args.policy}.png`" for n in args.tasks)
+        + ", ".join(f"`task_{r['task']}_{args.policy}.png`" for r in results)
         + ".\n"
     )
     write_results(
