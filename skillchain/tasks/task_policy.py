@@ -181,10 +181,15 @@ def ship_task_policy(run_dir: Path, dest_root: Path | None = None) -> Path:
     for name in (MODEL_FILE, "final.json", "report.md", "curve.png"):
         if (run_dir / name).exists():
             shutil.copy2(run_dir / name, dest / name)
-    task = Path(config.task)
-    if task.is_absolute() and task.is_relative_to(REPO):
-        task = task.relative_to(REPO)
-    TaskRunConfig(**{**config.__dict__, "task": str(task)}).write(dest)
+
+    def relative(path: str | None) -> str | None:
+        if path is None or not Path(path).is_absolute() or not Path(path).is_relative_to(REPO):
+            return path
+        return str(Path(path).relative_to(REPO))
+
+    TaskRunConfig(
+        **{**config.__dict__, "task": relative(config.task), "curriculum": relative(config.curriculum)}
+    ).write(dest)
     return dest
 
 
