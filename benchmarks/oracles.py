@@ -26,11 +26,12 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--skills", nargs="*", help="only these skills (default: every registered skill)")
+    ap.add_argument("--table-only", action="store_true", help="rewrite the table from the JSON, run nothing")
     args = ap.parse_args()
-    names = args.skills or SKILLS.names()
+    names = [] if args.table_only else (args.skills or SKILLS.names())
     earlier = RESULTS / "oracles.json"
     kept: dict[str, dict[str, object]] = {}
-    if args.skills and earlier.exists():
+    if (args.skills or args.table_only) and earlier.exists():
         kept = {r["skill"]: r for r in json.loads(earlier.read_text())["results"]}
     fresh: dict[str, dict[str, object]] = {}
     for name in names:
@@ -64,7 +65,9 @@ def main() -> None:
         ["skill", "success", "95% CI", "episodes", "failures", "mean length"], rows
     )
     table += (
-        f"\nHeld-out seed stream, seed {args.seed}; training start distributions (chains run by oracles).\n"
+        f"\nHeld-out seed stream, seed {args.seed}; each skill's training start distribution (predecessor "
+        "chains run by oracles; `place` and `pour` draw 70% / 80% of their starts from banks of the "
+        "shipped predecessors' end states).\n"
     )
     write_results("oracles", {"episodes": args.episodes, "seed": args.seed, "results": results}, table)
 
