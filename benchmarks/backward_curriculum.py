@@ -16,7 +16,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, md_table, write_results
+from benchmarks.common import RESULTS, md_table, plot_task_curves, write_results
 from skillchain.tasks.task_policy import TaskRunConfig
 from skillchain.tasks.train_task import RunOptions, train_task
 
@@ -114,41 +114,17 @@ def main() -> None:
         f"\n{args.timesteps} high-level decisions per run; validation every 256 decisions on 10 episodes; "
         f"held-out 20 episodes. Curriculum: `{args.curriculum.relative_to(ROOT)}`.\n"
     )
-    _plot(results, RESULTS / "backward_curriculum.png", args.task.stem)
+    colors = {"none": "tab:gray", "backward": "tab:blue"}
+    plot_task_curves(
+        [(f"{r['condition']} s{r['seed']}", r["curve"], colors[r["condition"]]) for r in results],
+        f"{args.task.stem}: backward curriculum vs none",
+        RESULTS / "backward_curriculum.png",
+    )
     write_results(
         "backward_curriculum",
         {"task": args.task.stem, "level": args.level, "timesteps": args.timesteps, "results": results},
         table,
     )
-
-
-def _plot(results: list[dict[str, Any]], path: Path, task: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
-    colors = {"none": "tab:gray", "backward": "tab:blue"}
-    for r in results:
-        xs = [c["low_level_steps"] for c in r["curve"]]
-        ax.plot(
-            xs,
-            [c["full_success"] for c in r["curve"]],
-            color=colors[r["condition"]],
-            alpha=0.8,
-            label=f"{r['condition']} s{r['seed']}",
-        )
-    ax.set_xlabel("learner control steps")
-    ax.set_ylabel("validation full-task success")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    ax.set_title(f"{task}: backward curriculum vs none")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -58,3 +58,29 @@ def plot_success_curves(series: list[tuple[str, list[dict[str, Any]]]], title: s
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     plt.close(fig)
+
+
+def plot_task_curves(
+    series: list[tuple[str, list[dict[str, Any]], str | None]], title: str, path: Path
+) -> None:
+    """Validation full-task success vs learner low-level steps, one line per ``(label,
+    eval.jsonl rows of a train-task run, colour or None)``, as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
+    for label, rows, color in series:
+        xs = [r["low_level_steps"] for r in rows]
+        ax.plot(xs, [r["full_success"] for r in rows], color=color, marker="o", ms=3, alpha=0.8, label=label)
+    ax.set_xlabel("low-level control steps (learner)")
+    ax.set_ylabel("validation full-task success")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2 if len(series) > 4 else 1)
+    ax.set_title(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)

@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, md_table, write_results
+from benchmarks.common import RESULTS, md_table, plot_task_curves, write_results
 from skillchain import checkpoints
 from skillchain.eval.stats import wilson_interval
 from skillchain.tasks.task_policy import TaskRunConfig
@@ -50,7 +50,13 @@ def main() -> None:
     ap.add_argument("runs", type=Path, nargs="+", help="finished train-task runs (final.json)")
     ap.add_argument("--curves", type=Path, nargs="*", default=[], help="more runs to plot (unfinished too)")
     args = ap.parse_args()
-    _plot([*args.runs, *args.curves], RESULTS / "high_level.png")
+    series = []
+    for run in [*args.runs, *args.curves]:
+        config = TaskRunConfig.read(run)
+        rows = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines() if ln]
+        cur = f" + {Path(config.curriculum).stem}" if config.curriculum else ""
+        series.append((f"{Path(config.task).stem} {config.algo}{cur}", rows, None))
+    plot_task_curves(series, "trained high levels", RESULTS / "high_level.png")
     results = []
     for run in args.runs:
         config = TaskRunConfig.read(run)
@@ -115,38 +121,6 @@ def main() -> None:
         "Validation curves: [high_level.png](high_level.png).\n"
     )
     write_results("high_level", {"results": results}, table)
-
-
-def _plot(runs: list[Path], path: Path) -> None:
-    """Validation full-task success vs low-level steps of each run (``eval.jsonl``)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
-    for run in runs:
-        config = TaskRunConfig.read(run)
-        rows = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines() if ln]
-        label = f"{Path(config.task).stem} {config.algo}" + (
-            f" + {Path(config.curriculum).stem}" if config.curriculum else ""
-        )
-        ax.plot(
-            [r["low_level_steps"] for r in rows],
-            [r["full_success"] for r in rows],
-            marker="o",
-            ms=3,
-            label=label,
-        )
-    ax.set_xlabel("low-level control steps (learner)")
-    ax.set_ylabel("validation full-task success")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
 
 
 if __name__ == "__main__":
