@@ -71,3 +71,11 @@ def test_wrong_curriculum_kind_is_a_spec_error(tiny_reach_spec: Path, tmp_path: 
         train_skill(
             spec, tiny_reach_spec, tmp_path / "r", curriculum=root / "curricula" / "backward_stool.yaml"
         )
+
+
+def test_logged_task_mean_is_in_raw_units(tmp_path: Path) -> None:
+    cur = load_curriculum_spec(_alp_spec(tmp_path))
+    teacher = TeacherCurriculum(cur, "reach", {}, np.random.default_rng(0))  # type: ignore[arg-type]
+    for tol in (0.01, 0.03):
+        teacher.record(np.array([tol]), success=True, episode_return=0.0)
+    assert teacher.stats()["task_mean/skill.tolerance"] == pytest.approx(0.02)

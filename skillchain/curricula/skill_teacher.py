@@ -64,10 +64,10 @@ class TeacherCurriculum:
             "components": float(gmm.n_components if gmm is not None else 0),
             "last_alp": self.last_alp,
         }
-        recent = self.teacher.tasks[-self.spec.fit_rate :]
+        recent = self.teacher.tasks[-self.spec.fit_rate :]  # raw units already
         if len(recent):
-            raw = self.teacher.to_raw(recent.mean(axis=0))
-            out |= {f"task_mean/{n}": float(v) for n, v in zip(self.spec.names, raw, strict=True)}
+            mean = recent.mean(axis=0)
+            out |= {f"task_mean/{n}": float(v) for n, v in zip(self.spec.names, mean, strict=True)}
             out["alp_mean"] = float(self.teacher.alps[-self.spec.fit_rate :].mean())
         return out
 
