@@ -1,6 +1,6 @@
 """ALP-GMM vs uniform task sampling on reach's success radius, at the same env-step budget.
 
-Run: ``.venv/bin/python -m benchmarks.alp_gmm_reach [--seeds 0 1 2] [--timesteps 6000]``.
+Run: ``.venv/bin/python -m benchmarks.alp_gmm_reach [--seeds 0 1 2] [--timesteps 15000]``.
 Each (condition, seed) is a ``train_skill`` run of reach with ``--curriculum`` (ALP-GMM, or the
 same spec with ``random_fraction: 1.0``: uniform sampling) in ``runs/bench/alp_gmm/``, resumed
 if interrupted. Final success is measured on held-out episodes over a fixed grid of
@@ -68,7 +68,7 @@ def main() -> None:
     """Trains each (condition, seed) and measures success over the tolerance grid."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    ap.add_argument("--timesteps", type=int, default=6000)
+    ap.add_argument("--timesteps", type=int, default=15_000)
     ap.add_argument("--episodes", type=int, default=40, help="held-out episodes per grid tolerance")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "alp_gmm")
     args = ap.parse_args()
