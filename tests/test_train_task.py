@@ -50,7 +50,6 @@ def _train_args(run: Path, timesteps: int, algo: str = "maskable-ppo", eval_ever
     ]
 
 
-@pytest.mark.slow
 def test_kill_resume_and_evaluate(tmp_path: Path) -> None:
     run = tmp_path / "run"
     proc = subprocess.Popen(_cli(*_train_args(run, 256)), cwd=REPO, stderr=subprocess.PIPE, text=True)
