@@ -186,8 +186,10 @@ def evaluate_cmd(
     plot: Annotated[Path | None, typer.Option(help="Write a per-subtask bar chart (PNG).")] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
-    """Run a task with oracles, learned skills or a trained high-level policy; print success per
-    subtask (reached, succeeded, success when reached, cumulative) and for the full task."""
+    """Run a task (oracles, learned skills or a trained high level); print success per subtask.
+
+    Columns: reached, succeeded, success when reached, cumulative; then the full task's success.
+    """
     from skillchain.eval.task_eval import evaluate_policy, evaluate_task, plot_subtasks, subtask_table
     from skillchain.graph.spec import load_task_spec
     from skillchain.seeding import Stream, seeds
@@ -275,8 +277,11 @@ def train_task_cmd(
     final_episodes: Annotated[int, typer.Option(help="Held-out episodes of the final report.")] = 50,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
-    """Train a task-level policy overnight: checkpoints, resume after a crash, periodic
-    per-subtask evaluation, a final report in the run folder."""
+    """Train a task-level policy overnight (checkpoints, --resume, per-subtask evaluation, report).
+
+    The run folder gets config.json, checkpoints/, eval.jsonl, tb/ and at the end model.zip,
+    report.md, final.json and curve.png.
+    """
     from skillchain.graph.spec import load_task_spec
     from skillchain.tasks.task_policy import ALGOS, TaskRunConfig
     from skillchain.tasks.train_task import RunOptions, train_task
