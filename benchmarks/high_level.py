@@ -68,6 +68,7 @@ def main() -> None:
             "run": str(run),
             "task": Path(config.task).stem,
             "algo": config.algo,
+            "seed": config.seed,
             "actors": config.actors if config.algo != "flat-sac" else "—",
             "curriculum": Path(config.curriculum).stem if config.curriculum else None,
             "steps": state["step"],
@@ -91,6 +92,7 @@ def main() -> None:
             [
                 f"`{r['task']}`",
                 r["algo"] + (f" + {r['curriculum']}" if r["curriculum"] else ""),
+                r["seed"],
                 r["actors"],
                 f"{r['steps']:,}",
                 f"{r['low_level_steps']:,}",
@@ -105,6 +107,7 @@ def main() -> None:
         [
             "task",
             "algorithm",
+            "seed",
             "skills run by",
             "steps (decisions / control)",
             "low-level steps",
