@@ -453,12 +453,13 @@ def train_task(
     else:
         callback.stopped_because = "already at its step budget"
     run.save(model)
+    trained = int(model.num_timesteps)
     selected = None
     if best is not None and best.step is not None and best.step != int(model.num_timesteps):
         selected = (best.step, best.rate)
         model = algo_class(config.algo).load(best.path, device="cpu")
     model.save(run_dir / MODEL_FILE)
-    final = final_report(run, model, callback.stopped_because, selected)
+    final = final_report(run, model, callback.stopped_because, selected, trained)
     run.evaluator.close()
     counter.close()
     return TaskTrainResult(
@@ -473,7 +474,11 @@ def train_task(
 
 
 def final_report(
-    run: _Run, model: Any, stopped_because: str, selected: tuple[int, float] | None = None
+    run: _Run,
+    model: Any,
+    stopped_because: str,
+    selected: tuple[int, float] | None = None,
+    trained: int | None = None,
 ) -> dict[str, Any]:
     """Evaluates on held-out seeds; writes ``final.json``, ``report.md`` and ``curve.png``.
 
@@ -482,6 +487,7 @@ def final_report(
         model: The policy to report (the last or the best validation model).
         stopped_because: Why training stopped.
         selected: ``(step, validation success)`` when ``model`` is the best validation model.
+        trained: Steps the run trained for (default: ``model``'s own count).
     """
     from skillchain.eval.task_eval import dependencies, subtask_table, summarise
 
@@ -496,10 +502,11 @@ def final_report(
     res.write_json(run.run_dir / "final.json")
     lo, hi = res.chain_ci95
     unit = "control steps" if config.algo == "flat-sac" else "decisions"
+    steps = trained if trained is not None else int(model.num_timesteps)
     lines = [
         f"# {res.task}: {config.algo} (seed {config.seed})",
         "",
-        f"- steps: {int(model.num_timesteps):,} ({unit}); low-level control steps: "
+        f"- steps: {steps:,} ({unit}); low-level control steps: "
         f"{run.counter.low_level_steps:,}; training episodes: {run.counter.episodes:,}",
         f"- wall time: {run.clock.total() / 60:.1f} min; stopped: {stopped_because}",
         f"- policy: the best validation model, step {selected[0]:,} ({selected[1]:.0%} on validation)"
