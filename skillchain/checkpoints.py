@@ -10,14 +10,16 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import sys
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from skillchain.errors import CheckpointError
 
 STATE_FILE = "state.json"
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -75,6 +77,37 @@ def _complete(root: Path) -> Iterator[Checkpoint]:
 def candidates(root: Path) -> list[Checkpoint]:
     """All complete checkpoints under ``root``, newest first."""
     return list(_complete(root))
+
+
+def load_newest(root: Path, load: Callable[[Checkpoint], T], hint: str) -> tuple[T, Checkpoint]:
+    """``load`` applied to the newest complete checkpoint that it loads without an error,
+    falling back to older ones (a damaged zip or pickle is reported on stderr and skipped).
+
+    Args:
+        root: Folder holding the checkpoints.
+        load: Reads a checkpoint's payload (raises on damage).
+        hint: The command that starts a run, for the error message.
+
+    Raises:
+        CheckpointError: If there is no complete checkpoint, or none loads.
+    """
+    found = candidates(root)
+    if not found:
+        raise CheckpointError(f"--resume: no complete checkpoint in {root}; start with: {hint}")
+    for ckpt in found:
+        try:
+            return load(ckpt), ckpt
+        except Exception as exc:  # damaged payload: try the previous checkpoint
+            print(f"checkpoint {ckpt.path.name} is unusable ({exc}); trying an older one", file=sys.stderr)
+    raise CheckpointError(f"no loadable checkpoint in {root}; start again with: {hint}")
+
+
+def truncate_log(path: Path, step: int) -> None:
+    """Drops the JSON-lines rows of ``path`` written after ``step`` (the checkpoint a resume
+    starts from), so a resumed run does not log those steps twice."""
+    if path.exists():
+        rows = [ln for ln in path.read_text().splitlines() if ln and json.loads(ln)["step"] <= step]
+        path.write_text("".join(r + "\n" for r in rows))
 
 
 def latest(root: Path, hint: str) -> Checkpoint:

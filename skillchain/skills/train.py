@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import datetime as dt
 import json
-import logging
 import shlex
 import sys
 from dataclasses import dataclass
@@ -34,7 +33,6 @@ from skillchain.skills.pretrain import pretrain_from_demos
 from skillchain.skills.spec import SkillSpec, TrainSpec, load_skill_spec
 from skillchain.versions import package_versions
 
-log = logging.getLogger(__name__)
 CONFIG_FILE = "config.yaml"
 
 
@@ -162,35 +160,21 @@ class TeacherLog(BaseCallback):
         return True
 
 
-def _truncate_eval_log(path: Path, step: int) -> None:
-    """Drops learning-curve rows written after the checkpoint a resume starts from."""
-    if not path.exists():
-        return
-    rows = [ln for ln in path.read_text().splitlines() if ln and json.loads(ln)["step"] <= step]
-    path.write_text("".join(r + "\n" for r in rows))
-
-
 def _load_checkpoint(run_dir: Path, env: Any, spec: SkillSpec) -> tuple[Any, checkpoints.Checkpoint]:
     """Loads the newest checkpoint that loads cleanly, falling back to older ones."""
     from stable_baselines3 import SAC
 
-    hint = f"skillchain train-skill {spec.skill} --run-dir {run_dir}"
-    found = checkpoints.candidates(run_dir / "checkpoints")
-    if not found:
-        raise CheckpointError(
-            f"--resume: no complete checkpoint in {run_dir / 'checkpoints'}; start with: {hint}"
-        )
     cls = DemoSAC if spec.train.bc_weight > 0 else SAC
-    for ckpt in found:
-        try:
-            model = cls.load(ckpt.path / "model.zip", env=env, device="cpu")
-            model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
-            if isinstance(model, DemoSAC):
-                model.demo_buffer = load_from_pkl(ckpt.path / "demo_buffer.pkl")
-            return model, ckpt
-        except Exception as exc:  # a damaged zip or pickle: try the previous checkpoint
-            log.warning("checkpoint %s is unusable (%s); trying an older one", ckpt.path, exc)
-    raise CheckpointError(f"no loadable checkpoint in {run_dir / 'checkpoints'}; start again with: {hint}")
+
+    def load(ckpt: checkpoints.Checkpoint) -> Any:
+        model = cls.load(ckpt.path / "model.zip", env=env, device="cpu")
+        model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
+        if isinstance(model, DemoSAC):
+            model.demo_buffer = load_from_pkl(ckpt.path / "demo_buffer.pkl")
+        return model
+
+    hint = f"skillchain train-skill {spec.skill} --run-dir {run_dir}"
+    return checkpoints.load_newest(run_dir / "checkpoints", load, hint)
 
 
 def _open_run(
@@ -304,7 +288,7 @@ def train_skill(
             teacher.load_state_dict(ckpt.state["curriculum"])
         clock = WallClock(ckpt.state["wall_time_s"])
         demo_stats = ckpt.state["demos"]
-        _truncate_eval_log(run_dir / "eval.jsonl", ckpt.step)
+        checkpoints.truncate_log(run_dir / "eval.jsonl", ckpt.step)
         print(f"resuming {run_dir} from step {ckpt.step} of {t.timesteps}", file=sys.stderr)
     else:
         model = _make_model(spec, train_env, run_dir)

@@ -21,7 +21,6 @@ Low-level control steps are counted for every algorithm and reported next to the
 from __future__ import annotations
 
 import json
-import logging
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +32,7 @@ from tqdm import tqdm
 
 from skillchain import checkpoints
 from skillchain.curricula.backward_starts import BackwardStarts
-from skillchain.errors import CheckpointError, SpecError
+from skillchain.errors import SpecError
 from skillchain.seeding import Stream, generator, seeds
 from skillchain.skills.callbacks import WallClock
 from skillchain.specio import spec_hash
@@ -46,7 +45,6 @@ from skillchain.tasks.task_policy import (
     run_episodes,
 )
 
-log = logging.getLogger(__name__)
 BANK_FILE = "curriculum_bank.npz"
 
 
@@ -328,19 +326,15 @@ class _Run:
 
 def _load(config: TaskRunConfig, run_dir: Path, env: Any) -> tuple[Any, checkpoints.Checkpoint]:
     """The newest checkpoint that loads cleanly (older ones if the newest is damaged)."""
-    found = checkpoints.candidates(run_dir / "checkpoints")
-    if not found:
-        raise CheckpointError(f"--resume: no complete checkpoint in {run_dir / 'checkpoints'}")
-    for ckpt in found:
-        try:
-            model = algo_class(config.algo).load(ckpt.path / MODEL_FILE, env=env, device="cpu")
-            if config.algo == "flat-sac":
-                model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
-            return model, ckpt
-        except Exception as exc:  # damaged zip or pickle: fall back to the previous checkpoint
-            log.warning("checkpoint %s is unusable (%s); trying an older one", ckpt.path, exc)
-            print(f"checkpoint {ckpt.path.name} is unusable ({exc}); trying an older one", file=sys.stderr)
-    raise CheckpointError(f"no loadable checkpoint in {run_dir / 'checkpoints'}")
+
+    def load(ckpt: checkpoints.Checkpoint) -> Any:
+        model = algo_class(config.algo).load(ckpt.path / MODEL_FILE, env=env, device="cpu")
+        if config.algo == "flat-sac":
+            model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
+        return model
+
+    hint = f"skillchain train-task {config.task} --algo {config.algo}"
+    return checkpoints.load_newest(run_dir / "checkpoints", load, hint)
 
 
 def _curriculum(config: TaskRunConfig, env: Any) -> BackwardStarts | None:
@@ -366,13 +360,6 @@ def _curriculum(config: TaskRunConfig, env: Any) -> BackwardStarts | None:
     actors, _ = high_level_actors(env.task, spec.source, LIBRARY)
     env.set_curriculum(starts, actors)
     return starts
-
-
-def _truncate_eval_log(path: Path, step: int) -> None:
-    """Drops evaluation rows written after the checkpoint a resume starts from."""
-    if path.exists():
-        rows = [ln for ln in path.read_text().splitlines() if ln and json.loads(ln)["step"] <= step]
-        path.write_text("".join(r + "\n" for r in rows))
 
 
 def train_task(
@@ -431,8 +418,8 @@ def train_task(
         if starts is not None:
             starts.load_state_dict(ckpt.state["curriculum"])
             starts.load_banks(ckpt.path / BANK_FILE, spec_hash(counter.unwrapped.task.scene))  # type: ignore[attr-defined]
-        _truncate_eval_log(run_dir / "eval.jsonl", ckpt.step)
-        _truncate_eval_log(run_dir / "curriculum.jsonl", ckpt.step)
+        checkpoints.truncate_log(run_dir / "eval.jsonl", ckpt.step)
+        checkpoints.truncate_log(run_dir / "curriculum.jsonl", ckpt.step)
         print(f"resuming {run_dir} from step {ckpt.step}", file=sys.stderr)
     else:
         model = _make_model(config, counter, run_dir)
