@@ -50,6 +50,10 @@ def _curriculum_file(out: Path, uniform: bool) -> Path:
 
 def _grid_success(run: Path, spec_path: Path, episodes: int) -> dict[str, float]:
     base = yaml.safe_load(spec_path.read_text())
+    # The policy's card matches the training spec; the grid specs differ only in the tolerance.
+    train_env = SkillEnv(load_skill_spec(spec_path))
+    model, _ = load_policy(run, load_skill_spec(spec_path), train_env)
+    train_env.close()
     out = {}
     for k, tol in enumerate(GRID):
         data = {**base, "params": {**base.get("params", {}), "tolerance": tol}}
@@ -57,7 +61,6 @@ def _grid_success(run: Path, spec_path: Path, episodes: int) -> dict[str, float]
         path.write_text(yaml.safe_dump(data))
         spec = load_skill_spec(path)
         env = SkillEnv(spec)
-        model, _ = load_policy(run, spec, env)
         res = run_episodes(env, sb3_policy(model), seeds(Stream.HELD_OUT, 0, episodes), name=str(run), seed=0)
         env.close()
         out[f"{tol:g}"] = res.success_rate

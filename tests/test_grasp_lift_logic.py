@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
+from pydantic import ValidationError
 
 from skillchain.skills.grasp import Grasp, GraspParams
 from skillchain.skills.lift import Lift, LiftParams
@@ -72,3 +74,23 @@ def test_lift_success_failure_and_oracle() -> None:
     low = _state(eef=CUBE, fingers=(True, True))
     assert lift.can_start(low) and lift.oracle(low)[2] > 0
     assert lift.to_controller(np.zeros(3))[3] == 1.0  # gripper stays closed
+
+
+def test_grasp_depth_range_draws_each_episode_and_moves_the_grasp_point() -> None:
+    params = GraspParams(depth_range=(0.005, 0.015))
+    big = _state(eef=(0.0, 0.0, 0.9))
+    object.__setattr__(big, "extents", {"cube": np.array([0.02, 0.02, 0.04])})
+    rng = np.random.default_rng(0)
+    grasps = [Grasp.for_episode({"object": "cube"}, params, 60, big, rng) for _ in range(20)]
+    depths = np.array([g.p.depth for g in grasps])
+    assert depths.min() >= 0.005 and depths.max() <= 0.015 and depths.std() > 0.001
+    heights = np.array([g.grasp_point(big)[2] for g in grasps])
+    np.testing.assert_allclose(heights, CUBE[2] + 0.04 - depths)
+    # Without a range, the fixed depth is used.
+    fixed = Grasp.for_episode({"object": "cube"}, GraspParams(depth=0.01), 60, big, rng)
+    assert fixed.p.depth == 0.01
+
+
+def test_grasp_depth_range_must_be_ordered() -> None:
+    with pytest.raises(ValidationError, match="depth_range"):
+        GraspParams(depth_range=(0.03, 0.01))

@@ -6,7 +6,7 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from skillchain.geometry import norm
 from skillchain.sim.world_state import WorldState
@@ -23,6 +23,9 @@ class GraspParams(SkillParams):
         grasp_offset: Added to the grasp point (m).
         depth: The grip site closes this far below the object's top, but never below its
             centre (m): the centre of a small cube, near the top of a tall leg.
+        depth_range: If set, each episode draws its ``depth`` uniformly from this range, so
+            that one policy serves a task's shallow rim pinch and a deep leg grasp (the grasp
+            point it observes moves with it).
         lift: The object must rise this far (m) while both fingers touch it.
         max_push: Horizontal displacement of the object (m) that counts as a failure.
         max_tilt_deg: Tilt of the object's up axis that counts as a failure (knocked over).
@@ -34,6 +37,7 @@ class GraspParams(SkillParams):
 
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
     depth: float = Field(0.02, ge=0.0)
+    depth_range: tuple[float, float] | None = None
     lift: float = Field(0.02, gt=0.0)
     max_push: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
@@ -41,6 +45,12 @@ class GraspParams(SkillParams):
     hover: float = Field(0.04, ge=0.0)
     xy_tolerance: float = Field(0.008, gt=0.0)
     xy_gain: float = Field(1.0, gt=0.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> GraspParams:
+        if self.depth_range is not None and not 0.0 <= self.depth_range[0] <= self.depth_range[1]:
+            raise ValueError(f"depth_range {list(self.depth_range)}: want [low, high], 0 <= low <= high")
+        return self
 
 
 @SKILLS.register("grasp")
@@ -77,6 +87,9 @@ class Grasp(Skill):
         rng: np.random.Generator,
     ) -> Grasp:
         assert isinstance(params, GraspParams)
+        if params.depth_range is not None:
+            low, high = params.depth_range
+            params = params.model_copy(update={"depth": float(rng.uniform(low, high))})
         return cls(bindings, params, max_steps, object_start=state.objects[bindings["object"]].pos.copy())
 
     # -- geometry --------------------------------------------------------------------------
