@@ -3,8 +3,9 @@
 Run: ``.venv/bin/python -m benchmarks.reset_free [--seeds 0 1 2] [--steps 20000]``. Each
 (mode, seed) trains for the same env-step budget (both policies' steps count) and evaluates the
 forward policy every ``--eval-every`` steps on validation episodes from the skill's own start
-distribution (deployed success). A finished run's curve is kept in ``runs/bench/reset_free/`` and
-not rerun. Writes ``benchmarks/results/reset_free.{json,md,png}``.
+distribution (deployed success). Each run is a ``train_reset_free`` run folder in
+``runs/bench/reset_free/<mode>-s<seed>`` (checkpointed, resumed if interrupted, skipped if
+finished). Writes ``benchmarks/results/reset_free.{json,md,png}``.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common import RESULTS, md_table, write_results
-from skillchain.curricula.reset_free import ResetFreeTrainer
+from skillchain import checkpoints
+from skillchain.curricula.reset_free_run import train_reset_free
 from skillchain.curricula.spec import ResetFreeSpec, load_curriculum_spec
 from skillchain.skills.spec import load_skill_spec
 
@@ -39,15 +41,24 @@ def main() -> None:
     results: list[dict[str, Any]] = []
     for seed in args.seeds:
         for mode in ("reset_free", "episodic"):
-            done = args.out / f"{mode}-s{seed}.json"
-            if not done.exists():
-                log = args.out / f"{mode}-s{seed}.jsonl"
-                log.unlink(missing_ok=True)
-                trainer = ResetFreeTrainer(skill, spec, mode, seed, demos=args.demos)  # type: ignore[arg-type]
-                c = trainer.run(args.steps, args.eval_every, args.eval_episodes, log)
-                done.write_text(json.dumps({"mode": mode, "seed": seed, "curve": c.curve}) + "\n")
-            results.append(json.loads(done.read_text()))
-            last = results[-1]["curve"][-1]
+            run = args.out / f"{mode}-s{seed}"
+            if not (run / "final.json").exists():
+                train_reset_free(
+                    skill,
+                    spec,
+                    run,
+                    steps=args.steps,
+                    mode=mode,  # type: ignore[arg-type]
+                    seed=seed,
+                    demos=args.demos,
+                    resume=bool(checkpoints.candidates(run / "checkpoints")),
+                    eval_every=args.eval_every,
+                    eval_episodes=args.eval_episodes,
+                    progress=False,
+                )
+            curve = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines() if x]
+            results.append({"mode": mode, "seed": seed, "curve": curve, "run": str(run)})
+            last = curve[-1]
             print(mode, seed, last["success_rate"], last["hard_resets"], flush=True)
     rows = []
     for mode in ("reset_free", "episodic"):
@@ -79,13 +90,30 @@ def main() -> None:
         ["mode", "seed", "deployed success", "hard resets", "LNT aborts", "forward episodes", "env steps"],
         rows,
     )
+    means = {
+        m: [
+            sum(r["curve"][-1][k] for r in results if r["mode"] == m) / len(args.seeds)
+            for k in ("success_rate", "hard_resets")
+        ]
+        for m in ("reset_free", "episodic")
+    }
+    (rf_success, rf_resets), (ep_success, ep_resets) = means["reset_free"], means["episodic"]
+    fewer = ep_resets / rf_resets if rf_resets else float("inf")
+    share = rf_success / ep_success if ep_success else float("nan")
+    fewer_text = f"{fewer:.1f}× fewer hard resets" if rf_resets else f"no hard resets (episodic: {ep_resets:.0f})"
+    table += (
+        f"\nMeans over {len(args.seeds)} seeds: reset-free needs **{fewer_text}** "
+        f"than episodic training for **{share:.0%} of its deployed success** (target: ≥ 10× fewer "
+        "for ≥ 80%).\n"
+    )
     table += (
         f"\n{args.steps:,} env steps per run (forward + reset), {args.demos} oracle demos of the "
         f"forward skill; deployed success on {args.eval_episodes} validation episodes. "
         "Spec: `curricula/reset_free_open.yaml`.\n"
     )
     _plot(results, RESULTS / "reset_free.png")
-    write_results("reset_free", {"steps": args.steps, "results": results}, table)
+    summary = {"hard_resets_ratio": fewer, "success_share": share}
+    write_results("reset_free", {"steps": args.steps, "summary": summary, "results": results}, table)
 
 
 def _plot(results: list[dict[str, Any]], path: Path) -> None:

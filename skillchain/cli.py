@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
@@ -61,6 +61,27 @@ def train_skill_cmd(
     from skillchain.skills.train import train_skill
 
     spec, path = resolve_skill_spec(skill)
+    if _reset_free_run(spec, curriculum, run_dir, resume):
+        from skillchain.curricula.reset_free_run import train_reset_free
+
+        rf_dir = run_dir or repo_path(f"runs/skills/{spec.skill}-reset-free-s{seed or 0}")
+        counters = train_reset_free(
+            spec,
+            None if resume else _reset_free_spec(curriculum),
+            rf_dir,
+            steps=timesteps or spec.train.timesteps,
+            seed=seed if seed is not None else spec.train.seed,
+            demos=demos if demos is not None else 30,
+            resume=resume,
+            progress=progress,
+        )
+        last = counters.curve[-1]
+        out.print(
+            f"reset-free {spec.skill}: forward success {last['success_rate']:.0%} after "
+            f"{counters.env_steps} env steps, {counters.hard_resets} hard resets, "
+            f"{counters.aborts} early aborts; run folder {rf_dir}"
+        )
+        return
     res = train_skill(
         spec,
         path,
@@ -77,6 +98,28 @@ def train_skill_cmd(
     out.print(f"{res.env_steps} env steps in {res.wall_time_s / 60:.1f} min; run folder {res.run_dir}")
     if ship:
         out.print(f"shipped to {ship_run(res.run_dir, spec.skill)}")
+
+
+def _reset_free_run(spec: Any, curriculum: Path | None, run_dir: Path | None, resume: bool) -> bool:
+    """Whether train-skill runs the reset-free pair: a reset_free curriculum, or a resume of
+    a run folder that holds one."""
+    if curriculum is not None:
+        from skillchain.curricula.spec import ResetFreeSpec, load_curriculum_spec
+
+        cur = load_curriculum_spec(curriculum)
+        if isinstance(cur, ResetFreeSpec) and cur.forward_skill != spec.skill:
+            raise SpecError(f"{curriculum}: its forward_skill is {cur.forward_skill!r}, not {spec.skill!r}")
+        return isinstance(cur, ResetFreeSpec)
+    from skillchain.curricula.reset_free_run import is_reset_free_run
+
+    return resume and run_dir is not None and is_reset_free_run(run_dir)
+
+
+def _reset_free_spec(curriculum: Path | None) -> Any:
+    from skillchain.curricula.spec import load_curriculum_spec
+
+    assert curriculum is not None
+    return load_curriculum_spec(curriculum)
 
 
 @app.command("eval-skill")

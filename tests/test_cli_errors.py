@@ -69,3 +69,9 @@ def test_incompatible_card_is_refused(tmp_path: Path) -> None:
     (copy / "card.json").write_text(json.dumps(card))
     line = _one_line_error(_run("eval-skill", "reach", "--policy", str(copy), "--episodes", "1"))
     assert "different reach spec" in line and "train-skill reach" in line
+
+
+def test_reset_free_curriculum_for_another_skill_is_refused() -> None:
+    res = _run("train-skill", "reach", "--curriculum", "curricula/reset_free_open.yaml", "--timesteps", "10")
+    line = _one_line_error(res)
+    assert res.returncode == 2 and "forward_skill is 'open', not 'reach'" in line

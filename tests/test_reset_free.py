@@ -3,12 +3,16 @@ both modes that counts hard resets (MuJoCo, the open skill's cabinet scene)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
+from skillchain import checkpoints
 from skillchain.curricula.reset_free import ResetFreeTrainer, lnt_abort
+from skillchain.curricula.reset_free_run import train_reset_free
 from skillchain.curricula.spec import ResetFreeSpec
+from skillchain.errors import CheckpointError
 from skillchain.skills.spec import load_skill_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,3 +49,40 @@ def test_short_run_counts_steps_and_hard_resets(mode: str) -> None:
     else:
         assert c.reset_attempts >= 1 and c.hard_resets == c.reset_attempts - c.reset_successes
         assert c.reset_successes == 0
+
+
+def _tiny_spec() -> ResetFreeSpec:
+    return ResetFreeSpec.model_validate(
+        {
+            "type": "reset_free",
+            "forward_skill": "open",
+            "reset_skill": "close",
+            "reset_horizon": 15,
+            "switch_every": 20,
+        }
+    )
+
+
+@pytest.mark.mujoco
+def test_run_checkpoints_and_resumes_where_it_stopped(tmp_path: Path) -> None:
+    skill = load_skill_spec(ROOT / "skills" / "open.yaml")
+    run = tmp_path / "rf"
+    quick = {"eval_every": 1000, "eval_episodes": 1, "progress": False}
+    first = train_reset_free(skill, _tiny_spec(), run, steps=70, demos=0, checkpoint_every=30, **quick)
+    assert first.env_steps == 70
+    saved = checkpoints.candidates(run / "checkpoints")
+    assert saved[0].step == 70 and saved[0].state["counters"]["env_steps"] == 70
+    with pytest.raises(CheckpointError, match="--resume"):
+        train_reset_free(skill, _tiny_spec(), run, steps=70, progress=False)
+    # The newest checkpoint is damaged: the resume falls back to the one before it.
+    (saved[0].path / "forward.zip").write_bytes(b"not a zip")
+    older = saved[1]
+    assert 30 <= older.step < 70
+    resumed = train_reset_free(skill, None, run, steps=110, resume=True, **quick)
+    assert resumed.env_steps == 110
+    assert resumed.forward_episodes > older.state["counters"]["forward_episodes"]
+    steps = [json.loads(x)["step"] for x in (run / "eval.jsonl").read_text().splitlines()]
+    assert steps == [0, 110]  # the first run's final row (step 70) came after the checkpoint used
+    final = json.loads((run / "final.json").read_text())
+    assert final["env_steps"] == 110 and final["mode"] == "reset_free"
+    assert (run / "forward.zip").exists() and (run / "reset.zip").exists()

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -141,6 +142,7 @@ class ResetFreeTrainer:
         self.goal = ResetGoal()
         self.counters = Counters()
         self.learning_starts = learning_starts
+        self.next_eval = 0  # env steps at which the forward policy is next evaluated
         state = self._hard_reset(count=False)
         self.forward = self._bind(state)
         feat = len(state_features(state))
@@ -263,14 +265,31 @@ class ResetFreeTrainer:
 
     # -- the run ---------------------------------------------------------------------------
 
-    def run(self, total_steps: int, eval_every: int, eval_episodes: int, log: Path | None = None) -> Counters:
-        """Trains for ``total_steps`` env steps (both policies' steps count), evaluating the
-        forward policy from the skill's start distribution every ``eval_every`` steps."""
-        next_eval = 0
+    def run(
+        self,
+        total_steps: int,
+        eval_every: int,
+        eval_episodes: int,
+        log: Path | None = None,
+        on_boundary: Callable[[ResetFreeTrainer], None] | None = None,
+    ) -> Counters:
+        """Trains until ``total_steps`` env steps (both policies' steps count; a resumed trainer
+        continues its count), evaluating the forward policy from the skill's start distribution
+        every ``eval_every`` steps.
+
+        Args:
+            total_steps: Env-step budget of the whole run.
+            eval_every: Steps between evaluations of the forward policy.
+            eval_episodes: Validation episodes per evaluation.
+            log: JSON-lines file that gets one row per evaluation.
+            on_boundary: Called between a reset (or hard reset) and the next forward episode,
+                where the trainer's state is complete without the running episode: the place
+                to checkpoint (:meth:`write_files`, :meth:`state_dict`).
+        """
         while self.counters.env_steps < total_steps:
-            if self.counters.env_steps >= next_eval:
+            if self.counters.env_steps >= self.next_eval:
                 self._evaluate(eval_episodes, log)
-                next_eval += eval_every
+                self.next_eval += eval_every
             left = total_steps - self.counters.env_steps
             _, used = self._forward_phase(left)
             self.counters.env_steps += used
@@ -278,11 +297,73 @@ class ResetFreeTrainer:
             if self.mode == "episodic" or left <= 0:
                 if left > 0:
                     self._hard_reset()
-                continue
-            _, used = self._reset_phase(left)
-            self.counters.env_steps += used
-        self._evaluate(eval_episodes, log)
+            else:
+                _, used = self._reset_phase(left)
+                self.counters.env_steps += used
+            if on_boundary is not None:
+                on_boundary(self)
+        if not self.counters.curve or self.counters.curve[-1]["env_steps"] != self.counters.env_steps:
+            self._evaluate(eval_episodes, log)
         return self.counters
+
+    # -- checkpoints -----------------------------------------------------------------------
+
+    def write_files(self, folder: Path) -> None:
+        """Writes both policies, their replay buffers, the scene's physics and torch's
+        generator into ``folder`` (the rest is :meth:`state_dict`)."""
+        import torch as th
+
+        from skillchain.skills.bank import StartBank
+
+        for name, model in (("forward", self.fwd_model), ("reset", self.rst_model)):
+            model.save(folder / f"{name}.zip")
+            model.save_replay_buffer(folder / f"{name}_buffer.pkl")
+        scene = StartBank((self.scene.snapshot(),), self.skill_spec.scene_hash(), "reset_free")
+        scene.save(folder / "scene.npz")
+        np.save(folder / "torch_rng.npy", th.get_rng_state().numpy())
+
+    def state_dict(self) -> dict[str, Any]:
+        """The JSON-able rest of the trainer: counters and curve, generator, goal set, next
+        evaluation."""
+        return {
+            "mode": self.mode,
+            "counters": asdict(self.counters),
+            "rng": self.rng.bit_generator.state,
+            "goal": [g.tolist() for g in self.goal.initial],
+            "next_eval": self.next_eval,
+        }
+
+    def load(self, folder: Path, state: dict[str, Any]) -> None:
+        """Restores what :meth:`write_files` and :meth:`state_dict` saved, into a trainer built
+        with the same specs.
+
+        Raises:
+            CheckpointError: If the checkpoint is of the other mode or its files are damaged.
+        """
+        import torch as th
+        from stable_baselines3 import SAC
+        from stable_baselines3.common.logger import configure
+
+        from skillchain.errors import CheckpointError
+        from skillchain.skills.bank import StartBank
+
+        if state["mode"] != self.mode:
+            raise CheckpointError(f"{folder}: a {state['mode']} checkpoint, not {self.mode}")
+        models = []
+        for name, like in (("forward", self.fwd_model), ("reset", self.rst_model)):
+            model = SAC.load(folder / f"{name}.zip", env=like.get_env(), device="cpu")
+            model.load_replay_buffer(folder / f"{name}_buffer.pkl")
+            model.set_logger(configure(None, []))
+            models.append(model)
+        self.fwd_model, self.rst_model = models
+        snap = StartBank.load(folder / "scene.npz", self.skill_spec.scene_hash()).snapshots[0]
+        state_now = self.scene.restore(snap)
+        self.forward = self._bind(state_now)
+        th.set_rng_state(th.from_numpy(np.load(folder / "torch_rng.npy")))
+        self.counters = Counters(**state["counters"])
+        self.rng.bit_generator.state = state["rng"]
+        self.goal.initial = [np.asarray(g, dtype=np.float64) for g in state["goal"]]
+        self.next_eval = int(state["next_eval"])
 
     def _evaluate(self, episodes: int, log: Path | None) -> None:
         from skillchain.seeding import Stream, seeds
@@ -295,6 +376,7 @@ class ResetFreeTrainer:
             env, sb3_policy(self.fwd_model), seeds(Stream.VALIDATION, 0, episodes), name="fwd", seed=0
         )
         row = {
+            "step": self.counters.env_steps,
             "success_rate": res.success_rate,
             **{k: v for k, v in asdict(self.counters).items() if k != "curve"},
         }
