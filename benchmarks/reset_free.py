@@ -100,7 +100,9 @@ def main() -> None:
     (rf_success, rf_resets), (ep_success, ep_resets) = means["reset_free"], means["episodic"]
     fewer = ep_resets / rf_resets if rf_resets else float("inf")
     share = rf_success / ep_success if ep_success else float("nan")
-    fewer_text = f"{fewer:.1f}× fewer hard resets" if rf_resets else f"no hard resets (episodic: {ep_resets:.0f})"
+    fewer_text = f"{fewer:.1f}× fewer hard resets"
+    if not rf_resets:
+        fewer_text = f"no hard resets (episodic: {ep_resets:.0f})"
     table += (
         f"\nMeans over {len(args.seeds)} seeds: reset-free needs **{fewer_text}** "
         f"than episodic training for **{share:.0%} of its deployed success** (target: ≥ 10× fewer "
