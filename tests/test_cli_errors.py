@@ -75,3 +75,8 @@ def test_reset_free_curriculum_for_another_skill_is_refused() -> None:
     res = _run("train-skill", "reach", "--curriculum", "curricula/reset_free_open.yaml", "--timesteps", "10")
     line = _one_line_error(res)
     assert res.returncode == 2 and "forward_skill is 'open', not 'reach'" in line
+
+
+def test_ship_skill_refuses_an_unfinished_run(tmp_path: Path) -> None:
+    line = _one_line_error(_run("ship-skill", str(tmp_path)))
+    assert "no card" in line and str(tmp_path) in line
