@@ -21,6 +21,7 @@ ORDER = (
     "task_chains_oracle",
     "task_chains_skills",
     "high_level",
+    "shipped_high_levels",
     "backward_curriculum",
     "alp_gmm_reach",
     "reset_free",

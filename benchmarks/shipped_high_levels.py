@@ -1,0 +1,115 @@
+"""The shipped high levels (``tasks/policies/``) against the learned-skill chain executor.
+
+Run: ``.venv/bin/python -m benchmarks.shipped_high_levels [--episodes 100] [--tasks kitchen ...]``.
+For each task, the chain executor with the shipped skills (``evaluate --policy skills``) and the
+shipped MaskablePPO high level (``evaluate --policy tasks/policies/<task>-maskable-ppo``) run the
+same held-out episodes (seed stream 0). Each evaluation is the JSON that ``skillchain evaluate
+--json`` writes, kept in ``--cache`` (``runs/eval/<task>_{chain,hl}.json``) and computed here
+when missing. Writes ``benchmarks/results/shipped_high_levels.{json,md}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from benchmarks.common import md_table, write_results
+from skillchain.eval.stats import wilson_interval
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _evaluate(task: str, policy: str, episodes: int, path: Path) -> dict[str, Any]:
+    """``skillchain evaluate tasks/<task>.yaml --policy POLICY --episodes N --json PATH``."""
+    if path.exists():
+        data: dict[str, Any] = json.loads(path.read_text())
+        if data["episodes"] == episodes:
+            return data
+    from skillchain.eval.task_eval import evaluate_policy, evaluate_task
+    from skillchain.graph.spec import load_task_spec
+    from skillchain.seeding import Stream, seeds
+    from skillchain.tasks.executor import ChainExecutor, make_actors
+    from skillchain.tasks.task_policy import load_task_policy
+
+    episode_seeds = seeds(Stream.HELD_OUT, 0, episodes)
+    if policy == "skills":
+        spec = load_task_spec(ROOT / "tasks" / f"{task}.yaml")
+        ex = ChainExecutor(spec, make_actors(spec, "skills"))
+        res = evaluate_task(ex, policy, episode_seeds, progress=True)
+        ex.close()
+    else:
+        res = evaluate_policy(load_task_policy(ROOT / policy), episode_seeds, progress=True)
+    res.write_json(path)
+    return json.loads(path.read_text())
+
+
+def main() -> None:
+    """Evaluates (or reads) both policies per task and writes the comparison."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--tasks", nargs="+", default=["kitchen", "table_assembly"])
+    ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--cache", type=Path, default=ROOT / "runs" / "eval")
+    args = ap.parse_args()
+    results, rows = [], []
+    for task in args.tasks:
+        shipped = f"tasks/policies/{task}-maskable-ppo"
+        chain = _evaluate(task, "skills", args.episodes, args.cache / f"{task}_chain.json")
+        hl = _evaluate(task, shipped, args.episodes, args.cache / f"{task}_hl.json")
+        if chain["seeds"] != hl["seeds"]:
+            raise SystemExit(f"{task}: the two evaluations ran different episodes")
+        done_c = [all(e["done"].values()) for e in chain["per_episode"]]
+        done_h = [all(e["done"].values()) for e in hl["per_episode"]]
+        both = sum(c and h for c, h in zip(done_c, done_h, strict=True))
+        config = json.loads((ROOT / shipped / "config.json").read_text())
+        ratio = hl["chain_success"] / chain["chain_success"] if chain["chain_success"] else float("nan")
+        entry = {
+            "task": task,
+            "episodes": args.episodes,
+            "chain_success": chain["chain_success"],
+            "chain_ci95": wilson_interval(sum(done_c), len(done_c)),
+            "high_level": shipped,
+            "high_level_success": hl["chain_success"],
+            "high_level_ci95": wilson_interval(sum(done_h), len(done_h)),
+            "ratio": ratio,
+            "both_succeeded": both,
+            "only_chain": sum(done_c) - both,
+            "only_high_level": sum(done_h) - both,
+            "training_hours": config.get("hours"),
+            "curriculum": config.get("curriculum"),
+        }
+        results.append(entry)
+        lo_c, hi_c = entry["chain_ci95"]
+        lo_h, hi_h = entry["high_level_ci95"]
+        rows.append(
+            [
+                f"`{task}`",
+                f"{entry['chain_success']:.0%} ({lo_c:.0%}–{hi_c:.0%})",
+                f"{entry['high_level_success']:.0%} ({lo_h:.0%}–{hi_h:.0%})",
+                f"**{ratio:.0%}**",
+                f"{both} / {entry['only_chain']} / {entry['only_high_level']}",
+                f"{config.get('hours')} h"
+                + (f" + `{Path(cur).stem}`" if (cur := config.get("curriculum")) else ""),
+            ]
+        )
+    table = "## Shipped high levels vs the learned-skill chain (same held-out episodes)\n\n" + md_table(
+        [
+            "task",
+            "chain executor (95% CI)",
+            "shipped MaskablePPO (95% CI)",
+            "high level / chain",
+            "both / only chain / only high level",
+            "training",
+        ],
+        rows,
+    )
+    table += (
+        f"\n{args.episodes} held-out episodes per policy (seed stream 0), the same for both; the "
+        "high levels are `tasks/policies/<task>-maskable-ppo` (target: ≥ 95% of the chain's success).\n"
+    )
+    write_results("shipped_high_levels", {"episodes": args.episodes, "results": results}, table)
+
+
+if __name__ == "__main__":
+    main()
