@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from benchmarks.common import md_table, write_results
+from benchmarks.common import RESULTS, md_table, write_results
 from skillchain import checkpoints
 from skillchain.seeding import Stream, seeds
 from skillchain.skills.env import SkillEnv
@@ -74,7 +74,13 @@ def main() -> None:
     ap.add_argument("--timesteps", type=int, default=15_000)
     ap.add_argument("--episodes", type=int, default=40, help="held-out episodes per grid tolerance")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "alp_gmm")
+    ap.add_argument("--table-only", action="store_true", help="rewrite the table from the JSON, run nothing")
     args = ap.parse_args()
+    if args.table_only:
+        data = json.loads((RESULTS / "alp_gmm_reach.json").read_text())
+        demos = data.get("demos", load_skill_spec(ROOT / "skills" / "reach.yaml").train.demos)
+        _write(data["results"], data["timesteps"], data.get("episodes", args.episodes), demos)
+        return
     spec_path = _spec_file(args.out, args.timesteps)
     results: list[dict[str, Any]] = []
     for seed in args.seeds:
@@ -105,31 +111,72 @@ def main() -> None:
                 }
             )
             print(cond, seed, results[-1]["mean_success"], grid, flush=True)
-    rows = [
-        [
-            r["condition"],
-            r["seed"],
-            *(f"{v:.0%}" for v in r["grid_success"].values()),
-            f"{r['mean_success']:.1%}",
-        ]
-        for r in results
-    ]
+    _write(results, args.timesteps, args.episodes, load_skill_spec(spec_path).train.demos)
+
+
+def _mean_training_tolerance(run: Path) -> float | None:
+    """Mean tolerance the teacher gave over the whole run (from its ``curriculum.jsonl``)."""
+    log = run / "curriculum.jsonl"
+    if not log.exists():
+        return None
+    rows = [json.loads(x) for x in log.read_text().splitlines() if x]
+    vals = [r["task_mean/skill.tolerance"] for r in rows if "task_mean/skill.tolerance" in r]
+    return sum(vals) / len(vals) if vals else None
+
+
+def _write(results: list[dict[str, Any]], timesteps: int, episodes: int, demos: int) -> None:
+    for r in results:
+        if r.get("mean_training_tolerance") is None and Path(r["run"]).exists():
+            r["mean_training_tolerance"] = _mean_training_tolerance(Path(r["run"]))
+    rows = []
+    for r in results:
+        tol = r.get("mean_training_tolerance")
+        rows.append(
+            [
+                r["condition"],
+                r["seed"],
+                *(f"{v:.0%}" for v in r["grid_success"].values()),
+                f"{r['mean_success']:.1%}",
+                f"{tol * 1000:.1f} mm" if tol is not None else "—",
+            ]
+        )
+    means = {}
     for cond in ("alp_gmm", "uniform"):
         mine = [r["mean_success"] for r in results if r["condition"] == cond]
+        means[cond] = sum(mine) / len(mine)
         rows.append(
-            [f"**{cond} mean**", f"{len(mine)} seeds", *[""] * len(GRID), f"**{sum(mine) / len(mine):.1%}**"]
+            [f"**{cond} mean**", f"{len(mine)} seeds", *[""] * len(GRID), f"**{means[cond]:.1%}**", ""]
         )
+    by_seed = {(r["condition"], r["seed"]): r["mean_success"] for r in results}
+    paired = [by_seed[("alp_gmm", s)] - by_seed[("uniform", s)] for c, s in by_seed if c == "alp_gmm"]
+    wins = sum(d > 0 for d in paired)
     table = "## ALP-GMM vs uniform sampling of reach's tolerance\n\n" + md_table(
-        ["teacher", "seed", *(f"tol {t * 1000:g} mm" for t in GRID), "mean over grid"], rows
+        [
+            "teacher",
+            "seed",
+            *(f"tol {t * 1000:g} mm" for t in GRID),
+            "mean over grid",
+            "mean training tolerance",
+        ],
+        rows,
     )
-    demos = load_skill_spec(spec_path).train.demos
     table += (
-        f"\n{args.timesteps:,} env steps per run (SAC + {demos} oracle demos); held-out success, "
-        f"{args.episodes} episodes per tolerance. Spec: `curricula/alp_gmm_reach_bench.yaml` "
+        f"\nALP-GMM − uniform, paired by seed: {', '.join(f'{d:+.1%}' for d in paired)} "
+        f"(mean {sum(paired) / len(paired):+.1%}; ALP-GMM higher on {wins} of {len(paired)} seeds).\n"
+        f"\n{timesteps:,} env steps per run (SAC + {demos} oracle demos); held-out success, "
+        f"{episodes} episodes per tolerance. Spec: `curricula/alp_gmm_reach_bench.yaml` "
         "(uniform: the same with `random_fraction: 1.0`).\n"
     )
     write_results(
-        "alp_gmm_reach", {"grid": list(GRID), "timesteps": args.timesteps, "results": results}, table
+        "alp_gmm_reach",
+        {
+            "grid": list(GRID),
+            "timesteps": timesteps,
+            "episodes": episodes,
+            "demos": demos,
+            "results": results,
+        },
+        table,
     )
 
 
