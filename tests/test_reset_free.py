@@ -68,7 +68,7 @@ def test_run_checkpoints_and_resumes_where_it_stopped(tmp_path: Path) -> None:
     skill = load_skill_spec(ROOT / "skills" / "open.yaml")
     run = tmp_path / "rf"
     quick = {"eval_every": 1000, "eval_episodes": 1, "progress": False}
-    first = train_reset_free(skill, _tiny_spec(), run, steps=70, demos=0, checkpoint_every=30, **quick)
+    first = train_reset_free(skill, _tiny_spec(), run, steps=70, demos=1, checkpoint_every=30, **quick)
     assert first.env_steps == 70
     saved = checkpoints.candidates(run / "checkpoints")
     assert saved[0].step == 70 and saved[0].state["counters"]["env_steps"] == 70
@@ -86,3 +86,5 @@ def test_run_checkpoints_and_resumes_where_it_stopped(tmp_path: Path) -> None:
     final = json.loads((run / "final.json").read_text())
     assert final["env_steps"] == 110 and final["mode"] == "reset_free"
     assert (run / "forward.zip").exists() and (run / "reset.zip").exists()
+    newest = checkpoints.candidates(run / "checkpoints")[0].path
+    assert (newest / "forward_demo_buffer.pkl").exists()  # DemoSAC's demonstrations travel too

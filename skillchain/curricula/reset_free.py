@@ -118,8 +118,10 @@ class ResetFreeTrainer:
         mode: ``reset_free`` or ``episodic`` (the baseline).
         seed: Seed of the scene, the policies and the exploration.
         learning_starts: Steps of each policy before its first update.
-        demos: Noisy oracle episodes of the forward skill put in its replay buffer first (the
-            same in both modes; not counted in the step budget).
+        demos: Noisy oracle episodes of the forward skill put in its replay buffer (and DemoSAC's
+            demo buffer) first, followed by the spec's ``train.bc_steps`` of behaviour cloning:
+            the forward policy starts as ``train-skill`` starts it (the same in both modes; not
+            counted in the step budget). The reset policy is plain SAC from scratch.
     """
 
     def __init__(
@@ -134,6 +136,13 @@ class ResetFreeTrainer:
         from stable_baselines3 import SAC
         from stable_baselines3.common.logger import configure
 
+        from skillchain.seeding import Stream, generator
+        from skillchain.skills.demo_sac import DemoSAC
+        from skillchain.skills.demos import add_demonstrations
+        from skillchain.skills.env import SkillEnv
+        from skillchain.skills.pretrain import pretrain_from_demos
+        from skillchain.skills.train import make_model
+
         self.skill_spec, self.spec, self.mode = skill_spec, spec, mode
         self.cls = SKILLS.get(skill_spec.skill)
         self.params = skill_spec.parsed_params()
@@ -146,27 +155,32 @@ class ResetFreeTrainer:
         state = self._hard_reset(count=False)
         self.forward = self._bind(state)
         feat = len(state_features(state))
-        sac: dict[str, Any] = {
-            "learning_starts": 0,
-            "gamma": 0.95,
-            "seed": seed,
-            "device": "cpu",
-            "verbose": 0,
-        }
-        self.fwd_model = SAC("MlpPolicy", _Spaces(self.cls.obs_dim, self.cls.action_dim), **sac)
-        self.rst_model = SAC("MlpPolicy", _Spaces(self.cls.obs_dim + feat, self.cls.action_dim), **sac)
+        t = skill_spec.train
+        # The forward policy learns as train-skill would teach it (the spec's SAC settings, and
+        # DemoSAC's behaviour-cloning term with train.bc_weight); both modes share it.
+        seeded = skill_spec.model_copy(update={"train": t.model_copy(update={"seed": seed, "her": None})})
+        self.fwd_model = make_model(seeded, _Spaces(self.cls.obs_dim, self.cls.action_dim))
+        self.rst_model: Any = SAC(
+            "MlpPolicy",
+            _Spaces(self.cls.obs_dim + feat, self.cls.action_dim),
+            learning_starts=0,
+            gamma=t.sac.gamma,
+            ent_coef=t.sac.ent_coef,
+            policy_kwargs={"net_arch": list(t.sac.net_arch)},
+            seed=seed,
+            device="cpu",
+            verbose=0,
+        )
         for m in (self.fwd_model, self.rst_model):
             m.set_logger(configure(None, []))
         if demos:
-            from skillchain.seeding import Stream, generator
-            from skillchain.skills.demos import add_demonstrations
-            from skillchain.skills.env import SkillEnv
-
-            demo_env = SkillEnv(skill_spec)
-            add_demonstrations(
-                demo_env, [self.fwd_model.replay_buffer], demos, 0.2, generator(Stream.DEMOS, seed)
-            )
+            buffers = [self.fwd_model.replay_buffer]
+            if isinstance(self.fwd_model, DemoSAC):
+                buffers.append(self.fwd_model.make_demo_buffer(max(1, demos * skill_spec.max_steps)))
+            demo_env = SkillEnv(seeded)
+            add_demonstrations(demo_env, buffers, demos, t.demo_noise, generator(Stream.DEMOS, seed))
             demo_env.close()
+            pretrain_from_demos(self.fwd_model, t.bc_steps, t.sac.batch_size)
 
     # -- pieces ----------------------------------------------------------------------------
 
@@ -312,12 +326,15 @@ class ResetFreeTrainer:
         """Writes both policies, their replay buffers, the scene's physics and torch's
         generator into ``folder`` (the rest is :meth:`state_dict`)."""
         import torch as th
+        from stable_baselines3.common.save_util import save_to_pkl
 
         from skillchain.skills.bank import StartBank
 
         for name, model in (("forward", self.fwd_model), ("reset", self.rst_model)):
             model.save(folder / f"{name}.zip")
             model.save_replay_buffer(folder / f"{name}_buffer.pkl")
+            if getattr(model, "demo_buffer", None) is not None:
+                save_to_pkl(folder / f"{name}_demo_buffer.pkl", model.demo_buffer)
         scene = StartBank((self.scene.snapshot(),), self.skill_spec.scene_hash(), "reset_free")
         scene.save(folder / "scene.npz")
         np.save(folder / "torch_rng.npy", th.get_rng_state().numpy())
@@ -341,8 +358,8 @@ class ResetFreeTrainer:
             CheckpointError: If the checkpoint is of the other mode or its files are damaged.
         """
         import torch as th
-        from stable_baselines3 import SAC
         from stable_baselines3.common.logger import configure
+        from stable_baselines3.common.save_util import load_from_pkl
 
         from skillchain.errors import CheckpointError
         from skillchain.skills.bank import StartBank
@@ -351,8 +368,10 @@ class ResetFreeTrainer:
             raise CheckpointError(f"{folder}: a {state['mode']} checkpoint, not {self.mode}")
         models = []
         for name, like in (("forward", self.fwd_model), ("reset", self.rst_model)):
-            model = SAC.load(folder / f"{name}.zip", env=like.get_env(), device="cpu")
+            model = type(like).load(folder / f"{name}.zip", env=like.get_env(), device="cpu")
             model.load_replay_buffer(folder / f"{name}_buffer.pkl")
+            if (folder / f"{name}_demo_buffer.pkl").exists():
+                model.demo_buffer = load_from_pkl(folder / f"{name}_demo_buffer.pkl")
             model.set_logger(configure(None, []))
             models.append(model)
         self.fwd_model, self.rst_model = models

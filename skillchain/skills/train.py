@@ -65,7 +65,9 @@ def _resolve(spec: SkillSpec, timesteps: int | None, seed: int | None, demos: in
     return spec.model_copy(update={"train": train})
 
 
-def _make_model(spec: SkillSpec, env: Any, run_dir: Path) -> Any:
+def make_model(spec: SkillSpec, env: Any, tensorboard: Path | None = None) -> Any:
+    """The SAC (DemoSAC with ``train.bc_weight``, HER with ``train.her``) that ``spec.train``
+    describes, on ``env``'s spaces, seeded with ``train.seed``; logs to ``tensorboard``."""
     from stable_baselines3 import SAC, HerReplayBuffer
 
     t = spec.train
@@ -92,7 +94,7 @@ def _make_model(spec: SkillSpec, env: Any, run_dir: Path) -> Any:
         gradient_steps=t.sac.gradient_steps,
         ent_coef=t.sac.ent_coef,
         policy_kwargs={"net_arch": list(t.sac.net_arch)},
-        tensorboard_log=str(run_dir / "tb"),
+        tensorboard_log=str(tensorboard) if tensorboard is not None else None,
         seed=t.seed,
         device="cpu",
         verbose=0,
@@ -291,7 +293,7 @@ def train_skill(
         checkpoints.truncate_log(run_dir / "eval.jsonl", ckpt.step)
         print(f"resuming {run_dir} from step {ckpt.step} of {t.timesteps}", file=sys.stderr)
     else:
-        model = _make_model(spec, train_env, run_dir)
+        model = make_model(spec, train_env, run_dir / "tb")
         clock = WallClock()
         buffers = [model.replay_buffer]
         if isinstance(model, DemoSAC):
