@@ -49,6 +49,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("runs", type=Path, nargs="+", help="finished train-task runs (final.json)")
     ap.add_argument("--curves", type=Path, nargs="*", default=[], help="more runs to plot (unfinished too)")
+    ap.add_argument(
+        "--keep",
+        action="store_true",
+        help="add to the rows of high_level.json (whose run folders may be gone) instead of replacing "
+        "them; the plot is left as it is",
+    )
     args = ap.parse_args()
     series = []
     for run in [*args.runs, *args.curves]:
@@ -56,8 +62,16 @@ def main() -> None:
         rows = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines() if ln]
         cur = f" + {Path(config.curriculum).stem}" if config.curriculum else ""
         series.append((f"{Path(config.task).stem} {config.algo}{cur}", rows, None))
-    plot_task_curves(series, "trained high levels", RESULTS / "high_level.png")
+    if not args.keep:
+        plot_task_curves(series, "trained high levels", RESULTS / "high_level.png")
     results = []
+    if args.keep and (RESULTS / "high_level.json").exists():
+        given = {str(r) for r in args.runs}
+        results = [
+            r
+            for r in json.loads((RESULTS / "high_level.json").read_text())["results"]
+            if r["run"] not in given
+        ]
     for run in args.runs:
         config = TaskRunConfig.read(run)
         final = json.loads((run / "final.json").read_text())
@@ -120,7 +134,10 @@ def main() -> None:
         rows,
     )
     table += (
-        "\nHeld-out seed stream, seed 0; the chain executor runs the first available subtask. "
+        "\nHeld-out seed stream, seed 0, each run's own final evaluation (20–50 episodes); the chain "
+        "executor runs the first available subtask on the same seeds; flat SAC gets the high "
+        "level's low-level step budget. The shipped high levels on 100 episodes: "
+        "[shipped_high_levels.md](shipped_high_levels.md). "
         "Validation curves: [high_level.png](high_level.png).\n"
     )
     write_results("high_level", {"results": results}, table)

@@ -45,6 +45,22 @@ def _evaluate(task: str, policy: str, episodes: int, path: Path) -> dict[str, An
     return json.loads(path.read_text())
 
 
+def _training(run: str) -> dict[str, Any] | None:
+    """The shipped run's training budget, as ``benchmarks.high_level`` recorded it."""
+    path = ROOT / "benchmarks" / "results" / "high_level.json"
+    rows = json.loads(path.read_text())["results"] if path.exists() else []
+    for r in rows:
+        if r["run"] == run:
+            return {k: r[k] for k in ("steps", "low_level_steps", "wall_time_s")}
+    return None
+
+
+def _training_text(t: dict[str, Any] | None) -> str:
+    if t is None:
+        return "—"
+    return f"{t['wall_time_s'] / 60:.0f} min, {t['steps']:,} decisions ({t['low_level_steps']:,} ctrl steps)"
+
+
 def main() -> None:
     """Evaluates (or reads) both policies per task and writes the comparison."""
     ap = argparse.ArgumentParser(description=__doc__)
@@ -63,6 +79,7 @@ def main() -> None:
         done_h = [all(e["done"].values()) for e in hl["per_episode"]]
         both = sum(c and h for c, h in zip(done_c, done_h, strict=True))
         config = json.loads((ROOT / shipped / "config.json").read_text())
+        trained = _training(json.loads((ROOT / shipped / "final.json").read_text())["policy"])
         ratio = hl["chain_success"] / chain["chain_success"] if chain["chain_success"] else float("nan")
         entry = {
             "task": task,
@@ -76,8 +93,8 @@ def main() -> None:
             "both_succeeded": both,
             "only_chain": sum(done_c) - both,
             "only_high_level": sum(done_h) - both,
-            "training_hours": config.get("hours"),
             "curriculum": config.get("curriculum"),
+            "training": trained,
         }
         results.append(entry)
         lo_c, hi_c = entry["chain_ci95"]
@@ -89,8 +106,8 @@ def main() -> None:
                 f"{entry['high_level_success']:.0%} ({lo_h:.0%}–{hi_h:.0%})",
                 f"**{ratio:.0%}**",
                 f"{both} / {entry['only_chain']} / {entry['only_high_level']}",
-                f"{config.get('hours')} h"
-                + (f" + `{Path(cur).stem}`" if (cur := config.get("curriculum")) else ""),
+                _training_text(trained)
+                + (f"; `{Path(cur).stem}`" if (cur := config.get("curriculum")) else ""),
             ]
         )
     table = "## Shipped high levels vs the learned-skill chain (same held-out episodes)\n\n" + md_table(
