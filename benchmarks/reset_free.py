@@ -57,7 +57,9 @@ def main() -> None:
                     progress=False,
                 )
             curve = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines() if x]
-            results.append({"mode": mode, "seed": seed, "curve": curve, "run": str(run)})
+            # Runs made before q_min was discounted (final.json without it) used the undiscounted one.
+            q_min = json.loads((run / "final.json").read_text()).get("q_min", spec.q_min)
+            results.append({"mode": mode, "seed": seed, "curve": curve, "run": str(run), "q_min": q_min})
             last = curve[-1]
             print(mode, seed, last["success_rate"], last["hard_resets"], flush=True)
     rows = []
@@ -70,7 +72,7 @@ def main() -> None:
                     r["seed"],
                     f"{last['success_rate']:.0%}",
                     last["hard_resets"],
-                    last["aborts"],
+                    f"{last['aborts']} (q_min {r['q_min']:.1f})" if mode == "reset_free" else "—",
                     last["forward_episodes"],
                     last["env_steps"],
                 ]
@@ -108,6 +110,11 @@ def main() -> None:
         f"than episodic training for **{share:.0%} of its deployed success** (target: ≥ 10× fewer "
         "for ≥ 80%).\n"
     )
+    if all(r["curve"][-1]["aborts"] == 0 for r in results if r["mode"] == "reset_free"):
+        table += (
+            "\nLeave No Trace's early abort never fired: every reset-free run's threshold was below "
+            "the lowest Q its reset critic reported.\n"
+        )
     table += (
         f"\n{args.steps:,} env steps per run (forward + reset), {args.demos} oracle demos of the "
         f"forward skill; deployed success on {args.eval_episodes} validation episodes. "

@@ -2,7 +2,8 @@
 # back): the forward policy pulls for up to 100 steps or until the drawer is open, then the
 # reset policy has 100 steps to return to a state near one the scene started in; only a failed
 # reset is a hard reset (an intervention). Leave No Trace aborts a forward action whose reset
-# value is below q_min = -(1 - 0.3) * 100.
+# value is below q_min = -(1 - 0.3) * sum(0.95^t, t < 100) = -13.9 (the reset critic discounts
+# with open's gamma 0.95; Leave No Trace's undiscounted form is -(1 - 0.3) * 100).
 type: reset_free
 description: open the drawer / close it again, without resets
 forward_skill: open

@@ -88,3 +88,10 @@ def test_run_checkpoints_and_resumes_where_it_stopped(tmp_path: Path) -> None:
     assert (run / "forward.zip").exists() and (run / "reset.zip").exists()
     newest = checkpoints.candidates(run / "checkpoints")[0].path
     assert (newest / "forward_demo_buffer.pkl").exists()  # DemoSAC's demonstrations travel too
+
+
+def test_q_min_scales_with_the_reset_critics_discount() -> None:
+    spec = _tiny_spec().model_copy(update={"reset_horizon": 100})
+    assert spec.q_min_for(1.0) == pytest.approx(spec.q_min)
+    assert spec.q_min_for(0.95) == pytest.approx(-0.7 * (1 - 0.95**100) / 0.05)  # -13.9
+    assert spec.q_min_for(0.95) > -0.7 / (1 - 0.95)  # within the reach of a Q bounded by -1/(1 - gamma)

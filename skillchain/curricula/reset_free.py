@@ -173,6 +173,7 @@ class ResetFreeTrainer:
         )
         for m in (self.fwd_model, self.rst_model):
             m.set_logger(configure(None, []))
+        self.q_min = spec.q_min_for(t.sac.gamma)  # the reset critic's Q is discounted
         if demos:
             buffers = [self.fwd_model.replay_buffer]
             if isinstance(self.fwd_model, DemoSAC):
@@ -242,7 +243,7 @@ class ResetFreeTrainer:
         while steps < limit:
             obs = skill.observe(state)
             action = self._act(self.fwd_model, obs)
-            if self._reset_critic_ready() and lnt_abort(self.reset_q(state, action), self.spec.q_min):
+            if self._reset_critic_ready() and lnt_abort(self.reset_q(state, action), self.q_min):
                 self.counters.aborts += 1
                 break  # no `done`: the episode was cut short, not ended
             state = self.scene.step(skill.to_controller(action.astype(np.float64)))

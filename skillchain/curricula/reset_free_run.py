@@ -116,6 +116,7 @@ def train_reset_free(
         "mode": mode,
         "seed": seed,
         "success_rate": counters.curve[-1]["success_rate"],
+        "q_min": trainer.q_min,
     }
     (run_dir / FINAL_FILE).write_text(json.dumps(final, indent=2) + "\n")
     return counters

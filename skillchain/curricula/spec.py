@@ -351,8 +351,18 @@ class ResetFreeSpec(FrozenModel):
 
     @property
     def q_min(self) -> float:
-        """The abort threshold on the reset policy's Q value."""
-        return -(1.0 - self.q_min_fraction) * self.reset_horizon
+        """The abort threshold on the reset policy's undiscounted Q value (Leave No Trace's
+        ``-(1 - fraction) * T``)."""
+        return self.q_min_for(1.0)
+
+    def q_min_for(self, gamma: float) -> float:
+        """The abort threshold for a reset critic discounting with ``gamma``: the same fraction
+        of the worst return it can report, ``-sum(gamma^t, t < T)`` (with gamma 0.95 and T = 100
+        that is -19.9, so the undiscounted -70 would never fire)."""
+        worst = (
+            float(self.reset_horizon) if gamma >= 1.0 else (1.0 - gamma**self.reset_horizon) / (1.0 - gamma)
+        )
+        return -(1.0 - self.q_min_fraction) * worst
 
 
 CurriculumSpec = Annotated[AlpGmmSpec | BackwardSpec | ResetFreeSpec, Field(discriminator="type")]
