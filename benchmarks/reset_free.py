@@ -112,8 +112,8 @@ def main() -> None:
     )
     if all(r["curve"][-1]["aborts"] == 0 for r in results if r["mode"] == "reset_free"):
         table += (
-            "\nLeave No Trace's early abort never fired: every reset-free run's threshold was below "
-            "the lowest Q its reset critic reported.\n"
+            "\nLeave No Trace's early abort never fired in these runs (0 aborts at the q_min shown; "
+            "a critic discounting with gamma reports no Q below -1/(1 - gamma)).\n"
         )
     table += (
         f"\n{args.steps:,} env steps per run (forward + reset), {args.demos} oracle demos of the "
