@@ -377,16 +377,6 @@ def train_task_cmd(
     )
 
 
-@app.command("ship-skill")
-def ship_skill_cmd(
-    run_dir: Annotated[Path, typer.Argument(help="A finished train-skill run folder.")],
-) -> None:
-    """Install a finished train-skill run's policy and card into skills/library/<skill>/."""
-    from skillchain.skills.library import read_card, ship
-
-    out.print(f"shipped {run_dir} to {ship(run_dir, read_card(run_dir).skill)}")
-
-
 @app.command("ship-task")
 def ship_task_cmd(
     run_dir: Annotated[Path, typer.Argument(help="A finished train-task run folder.")],

@@ -77,6 +77,6 @@ def test_reset_free_curriculum_for_another_skill_is_refused() -> None:
     assert res.returncode == 2 and "forward_skill is 'open', not 'reach'" in line
 
 
-def test_ship_skill_refuses_an_unfinished_run(tmp_path: Path) -> None:
-    line = _one_line_error(_run("ship-skill", str(tmp_path)))
+def test_skills_ship_refuses_an_unfinished_run(tmp_path: Path) -> None:
+    line = _one_line_error(_run("skills", "ship", str(tmp_path)))
     assert "no card" in line and str(tmp_path) in line
