@@ -32,6 +32,8 @@ def main() -> None:
     ap.add_argument("--eval-every", type=int, default=2_500)
     ap.add_argument("--eval-episodes", type=int, default=10)
     ap.add_argument("--demos", type=int, default=30)
+    modes = ["reset_free", "episodic"]
+    ap.add_argument("--modes", nargs="+", default=modes, choices=modes, help="run only these")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "reset_free")
     args = ap.parse_args()
     spec = load_curriculum_spec(ROOT / "curricula" / "reset_free_open.yaml")
@@ -40,7 +42,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     results: list[dict[str, Any]] = []
     for seed in args.seeds:
-        for mode in ("reset_free", "episodic"):
+        for mode in args.modes:
             run = args.out / f"{mode}-s{seed}"
             if not (run / "final.json").exists():
                 train_reset_free(
