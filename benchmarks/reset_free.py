@@ -35,6 +35,7 @@ def main() -> None:
     modes = ["reset_free", "episodic"]
     ap.add_argument("--modes", nargs="+", default=modes, choices=modes, help="run only these")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "reset_free")
+    ap.add_argument("--note", default="", help="a caveat about these runs, printed under the table")
     args = ap.parse_args()
     spec = load_curriculum_spec(ROOT / "curricula" / "reset_free_open.yaml")
     assert isinstance(spec, ResetFreeSpec)
@@ -122,9 +123,12 @@ def main() -> None:
         f"forward skill; deployed success on {args.eval_episodes} validation episodes. "
         "Spec: `curricula/reset_free_open.yaml`.\n"
     )
+    if args.note:
+        table += f"\nNote: {args.note}\n"
     _plot(results, RESULTS / "reset_free.png")
     summary = {"hard_resets_ratio": fewer, "success_share": share}
-    write_results("reset_free", {"steps": args.steps, "summary": summary, "results": results}, table)
+    data = {"steps": args.steps, "summary": summary, "note": args.note, "results": results}
+    write_results("reset_free", data, table)
 
 
 def _plot(results: list[dict[str, Any]], path: Path) -> None:
