@@ -65,10 +65,16 @@ def main() -> None:
             results.append({"mode": mode, "seed": seed, "curve": curve, "run": str(run), "q_min": q_min})
             last = curve[-1]
             print(mode, seed, last["success_rate"], last["hard_resets"], flush=True)
+    means = {}  # mode -> (mean deployed success, mean hard resets) over the seeds
     rows = []
     for mode in ("reset_free", "episodic"):
-        mine = [r["curve"][-1] for r in results if r["mode"] == mode]
-        for r, last in zip([r for r in results if r["mode"] == mode], mine, strict=True):
+        mine = [r for r in results if r["mode"] == mode]
+        lasts = [r["curve"][-1] for r in mine]
+        means[mode] = (
+            sum(m["success_rate"] for m in lasts) / len(lasts),
+            sum(m["hard_resets"] for m in lasts) / len(lasts),
+        )
+        for r, last in zip(mine, lasts, strict=True):
             rows.append(
                 [
                     mode,
@@ -81,27 +87,12 @@ def main() -> None:
                 ]
             )
         rows.append(
-            [
-                f"**{mode} mean**",
-                "",
-                f"**{sum(m['success_rate'] for m in mine) / len(mine):.0%}**",
-                f"**{sum(m['hard_resets'] for m in mine) / len(mine):.0f}**",
-                "",
-                "",
-                "",
-            ]
+            [f"**{mode} mean**", "", f"**{means[mode][0]:.0%}**", f"**{means[mode][1]:.0f}**", "", "", ""]
         )
     table = "## Reset-free vs episodic training of `open`\n\n" + md_table(
         ["mode", "seed", "deployed success", "hard resets", "LNT aborts", "forward episodes", "env steps"],
         rows,
     )
-    means = {
-        m: [
-            sum(r["curve"][-1][k] for r in results if r["mode"] == m) / len(args.seeds)
-            for k in ("success_rate", "hard_resets")
-        ]
-        for m in ("reset_free", "episodic")
-    }
     (rf_success, rf_resets), (ep_success, ep_resets) = means["reset_free"], means["episodic"]
     fewer = ep_resets / rf_resets if rf_resets else float("inf")
     share = rf_success / ep_success if ep_success else float("nan")

@@ -27,20 +27,10 @@ def _evaluate(task: str, policy: str, episodes: int, path: Path) -> dict[str, An
         data: dict[str, Any] = json.loads(path.read_text())
         if data["episodes"] == episodes:
             return data
-    from skillchain.eval.task_eval import evaluate_policy, evaluate_task
-    from skillchain.graph.spec import load_task_spec
+    from skillchain.eval.task_eval import evaluate_named
     from skillchain.seeding import Stream, seeds
-    from skillchain.tasks.executor import ChainExecutor, make_actors
-    from skillchain.tasks.task_policy import load_task_policy
 
-    episode_seeds = seeds(Stream.HELD_OUT, 0, episodes)
-    if policy == "skills":
-        spec = load_task_spec(ROOT / "tasks" / f"{task}.yaml")
-        ex = ChainExecutor(spec, make_actors(spec, "skills"))
-        res = evaluate_task(ex, policy, episode_seeds, progress=True)
-        ex.close()
-    else:
-        res = evaluate_policy(load_task_policy(ROOT / policy), episode_seeds, progress=True)
+    res = evaluate_named(ROOT / "tasks" / f"{task}.yaml", policy, seeds(Stream.HELD_OUT, 0, episodes))
     res.write_json(path)
     return json.loads(path.read_text())
 
@@ -72,7 +62,7 @@ def main() -> None:
     for task in args.tasks:
         shipped = f"tasks/policies/{task}-maskable-ppo"
         chain = _evaluate(task, "skills", args.episodes, args.cache / f"{task}_chain.json")
-        hl = _evaluate(task, shipped, args.episodes, args.cache / f"{task}_hl.json")
+        hl = _evaluate(task, str(ROOT / shipped), args.episodes, args.cache / f"{task}_hl.json")
         if chain["seeds"] != hl["seeds"]:
             raise SystemExit(f"{task}: the two evaluations ran different episodes")
         done_c = [all(e["done"].values()) for e in chain["per_episode"]]

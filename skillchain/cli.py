@@ -56,22 +56,22 @@ def train_skill_cmd(
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train one skill with SAC (oracle demos, checkpoints, evaluation, card)."""
+    from skillchain.curricula.reset_free_run import is_reset_free_run, train_reset_free
     from skillchain.skills.library import ship as ship_run
     from skillchain.skills.spec import resolve_skill_spec
     from skillchain.skills.train import train_skill
 
     spec, path = resolve_skill_spec(skill)
-    if _reset_free_run(spec, curriculum, run_dir, resume):
-        from skillchain.curricula.reset_free_run import train_reset_free
-
+    reset_free = _reset_free_curriculum(spec, curriculum)
+    if reset_free is not None or (resume and run_dir is not None and is_reset_free_run(run_dir)):
         rf_dir = run_dir or repo_path(f"runs/skills/{spec.skill}-reset-free-s{seed or 0}")
         counters = train_reset_free(
             spec,
-            None if resume else _reset_free_spec(curriculum),
+            None if resume else reset_free,
             rf_dir,
             steps=timesteps or spec.train.timesteps,
             seed=seed if seed is not None else spec.train.seed,
-            demos=demos if demos is not None else 30,
+            demos=demos if demos is not None else spec.train.demos,
             resume=resume,
             progress=progress,
         )
@@ -100,26 +100,22 @@ def train_skill_cmd(
         out.print(f"shipped to {ship_run(res.run_dir, spec.skill)}")
 
 
-def _reset_free_run(spec: Any, curriculum: Path | None, run_dir: Path | None, resume: bool) -> bool:
-    """Whether train-skill runs the reset-free pair: a reset_free curriculum, or a resume of
-    a run folder that holds one."""
-    if curriculum is not None:
-        from skillchain.curricula.spec import ResetFreeSpec, load_curriculum_spec
+def _reset_free_curriculum(spec: Any, curriculum: Path | None) -> Any:
+    """The ``reset_free`` curriculum spec at ``curriculum`` (None for another kind or none).
 
-        cur = load_curriculum_spec(curriculum)
-        if isinstance(cur, ResetFreeSpec) and cur.forward_skill != spec.skill:
-            raise SpecError(f"{curriculum}: its forward_skill is {cur.forward_skill!r}, not {spec.skill!r}")
-        return isinstance(cur, ResetFreeSpec)
-    from skillchain.curricula.reset_free_run import is_reset_free_run
+    Raises:
+        SpecError: If its forward skill is not the skill being trained.
+    """
+    if curriculum is None:
+        return None
+    from skillchain.curricula.spec import ResetFreeSpec, load_curriculum_spec
 
-    return resume and run_dir is not None and is_reset_free_run(run_dir)
-
-
-def _reset_free_spec(curriculum: Path | None) -> Any:
-    from skillchain.curricula.spec import load_curriculum_spec
-
-    assert curriculum is not None
-    return load_curriculum_spec(curriculum)
+    cur = load_curriculum_spec(curriculum)
+    if not isinstance(cur, ResetFreeSpec):
+        return None
+    if cur.forward_skill != spec.skill:
+        raise SpecError(f"{curriculum}: its forward_skill is {cur.forward_skill!r}, not {spec.skill!r}")
+    return cur
 
 
 @app.command("eval-skill")
@@ -233,34 +229,11 @@ def evaluate_cmd(
 
     Columns: reached, succeeded, success when reached, cumulative; then the full task's success.
     """
-    from skillchain.eval.task_eval import evaluate_policy, evaluate_task, plot_subtasks, subtask_table
-    from skillchain.graph.spec import load_task_spec
+    from skillchain.eval.task_eval import evaluate_named, plot_subtasks, subtask_table
     from skillchain.seeding import Stream, seeds
-    from skillchain.tasks.executor import ChainExecutor, make_actors
 
-    spec = load_task_spec(task)
-    episode_seeds = seeds(Stream.HELD_OUT, seed, episodes)
-    if policy in ("oracle", "skills"):
-        actors = make_actors(spec, policy)  # type: ignore[arg-type]
-        executor = ChainExecutor(spec, actors)
-        camera = ChainExecutor(spec, actors, render=True) if video is not None else None
-        res = evaluate_task(executor, policy, episode_seeds, camera=camera, video=video, progress=progress)
-        for ex in (executor, camera):
-            if ex is not None:
-                ex.close()
-    else:
-        from skillchain.tasks.task_policy import load_task_policy
-
-        path = Path(policy)
-        if not path.exists():
-            raise SpecError(
-                f"--policy {policy!r}: not 'oracle', 'skills' or an existing train-task run / model.zip"
-            )
-        trained = load_task_policy(path)
-        if repo_path(trained.config.task).resolve() != task.resolve():
-            raise SpecError(f"{policy} was trained on {trained.config.task}, not {task}")
-        res = evaluate_policy(trained, episode_seeds, video=video, progress=progress)
-    table = Table(title=f"{spec.name} — {res.policy} ({res.episodes} episodes, seed {seed})")
+    res = evaluate_named(task, policy, seeds(Stream.HELD_OUT, seed, episodes), video=video, progress=progress)
+    table = Table(title=f"{res.task} — {res.policy} ({res.episodes} episodes, seed {seed})")
     for col in ("subtask", "reached", "succeeded", "success when reached", "cumulative"):
         table.add_column(col, justify="left" if col == "subtask" else "right")
     for r in res.subtasks:
@@ -283,7 +256,7 @@ def evaluate_cmd(
     if markdown is not None:
         markdown.parent.mkdir(parents=True, exist_ok=True)
         markdown.write_text(
-            f"## {spec.name} — {res.policy} ({res.episodes} episodes)\n\n" + subtask_table(res)
+            f"## {res.task} — {res.policy} ({res.episodes} episodes)\n\n" + subtask_table(res)
         )
     if plot is not None:
         plot_subtasks([res], plot)

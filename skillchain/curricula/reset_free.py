@@ -136,12 +136,8 @@ class ResetFreeTrainer:
         from stable_baselines3 import SAC
         from stable_baselines3.common.logger import configure
 
-        from skillchain.seeding import Stream, generator
-        from skillchain.skills.demo_sac import DemoSAC
-        from skillchain.skills.demos import add_demonstrations
         from skillchain.skills.env import SkillEnv
-        from skillchain.skills.pretrain import pretrain_from_demos
-        from skillchain.skills.train import make_model
+        from skillchain.skills.train import make_model, warm_start
 
         self.skill_spec, self.spec, self.mode = skill_spec, spec, mode
         self.cls = SKILLS.get(skill_spec.skill)
@@ -158,7 +154,8 @@ class ResetFreeTrainer:
         t = skill_spec.train
         # The forward policy learns as train-skill would teach it (the spec's SAC settings, and
         # DemoSAC's behaviour-cloning term with train.bc_weight); both modes share it.
-        seeded = skill_spec.model_copy(update={"train": t.model_copy(update={"seed": seed, "her": None})})
+        train = t.model_copy(update={"seed": seed, "her": None, "demos": demos})
+        seeded = skill_spec.model_copy(update={"train": train})
         self.fwd_model = make_model(seeded, _Spaces(self.cls.obs_dim, self.cls.action_dim))
         self.rst_model: Any = SAC(
             "MlpPolicy",
@@ -175,13 +172,9 @@ class ResetFreeTrainer:
             m.set_logger(configure(None, []))
         self.q_min = spec.q_min_for(t.sac.gamma)  # the reset critic's Q is discounted
         if demos:
-            buffers = [self.fwd_model.replay_buffer]
-            if isinstance(self.fwd_model, DemoSAC):
-                buffers.append(self.fwd_model.make_demo_buffer(max(1, demos * skill_spec.max_steps)))
             demo_env = SkillEnv(seeded)
-            add_demonstrations(demo_env, buffers, demos, t.demo_noise, generator(Stream.DEMOS, seed))
+            warm_start(self.fwd_model, seeded, demo_env)
             demo_env.close()
-            pretrain_from_demos(self.fwd_model, t.bc_steps, t.sac.batch_size)
 
     # -- pieces ----------------------------------------------------------------------------
 

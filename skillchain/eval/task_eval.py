@@ -211,6 +211,50 @@ def evaluate_policy(
     return result
 
 
+def evaluate_named(
+    task: Path,
+    policy: str,
+    seeds: Sequence[int],
+    *,
+    video: Path | None = None,
+    progress: bool = True,
+) -> TaskEvalResult:
+    """``skillchain evaluate``'s policies by name: ``oracle`` or ``skills`` (the chain executor
+    with the oracles or the shipped library) or a trained high level (a ``train-task`` run
+    folder, a shipped ``tasks/policies/...`` folder or a model.zip).
+
+    Raises:
+        SpecError: The task file is invalid, ``policy`` is none of these, or it was trained on
+            another task.
+    """
+    from skillchain.errors import SpecError
+    from skillchain.graph.spec import load_task_spec
+    from skillchain.paths import repo_path
+    from skillchain.tasks.executor import make_actors
+    from skillchain.tasks.task_policy import load_task_policy
+
+    spec = load_task_spec(task)  # a bad task file fails here, whichever the policy
+    if policy in ("oracle", "skills"):
+        actors = make_actors(spec, policy)  # type: ignore[arg-type]
+        executor = ChainExecutor(spec, actors)
+        camera = ChainExecutor(spec, actors, render=True) if video is not None else None
+        try:
+            return evaluate_task(executor, policy, seeds, camera=camera, video=video, progress=progress)
+        finally:
+            for ex in (executor, camera):
+                if ex is not None:
+                    ex.close()
+    path = Path(policy)
+    if not path.exists():
+        raise SpecError(
+            f"--policy {policy!r}: not 'oracle', 'skills' or an existing train-task run / model.zip"
+        )
+    trained = load_task_policy(path)
+    if repo_path(trained.config.task).resolve() != Path(task).resolve():
+        raise SpecError(f"{policy} was trained on {trained.config.task}, not {task}")
+    return evaluate_policy(trained, seeds, video=video, progress=progress)
+
+
 def _filmed_episode(policy: TaskPolicy, seed: int, video: Path) -> TaskEpisode:
     """One episode in a separate rendering env, written to ``video``."""
     from skillchain.skills.evaluate import write_video

@@ -102,6 +102,21 @@ def make_model(spec: SkillSpec, env: Any, tensorboard: Path | None = None) -> An
     )
 
 
+def warm_start(model: Any, spec: SkillSpec, env: SkillEnv) -> dict[str, float]:
+    """Puts ``train.demos`` noisy oracle episodes, run in ``env``, into the model's replay
+    buffer (and DemoSAC's demo buffer), then runs ``train.bc_steps`` of BC + TD pretraining.
+
+    Returns:
+        The demonstrations' and the pretraining's statistics.
+    """
+    t = spec.train
+    buffers = [model.replay_buffer]
+    if isinstance(model, DemoSAC):
+        buffers.append(model.make_demo_buffer(max(1, t.demos * spec.max_steps)))
+    stats = add_demonstrations(env, buffers, t.demos, t.demo_noise, seeding.generator(Stream.DEMOS, t.seed))
+    return stats | pretrain_from_demos(model, t.bc_steps, t.sac.batch_size)
+
+
 CURRICULUM_FILE = "curriculum.yaml"
 
 
@@ -295,13 +310,7 @@ def train_skill(
     else:
         model = make_model(spec, train_env, run_dir / "tb")
         clock = WallClock()
-        buffers = [model.replay_buffer]
-        if isinstance(model, DemoSAC):
-            buffers.append(model.make_demo_buffer(max(1, t.demos * spec.max_steps)))
-        demo_stats = add_demonstrations(
-            eval_env, buffers, t.demos, t.demo_noise, seeding.generator(Stream.DEMOS, t.seed)
-        )
-        demo_stats |= pretrain_from_demos(model, t.bc_steps, t.sac.batch_size)
+        demo_stats = warm_start(model, spec, eval_env)
 
     def save(step: int) -> None:
         def write(folder: Path) -> None:
