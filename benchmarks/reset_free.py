@@ -164,6 +164,12 @@ def main() -> None:
             f"{spec.reset_joint_tolerance * 100:g} cm and the hand within {spec.reset_tolerance * 100:g} cm "
             "of a state the scene started in.\n"
         )
+    if spec.share_data:
+        table += (
+            "\nWith `share_data`, every transition of a reset-free run goes into both policies' "
+            "replay buffers, each with its own reward: the forward policy also learns from the reset "
+            "policy's steps (SAC is off-policy), so it sees as many transitions as the episodic one.\n"
+        )
     if args.note:
         table += f"\nNote: {args.note}\n"
     _plot(results, RESULTS / "reset_free.png")

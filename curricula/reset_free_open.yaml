@@ -26,3 +26,7 @@ reset_joint_tolerance: 0.01
 # reward -tanh(distance / 3) still slopes with the hand 1 m from home and cannot ignore a drawer
 # left 3 cm open (in metres it would weigh a tenth of the hand's offset).
 reset_reward_scale: 3.0
+# Every transition goes into both replay buffers, each with its own reward: the forward policy
+# also learns from the reset policy's steps (half the budget), as SAC is off-policy, and the
+# reset critic that Leave No Trace reads also learns from the forward steps.
+share_data: true

@@ -62,7 +62,7 @@ subtasks:
   - id: insert_leg0
     skill: place
     bind: {object: leg0, on: top/socket3}
-    params: {xy_tolerance: 0.02}
+    params: {xy_tolerance: 0.02, foot: true}   # a leaning leg: its foot, not its centre, goes in
     success: {type: connected, a: leg0, b: top}
     after: [carry_leg0]
   # leg1 -> socket 2
@@ -90,6 +90,6 @@ subtasks:
   - id: insert_leg1
     skill: place
     bind: {object: leg1, on: top/socket2}
-    params: {xy_tolerance: 0.02}
+    params: {xy_tolerance: 0.02, foot: true}   # a leaning leg: its foot, not its centre, goes in
     success: {type: connected, a: leg1, b: top}
     after: [carry_leg1]

@@ -84,7 +84,7 @@ subtasks:
   - id: insert_leg0
     skill: place
     bind: {object: leg0, on: top/socket3}
-    params: {xy_tolerance: 0.02}
+    params: {xy_tolerance: 0.02, foot: true}   # a leaning leg: its foot, not its centre, goes in
     success: {type: connected, a: leg0, b: top}
     after: [carry_leg0]
   # leg1 -> socket 2
@@ -112,7 +112,7 @@ subtasks:
   - id: insert_leg1
     skill: place
     bind: {object: leg1, on: top/socket2}
-    params: {xy_tolerance: 0.02}
+    params: {xy_tolerance: 0.02, foot: true}   # a leaning leg: its foot, not its centre, goes in
     success: {type: connected, a: leg1, b: top}
     after: [carry_leg1]
   # leg2 -> socket 0
@@ -140,7 +140,7 @@ subtasks:
   - id: insert_leg2
     skill: place
     bind: {object: leg2, on: top/socket0}
-    params: {xy_tolerance: 0.02}
+    params: {xy_tolerance: 0.02, foot: true}   # a leaning leg: its foot, not its centre, goes in
     success: {type: connected, a: leg2, b: top}
     after: [carry_leg2]
   # leg3 -> socket 1
@@ -168,6 +168,6 @@ subtasks:
   - id: insert_leg3
     skill: place
     bind: {object: leg3, on: top/socket1}
-    params: {xy_tolerance: 0.02}
+    params: {xy_tolerance: 0.02, foot: true}   # a leaning leg: its foot, not its centre, goes in
     success: {type: connected, a: leg3, b: top}
     after: [carry_leg3]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from skillchain.skills.carry import Carry, CarryParams
 from skillchain.skills.place import Place, PlaceParams
@@ -49,3 +50,17 @@ def test_place_oracle_lowers_then_releases() -> None:
     assert high[2] < 0 and high[3] > 0  # lower, holding
     low = p.oracle(_state((0.1, 0.1, 0.835)))
     assert low[3] < 0  # open
+
+
+def test_place_foot_follows_a_leaning_object() -> None:
+    import math
+
+    lean = math.radians(15.0)  # about the world y axis: the top leans to +x, the foot to -x
+    tilted = _state((0.1, 0.1, 0.9))
+    quat = np.array([math.cos(lean / 2), 0.0, math.sin(lean / 2), 0.0])
+    object.__setattr__(tilted.objects["cube"], "quat", quat)
+    centre = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)._gap(tilted)
+    foot = Place({"object": "cube", "on": "pad"}, PlaceParams(foot=True), 60)._gap(tilted)
+    assert abs(centre[0]) < 1e-9  # straight below the centre: over the target
+    assert foot[0] == pytest.approx(0.02 * math.sin(lean))  # the foot is 5 mm to -x of it
+    assert foot[2] == pytest.approx(centre[2] - 0.02 * (1 - math.cos(lean)))

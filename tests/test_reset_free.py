@@ -143,6 +143,27 @@ def test_demonstrated_resets_warm_start_the_reset_policy(tmp_path: Path) -> None
     assert again.rst_model.replay_buffer.size() == 0  # a resume takes its buffers from the checkpoint
 
 
+@pytest.mark.mujoco
+@pytest.mark.parametrize("share", [False, True])
+def test_shared_data_puts_every_step_in_both_buffers(share: bool) -> None:
+    skill = load_skill_spec(ROOT / "skills" / "open.yaml")
+    spec = _tiny_spec().model_copy(update={"share_data": share})
+    trainer = ResetFreeTrainer(skill, spec, "reset_free", seed=0, learning_starts=10_000)
+    trainer.goal.tolerance = 1e-6  # resets never succeed, so both phases run in full
+    c = trainer.run(total_steps=70, eval_every=1000, eval_episodes=1)
+    fwd, rst = trainer.fwd_model.replay_buffer, trainer.rst_model.replay_buffer
+    assert c.env_steps == 70 and c.reset_attempts >= 2
+    if share:
+        assert fwd.size() == rst.size() == 70
+        # The forward copy of a reset step holds the forward observation and reward.
+        obs_dim = trainer.cls.obs_dim
+        i = spec.switch_every  # the first reset step
+        assert np.allclose(fwd.observations[i, 0], rst.observations[i, 0, :obs_dim])
+        assert fwd.rewards[i, 0] != rst.rewards[i, 0]
+    else:
+        assert fwd.size() + rst.size() == 70 and rst.size() >= spec.reset_horizon
+
+
 def _fake_state(drawer: float, hand: tuple[float, float, float]) -> Any:
     """The parts of a WorldState that the reset goal reads."""
     return SimpleNamespace(

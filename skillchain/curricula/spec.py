@@ -345,6 +345,11 @@ class ResetFreeSpec(FrozenModel):
         reset_reward_scale: The reset reward is ``-tanh(distance / scale)``, the distance to the
             nearest initial state in tolerance units (each joint's difference over
             ``reset_joint_tolerance``, each position's over ``reset_tolerance``).
+        share_data: Store every transition of the run in both policies' replay buffers, each
+            relabelled with its own reward (SAC is off-policy): the forward policy also learns
+            from the reset policy's steps, so it sees as many transitions as an episodic
+            learner, and the reset critic that Leave No Trace reads also learns from forward
+            steps.
     """
 
     type: Literal["reset_free"]
@@ -360,6 +365,7 @@ class ResetFreeSpec(FrozenModel):
     reset_tolerance: float = Field(0.05, gt=0.0)
     reset_joint_tolerance: float = Field(0.01, gt=0.0)
     reset_reward_scale: float = Field(3.0, gt=0.0)
+    share_data: bool = False
 
     @model_validator(mode="after")
     def _known_skill(self) -> ResetFreeSpec:

@@ -26,6 +26,10 @@ class PlaceParams(SkillParams):
         release_height: The oracle opens the hand when the bottom is this close (m).
         max_speed: Object speed (m/s) below which it counts as resting.
         max_tilt_deg: Tilt beyond which the placed object counts as fallen over.
+        foot: Measure the object's bottom along its own axis (its foot) instead of straight
+            below its centre. A leg leaning 15° in the pinch has its foot ~2 cm to the side of
+            its centre, and it is the foot that must go into a socket. The shipped policy was
+            trained with the default (False).
     """
 
     xy_tolerance: float = Field(0.03, gt=0.0)
@@ -33,6 +37,7 @@ class PlaceParams(SkillParams):
     release_height: float = Field(0.008, ge=0.0)
     max_speed: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(20.0, gt=0.0, le=90.0)
+    foot: bool = False
 
 
 @SKILLS.register("place")
@@ -57,9 +62,10 @@ class Place(Skill):
         self.obj, self.on = bindings["object"], bindings["on"]
 
     def _gap(self, state: WorldState) -> np.ndarray:
-        """Target top centre − object bottom centre."""
-        bottom = state.objects[self.obj].pos - np.array([0.0, 0.0, float(state.extents[self.obj][2])])
-        return target_top(state, self.on) - bottom
+        """Target top centre − object bottom centre (or its foot, see ``foot``)."""
+        h = float(state.extents[self.obj][2])
+        down = state.up_axis(self.obj) if self.p.foot else np.array([0.0, 0.0, 1.0])
+        return target_top(state, self.on) - (state.objects[self.obj].pos - h * down)
 
     def _tilted(self, state: WorldState) -> bool:
         return not state.upright(self.obj, self.p.max_tilt_deg)
