@@ -166,9 +166,9 @@ def main() -> None:
         )
     if spec.share_data:
         table += (
-            "\nWith `share_data`, every transition of a reset-free run goes into both policies' "
-            "replay buffers, each with its own reward: the forward policy also learns from the reset "
-            "policy's steps (SAC is off-policy), so it sees as many transitions as the episodic one.\n"
+            "\nWith `share_data`, the reset policy's transitions also go into the forward policy's "
+            "replay buffer, relabelled with the forward reward (SAC is off-policy), so it learns from "
+            "as many transitions as the episodic one.\n"
         )
     if args.note:
         table += f"\nNote: {args.note}\n"

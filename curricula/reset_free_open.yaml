@@ -26,7 +26,8 @@ reset_joint_tolerance: 0.01
 # reward -tanh(distance / 3) still slopes with the hand 1 m from home and cannot ignore a drawer
 # left 3 cm open (in metres it would weigh a tenth of the hand's offset).
 reset_reward_scale: 3.0
-# Every transition goes into both replay buffers, each with its own reward: the forward policy
-# also learns from the reset policy's steps (half the budget), as SAC is off-policy, and the
-# reset critic that Leave No Trace reads also learns from the forward steps.
+# The reset policy's transitions also go into the forward policy's replay buffer, relabelled
+# with the forward reward (SAC is off-policy): the forward policy learns from both halves of the
+# budget. Not the other way round: given the forward steps, the reset critic learnt that an open
+# drawer is far from a reset and Leave No Trace aborted 84 of 149 forward episodes (seed 1).
 share_data: true

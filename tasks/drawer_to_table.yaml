@@ -64,7 +64,9 @@ subtasks:
   - id: carry_cup
     skill: carry
     bind: {object: cup, to: top}
-    params: {clearance_low: 0.06, clearance_high: 0.08}
+    # The table top is lower than the lifted cup: the oracle holds the cup's height until it
+    # is over the top, or it would catch the drawer's wall going down.
+    params: {clearance_low: 0.06, clearance_high: 0.08, oracle_descends_far: false}
     after: [lift_cup]
   - id: place_cup
     skill: place

@@ -64,3 +64,13 @@ def test_place_foot_follows_a_leaning_object() -> None:
     assert abs(centre[0]) < 1e-9  # straight below the centre: over the target
     assert foot[0] == pytest.approx(0.02 * math.sin(lean))  # the foot is 5 mm to -x of it
     assert foot[2] == pytest.approx(centre[2] - 0.02 * (1 - math.cos(lean)))
+
+
+def test_carry_oracle_can_hold_its_height_until_over_the_target() -> None:
+    far_below = _state((-0.1, 0.1, 0.95))  # 20 cm from the pad, above the carrying height
+    default = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)
+    held = Carry({"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=False), 60, clearance=0.05)
+    assert default.oracle(far_below)[2] < 0  # goes down on the way
+    a = held.oracle(far_below)
+    assert a[2] == 0.0 and a[0] > 0  # sideways only
+    assert held.oracle(_state((0.12, 0.1, 0.95)))[2] < 0  # over the target: down

@@ -145,7 +145,7 @@ def test_demonstrated_resets_warm_start_the_reset_policy(tmp_path: Path) -> None
 
 @pytest.mark.mujoco
 @pytest.mark.parametrize("share", [False, True])
-def test_shared_data_puts_every_step_in_both_buffers(share: bool) -> None:
+def test_shared_data_gives_the_forward_policy_every_step(share: bool) -> None:
     skill = load_skill_spec(ROOT / "skills" / "open.yaml")
     spec = _tiny_spec().model_copy(update={"share_data": share})
     trainer = ResetFreeTrainer(skill, spec, "reset_free", seed=0, learning_starts=10_000)
@@ -153,13 +153,15 @@ def test_shared_data_puts_every_step_in_both_buffers(share: bool) -> None:
     c = trainer.run(total_steps=70, eval_every=1000, eval_episodes=1)
     fwd, rst = trainer.fwd_model.replay_buffer, trainer.rst_model.replay_buffer
     assert c.env_steps == 70 and c.reset_attempts >= 2
+    assert rst.size() == c.env_steps - spec.switch_every * c.forward_episodes  # the reset steps
     if share:
-        assert fwd.size() == rst.size() == 70
+        assert fwd.size() == 70  # the forward policy's steps and the reset policy's
         # The forward copy of a reset step holds the forward observation and reward.
         obs_dim = trainer.cls.obs_dim
-        i = spec.switch_every  # the first reset step
-        assert np.allclose(fwd.observations[i, 0], rst.observations[i, 0, :obs_dim])
-        assert fwd.rewards[i, 0] != rst.rewards[i, 0]
+        i = spec.switch_every  # the first reset step: the reset buffer's first row
+        assert np.allclose(fwd.observations[i, 0], rst.observations[0, 0, :obs_dim])
+        assert np.allclose(fwd.next_observations[i, 0], rst.next_observations[0, 0, :obs_dim])
+        assert fwd.rewards[i, 0] != rst.rewards[0, 0]
     else:
         assert fwd.size() + rst.size() == 70 and rst.size() >= spec.reset_horizon
 

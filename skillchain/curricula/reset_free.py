@@ -9,9 +9,9 @@ counted as an intervention. Leave No Trace's early abort (Eysenbach et al. 2018)
 forward action the reset critic's Q for it is read; below ``q_min`` the forward policy is
 stopped and the reset policy takes over. The episodic baseline (``mode="episodic"``) trains the
 forward policy alone with a hard reset after every forward episode, at the same step budget.
-With the spec's ``share_data``, every transition is stored for both policies, each relabelled
-with its own reward, so that the forward policy learns from as many transitions as an episodic
-learner although half of the steps are the reset policy's.
+With the spec's ``share_data``, the reset policy's transitions are also stored for the forward
+policy, relabelled with the forward reward, so that it learns from as many transitions as an
+episodic learner although half of the steps are the reset policy's.
 """
 
 from __future__ import annotations
@@ -344,30 +344,17 @@ class ResetFreeTrainer:
         skill = self.forward = self._bind(state)
         steps, limit = 0, min(self.spec.switch_every, skill.max_steps, budget)
         self.counters.forward_episodes += 1
-        share = self.spec.share_data and self.mode == "reset_free"
         while steps < limit:
             obs = skill.observe(state)
             action = self._act(self.fwd_model, obs)
             if self._reset_critic_ready() and lnt_abort(self.reset_q(state, action), self.q_min):
                 self.counters.aborts += 1
                 break  # no `done`: the episode was cut short, not ended
-            rst_obs = self._reset_obs(state) if share else None
             state = self.scene.step(skill.to_controller(action.astype(np.float64)))
             reward, terms = skill.reward(state)
             steps += 1
             ended = "success" in terms or "failure" in terms
-            nxt = skill.observe(state)
-            self._store(self.fwd_model.replay_buffer, obs, nxt, action, reward, ended)
-            if rst_obs is not None:  # the same transition, as the reset policy's
-                offset = self.goal.offset(state)
-                self._store(
-                    self.rst_model.replay_buffer,
-                    rst_obs,
-                    np.concatenate([nxt, offset]).astype(np.float32),
-                    action,
-                    self.goal.reward_at(offset),
-                    self.goal.reached(state),
-                )
+            self._store(self.fwd_model.replay_buffer, obs, skill.observe(state), action, reward, ended)
             self._update(self.fwd_model)
             self._update(self.rst_model)
             if ended:

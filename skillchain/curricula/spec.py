@@ -345,11 +345,11 @@ class ResetFreeSpec(FrozenModel):
         reset_reward_scale: The reset reward is ``-tanh(distance / scale)``, the distance to the
             nearest initial state in tolerance units (each joint's difference over
             ``reset_joint_tolerance``, each position's over ``reset_tolerance``).
-        share_data: Store every transition of the run in both policies' replay buffers, each
-            relabelled with its own reward (SAC is off-policy): the forward policy also learns
-            from the reset policy's steps, so it sees as many transitions as an episodic
-            learner, and the reset critic that Leave No Trace reads also learns from forward
-            steps.
+        share_data: Also store the reset policy's transitions in the forward policy's replay
+            buffer, relabelled with the forward reward (SAC is off-policy), so that it learns
+            from as many transitions as an episodic learner. Not the other way round: given the
+            forward steps too, the reset critic learnt that an open drawer is far from a reset
+            (Q below q_min), and Leave No Trace aborted most forward episodes.
     """
 
     type: Literal["reset_free"]

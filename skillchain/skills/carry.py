@@ -25,6 +25,10 @@ class CarryParams(SkillParams):
         z_tolerance: Vertical distance (m) to the carrying height that counts as there.
         max_tilt_deg: The object turning further than this in the hand is a failure.
         oracle_speed: Largest action of the scripted controller (1 = 5 cm per step).
+        oracle_descends_far: Whether the scripted controller may descend while still more than
+            5 cm from the target horizontally. False holds the height until over the target: a
+            cup lifted out of a drawer would otherwise catch the drawer's wall on its way down
+            to a lower target.
     """
 
     clearance_low: float = Field(0.05, ge=0.0)
@@ -33,6 +37,7 @@ class CarryParams(SkillParams):
     z_tolerance: float = Field(0.03, gt=0.0)
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
+    oracle_descends_far: bool = True
 
 
 def target_top(state: WorldState, obj: str) -> np.ndarray:
@@ -112,6 +117,8 @@ class Carry(Skill):
         # Rise first when far, so the load clears whatever stands between.
         if norm(e[:2]) > 0.05 and e[2] > 0.0:
             e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
+        elif norm(e[:2]) > 0.05 and not self.p.oracle_descends_far:
+            e = np.array([e[0], e[1], 0.0])
         return np.clip(e / _ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
