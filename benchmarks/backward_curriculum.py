@@ -50,6 +50,29 @@ def _steps_to(rows: list[dict[str, Any]], level: float) -> tuple[int | None, int
     return None, None
 
 
+def _summary(results: list[dict[str, Any]], level: float, timesteps: int) -> str:
+    """Seed-paired comparison: who reaches the level, and in how many steps when both do."""
+    by = {(r["condition"], r["seed"]): r for r in results}
+    seeds = sorted({r["seed"] for r in results})
+    reached = {c: sum(by[(c, s)]["steps_to_level"] is not None for s in seeds) for c in ("backward", "none")}
+    text = (
+        f"\nReached {level:.0%} validation success within {timesteps} decisions: backward curriculum "
+        f"on **{reached['backward']} of {len(seeds)}** seeds, no curriculum on "
+        f"**{reached['none']} of {len(seeds)}**."
+    )
+    both = [s for s in seeds if by[("backward", s)]["steps_to_level"] and by[("none", s)]["steps_to_level"]]
+    if both:
+        fewer = sum(by[("backward", s)]["steps_to_level"] < by[("none", s)]["steps_to_level"] for s in both)
+        text += (
+            f" Where both reached it ({len(both)} seeds), the curriculum's learner needed fewer steps "
+            f"on {fewer}."
+        )
+    return text + (
+        " The curriculum's fast-forward steps (oracles playing the subtasks before each start) are "
+        "simulation the learner does not act in; they are listed separately.\n"
+    )
+
+
 def main() -> None:
     """Runs every (condition, seed) and writes the comparison."""
     ap = argparse.ArgumentParser(description=__doc__)
@@ -110,6 +133,7 @@ def main() -> None:
             table_rows,
         )
     )
+    table += _summary(results, args.level, args.timesteps)
     table += (
         f"\n{args.timesteps} high-level decisions per run; validation every 256 decisions on 10 episodes; "
         f"held-out 20 episodes. Curriculum: `{args.curriculum.relative_to(ROOT)}`.\n"

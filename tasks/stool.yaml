@@ -7,6 +7,10 @@ scene:
   sim_timestep: 0.005
   control_freq: 20
   robot_init_noise: 0.15
+  # The hand is held pointing straight down (robosuite's OSC lets it drift 10-50° over a few
+  # skills, and a leg pinched near its top leans with it, past what its socket accepts).
+  controller: OSC_POSE
+  hold_upright: true
   objects:
     - name: top
       type: table_top

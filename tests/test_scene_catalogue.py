@@ -78,6 +78,35 @@ def test_pose_controller_without_rotation_moves_exactly_like_position_control() 
     assert np.array_equal(paths[0], paths[1])
 
 
+def _hand_tilt_deg(state) -> float:  # type: ignore[no-untyped-def]
+    w, x, y, _ = state.eef.quat
+    return float(np.degrees(np.arccos(np.clip(-(1 - 2 * (x * x + y * y)), -1.0, 1.0))))
+
+
+def test_hold_upright_turns_the_hand_back_to_pointing_down() -> None:
+    spec = SceneSpec.model_validate(
+        {
+            "sim_timestep": 0.005,
+            "controller": "OSC_POSE",
+            "hold_upright": True,
+            "objects": [{"name": "cube", "type": "box", "size": [0.02, 0.02, 0.02]}],
+        }
+    )
+    scene = Scene(spec)
+    try:
+        scene.reset(np.random.default_rng(0), reseeded=True)
+        for _ in range(10):  # tip the hand with explicit rotations (these are not held)
+            state = scene.step(np.array([0.0, 0.0, 0.0, 0.4, 0.0, 0.0, 1.0]))
+        assert _hand_tilt_deg(state) > 15.0
+        for a in np.random.default_rng(1).uniform(-1, 1, (30, 4)):  # position-only moves
+            state = scene.step(a)
+        assert _hand_tilt_deg(state) < 5.0  # from over 15°
+    finally:
+        scene.close()
+    with pytest.raises(ValueError, match="OSC_POSE"):
+        SceneSpec.model_validate({"hold_upright": True})
+
+
 def test_assets_folder_is_generated_and_compiles(tmp_path) -> None:  # type: ignore[no-untyped-def]
     import mujoco
 

@@ -347,9 +347,8 @@ class Scene:
                 OSC_POSE scene rotates by nothing. All in [-1, 1].
         """
         if self._pose_control and len(controller_action) == 4:
-            controller_action = np.concatenate(
-                [controller_action[:3], self._no_rotation, controller_action[3:]]
-            )
+            rotation = self._upright_rotation() if self.spec.hold_upright else self._no_rotation
+            controller_action = np.concatenate([controller_action[:3], rotation, controller_action[3:]])
         elif len(controller_action) != self.action_dim:
             raise SimulationError(
                 f"controller action of length {len(controller_action)}; {self.spec.controller} takes "
@@ -361,6 +360,19 @@ class Scene:
             self.env.sim.forward()
             state = self._refresh()  # only when a weld was just switched on
         return state
+
+    def _upright_rotation(self) -> np.ndarray:
+        """The rotation action (axis-angle, 0.5 rad per unit) that turns the hand's approach
+        axis half-way back to straight down, about a horizontal axis (so its yaw is kept)."""
+        w, x, y, z = self.state.eef.quat
+        approach = np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+        down = np.array([0.0, 0.0, -1.0])
+        axis = np.cross(approach, down)
+        sin, cos = float(np.linalg.norm(axis)), float(approach @ down)
+        if sin < 1e-9:
+            return self._no_rotation
+        angle = math.atan2(sin, cos)
+        return np.asarray(np.clip(0.5 * angle * axis / sin / 0.5, -1.0, 1.0))
 
     def _connect(self, state: WorldState) -> bool:
         """Switches on the weld of every connection whose part sits in its socket, aligned."""

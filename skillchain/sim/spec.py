@@ -221,6 +221,10 @@ class SceneSpec(FrozenModel):
     robot: Literal["Panda"] = "Panda"
     controller: Literal["OSC_POSITION", "OSC_POSE"] = "OSC_POSITION"
     """OSC_POSE adds a rotation to the action; with zero rotation it moves exactly as OSC_POSITION."""
+    hold_upright: bool = False
+    """With OSC_POSE, a position-only action (no rotation) also turns the hand back towards
+    pointing straight down, keeping its yaw: robosuite's OSC otherwise lets the hand's
+    orientation drift (10-50° after a few skills), and a held object leans with it."""
     control_freq: Annotated[float, Field(gt=0.0)] = 20.0
     sim_timestep: Annotated[float, Field(gt=0.0, le=0.01)] = 0.002
     robot_init_noise: Annotated[float, Field(ge=0.0)] = 0.0
@@ -233,6 +237,8 @@ class SceneSpec(FrozenModel):
 
     @model_validator(mode="after")
     def _check(self) -> SceneSpec:
+        if self.hold_upright and self.controller != "OSC_POSE":
+            raise ValueError("hold_upright turns the hand: set controller: OSC_POSE as well")
         by_name = {o.name: o for o in self.objects}
         for c in self.connections:
             part, to = by_name.get(c.part), by_name.get(c.to)
