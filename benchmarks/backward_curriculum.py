@@ -84,6 +84,7 @@ def main() -> None:
     ap.add_argument("--timesteps", type=int, default=1280, help="high-level decisions per run")
     ap.add_argument("--level", type=float, default=0.4, help="validation full-task success to reach")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "backward")
+    ap.add_argument("--note", default="", help="a caveat about these runs, printed under the table")
     args = ap.parse_args()
     opts = RunOptions(
         checkpoint_minutes=5.0, eval_every=256, eval_episodes=10, final_episodes=20, progress=False
@@ -138,6 +139,8 @@ def main() -> None:
         f"\n{args.timesteps} high-level decisions per run; validation every 256 decisions on 10 episodes; "
         f"held-out 20 episodes. Curriculum: `{args.curriculum.relative_to(ROOT)}`.\n"
     )
+    if args.note:
+        table += f"\nNote: {args.note}\n"
     colors = {"none": "tab:gray", "backward": "tab:blue"}
     plot_task_curves(
         [(f"{r['condition']} s{r['seed']}", r["curve"], colors[r["condition"]]) for r in results],
@@ -146,7 +149,13 @@ def main() -> None:
     )
     write_results(
         "backward_curriculum",
-        {"task": args.task.stem, "level": args.level, "timesteps": args.timesteps, "results": results},
+        {
+            "task": args.task.stem,
+            "level": args.level,
+            "timesteps": args.timesteps,
+            "note": args.note,
+            "results": results,
+        },
         table,
     )
 
