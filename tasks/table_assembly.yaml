@@ -3,7 +3,9 @@
 # lowered in; a weld connects it when it sits within 2 cm of the socket, aligned (see below),
 # and the assembled part then moves as one body. Twenty subtasks; the legs in any order (each
 # leg's five subtasks form a chain, the four chains are independent: a DAG, not a chain).
-# The legs stand in a row in front of the robot, so carrying one never sweeps through another;
+# The legs stand in a row in front of the robot, so carrying one never sweeps through another,
+# and within reach of a hand held pointing down (a leg at x 0.16 straightened the elbow to its
+# limit before the fingers got there);
 # listed far sockets first (the executor takes available subtasks in file order), so no leg is
 # carried over one already standing in its socket.
 # yaml-language-server: $schema=schema.json
@@ -32,28 +34,28 @@ scene:
       rgba: [0.8, 0.65, 0.45, 1.0]
       density: 600.0
       torsional_friction: 0.03   # held near its top, a leg would otherwise swing in the fingers
-      placement: {x: [-0.16, -0.14], y: [-0.27, -0.23]}
+      placement: {x: [-0.20, -0.18], y: [-0.27, -0.23]}
     - name: leg1
       type: cylinder
       size: [0.015, 0.07]
       rgba: [0.8, 0.65, 0.45, 1.0]
       density: 600.0
       torsional_friction: 0.03   # held near its top, a leg would otherwise swing in the fingers
-      placement: {x: [-0.06, -0.04], y: [-0.27, -0.23]}
+      placement: {x: [-0.10, -0.08], y: [-0.27, -0.23]}
     - name: leg2
       type: cylinder
       size: [0.015, 0.07]
       rgba: [0.8, 0.65, 0.45, 1.0]
       density: 600.0
       torsional_friction: 0.03   # held near its top, a leg would otherwise swing in the fingers
-      placement: {x: [0.04, 0.06], y: [-0.27, -0.23]}
+      placement: {x: [0.0, 0.02], y: [-0.27, -0.23]}
     - name: leg3
       type: cylinder
       size: [0.015, 0.07]
       rgba: [0.8, 0.65, 0.45, 1.0]
       density: 600.0
       torsional_friction: 0.03   # held near its top, a leg would otherwise swing in the fingers
-      placement: {x: [0.14, 0.16], y: [-0.27, -0.23]}
+      placement: {x: [0.10, 0.12], y: [-0.27, -0.23]}
   # A leg held near its top leans up to ~15° in the pinch (robosuite's OSC does not hold the
   # hand's orientation), so the alignment test is cosine > 0.94 (20°) rather than the IKEA
   # environment's 0.99; the weld then pulls the leg upright into its socket.
