@@ -27,6 +27,7 @@ from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
 
 _PLACEMENT_TRIES = 200
+_ROTATION_PER_UNIT = 0.5  # OSC_POSE: rad per step at a rotation action of 1
 
 
 def _controller_config(spec: SceneSpec) -> dict[str, Any]:
@@ -34,7 +35,7 @@ def _controller_config(spec: SceneSpec) -> dict[str, Any]:
 
     config = load_composite_controller_config(controller="BASIC", robot=spec.robot)
     arm = config["body_parts"]["right"]
-    rot = [0.5, 0.5, 0.5] if spec.controller == "OSC_POSE" else []  # rad per step at action 1
+    rot = [_ROTATION_PER_UNIT] * 3 if spec.controller == "OSC_POSE" else []
     arm.update(
         type=spec.controller,
         output_max=[0.05, 0.05, 0.05, *rot],
@@ -371,8 +372,8 @@ class Scene:
         sin, cos = float(np.linalg.norm(axis)), float(approach @ down)
         if sin < 1e-9:
             return self._no_rotation
-        angle = math.atan2(sin, cos)
-        return np.asarray(np.clip(0.5 * angle * axis / sin / 0.5, -1.0, 1.0))
+        turn = 0.5 * math.atan2(sin, cos)  # half the error each step, so it never overshoots
+        return np.asarray(np.clip(turn * axis / sin / _ROTATION_PER_UNIT, -1.0, 1.0))
 
     def _connect(self, state: WorldState) -> bool:
         """Switches on the weld of every connection whose part sits in its socket, aligned."""
