@@ -79,8 +79,7 @@ def test_pose_controller_without_rotation_moves_exactly_like_position_control() 
 
 
 def _hand_tilt_deg(state) -> float:  # type: ignore[no-untyped-def]
-    _, x, y, _ = state.eef.quat
-    return float(np.degrees(np.arccos(np.clip(-(1 - 2 * (x * x + y * y)), -1.0, 1.0))))
+    return float(np.degrees(np.arccos(np.clip(-state.eef.z_axis[2], -1.0, 1.0))))
 
 
 def test_hold_upright_turns_the_hand_back_to_pointing_down() -> None:

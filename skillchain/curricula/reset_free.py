@@ -323,17 +323,17 @@ class ResetFreeTrainer:
         stores the transition in ``buffers`` (and, with ``share``, in the forward policy's
         buffer with the forward reward); returns the new state, its reset observation and
         whether the scene is back at an initial state (the goal is read once per step)."""
-        before = self.forward.observe(self.scene.state) if share else None
         state = self.scene.step(self.forward.to_controller(action.astype(np.float64)))
         offset = self.goal.offset(state)
         nxt = self._reset_obs(state, offset)
         reached = self.goal.reached(state)
         for buffer in buffers:
             self._store(buffer, obs, nxt, action, self.goal.reward_at(offset), reached)
-        if before is not None:
+        if share:  # the reset observation starts with the forward one
             reward, terms = self.forward.reward(state)
             ended = "success" in terms or "failure" in terms
-            self._store(self.fwd_model.replay_buffer, before, nxt[: len(before)], action, reward, ended)
+            n = self.cls.obs_dim
+            self._store(self.fwd_model.replay_buffer, obs[:n], nxt[:n], action, reward, ended)
         return state, nxt, reached
 
     # -- phases ----------------------------------------------------------------------------

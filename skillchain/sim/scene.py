@@ -365,8 +365,7 @@ class Scene:
     def _upright_rotation(self) -> np.ndarray:
         """The rotation action (axis-angle, 0.5 rad per unit) that turns the hand's approach
         axis half-way back to straight down, about a horizontal axis (so its yaw is kept)."""
-        w, x, y, z = self.state.eef.quat
-        approach = np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+        approach = self.state.eef.z_axis
         down = np.array([0.0, 0.0, -1.0])
         axis = np.cross(approach, down)
         sin, cos = float(np.linalg.norm(axis)), float(approach @ down)

@@ -21,6 +21,12 @@ class Pose:
     pos: np.ndarray
     quat: np.ndarray
 
+    @property
+    def z_axis(self) -> np.ndarray:
+        """The frame's own z axis in the world frame."""
+        w, x, y, z = self.quat
+        return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
 
 @dataclass(frozen=True)
 class WorldState:
@@ -64,8 +70,7 @@ class WorldState:
 
     def up_axis(self, obj: str) -> np.ndarray:
         """The object's own z axis in the world frame."""
-        w, x, y, z = self.objects[obj].quat
-        return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+        return self.objects[obj].z_axis
 
     @property
     def gripper_opening(self) -> float:

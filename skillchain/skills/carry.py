@@ -115,9 +115,10 @@ class Carry(Skill):
     def oracle(self, state: WorldState) -> np.ndarray:
         e = self._error(state)
         # Rise first when far, so the load clears whatever stands between.
-        if norm(e[:2]) > 0.05 and e[2] > 0.0:
+        far = norm(e[:2]) > 0.05
+        if far and e[2] > 0.0:
             e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
-        elif norm(e[:2]) > 0.05 and not self.p.oracle_descends_far:
+        elif far and not self.p.oracle_descends_far:
             e = np.array([e[0], e[1], 0.0])
         return np.clip(e / _ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
 
