@@ -67,6 +67,8 @@ def _summary(results: list[dict[str, Any]], level: float, timesteps: int) -> str
             f" Where both reached it ({len(both)} seeds), the curriculum's learner needed fewer steps "
             f"on {fewer}."
         )
+    means = {c: sum(by[(c, s)]["final_success"] for s in seeds) / len(seeds) for c in ("backward", "none")}
+    text += f" Held-out full-task success, mean: backward {means['backward']:.0%}, none {means['none']:.0%}."
     return text + (
         " The curriculum's fast-forward steps (oracles playing the subtasks before each start) are "
         "simulation the learner does not act in; they are listed separately.\n"
@@ -84,10 +86,16 @@ def main() -> None:
     ap.add_argument("--timesteps", type=int, default=1280, help="high-level decisions per run")
     ap.add_argument("--level", type=float, default=0.4, help="validation full-task success to reach")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "backward")
+    ap.add_argument("--eval-episodes", type=int, default=20, help="validation episodes per evaluation")
+    ap.add_argument("--final-episodes", type=int, default=50, help="held-out episodes per final policy")
     ap.add_argument("--note", default="", help="a caveat about these runs, printed under the table")
     args = ap.parse_args()
     opts = RunOptions(
-        checkpoint_minutes=5.0, eval_every=256, eval_episodes=10, final_episodes=20, progress=False
+        checkpoint_minutes=5.0,
+        eval_every=256,
+        eval_episodes=args.eval_episodes,
+        final_episodes=args.final_episodes,
+        progress=False,
     )
     results = []
     for seed in args.seeds:
@@ -136,8 +144,9 @@ def main() -> None:
     )
     table += _summary(results, args.level, args.timesteps)
     table += (
-        f"\n{args.timesteps} high-level decisions per run; validation every 256 decisions on 10 episodes; "
-        f"held-out 20 episodes. Curriculum: `{args.curriculum.relative_to(ROOT)}`.\n"
+        f"\n{args.timesteps} high-level decisions per run; validation every 256 decisions on "
+        f"{args.eval_episodes} episodes; held-out {args.final_episodes} episodes. "
+        f"Curriculum: `{args.curriculum.relative_to(ROOT)}`.\n"
     )
     if args.note:
         table += f"\nNote: {args.note}\n"

@@ -14,7 +14,7 @@ stages:                     # subtask ids an episode may start at, in task order
   - carry_leg3
   - insert_leg3             # the first stage trained
 window: 20                  # episodes at the current stage per decision
-threshold: 0.5              # oracle skills complete the whole task ~60% of the time: 0.8 is out of reach
+threshold: 0.5              # half of a block moves the start on: the earlier the full task is reached, the sooner it is learnt
 window_kind: block          # judge every 20 episodes (`sliding`: the last 50 after each)
 replay_fraction: 0.2        # share of episodes from later, mastered stages (against forgetting)
 regress_below: null         # never move the start later again
