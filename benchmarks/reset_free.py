@@ -34,13 +34,14 @@ def main() -> None:
     ap.add_argument("--demos", type=int, default=30)
     modes = ["reset_free", "episodic"]
     ap.add_argument("--modes", nargs="+", default=modes, choices=modes, help="run only these")
+    ap.add_argument("--spec", type=Path, default=ROOT / "curricula" / "reset_free_open.yaml")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "bench" / "reset_free")
     ap.add_argument("--note", default="", help="a caveat about these runs, printed under the table")
     ap.add_argument(
         "--held-out", type=int, default=100, help="held-out episodes for each final forward policy (0: none)"
     )
     args = ap.parse_args()
-    spec = load_curriculum_spec(ROOT / "curricula" / "reset_free_open.yaml")
+    spec = load_curriculum_spec(args.spec)
     assert isinstance(spec, ResetFreeSpec)
     skill = load_skill_spec(ROOT / "skills" / f"{spec.forward_skill}.yaml")
     args.out.mkdir(parents=True, exist_ok=True)
@@ -64,7 +65,8 @@ def main() -> None:
                 )
             curve = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines() if x]
             # Runs made before q_min was discounted (final.json without it) used the undiscounted one.
-            q_min = json.loads((run / "final.json").read_text()).get("q_min", spec.q_min)
+            final = json.loads((run / "final.json").read_text())
+            q_min = final.get("q_min", spec.q_min)
             held_out = _held_out(run, skill, args.held_out) if args.held_out else None
             results.append(
                 {
@@ -74,6 +76,8 @@ def main() -> None:
                     "run": str(run),
                     "q_min": q_min,
                     "held_out": held_out,
+                    # Runs made before `select` existed shipped their final model.
+                    "selected_step": final.get("selected_step", final["env_steps"]),
                 }
             )
             last = curve[-1]
@@ -100,6 +104,7 @@ def main() -> None:
                     r["seed"],
                     f"{last['success_rate']:.0%}",
                     f"{r['held_out']:.0%}" if r["held_out"] is not None else "—",
+                    f"{r['selected_step']:,}",
                     last["hard_resets"],
                     f"{last['aborts']} (q_min {r['q_min']:.1f})" if mode == "reset_free" else "—",
                     last["forward_episodes"],
@@ -112,6 +117,7 @@ def main() -> None:
                 "",
                 f"**{validation:.0%}**",
                 f"**{means[mode][0]:.0%}**" if args.held_out else "—",
+                "",
                 f"**{means[mode][1]:.0f}**",
                 "",
                 "",
@@ -124,6 +130,7 @@ def main() -> None:
             "seed",
             "deployed success (last validation)",
             f"held-out success ({args.held_out} ep.)",
+            "shipped model (env step)",
             "hard resets",
             "LNT aborts",
             "forward episodes",
@@ -153,7 +160,7 @@ def main() -> None:
         f"forward skill; deployed success on {args.eval_episodes} validation episodes during the run "
         f"(the curves), and of the final forward policy on {args.held_out} held-out episodes (the "
         "means compared). "
-        "Spec: `curricula/reset_free_open.yaml`.\n"
+        f"Spec: `{args.spec.resolve().relative_to(ROOT)}`.\n"
     )
     if spec.reset_demos:
         table += (
@@ -170,11 +177,29 @@ def main() -> None:
             "replay buffer, relabelled with the forward reward (SAC is off-policy), so it learns from "
             "as many transitions as the episodic one.\n"
         )
+    if spec.forward_train:
+        settings = ", ".join(f"`{k}: {v}`" for k, v in spec.forward_train.items())
+        table += (
+            f"\nThe forward policy's train settings, in both modes: the skill's, with {settings}"
+            + (
+                " (the shipped forward model is the one with the best validation success, as "
+                "`train-skill` ships with `select: best`)"
+                if spec.forward_train.get("select") == "best"
+                else ""
+            )
+            + ".\n"
+        )
     if args.note:
         table += f"\nNote: {args.note}\n"
     _plot(results, RESULTS / "reset_free.png")
     summary = {"hard_resets_ratio": fewer, "success_share": share}
-    data = {"steps": args.steps, "summary": summary, "note": args.note, "results": results}
+    data = {
+        "steps": args.steps,
+        "spec": str(args.spec.resolve().relative_to(ROOT)),
+        "summary": summary,
+        "note": args.note,
+        "results": results,
+    }
     write_results("reset_free", data, table)
 
 

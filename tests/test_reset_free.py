@@ -190,3 +190,27 @@ def test_reset_goal_checks_joints_and_positions_separately() -> None:
     assert goal.distance(_fake_state(0.0, (0.0, 0.5, 1.0))) == pytest.approx(5.0)
     # The demonstrator heads for a start of the cabinet's own pose, the nearest by hand position.
     assert np.allclose(goal.nearest_eef(_fake_state(0.0, (0.2, 0.0, 1.0))), (0.3, 0.0, 1.0))
+
+
+def test_forward_train_overrides_the_skills_train_settings() -> None:
+    base = load_skill_spec(ROOT / "skills" / "open.yaml").train
+    spec = _tiny_spec().model_copy(update={"forward_train": {"critic_warmup": 250, "sac": {"gamma": 0.9}}})
+    merged = spec.forward_train_for(base)
+    assert merged.critic_warmup == 250 and merged.sac.gamma == 0.9
+    assert merged.sac.batch_size == base.sac.batch_size and merged.bc_steps == base.bc_steps
+    with pytest.raises(ValueError, match="did you mean 'critic_warmup'"):
+        ResetFreeSpec.model_validate(_tiny_spec().model_dump() | {"forward_train": {"critic_warmpu": 1}})
+
+
+@pytest.mark.mujoco
+def test_select_best_ships_the_best_validated_forward_model(tmp_path: Path) -> None:
+    skill = load_skill_spec(ROOT / "skills" / "open.yaml")
+    spec = _tiny_spec().model_copy(update={"forward_train": {"select": "best"}})
+    run = tmp_path / "rf"
+    train_reset_free(skill, spec, run, steps=60, demos=1, eval_every=30, eval_episodes=1, progress=False)
+    rows = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines()]
+    best = max(rows, key=lambda r: (r["success_rate"], r["step"]))  # ties: the later
+    final = json.loads((run / "final.json").read_text())
+    assert final["select"] == "best" and final["selected_step"] == best["step"]
+    assert (run / "forward.zip").read_bytes() == (run / "best" / "model.zip").read_bytes()
+    assert (run / "forward_final.zip").exists()

@@ -198,7 +198,7 @@ class ResetFreeTrainer:
         state = self._hard_reset(count=False)
         self.forward = self._bind(state)
         feat = len(state_features(state))
-        t = skill_spec.train
+        t = self.train_spec = spec.forward_train_for(skill_spec.train)
         # The forward policy learns as train-skill would teach it (the spec's SAC settings, and
         # DemoSAC's behaviour-cloning term with train.bc_weight); both modes share it.
         train = t.model_copy(update={"seed": seed, "her": None, "demos": demos})
@@ -391,6 +391,7 @@ class ResetFreeTrainer:
         eval_episodes: int,
         log: Path | None = None,
         on_boundary: Callable[[ResetFreeTrainer], None] | None = None,
+        on_eval: Callable[[dict[str, Any]], None] | None = None,
     ) -> Counters:
         """Trains until ``total_steps`` env steps (both policies' steps count; a resumed trainer
         continues its count), evaluating the forward policy from the skill's start distribution
@@ -404,10 +405,12 @@ class ResetFreeTrainer:
             on_boundary: Called between a reset (or hard reset) and the next forward episode,
                 where the trainer's state is complete without the running episode: the place
                 to checkpoint (:meth:`write_files`, :meth:`state_dict`).
+            on_eval: Called with each evaluation's row (``step``, ``success_rate``, counters),
+                while :attr:`fwd_model` is the evaluated model.
         """
         while self.counters.env_steps < total_steps:
             if self.counters.env_steps >= self.next_eval:
-                self._evaluate(eval_episodes, log)
+                self._evaluate(eval_episodes, log, on_eval)
                 self.next_eval += eval_every
             left = total_steps - self.counters.env_steps
             _, used = self._forward_phase(left)
@@ -422,7 +425,7 @@ class ResetFreeTrainer:
             if on_boundary is not None:
                 on_boundary(self)
         if not self.counters.curve or self.counters.curve[-1]["env_steps"] != self.counters.env_steps:
-            self._evaluate(eval_episodes, log)
+            self._evaluate(eval_episodes, log, on_eval)
         return self.counters
 
     # -- checkpoints -----------------------------------------------------------------------
@@ -489,7 +492,9 @@ class ResetFreeTrainer:
         self.goal.initial = [np.asarray(g, dtype=np.float64) for g in state["goal"]]
         self.next_eval = int(state["next_eval"])
 
-    def _evaluate(self, episodes: int, log: Path | None) -> None:
+    def _evaluate(
+        self, episodes: int, log: Path | None, on_eval: Callable[[dict[str, Any]], None] | None
+    ) -> None:
         from skillchain.seeding import Stream, seeds
         from skillchain.skills.env import SkillEnv
         from skillchain.skills.evaluate import run_episodes, sb3_policy
@@ -508,3 +513,5 @@ class ResetFreeTrainer:
         if log is not None:
             with open(log, "a") as f:
                 f.write(json.dumps(row) + "\n")
+        if on_eval is not None:
+            on_eval(row)

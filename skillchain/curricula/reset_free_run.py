@@ -5,12 +5,15 @@ folder holds ``config.json`` (what was asked), ``eval.jsonl`` (one row per evalu
 forward policy: success, env steps, hard resets, aborts), ``checkpoints/step_<n>/`` (both
 policies, their replay buffers, the scene's physics, every generator and counter; written
 atomically at the boundary between a reset and the next forward episode) and, at the end,
-``forward.zip``, ``reset.zip`` and ``final.json``.
+``forward.zip`` (the final forward model, or with ``select: best`` the one with the best
+validation success; the final one is also kept as ``forward_final.zip``), ``reset.zip`` and
+``final.json``.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 from dataclasses import asdict
 from pathlib import Path
@@ -97,6 +100,14 @@ def train_reset_free(
         (run_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
         trainer = ResetFreeTrainer(skill_spec, spec, mode, seed, demos=demos)
 
+    # `select: best` (in the forward skill's train settings or the spec's forward_train) ships
+    # the forward model with the best validation success, as train-skill does.
+    resumed_from = trainer.counters.env_steps if resume else None
+    best = (
+        checkpoints.BestModel(run_dir / "best", trainer.fwd_model, resumed_from)
+        if trainer.train_spec.select == "best"
+        else None
+    )
     last = [trainer.counters.env_steps]
     bar = tqdm(total=steps, initial=trainer.counters.env_steps, unit="step", disable=not progress)
 
@@ -107,17 +118,36 @@ def train_reset_free(
             checkpoints.save(root, t.counters.env_steps, t.write_files, t.state_dict())
             last[0] = t.counters.env_steps
 
-    counters = trainer.run(steps, eval_every, eval_episodes, run_dir / EVAL_FILE, on_boundary=boundary)
+    counters = trainer.run(
+        steps,
+        eval_every,
+        eval_episodes,
+        run_dir / EVAL_FILE,
+        on_boundary=boundary,
+        on_eval=best.offer if best is not None else None,
+    )
     bar.close()
     checkpoints.save(root, counters.env_steps, trainer.write_files, trainer.state_dict())
-    trainer.fwd_model.save(run_dir / "forward.zip")
+    trainer.fwd_model.save(run_dir / "forward_final.zip")
+    last_rate = counters.curve[-1]["success_rate"]
+    selected = {"selected_step": counters.env_steps, "selected_success_rate": last_rate}
+    if best is not None and best.step is not None:
+        shutil.copyfile(best.path, run_dir / "forward.zip")
+        selected = {"selected_step": best.step, "selected_success_rate": best.rate}
+    else:
+        trainer.fwd_model.save(run_dir / "forward.zip")
     trainer.rst_model.save(run_dir / "reset.zip")
-    final = {k: v for k, v in asdict(counters).items() if k != "curve"} | {
-        "mode": mode,
-        "seed": seed,
-        "success_rate": counters.curve[-1]["success_rate"],
-        "q_min": trainer.q_min,
-    }
+    final = (
+        {k: v for k, v in asdict(counters).items() if k != "curve"}
+        | {
+            "mode": mode,
+            "seed": seed,
+            "success_rate": counters.curve[-1]["success_rate"],
+            "q_min": trainer.q_min,
+            "select": trainer.train_spec.select,
+        }
+        | selected
+    )
     (run_dir / FINAL_FILE).write_text(json.dumps(final, indent=2) + "\n")
     return counters
 

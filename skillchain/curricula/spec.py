@@ -6,6 +6,7 @@ the first problem as one line ``file:line:col: key: message``, pointing at the o
 
 from __future__ import annotations
 
+import difflib
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -22,6 +23,7 @@ from skillchain.curricula.backward import BackwardSchedule
 from skillchain.errors import CurriculumError
 from skillchain.registry import Registry
 from skillchain.skills.base import SKILLS, SkillParams
+from skillchain.skills.spec import TrainSpec
 from skillchain.specio import FrozenModel, Loc, format_validation_error, load_spec
 
 ID_PATTERN = r"^[a-z][a-z0-9_]*$"
@@ -350,6 +352,8 @@ class ResetFreeSpec(FrozenModel):
             from as many transitions as an episodic learner. Not the other way round: given the
             forward steps too, the reset critic learnt that an open drawer is far from a reset
             (Q below q_min), and Leave No Trace aborted most forward episodes.
+        forward_train: Overrides of the forward skill's ``train:`` settings, for both modes
+            (``sac:`` merges key by key), e.g. ``{critic_warmup: 2500, select: best}``.
     """
 
     type: Literal["reset_free"]
@@ -366,9 +370,15 @@ class ResetFreeSpec(FrozenModel):
     reset_joint_tolerance: float = Field(0.01, gt=0.0)
     reset_reward_scale: float = Field(3.0, gt=0.0)
     share_data: bool = False
+    forward_train: dict[str, Any] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _known_skill(self) -> ResetFreeSpec:
+        for key in self.forward_train:
+            if key not in TrainSpec.model_fields:
+                close = difflib.get_close_matches(key, list(TrainSpec.model_fields), n=1, cutoff=0.5)
+                hint = f"did you mean {close[0]!r}?" if close else "see skills/<skill>.yaml's train:"
+                raise _LocatedError(("forward_train", key), f"unknown train setting {key!r}; {hint}")
         from skillchain.curricula.reset_oracles import RESET_ORACLES
 
         if self.forward_skill not in SKILLS:
@@ -381,6 +391,20 @@ class ResetFreeSpec(FrozenModel):
         if self.reset_demos and self.reset_oracle is None:
             raise _LocatedError(("reset_demos",), "reset_demos needs a reset_oracle to demonstrate them")
         return self
+
+    def forward_train_for(self, base: TrainSpec) -> TrainSpec:
+        """The forward skill's train settings ``base`` with :attr:`forward_train` applied.
+
+        Raises:
+            pydantic.ValidationError: If an override's value is invalid.
+        """
+        merged = base.model_dump()
+        for key, value in self.forward_train.items():
+            if isinstance(value, dict) and isinstance(merged.get(key), dict):
+                merged[key] = {**merged[key], **value}
+            else:
+                merged[key] = value
+        return TrainSpec.model_validate(merged)
 
     @property
     def q_min(self) -> float:
