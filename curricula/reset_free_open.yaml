@@ -31,3 +31,8 @@ reset_reward_scale: 3.0
 # budget. Not the other way round: given the forward steps, the reset critic learnt that an open
 # drawer is far from a reset and Leave No Trace aborted 84 of 149 forward episodes (seed 1).
 share_data: true
+# The forward policy's train settings in both modes: open's, plus 2,500 critic-only updates
+# before the actor moves (after cloning the critic has not yet seen the cloned policy's own
+# mistakes; without them seed 1's forward policy fell from 80% to 10% validation within 2,500
+# steps and never recovered reset-free), and the best-validated model is shipped.
+forward_train: {critic_warmup: 2500, select: best}
