@@ -67,8 +67,16 @@ def _summary(results: list[dict[str, Any]], level: float, timesteps: int) -> str
             f" Where both reached it ({len(both)} seeds), the curriculum's learner needed fewer steps "
             f"on {fewer}."
         )
-    means = {c: sum(by[(c, s)]["final_success"] for s in seeds) / len(seeds) for c in ("backward", "none")}
-    text += f" Held-out full-task success, mean: backward {means['backward']:.0%}, none {means['none']:.0%}."
+
+    def mean(c: str, key: str) -> float:
+        return sum(by[(c, s)][key] for s in seeds) / len(seeds)
+
+    text += (
+        f" Mean validation success over the run (all {len(results[0]['curve'])} evaluations): "
+        f"backward {mean('backward', 'mean_validation'):.0%}, none {mean('none', 'mean_validation'):.0%}; "
+        f"held-out full-task success: backward {mean('backward', 'final_success'):.0%}, "
+        f"none {mean('none', 'final_success'):.0%}."
+    )
     return text + (
         " The curriculum's fast-forward steps (oracles playing the subtasks before each start) are "
         "simulation the learner does not act in; they are listed separately.\n"
@@ -110,6 +118,8 @@ def main() -> None:
                     "seed": seed,
                     "steps_to_level": learner,
                     "fast_forward_steps_to_level": ff,
+                    # Sample efficiency over the whole run: the mean of the validation curve.
+                    "mean_validation": sum(r["full_success"] for r in rows) / len(rows),
                     "final_success": final["chain_success"],
                     "final_episodes": final["episodes"],
                     "curve": rows,
@@ -126,6 +136,7 @@ def main() -> None:
                 r["seed"],
                 f"{r['steps_to_level']:,}" if reached else f"not within {args.timesteps} decisions",
                 f"{r['fast_forward_steps_to_level']:,}" if reached else "—",
+                f"{r['mean_validation']:.0%}",
                 f"{r['final_success']:.0%} ({r['final_episodes']} ep)",
             ]
         )
@@ -137,6 +148,7 @@ def main() -> None:
                 "seed",
                 f"learner control steps to {args.level:.0%} validation success",
                 "+ fast-forward steps",
+                "mean validation success over the run",
                 "held-out full-task success",
             ],
             table_rows,
