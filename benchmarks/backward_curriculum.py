@@ -64,8 +64,8 @@ def _summary(results: list[dict[str, Any]], level: float, timesteps: int) -> str
     if both:
         fewer = sum(by[("backward", s)]["steps_to_level"] < by[("none", s)]["steps_to_level"] for s in both)
         text += (
-            f" Where both reached it ({len(both)} seeds), the curriculum's learner needed fewer steps "
-            f"on {fewer}."
+            f" Where both reached it ({len(both)} seed{'s' if len(both) > 1 else ''}), the curriculum's "
+            f"learner needed fewer steps on {fewer}."
         )
 
     def mean(c: str, key: str) -> float:

@@ -214,3 +214,10 @@ def test_select_best_ships_the_best_validated_forward_model(tmp_path: Path) -> N
     assert final["select"] == "best" and final["selected_step"] == best["step"]
     assert (run / "forward.zip").read_bytes() == (run / "best" / "model.zip").read_bytes()
     assert (run / "forward_final.zip").exists()
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    logged = EventAccumulator(str(run / "tb"))
+    logged.Reload()
+    scalars = logged.Tags()["scalars"]
+    assert {"curriculum/hard_resets", "curriculum/aborts", "curriculum/success_rate"} <= set(scalars)
+    assert [e.step for e in logged.Scalars("curriculum/hard_resets")] == [r["step"] for r in rows]

@@ -2,12 +2,12 @@
 
 ``skillchain train-skill open --curriculum curricula/reset_free_open.yaml`` lands here. The run
 folder holds ``config.json`` (what was asked), ``eval.jsonl`` (one row per evaluation of the
-forward policy: success, env steps, hard resets, aborts), ``checkpoints/step_<n>/`` (both
-policies, their replay buffers, the scene's physics, every generator and counter; written
-atomically at the boundary between a reset and the next forward episode) and, at the end,
-``forward.zip`` (the final forward model, or with ``select: best`` the one with the best
-validation success; the final one is also kept as ``forward_final.zip``), ``reset.zip`` and
-``final.json``.
+forward policy: success, env steps, hard resets, aborts; also in ``tb/`` as
+``curriculum/…``), ``checkpoints/step_<n>/`` (both policies, their replay buffers, the scene's
+physics, every generator and counter; written atomically at the boundary between a reset and
+the next forward episode) and, at the end, ``forward.zip`` (the final forward model, or with
+``select: best`` the one with the best validation success; the final one is also kept as
+``forward_final.zip``), ``reset.zip`` and ``final.json``.
 """
 
 from __future__ import annotations
@@ -30,6 +30,16 @@ from skillchain.skills.spec import SkillSpec
 CONFIG_FILE = "config.json"
 EVAL_FILE = "eval.jsonl"
 FINAL_FILE = "final.json"
+TB_KEYS = (
+    "success_rate",
+    "hard_resets",
+    "aborts",
+    "forward_episodes",
+    "forward_successes",
+    "reset_attempts",
+    "reset_successes",
+)
+"""Evaluation-row fields logged to tensorboard as ``curriculum/<key>``."""
 
 
 def train_reset_free(
@@ -71,6 +81,7 @@ def train_reset_free(
         CheckpointError: ``resume`` with nothing to resume, or a fresh start in a used folder.
     """
     import torch
+    from stable_baselines3.common.logger import configure
 
     torch.set_num_threads(1)  # small networks: one thread is faster (measured for SAC skills)
     root = run_dir / "checkpoints"
@@ -108,6 +119,16 @@ def train_reset_free(
         if trainer.train_spec.select == "best"
         else None
     )
+    tb = configure(str(run_dir / "tb"), ["tensorboard"])
+
+    def on_eval(row: dict[str, Any]) -> None:
+        # The pair's decisions and their outcome, as the other curricula log theirs.
+        for key in TB_KEYS:
+            tb.record(f"curriculum/{key}", row[key])
+        tb.dump(int(row["step"]))
+        if best is not None:
+            best.offer(row)
+
     last = [trainer.counters.env_steps]
     bar = tqdm(total=steps, initial=trainer.counters.env_steps, unit="step", disable=not progress)
 
@@ -124,9 +145,10 @@ def train_reset_free(
         eval_episodes,
         run_dir / EVAL_FILE,
         on_boundary=boundary,
-        on_eval=best.offer if best is not None else None,
+        on_eval=on_eval,
     )
     bar.close()
+    tb.close()
     checkpoints.save(root, counters.env_steps, trainer.write_files, trainer.state_dict())
     trainer.fwd_model.save(run_dir / "forward_final.zip")
     last_rate = counters.curve[-1]["success_rate"]
