@@ -60,13 +60,23 @@ def _summary(results: list[dict[str, Any]], level: float, timesteps: int) -> str
         f"on **{reached['backward']} of {len(seeds)}** seeds, no curriculum on "
         f"**{reached['none']} of {len(seeds)}**."
     )
-    both = [s for s in seeds if by[("backward", s)]["steps_to_level"] and by[("none", s)]["steps_to_level"]]
-    if both:
-        fewer = sum(by[("backward", s)]["steps_to_level"] < by[("none", s)]["steps_to_level"] for s in both)
-        text += (
-            f" Where both reached it ({len(both)} seed{'s' if len(both) > 1 else ''}), the curriculum's "
-            f"learner needed fewer steps on {fewer}."
-        )
+
+    # Per seed, who got there first in learner steps (a run that never does comes last).
+    def steps(c: str, s: int) -> float:
+        n = by[(c, s)]["steps_to_level"]
+        return float("inf") if n is None else float(n)
+
+    first = {
+        "backward": sum(steps("backward", s) < steps("none", s) for s in seeds),
+        "none": sum(steps("none", s) < steps("backward", s) for s in seeds),
+    }
+    text += (
+        f" Seed by seed, the curriculum's learner got there in fewer steps on **{first['backward']}**, "
+        f"no curriculum on **{first['none']}** (a run that never gets there counts as slower)."
+    )
+    medians = {c: sorted(steps(c, s) for s in seeds)[len(seeds) // 2] for c in ("backward", "none")}
+    shown = {c: f"{m:,.0f}" if m != float("inf") else "not reached" for c, m in medians.items()}
+    text += f" Median learner steps to the level: backward {shown['backward']}, none {shown['none']}."
 
     def mean(c: str, key: str) -> float:
         return sum(by[(c, s)][key] for s in seeds) / len(seeds)
