@@ -107,6 +107,7 @@ def train_reset_free(
             )
         run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / EVAL_FILE).unlink(missing_ok=True)
+        shutil.rmtree(run_dir / "best", ignore_errors=True)  # a best model of an earlier run
         config = {"mode": mode, "seed": seed, "demos": demos, "spec": spec.model_dump(mode="json")}
         (run_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
         trainer = ResetFreeTrainer(skill_spec, spec, mode, seed, demos=demos)
