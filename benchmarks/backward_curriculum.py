@@ -54,17 +54,18 @@ def _summary(results: list[dict[str, Any]], level: float, timesteps: int) -> str
     """Seed-paired comparison: who reaches the level, and in how many steps when both do."""
     by = {(r["condition"], r["seed"]): r for r in results}
     seeds = sorted({r["seed"] for r in results})
-    reached = {c: sum(by[(c, s)]["steps_to_level"] is not None for s in seeds) for c in ("backward", "none")}
+
+    # Learner steps to the level; a run that never gets there counts as infinitely slow.
+    def steps(c: str, s: int) -> float:
+        n = by[(c, s)]["steps_to_level"]
+        return float("inf") if n is None else float(n)
+
+    reached = {c: sum(steps(c, s) < float("inf") for s in seeds) for c in ("backward", "none")}
     text = (
         f"\nReached {level:.0%} validation success within {timesteps} decisions: backward curriculum "
         f"on **{reached['backward']} of {len(seeds)}** seeds, no curriculum on "
         f"**{reached['none']} of {len(seeds)}**."
     )
-
-    # Per seed, who got there first in learner steps (a run that never does comes last).
-    def steps(c: str, s: int) -> float:
-        n = by[(c, s)]["steps_to_level"]
-        return float("inf") if n is None else float(n)
 
     first = {
         "backward": sum(steps("backward", s) < steps("none", s) for s in seeds),

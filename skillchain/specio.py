@@ -103,6 +103,12 @@ def _allowed_keys(model: type[BaseModel], loc: Loc) -> list[str]:
     return []
 
 
+def unknown_key_hint(key: str, allowed: list[str]) -> str:
+    """``did you mean 'x'?`` for the allowed key closest to ``key``, else the allowed keys."""
+    close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
+    return f"did you mean {close[0]!r}?" if close else f"allowed keys: {', '.join(allowed)}"
+
+
 def format_validation_error(
     exc: ValidationError,
     path: Path,
@@ -124,10 +130,7 @@ def format_validation_error(
     full = (*prefix, *loc)
     key = ".".join(str(p) for p in full) or "(top level)"
     if err["type"] == "extra_forbidden":
-        allowed = _allowed_keys(model, loc)
-        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.5)
-        hint = f"did you mean {close[0]!r}?" if close else f"allowed keys: {', '.join(allowed)}"
-        msg = f"unknown key ({hint})"
+        msg = f"unknown key ({unknown_key_hint(str(loc[-1]), _allowed_keys(model, loc))})"
     elif err["type"] == "missing":
         msg = "required key is missing"
     else:

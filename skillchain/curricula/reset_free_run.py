@@ -152,25 +152,24 @@ def train_reset_free(
     tb.close()
     checkpoints.save(root, counters.env_steps, trainer.write_files, trainer.state_dict())
     trainer.fwd_model.save(run_dir / "forward_final.zip")
-    last_rate = counters.curve[-1]["success_rate"]
-    selected = {"selected_step": counters.env_steps, "selected_success_rate": last_rate}
-    if best is not None and best.step is not None:
-        shutil.copyfile(best.path, run_dir / "forward.zip")
-        selected = {"selected_step": best.step, "selected_success_rate": best.rate}
-    else:
-        trainer.fwd_model.save(run_dir / "forward.zip")
-    trainer.rst_model.save(run_dir / "reset.zip")
-    final = (
-        {k: v for k, v in asdict(counters).items() if k != "curve"}
-        | {
-            "mode": mode,
-            "seed": seed,
-            "success_rate": counters.curve[-1]["success_rate"],
-            "q_min": trainer.q_min,
-            "select": trainer.train_spec.select,
-        }
-        | selected
+    shipped, step, rate = (
+        run_dir / "forward_final.zip",
+        counters.env_steps,
+        counters.curve[-1]["success_rate"],
     )
+    if best is not None and best.step is not None:
+        shipped, step, rate = best.path, best.step, best.rate
+    shutil.copyfile(shipped, run_dir / "forward.zip")
+    trainer.rst_model.save(run_dir / "reset.zip")
+    final = {k: v for k, v in asdict(counters).items() if k != "curve"} | {
+        "mode": mode,
+        "seed": seed,
+        "success_rate": counters.curve[-1]["success_rate"],
+        "q_min": trainer.q_min,
+        "select": trainer.train_spec.select,
+        "selected_step": step,
+        "selected_success_rate": rate,
+    }
     (run_dir / FINAL_FILE).write_text(json.dumps(final, indent=2) + "\n")
     return counters
 

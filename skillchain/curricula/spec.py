@@ -6,7 +6,6 @@ the first problem as one line ``file:line:col: key: message``, pointing at the o
 
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -24,7 +23,7 @@ from skillchain.errors import CurriculumError
 from skillchain.registry import Registry
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.skills.spec import TrainSpec
-from skillchain.specio import FrozenModel, Loc, format_validation_error, load_spec
+from skillchain.specio import FrozenModel, Loc, format_validation_error, load_spec, unknown_key_hint
 
 ID_PATTERN = r"^[a-z][a-z0-9_]*$"
 _PARAM_RX = re.compile(r"^skill\.(?P<field>[a-z_][a-z0-9_]*)(\.(?P<index>[0-9]+))?$")
@@ -376,8 +375,7 @@ class ResetFreeSpec(FrozenModel):
     def _known_skill(self) -> ResetFreeSpec:
         for key in self.forward_train:
             if key not in TrainSpec.model_fields:
-                close = difflib.get_close_matches(key, list(TrainSpec.model_fields), n=1, cutoff=0.5)
-                hint = f"did you mean {close[0]!r}?" if close else "see skills/<skill>.yaml's train:"
+                hint = unknown_key_hint(key, list(TrainSpec.model_fields))
                 raise _LocatedError(("forward_train", key), f"unknown train setting {key!r}; {hint}")
         from skillchain.curricula.reset_oracles import RESET_ORACLES
 

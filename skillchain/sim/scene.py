@@ -363,8 +363,9 @@ class Scene:
         return state
 
     def _upright_rotation(self) -> np.ndarray:
-        """The rotation action (axis-angle, 0.5 rad per unit) that turns the hand's approach
-        axis half-way back to straight down, about a horizontal axis (so its yaw is kept)."""
+        """The rotation action (axis-angle, ``_ROTATION_PER_UNIT`` rad per unit) that turns the
+        hand's approach axis half-way back to straight down, about a horizontal axis (so its yaw
+        is kept)."""
         approach = self.state.eef.z_axis
         down = np.array([0.0, 0.0, -1.0])
         axis = np.cross(approach, down)
