@@ -7,7 +7,11 @@ skill: grasp
 bind:
   object: cube
 params:
-  depth: 0.03          # close 3 cm below the top (or at the centre of a small object)
+  # Each episode closes 1.2–3 cm below the top (or at the centre of a small object): the
+  # tasks pinch a cup's rim at 1.2 cm (pour needs the palm clear of the opening) and legs and
+  # boxes at 3 cm. The policy sees the grasp point, so it learns to close where it is asked.
+  depth: 0.03
+  depth_range: [0.012, 0.03]
   lift: 0.02
   xy_tolerance: 0.005  # oracle: align within 5 mm before descending
   xy_gain: 2.0
@@ -49,7 +53,8 @@ train:
     gamma: 0.95
     learning_starts: 0
     net_arch: [256, 256]
+  select: best
   eval_every: 5000
-  eval_episodes: 20
+  eval_episodes: 40
   checkpoint_every: 5000
   final_eval_episodes: 200

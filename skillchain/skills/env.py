@@ -130,13 +130,16 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
             self._task, params = self.curriculum.next_params()
         for attempt in range(_START_TRIES):
             state = self.scene.reset(self._rng, reseeded=seed is not None and attempt == 0)
+            source = "reset"
             if options and isinstance(options.get("snapshot"), Snapshot):
-                state = self.scene.restore(options["snapshot"])
+                state, source = self.scene.restore(options["snapshot"]), "snapshot"
             elif self.bank is not None and self._rng.random() < self.skill_spec.start.bank_fraction:
-                state = self.scene.restore(self.bank.sample(self._rng))
+                state, source = self.scene.restore(self.bank.sample(self._rng)), "bank"
             elif not self._run_chain(state):
                 self.chain_failures += 1
                 continue
+            elif self.skill_spec.start.chain:
+                source = "chain"
             state = self.scene.state
             skill = self.skill_cls.for_episode(
                 self.skill_spec.bind, params, self.skill_spec.max_steps, state, self._rng
@@ -149,7 +152,7 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
             )
         self.skill = skill
         self._steps = 0
-        return self._observe(state), {"skill": skill.describe()}
+        return self._observe(state), {"skill": skill.describe(), "start": source}
 
     def step(self, action: np.ndarray) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         skill = self._require_skill()

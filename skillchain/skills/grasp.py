@@ -26,6 +26,9 @@ class GraspParams(SkillParams):
         depth_range: If set, each episode draws its ``depth`` uniformly from this range, so
             that one policy serves a task's shallow rim pinch and a deep leg grasp (the grasp
             point it observes moves with it).
+        depth_tolerance: If set, the pinch must hold within this vertical distance of the grasp
+            point (m): rising with the object pinched elsewhere is a failure, since the next
+            skill was planned for that pinch (``pour`` tips a cup held by its rim).
         lift: The object must rise this far (m) while both fingers touch it.
         max_push: Horizontal displacement of the object (m) that counts as a failure.
         max_tilt_deg: Tilt of the object's up axis that counts as a failure (knocked over).
@@ -38,6 +41,7 @@ class GraspParams(SkillParams):
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
     depth: float = Field(0.02, ge=0.0)
     depth_range: tuple[float, float] | None = None
+    depth_tolerance: float | None = Field(None, gt=0.0)
     lift: float = Field(0.02, gt=0.0)
     max_push: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
@@ -107,18 +111,28 @@ class Grasp(Skill):
 
     # -- the option ------------------------------------------------------------------------
 
+    def depth_error(self, state: WorldState) -> float:
+        """Vertical distance between the grip site and the grasp point (m)."""
+        return abs(float(self.grasp_point(state)[2] - state.eef.pos[2]))
+
+    def _on_depth(self, state: WorldState) -> bool:
+        return self.p.depth_tolerance is None or self.depth_error(state) <= self.p.depth_tolerance
+
     def can_start(self, state: WorldState) -> bool:
         # Start with an open hand that is not already holding the object.
         return self.obj in state.objects and state.gripper_opening > 0.02 and not state.pinched(self.obj)
 
     def succeeded(self, state: WorldState) -> bool:
-        return state.pinched(self.obj) and self._rise(state) >= self.p.lift
+        return state.pinched(self.obj) and self._rise(state) >= self.p.lift and self._on_depth(state)
 
     def failed(self, state: WorldState) -> bool:
         push = norm((state.objects[self.obj].pos - self.object_start)[:2])
         tipped = not state.upright(self.obj, self.p.max_tilt_deg)
         missed = state.gripper_opening < self.p.min_opening and not state.pinched(self.obj)
-        return bool(push > self.p.max_push or tipped or missed)
+        pinched_elsewhere = (
+            state.pinched(self.obj) and self._rise(state) >= self.p.lift and not self._on_depth(state)
+        )
+        return bool(push > self.p.max_push or tipped or missed or pinched_elsewhere)
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         # Every shaping term is <= 0, so finishing always beats lingering.
@@ -146,9 +160,13 @@ class Grasp(Skill):
         d = self.grasp_point(state) - state.eef.pos
         if state.pinched(self.obj):
             return np.array([0.0, 0.0, 1.0, CLOSE])  # holding: raise
-        if any(state.finger_contacts.get(self.obj, (False, False))):
-            return np.array([0.0, 0.0, 0.0, CLOSE])  # one finger touches: keep still, finish closing
         gain = np.array([self.p.xy_gain, self.p.xy_gain, 1.0]) / _ACTION_SCALE
+        if any(state.finger_contacts.get(self.obj, (False, False))):
+            if d[2] >= -0.01:
+                return np.array([0.0, 0.0, 0.0, CLOSE])  # one finger touches: keep still, finish closing
+            # A fingertip landed on the rim of a wide object on the way down: back off and re-centre.
+            move = np.array([d[0] * gain[0], d[1] * gain[1], 0.3])
+            return np.concatenate([np.clip(move, -1, 1), [OPEN]])
         if norm(d[:2]) > self.p.xy_tolerance:
             # Align above the grasp point first, at hover height, so the fingers clear the object.
             dz = d[2] + self.p.hover if norm(d[:2]) > 2 * self.p.xy_tolerance else 0.0
