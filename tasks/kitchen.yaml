@@ -9,6 +9,9 @@ scene:
   sim_timestep: 0.005
   control_freq: 20
   controller: OSC_POSE      # pour rotates the hand
+  # Position-only skills hold the hand pointing down at the robot's home yaw: left to drift, the
+  # yaw winds the wrist towards its limits and pour has no room to tip (72% of pours, not 96%).
+  hold_upright: true
   robot_init_noise: 0.15
   objects:
     - name: cabinet

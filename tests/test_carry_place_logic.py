@@ -52,6 +52,15 @@ def test_place_oracle_lowers_then_releases() -> None:
     assert low[3] < 0  # open
 
 
+def test_place_oracle_releases_where_the_hand_stalls_just_short() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(release_height=0.008), 60)
+    short = _state((0.1, 0.1, 0.81 + 0.02 + 0.012))  # bottom 12 mm above the pad
+    assert p.oracle(short)[3] < 0  # the hand is not going lower (arm at full reach): open
+    object.__setattr__(short, "eef_vel", np.array([0.0, 0.0, -0.05]))
+    a = p.oracle(short)
+    assert a[2] < 0 and a[3] > 0  # still on its way down: keep lowering
+
+
 def test_place_foot_follows_a_leaning_object() -> None:
     import math
 

@@ -40,6 +40,32 @@ def test_grasp_failures() -> None:
     assert not g.failed(_state(eef=CUBE))
 
 
+def test_grasp_depth_tolerance_fails_a_pinch_held_elsewhere() -> None:
+    # grasp point: 1 cm below the top of a 4 cm cube lifted 2.5 cm (top at 0.865)
+    g = Grasp(
+        {"object": "cube"},
+        GraspParams(depth=0.01, depth_tolerance=0.005),
+        60,
+        object_start=np.array(CUBE),
+    )
+    cube = (CUBE[0], CUBE[1], CUBE[2] + 0.025)
+    on_depth = _state(eef=(cube[0], cube[1], cube[2] + 0.012), cube=cube, fingers=(True, True))
+    assert g.depth_error(on_depth) == pytest.approx(0.002)
+    assert g.succeeded(on_depth) and not g.failed(on_depth)
+    too_deep = _state(eef=cube, cube=cube, fingers=(True, True))  # pinched at the centre
+    assert not g.succeeded(too_deep) and g.failed(too_deep)
+    assert _grasp().succeeded(too_deep)  # without a tolerance any pinch will do
+
+
+def test_grasp_oracle_backs_off_a_fingertip_on_the_rim() -> None:
+    g = _grasp()
+    s = _state(eef=(0.004, 0.0, 0.87), fingers=(True, False))  # 3 cm above the grasp point
+    a = g.oracle(s)
+    assert a[2] > 0 and a[0] < 0 and a[3] < 0  # up, re-centre, open
+    near = g.oracle(_state(eef=(0.0, 0.0, 0.825), fingers=(True, False)))
+    assert near[3] > 0  # at depth: finish closing
+
+
 def test_grasp_oracle_phases() -> None:
     g = _grasp()
     far = g.oracle(_state(eef=(0.1, 0.0, 0.9)))

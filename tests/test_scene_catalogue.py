@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -82,6 +84,15 @@ def _hand_tilt_deg(state) -> float:  # type: ignore[no-untyped-def]
     return float(np.degrees(np.arccos(np.clip(-state.eef.z_axis[2], -1.0, 1.0))))
 
 
+def _hand_yaw_deg(state) -> float:  # type: ignore[no-untyped-def]
+    w, x, y, z = state.eef.quat
+    return math.degrees(math.atan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z)))
+
+
+def _yaw_diff(a: float, b: float) -> float:
+    return (a - b + 180.0) % 360.0 - 180.0
+
+
 def test_hold_upright_turns_the_hand_back_to_pointing_down() -> None:
     spec = SceneSpec.model_validate(
         {
@@ -94,12 +105,15 @@ def test_hold_upright_turns_the_hand_back_to_pointing_down() -> None:
     scene = Scene(spec)
     try:
         scene.reset(np.random.default_rng(0), reseeded=True)
-        for _ in range(10):  # tip the hand with explicit rotations (these are not held)
-            state = scene.step(np.array([0.0, 0.0, 0.0, 0.4, 0.0, 0.0, 1.0]))
+        home = _hand_yaw_deg(scene.state)
+        for _ in range(10):  # tip and turn the hand with explicit rotations (these are not held)
+            state = scene.step(np.array([0.0, 0.0, 0.0, 0.4, 0.0, 0.8, 1.0]))
         assert _hand_tilt_deg(state) > 15.0
+        assert abs(_yaw_diff(_hand_yaw_deg(state), home)) > 20.0
         for a in np.random.default_rng(1).uniform(-1, 1, (30, 4)):  # position-only moves
             state = scene.step(a)
         assert _hand_tilt_deg(state) < 5.0  # from over 15°
+        assert abs(_yaw_diff(_hand_yaw_deg(state), home)) < 5.0  # back to the yaw it started with
     finally:
         scene.close()
     with pytest.raises(ValueError, match="OSC_POSE"):

@@ -174,6 +174,7 @@ class Scene:
         self._state: WorldState | None = None
         self._pose_control = spec.controller == "OSC_POSE"
         self._no_rotation = np.zeros(3)
+        self._home_yaw = self._hand_yaw_at(np.asarray(self.env.robots[0].init_qpos))
 
     def _bind_model(self) -> None:
         """Caches ids and names of the compiled model (again after every rebuild)."""
@@ -362,18 +363,37 @@ class Scene:
             state = self._refresh()  # only when a weld was just switched on
         return state
 
+    def _hand_yaw_at(self, arm_qpos: np.ndarray) -> float:
+        """The hand's yaw with the arm at ``arm_qpos`` (forward kinematics only; the sim's
+        state is left as it was)."""
+        robot = self.env.robots[0]
+        data = self.env.sim.data._data
+        idx = np.asarray(robot._ref_joint_pos_indexes)
+        saved = data.qpos[idx].copy()
+        data.qpos[idx] = arm_qpos
+        mujoco.mj_kinematics(self._model, data)
+        yaw = _yaw_of(data.site_xmat[self._eef_site].reshape(3, 3)[:, 0])
+        data.qpos[idx] = saved
+        mujoco.mj_forward(self._model, data)
+        return yaw
+
     def _upright_rotation(self) -> np.ndarray:
         """The rotation action (axis-angle, ``_ROTATION_PER_UNIT`` rad per unit) that turns the
-        hand's approach axis half-way back to straight down, about a horizontal axis (so its yaw
-        is kept)."""
+        hand half-way back to straight down (about a horizontal axis) and half-way back to the
+        robot's home yaw (about the vertical). The yaw matters as much as the tilt: left to
+        drift, it winds the wrist towards its joint limits over a chain (in the kitchen, joint 7
+        from 0.8 to 2.6 rad by the time pour starts), and a pour then has no room to tip."""
         approach = self.state.eef.z_axis
         down = np.array([0.0, 0.0, -1.0])
         axis = np.cross(approach, down)
         sin, cos = float(np.linalg.norm(axis)), float(approach @ down)
-        if sin < 1e-9:
-            return self._no_rotation
-        turn = 0.5 * math.atan2(sin, cos)  # half the error each step, so it never overshoots
-        return np.asarray(np.clip(turn * axis / sin / _ROTATION_PER_UNIT, -1.0, 1.0))
+        # Half the error each step, so it never overshoots.
+        tilt = 0.5 * math.atan2(sin, cos) * axis / sin if sin > 1e-9 else self._no_rotation
+        w, x, y, z = self.state.eef.quat
+        hand_x = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+        error = math.remainder(self._home_yaw - _yaw_of(hand_x), math.tau)
+        yaw = np.array([0.0, 0.0, 0.5 * error])
+        return np.asarray(np.clip((tilt + yaw) / _ROTATION_PER_UNIT, -1.0, 1.0))
 
     def _connect(self, state: WorldState) -> bool:
         """Switches on the weld of every connection whose part sits in its socket, aligned."""
@@ -469,3 +489,8 @@ class Scene:
         """Frees the simulator, any renderer and the generated MJCF files."""
         self.env.close()
         self._scratch.cleanup()
+
+
+def _yaw_of(hand_x: np.ndarray) -> float:
+    """Heading (rad) of the hand's x axis projected on the horizontal plane."""
+    return math.atan2(float(hand_x[1]), float(hand_x[0]))

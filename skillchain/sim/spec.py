@@ -223,8 +223,9 @@ class SceneSpec(FrozenModel):
     """OSC_POSE adds a rotation to the action; with zero rotation it moves exactly as OSC_POSITION."""
     hold_upright: bool = False
     """With OSC_POSE, a position-only action (no rotation) also turns the hand back towards
-    pointing straight down, keeping its yaw: robosuite's OSC otherwise lets the hand's
-    orientation drift (10-50° after a few skills), and a held object leans with it."""
+    pointing straight down and towards the robot's home yaw: robosuite's OSC otherwise lets the
+    hand's orientation drift (10-50° of tilt after a few skills, and the yaw winds the wrist
+    towards its limits), and a held object leans with it."""
     control_freq: Annotated[float, Field(gt=0.0)] = 20.0
     sim_timestep: Annotated[float, Field(gt=0.0, le=0.01)] = 0.002
     robot_init_noise: Annotated[float, Field(ge=0.0)] = 0.0

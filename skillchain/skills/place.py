@@ -102,7 +102,10 @@ class Place(Skill):
     def oracle(self, state: WorldState) -> np.ndarray:
         g = self._gap(state)
         touching = any(state.finger_contacts.get(self.obj, (False, False)))
-        if touching and -g[2] > self.p.release_height:
+        # At the edge of the arm's reach the hand stalls a few mm short of release_height; without
+        # this it would stay there, alternating between lowering and opening, until timeout.
+        stalled = -g[2] < 2 * self.p.release_height and state.eef_vel[2] > -0.01
+        if touching and -g[2] > self.p.release_height and not stalled:
             # Lower onto the target (xy first when off), still holding.
             move = np.array([g[0], g[1], g[2] if norm(g[:2]) < 0.01 else 0.0])
             return np.concatenate([np.clip(2 * move / _ACTION_SCALE, -1, 1) * [1, 1, 0.5], [CLOSE]])
