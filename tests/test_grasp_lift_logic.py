@@ -102,6 +102,14 @@ def test_lift_success_failure_and_oracle() -> None:
     assert lift.to_controller(np.zeros(3))[3] == 1.0  # gripper stays closed
 
 
+def test_lift_oracle_rises_straight_up_from_where_it_started() -> None:
+    start = _state(eef=CUBE, fingers=(True, True))
+    lift = Lift.for_episode({"object": "cube"}, LiftParams(), 40, start, np.random.default_rng(0))
+    drifted = (CUBE[0] - 0.02, CUBE[1], CUBE[2] + 0.05)  # the OSC let the hand slide 2 cm to -x
+    a = lift.oracle(_state(eef=drifted, cube=drifted, fingers=(True, True)))
+    assert a[0] > 0 and a[1] == 0.0 and a[2] > 0  # back over the start while rising
+
+
 def test_grasp_depth_range_draws_each_episode_and_moves_the_grasp_point() -> None:
     params = GraspParams(depth_range=(0.005, 0.015))
     big = _state(eef=(0.0, 0.0, 0.9))

@@ -46,12 +46,18 @@ class Lift(Skill):
     action_dim = 3
 
     def __init__(
-        self, bindings: Mapping[str, str], params: LiftParams, max_steps: int, support_z: float
+        self,
+        bindings: Mapping[str, str],
+        params: LiftParams,
+        max_steps: int,
+        support_z: float,
+        start_xy: np.ndarray | None = None,
     ) -> None:
         super().__init__(bindings, params, max_steps)
         self.p: LiftParams = params
         self.obj = bindings["object"]
         self.support_z = support_z
+        self.start_xy = start_xy  # the oracle rises straight up from here
 
     @classmethod
     def for_episode(
@@ -64,7 +70,7 @@ class Lift(Skill):
     ) -> Lift:
         assert isinstance(params, LiftParams)
         support = float(state.objects[bindings["object"]].pos[2]) - params.lifted
-        return cls(bindings, params, max_steps, support_z=support)
+        return cls(bindings, params, max_steps, support_z=support, start_xy=state.eef.pos[:2].copy())
 
     def _to_go(self, state: WorldState) -> float:
         return float(self.support_z + self.p.height - state.objects[self.obj].pos[2])
@@ -90,7 +96,10 @@ class Lift(Skill):
 
     def oracle(self, state: WorldState) -> np.ndarray:
         up = np.clip((self._to_go(state) + 0.02) / _ACTION_SCALE, 0.3, 1.0)
-        return np.array([0.0, 0.0, up])
+        # Hold the hand's xy: robosuite's OSC takes each delta from where the hand is, so a pure
+        # "up" drifts sideways (9 cm over a 14 cm lift in the kitchen, into the drawer's wall).
+        xy = np.zeros(2) if self.start_xy is None else (self.start_xy - state.eef.pos[:2]) / _ACTION_SCALE
+        return np.concatenate([np.clip(xy, -1.0, 1.0), [up]])
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])
