@@ -16,6 +16,9 @@ scene:
   sim_timestep: 0.005
   control_freq: 20
   controller: OSC_POSE
+  # As in the kitchen: the predecessors hold the hand down at the home yaw, so the wrist starts
+  # pour with room to tip (oracle from oracle-chain starts: 49 of 50 with it, 47 of 50 without).
+  hold_upright: true
   robot_init_noise: 0.15
   resample_every: 10     # new cup and bowl shapes every 10 episodes
   objects:

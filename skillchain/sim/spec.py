@@ -173,9 +173,10 @@ class ObjectSpec(FrozenModel):
 
     @property
     def floor_thickness(self) -> float:
-        """Thickness of a container's floor: twice the wall, so that falling particles, which
-        move ~7 mm per 5 ms physics step, cannot pass through it."""
-        return 2.0 * self.wall
+        """Thickness of a container's floor: three walls, so that falling particles, which
+        move ~7 mm per 5 ms physics step, cannot pass through it (with two, 1 in 10 kitchen pours
+        lost a bead that sank through the bowl's floor onto the table)."""
+        return 3.0 * self.wall
 
     @property
     def inner_radius(self) -> float:
