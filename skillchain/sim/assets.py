@@ -39,13 +39,13 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
     ),
     "cup": (
         ObjectSpec(name="cup", type="cup", size=(0.03, 0.045), rgba=(0.85, 0.85, 0.9, 1.0)),
-        "An open-top cup: a 1 cm floor disc and sixteen 5 mm box walls standing on it, one rigid "
+        "An open-top cup: a 1.5 cm floor disc and sixteen 5 mm box walls standing on it, one rigid "
         "body with a free joint. condim 4 with torsional friction 0.03 so that a rim pinch holds "
         "it when tipped. `size` is [outer radius, half height].",
     ),
     "bowl": (
         ObjectSpec(name="bowl", type="bowl", size=(0.08, 0.03), rgba=(0.3, 0.45, 0.8, 1.0)),
-        "An open-top bowl, built like the cup (1 cm floor, sixteen 5 mm walls). `size` is [outer "
+        "An open-top bowl, built like the cup (1.5 cm floor, sixteen 5 mm walls). `size` is [outer "
         "radius, half height].",
     ),
     "table_top": (
