@@ -286,7 +286,9 @@ def train_skill(
     from stable_baselines3.common.monitor import Monitor
 
     torch.set_num_threads(1)  # faster than 2 threads for these small networks (measured)
-    command = shlex.join(["skillchain", *sys.argv[1:]]) if sys.argv[0].endswith("skillchain") else ""
+    # The console script, or ``python -m skillchain``.
+    cli = sys.argv[0].endswith(("skillchain", "skillchain/__main__.py"))
+    command = shlex.join(["skillchain", *sys.argv[1:]]) if cli else ""
     spec, run_dir = _open_run(spec, spec_path, run_dir, timesteps, seed, demos, resume)
     t = spec.train
     # Every invocation of the run (the first and each --resume) is recorded for the card.
