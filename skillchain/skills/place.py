@@ -109,8 +109,14 @@ class Place(Skill):
             # Lower onto the target (xy first when off), still holding.
             move = np.array([g[0], g[1], g[2] if norm(g[:2]) < 0.01 else 0.0])
             return np.concatenate([np.clip(2 * move / _ACTION_SCALE, -1, 1) * [1, 1, 0.5], [CLOSE]])
-        if touching:
+        width = 2.0 * float(np.max(state.extents[self.obj][:2]))
+        resting = -g[2] <= self.p.rest_gap
+        if touching and (state.gripper_opening < width + 0.004 or not resting):
             return np.array([0.0, 0.0, 0.0, OPEN])  # let go
+        if touching:
+            # Open wider than the object resting on the target, and a fingertip still rests
+            # against it (a wide cup at the gripper's limit): rise, and the finger slides off.
+            return np.array([0.0, 0.0, 0.3, OPEN])
         return np.array([0.0, 0.0, 0.3, OPEN])  # released: back off upwards
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
