@@ -85,8 +85,8 @@ def _hand_tilt_deg(state) -> float:  # type: ignore[no-untyped-def]
 
 
 def _hand_yaw_deg(state) -> float:  # type: ignore[no-untyped-def]
-    w, x, y, z = state.eef.quat
-    return math.degrees(math.atan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z)))
+    x_axis = state.eef.x_axis
+    return math.degrees(math.atan2(x_axis[1], x_axis[0]))
 
 
 def _yaw_diff(a: float, b: float) -> float:

@@ -389,9 +389,7 @@ class Scene:
         sin, cos = float(np.linalg.norm(axis)), float(approach @ down)
         # Half the error each step, so it never overshoots.
         tilt = 0.5 * math.atan2(sin, cos) * axis / sin if sin > 1e-9 else self._no_rotation
-        w, x, y, z = self.state.eef.quat
-        hand_x = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
-        error = math.remainder(self._home_yaw - _yaw_of(hand_x), math.tau)
+        error = math.remainder(self._home_yaw - _yaw_of(self.state.eef.x_axis), math.tau)
         yaw = np.array([0.0, 0.0, 0.5 * error])
         return np.asarray(np.clip((tilt + yaw) / _ROTATION_PER_UNIT, -1.0, 1.0))
 

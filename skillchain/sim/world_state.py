@@ -22,6 +22,12 @@ class Pose:
     quat: np.ndarray
 
     @property
+    def x_axis(self) -> np.ndarray:
+        """The frame's own x axis in the world frame."""
+        w, x, y, z = self.quat
+        return np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+
+    @property
     def z_axis(self) -> np.ndarray:
         """The frame's own z axis in the world frame."""
         w, x, y, z = self.quat

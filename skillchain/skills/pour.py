@@ -225,7 +225,6 @@ def tilt_axis(state: WorldState) -> np.ndarray:
     the pinch line itself, only torsional friction would (robosuite's OSC lets the hand's yaw
     drift, so the pinch line is read from the state, not assumed).
     """
-    w, x, y, z = state.eef.quat
-    hand_x = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 0.0])
+    hand_x = state.eef.x_axis * [1.0, 1.0, 0.0]
     n = norm(hand_x)
     return hand_x / n if n > 1e-6 else np.array([0.0, 1.0, 0.0])
