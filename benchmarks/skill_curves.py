@@ -24,13 +24,28 @@ def _load(run: Path) -> dict[str, Any]:
     return {"skill": card["skill"], "run": str(run), "curve": curve, "card": card}
 
 
+def _current(skill: str, run_dir: str | None) -> dict[str, Any]:
+    """A library skill's curve: from its run folder, or (runs are not kept across machines) the
+    curve recorded here earlier, with the library card's current results."""
+    if run_dir and (Path(run_dir) / "eval.jsonl").exists():
+        return _load(Path(run_dir))
+    earlier = RESULTS / "skill_curves.json"
+    kept = {r["skill"]: r for r in json.loads(earlier.read_text())["runs"]} if earlier.exists() else {}
+    if skill not in kept:
+        raise SystemExit(f"{skill}: no run folder ({run_dir}) and no earlier curve in {earlier}")
+    card = json.loads((LIBRARY / skill / "card.json").read_text())
+    return {**kept[skill], "card": card}
+
+
 def main() -> None:
     """Collects the curves and writes the plot, the data and a table."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("runs", type=Path, nargs="*")
     args = ap.parse_args()
-    runs = args.runs or [Path(c.run_dir) for c in list_cards() if c.run_dir]
-    data = [_load(r) for r in runs]
+    if args.runs:
+        data = [_load(r) for r in args.runs]
+    else:
+        data = [_current(card.skill, card.run_dir) for card in list_cards()]
 
     rows = []
     for d in data:

@@ -2,7 +2,9 @@
 by the learned skills with ``--policy skills``).
 
 Run: ``.venv/bin/python -m benchmarks.task_chains [--episodes 20] [--policy oracle]``.
-Writes ``benchmarks/results/task_chains_<policy>.{json,md}`` and one bar chart per task.
+Writes ``benchmarks/results/task_chains_<policy>.{json,md}`` and one bar chart per task. To use
+both cores, run halves of ``--tasks`` in two worktrees, then here ``--tasks A B --merge
+OTHER/benchmarks/results/task_chains_<policy>.json`` per half.
 """
 
 from __future__ import annotations
@@ -27,9 +29,19 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--policy", choices=["oracle", "skills"], default="oracle")
     ap.add_argument("--tasks", nargs="*", default=["kitchen", "table_assembly", "stool", "drawer_to_table"])
+    ap.add_argument(
+        "--merge",
+        type=Path,
+        nargs="*",
+        default=[],
+        help="run nothing: take the --tasks' results from these task_chains_<policy>.json files "
+        "(a run split across processes or worktrees) and rewrite the table",
+    )
     args = ap.parse_args()
     results = []
-    for name in args.tasks:
+    for other in args.merge:
+        results += [r for r in json.loads(other.read_text())["results"] if r["task"] in args.tasks]
+    for name in [] if args.merge else args.tasks:
         spec = load_task_spec(Path("tasks") / f"{name}.yaml")
         executor = ChainExecutor(spec, make_actors(spec, args.policy))
         start = time.perf_counter()
