@@ -92,7 +92,13 @@ def main() -> None:
     )
     write_results(
         f"task_chains_{args.policy}",
-        {"episodes": args.episodes, "seed": args.seed, "policy": args.policy, "results": results},
+        {
+            # each result also records its own episodes (merged ones may differ)
+            "episodes": max(r["episodes"] for r in results) if args.merge else args.episodes,
+            "seed": args.seed,
+            "policy": args.policy,
+            "results": results,
+        },
         table,
     )
 
