@@ -37,8 +37,10 @@ def test_bank_roundtrip_and_bank_start(tmp_path: Path) -> None:
     benv = SkillEnv(load_skill_spec(bank_spec_path))
     eefs = [env.scene.restore(s).eef.pos.copy() for s in snaps]
     for seed in range(4):
-        benv.reset(seed=seed)
+        _, info = benv.reset(seed=seed)
+        assert info["start"] == "bank"  # bank_fraction defaults to 1
         assert any(np.allclose(benv.scene.state.eef.pos, e, atol=1e-9) for e in eefs)
+    assert env.reset(seed=0)[1]["start"] == "chain"
     env.close()
     benv.close()
 

@@ -120,6 +120,11 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         Args:
             seed: Reseeds the env's generator (and through it robosuite's).
             options: ``{"snapshot": Snapshot}`` starts from that physics state instead.
+
+        Returns:
+            The observation, and an info dict with the episode's ``skill`` (bindings, drawn
+            parameters) and where it ``start``-ed: ``"reset"``, ``"chain"``, ``"bank"`` or
+            ``"snapshot"``.
         """
         super().reset(seed=seed)
         if seed is not None:
