@@ -14,6 +14,8 @@ from typing import Any
 from benchmarks.common import RESULTS, md_table, plot_success_curves, write_results
 from skillchain.skills.library import LIBRARY, list_cards
 
+EARLIER = RESULTS / "skill_curves.json"
+
 
 def _load(run: Path) -> dict[str, Any]:
     card = json.loads((run / "card.json").read_text())
@@ -24,15 +26,13 @@ def _load(run: Path) -> dict[str, Any]:
     return {"skill": card["skill"], "run": str(run), "curve": curve, "card": card}
 
 
-def _current(skill: str, run_dir: str | None) -> dict[str, Any]:
+def _current(skill: str, run_dir: str | None, kept: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """A library skill's curve: from its run folder, or (runs are not kept across machines) the
-    curve recorded here earlier, with the library card's current results."""
+    curve recorded earlier (``kept``), with the library card's current results."""
     if run_dir and (Path(run_dir) / "eval.jsonl").exists():
         return _load(Path(run_dir))
-    earlier = RESULTS / "skill_curves.json"
-    kept = {r["skill"]: r for r in json.loads(earlier.read_text())["runs"]} if earlier.exists() else {}
     if skill not in kept:
-        raise SystemExit(f"{skill}: no run folder ({run_dir}) and no earlier curve in {earlier}")
+        raise SystemExit(f"{skill}: no run folder ({run_dir}) and no earlier curve in {EARLIER}")
     card = json.loads((LIBRARY / skill / "card.json").read_text())
     return {**kept[skill], "card": card}
 
@@ -45,7 +45,8 @@ def main() -> None:
     if args.runs:
         data = [_load(r) for r in args.runs]
     else:
-        data = [_current(card.skill, card.run_dir) for card in list_cards()]
+        kept = {r["skill"]: r for r in json.loads(EARLIER.read_text())["runs"]} if EARLIER.exists() else {}
+        data = [_current(card.skill, card.run_dir, kept) for card in list_cards()]
 
     rows = []
     for d in data:

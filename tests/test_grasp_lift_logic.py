@@ -92,7 +92,7 @@ def test_grasp_initiation_needs_open_empty_hand() -> None:
 
 
 def test_lift_success_failure_and_oracle() -> None:
-    lift = Lift({"object": "cube"}, LiftParams(), 40, support_z=CUBE[2])
+    lift = Lift({"object": "cube"}, LiftParams(), 40, support_z=CUBE[2], start_xy=np.array(CUBE[:2]))
     high = (0.0, 0.0, CUBE[2] + 0.11)
     assert lift.succeeded(_state(eef=high, cube=high, fingers=(True, True)))
     assert not lift.succeeded(_state(eef=high, cube=high, fingers=(False, True)))

@@ -118,20 +118,22 @@ class Grasp(Skill):
     def _on_depth(self, state: WorldState) -> bool:
         return self.p.depth_tolerance is None or self.depth_error(state) <= self.p.depth_tolerance
 
+    def _raised(self, state: WorldState) -> bool:
+        """Pinched and up by ``lift``: success if on depth, else a failure (see depth_tolerance)."""
+        return state.pinched(self.obj) and self._rise(state) >= self.p.lift
+
     def can_start(self, state: WorldState) -> bool:
         # Start with an open hand that is not already holding the object.
         return self.obj in state.objects and state.gripper_opening > 0.02 and not state.pinched(self.obj)
 
     def succeeded(self, state: WorldState) -> bool:
-        return state.pinched(self.obj) and self._rise(state) >= self.p.lift and self._on_depth(state)
+        return self._raised(state) and self._on_depth(state)
 
     def failed(self, state: WorldState) -> bool:
         push = norm((state.objects[self.obj].pos - self.object_start)[:2])
         tipped = not state.upright(self.obj, self.p.max_tilt_deg)
         missed = state.gripper_opening < self.p.min_opening and not state.pinched(self.obj)
-        pinched_elsewhere = (
-            state.pinched(self.obj) and self._rise(state) >= self.p.lift and not self._on_depth(state)
-        )
+        pinched_elsewhere = self._raised(state) and not self._on_depth(state)
         return bool(push > self.p.max_push or tipped or missed or pinched_elsewhere)
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:

@@ -51,7 +51,7 @@ class Lift(Skill):
         params: LiftParams,
         max_steps: int,
         support_z: float,
-        start_xy: np.ndarray | None = None,
+        start_xy: np.ndarray,
     ) -> None:
         super().__init__(bindings, params, max_steps)
         self.p: LiftParams = params
@@ -98,7 +98,7 @@ class Lift(Skill):
         up = np.clip((self._to_go(state) + 0.02) / _ACTION_SCALE, 0.3, 1.0)
         # Hold the hand's xy: robosuite's OSC takes each delta from where the hand is, so a pure
         # "up" drifts sideways (9 cm over a 14 cm lift in the kitchen, into the drawer's wall).
-        xy = np.zeros(2) if self.start_xy is None else (self.start_xy - state.eef.pos[:2]) / _ACTION_SCALE
+        xy = (self.start_xy - state.eef.pos[:2]) / _ACTION_SCALE
         return np.concatenate([np.clip(xy, -1.0, 1.0), [up]])
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
