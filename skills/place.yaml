@@ -1,15 +1,21 @@
 # place(object, on): lower the held object onto the target, let go, leave it resting upright.
-# Starts where carry ends.
+# Starts where carry ends: over the target (furniture, and the cup over the counter), or, half
+# the time, 5–20 cm away from it and up to 10 cm above it, with a wide cup pinched by its rim
+# or deeper, as pour leaves the cup in the kitchen.
 skill: place
 bind:
   object: cube
   on: pad
 params:
   xy_tolerance: 0.03
-max_steps: 60
+max_steps: 80
 scene:
   sim_timestep: 0.005
   control_freq: 20
+  # As in the tasks: the hand is held pointing down. Left to OSC_POSITION, it tilts as the arm
+  # stretches (25° → 46° carrying a box 17 cm), and the held object leans with it.
+  controller: OSC_POSE
+  hold_upright: true
   robot_init_noise: 0.15
   resample_every: 10     # a new object shape every 10 episodes
   objects:
@@ -46,7 +52,7 @@ start:
       max_steps: 50
     - skill: grasp
       bind: {object: cube}
-      params: {depth: 0.03, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+      params: {depth: 0.03, depth_range: [0.012, 0.03], depth_range_min_width: 0.05, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
       max_steps: 60
     - skill: lift
       bind: {object: cube}
@@ -54,7 +60,13 @@ start:
       max_steps: 40
     - skill: carry
       bind: {object: cube, to: pad}
-      params: {clearance_low: 0.02, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
+      params:
+        clearance_low: 0.02
+        clearance_high: 0.10
+        xy_tolerance: 0.015
+        z_tolerance: 0.02
+        aim_offset: [0.05, 0.20]
+        aim_fraction: 0.5
       max_steps: 60
 train:
   timesteps: 30000

@@ -6,7 +6,7 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from skillchain.geometry import norm
 from skillchain.sim.world_state import WorldState
@@ -29,6 +29,12 @@ class CarryParams(SkillParams):
             5 cm from the target horizontally. False holds the height until over the target: a
             cup lifted out of a drawer would otherwise catch the drawer's wall on its way down
             to a lower target.
+        aim_offset: If set, a share ``aim_fraction`` of episodes carry to a point this far (m,
+            drawn uniformly from the range) from the target in a random horizontal direction.
+            Only for making the start states of a successor that must first bring its load
+            over the target itself (``place`` after ``pour``, which leaves the cup 10–20 cm
+            from the counter).
+        aim_fraction: The share of episodes that aim off the target (with ``aim_offset``).
     """
 
     clearance_low: float = Field(0.05, ge=0.0)
@@ -38,6 +44,14 @@ class CarryParams(SkillParams):
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
     oracle_descends_far: bool = True
+    aim_offset: tuple[float, float] | None = None
+    aim_fraction: float = Field(1.0, ge=0.0, le=1.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> CarryParams:
+        if self.aim_offset is not None and not 0.0 <= self.aim_offset[0] <= self.aim_offset[1]:
+            raise ValueError(f"aim_offset {list(self.aim_offset)}: want [low, high], 0 <= low <= high")
+        return self
 
 
 def target_top(state: WorldState, obj: str) -> np.ndarray:
@@ -65,12 +79,18 @@ class Carry(Skill):
     action_dim = 3
 
     def __init__(
-        self, bindings: Mapping[str, str], params: CarryParams, max_steps: int, clearance: float
+        self,
+        bindings: Mapping[str, str],
+        params: CarryParams,
+        max_steps: int,
+        clearance: float,
+        aim: tuple[float, float] = (0.0, 0.0),
     ) -> None:
         super().__init__(bindings, params, max_steps)
         self.p: CarryParams = params
         self.obj, self.to = bindings["object"], bindings["to"]
         self.clearance = clearance
+        self.aim = aim  # horizontal offset of the carry point from the target (m)
 
     @classmethod
     def for_episode(
@@ -82,14 +102,19 @@ class Carry(Skill):
         rng: np.random.Generator,
     ) -> Carry:
         assert isinstance(params, CarryParams)
-        return cls(
-            bindings, params, max_steps, float(rng.uniform(params.clearance_low, params.clearance_high))
-        )
+        clearance = float(rng.uniform(params.clearance_low, params.clearance_high))
+        aim = (0.0, 0.0)
+        # Drawn only when asked for, so that specs without aim_offset keep their random streams.
+        if params.aim_offset is not None and rng.random() < params.aim_fraction:
+            r, phi = rng.uniform(*params.aim_offset), rng.uniform(0.0, 2.0 * math.pi)
+            aim = (float(r * math.cos(phi)), float(r * math.sin(phi)))
+        return cls(bindings, params, max_steps, clearance, aim)
 
     def carry_point(self, state: WorldState) -> np.ndarray:
-        """Where the object's centre should be: over the target, its bottom ``clearance`` above."""
+        """Where the object's centre should be: over the target (moved by ``aim``), its bottom
+        ``clearance`` above."""
         lift = self.clearance + float(state.extents[self.obj][2])
-        return target_top(state, self.to) + np.array([0.0, 0.0, lift])
+        return target_top(state, self.to) + np.array([self.aim[0], self.aim[1], lift])
 
     def _error(self, state: WorldState) -> np.ndarray:
         return self.carry_point(state) - state.objects[self.obj].pos

@@ -26,6 +26,10 @@ class GraspParams(SkillParams):
         depth_range: If set, each episode draws its ``depth`` uniformly from this range, so
             that one policy serves a task's shallow rim pinch and a deep leg grasp (the grasp
             point it observes moves with it).
+        depth_range_min_width: If set, ``depth_range`` applies only to objects at least this
+            wide (m, twice their largest horizontal half extent): the cups whose rims the tasks
+            pinch. Narrower ones (legs, small boxes) close at ``depth``; a tall leg pinched
+            1.2 cm from its top swings in the fingers and tips over.
         depth_tolerance: If set, the pinch must hold within this vertical distance of the grasp
             point (m): rising with the object pinched elsewhere is a failure, since the next
             skill was planned for that pinch (``pour`` tips a cup held by its rim).
@@ -41,6 +45,7 @@ class GraspParams(SkillParams):
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
     depth: float = Field(0.02, ge=0.0)
     depth_range: tuple[float, float] | None = None
+    depth_range_min_width: float | None = Field(None, gt=0.0)
     depth_tolerance: float | None = Field(None, gt=0.0)
     lift: float = Field(0.02, gt=0.0)
     max_push: float = Field(0.05, gt=0.0)
@@ -92,8 +97,10 @@ class Grasp(Skill):
     ) -> Grasp:
         assert isinstance(params, GraspParams)
         if params.depth_range is not None:
-            low, high = params.depth_range
-            params = params.model_copy(update={"depth": float(rng.uniform(low, high))})
+            depth = float(rng.uniform(*params.depth_range))  # drawn for every object: one stream
+            width = 2.0 * float(np.max(state.extents[bindings["object"]][:2]))
+            if params.depth_range_min_width is None or width >= params.depth_range_min_width:
+                params = params.model_copy(update={"depth": depth})
         return cls(bindings, params, max_steps, object_start=state.objects[bindings["object"]].pos.copy())
 
     # -- geometry --------------------------------------------------------------------------

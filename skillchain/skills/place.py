@@ -14,6 +14,7 @@ from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams, hand
 from skillchain.skills.carry import target_top
 
 _ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
+_HOVER = 0.05  # the oracle brings the load's bottom this far above the target (m) as it moves over
 
 
 class PlaceParams(SkillParams):
@@ -102,14 +103,22 @@ class Place(Skill):
     def oracle(self, state: WorldState) -> np.ndarray:
         g = self._gap(state)
         touching = any(state.finger_contacts.get(self.obj, (False, False)))
+        width = 2.0 * float(np.max(state.extents[self.obj][:2]))
+        # A wide cup swinging in a loose pinch loses finger contact for a step now and then; the
+        # hand still closed around it means it is still held (opening there would drop it).
+        held = touching or state.gripper_opening < width + 0.002
         # At the edge of the arm's reach the hand stalls a few mm short of release_height; without
         # this it would stay there, alternating between lowering and opening, until timeout.
         stalled = -g[2] < 2 * self.p.release_height and state.eef_vel[2] > -0.01
-        if touching and -g[2] > self.p.release_height and not stalled:
-            # Lower onto the target (xy first when off), still holding.
-            move = np.array([g[0], g[1], g[2] if norm(g[:2]) < 0.01 else 0.0])
-            return np.concatenate([np.clip(2 * move / _ACTION_SCALE, -1, 1) * [1, 1, 0.5], [CLOSE]])
-        width = 2.0 * float(np.max(state.extents[self.obj][:2]))
+        if held and -g[2] > self.p.release_height and not stalled:
+            # Lower onto the target (xy first when off), still holding. Far off, at half speed
+            # (a fast sideways move swings the load in the pinch) and down to _HOVER above the
+            # target: a stretching arm rises unless told otherwise (20 cm, short of a far pad).
+            far = norm(g[:2]) >= 0.01
+            move = np.array([g[0], g[1], min(0.0, g[2] + _HOVER) if far else g[2]])
+            step = np.clip(2 * move / _ACTION_SCALE, -1, 1) * [1, 1, 0.5]
+            step[:2] *= 0.5 if far else 1.0
+            return np.concatenate([step, [CLOSE]])
         resting = -g[2] <= self.p.rest_gap
         if touching and (state.gripper_opening < width + 0.004 or not resting):
             return np.array([0.0, 0.0, 0.0, OPEN])  # let go
