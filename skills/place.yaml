@@ -71,16 +71,18 @@ start:
 train:
   timesteps: 30000
   seed: 0
-  demos: 30
+  # Twice the demos and clone steps of place-bank-s0: the starts now include moving over.
+  demos: 60
   demo_noise: 0.2
-  bc_steps: 2000
+  bc_steps: 4000
   bc_weight: 1.0       # keep learning from the demos (Q-filtered BC, DemoSAC)
+  select: best
   sac:
     gamma: 0.95
     ent_coef: auto_0.05   # start with little entropy bonus, so SAC keeps the BC warm start
     learning_starts: 0
     net_arch: [256, 256]
   eval_every: 2500
-  eval_episodes: 20
+  eval_episodes: 30
   checkpoint_every: 2500
   final_eval_episodes: 200

@@ -83,3 +83,44 @@ def test_carry_oracle_can_hold_its_height_until_over_the_target() -> None:
     a = held.oracle(far_below)
     assert a[2] == 0.0 and a[0] > 0  # sideways only
     assert held.oracle(_state((0.12, 0.1, 0.95)))[2] < 0  # over the target: down
+
+
+def test_carry_aim_offset_moves_the_carry_point_off_the_target() -> None:
+    s = _state((0.1, 0.1, 0.9))
+    rng = np.random.default_rng(0)
+    off = CarryParams(aim_offset=(0.05, 0.2), aim_fraction=1.0)
+    for _ in range(20):
+        c = Carry.for_episode({"object": "cube", "to": "pad"}, off, 60, s, rng)
+        r = float(np.hypot(*(c.carry_point(s)[:2] - np.array(PAD[:2]))))
+        assert 0.05 <= r <= 0.2
+    never = CarryParams(aim_offset=(0.05, 0.2), aim_fraction=0.0)
+    c = Carry.for_episode({"object": "cube", "to": "pad"}, never, 60, s, rng)
+    np.testing.assert_allclose(c.carry_point(s)[:2], PAD[:2])
+    with pytest.raises(ValueError, match="aim_offset"):
+        CarryParams(aim_offset=(0.2, 0.05))
+
+
+def test_carry_without_aim_offset_draws_as_before() -> None:
+    # Specs without aim_offset keep their random streams (and so their benchmarks).
+    s = _state((0.1, 0.1, 0.9))
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    c = Carry.for_episode({"object": "cube", "to": "pad"}, CarryParams(), 60, s, a)
+    assert c.clearance == b.uniform(0.05, 0.10) and a.random() == b.random()
+
+
+def test_place_oracle_keeps_holding_a_load_that_loses_contact_for_a_step() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    slipping = _state((0.1, 0.1, 0.9), fingers=(False, False))
+    object.__setattr__(slipping, "gripper_qpos", np.array([0.02, -0.02]))  # closed on the 4 cm cube
+    a = p.oracle(slipping)
+    assert a[2] < 0 and a[3] > 0  # still lowering, still closed
+    object.__setattr__(slipping, "gripper_qpos", np.array([0.04, -0.04]))  # open: really let go
+    assert p.oracle(slipping)[3] < 0
+
+
+def test_place_oracle_moves_over_at_half_speed_and_hovers_down() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    far_high = p.oracle(_state((-0.1, 0.1, 1.0)))  # 20 cm off, bottom 17 cm above the pad
+    assert far_high[0] == pytest.approx(0.5) and far_high[2] < 0  # half speed, coming down
+    far_low = p.oracle(_state((-0.1, 0.1, 0.85)))  # bottom 2 cm above: below the hover height
+    assert far_low[2] == 0.0  # sideways only, never down onto the target's edge from afar

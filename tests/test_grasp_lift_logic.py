@@ -128,3 +128,13 @@ def test_grasp_depth_range_draws_each_episode_and_moves_the_grasp_point() -> Non
 def test_grasp_depth_range_must_be_ordered() -> None:
     with pytest.raises(ValidationError, match="depth_range"):
         GraspParams(depth_range=(0.03, 0.01))
+
+
+def test_grasp_depth_range_min_width_keeps_narrow_objects_at_depth() -> None:
+    params = GraspParams(depth=0.03, depth_range=(0.005, 0.015), depth_range_min_width=0.05)
+    wide, narrow = _state(eef=(0.0, 0.0, 0.9)), _state(eef=(0.0, 0.0, 0.9))
+    object.__setattr__(wide, "extents", {"cube": np.array([0.03, 0.03, 0.04])})  # 6 cm: a cup
+    object.__setattr__(narrow, "extents", {"cube": np.array([0.015, 0.015, 0.08])})  # 3 cm: a leg
+    rng = np.random.default_rng(0)
+    assert 0.005 <= Grasp.for_episode({"object": "cube"}, params, 60, wide, rng).p.depth <= 0.015
+    assert Grasp.for_episode({"object": "cube"}, params, 60, narrow, rng).p.depth == 0.03
