@@ -123,4 +123,6 @@ def test_place_oracle_moves_over_at_half_speed_and_hovers_down() -> None:
     far_high = p.oracle(_state((-0.1, 0.1, 1.0)))  # 20 cm off, bottom 17 cm above the pad
     assert far_high[0] == pytest.approx(0.5) and far_high[2] < 0  # half speed, coming down
     far_low = p.oracle(_state((-0.1, 0.1, 0.85)))  # bottom 2 cm above: below the hover height
-    assert far_low[2] == 0.0  # sideways only, never down onto the target's edge from afar
+    assert far_low[2] > 0 and far_low[3] > 0  # back up to it, still holding
+    near = p.oracle(_state((0.07, 0.1, 0.9)))  # 3 cm off: the final approach holds its height
+    assert near[0] == pytest.approx(1.0) and near[2] == 0.0

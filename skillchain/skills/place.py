@@ -15,6 +15,7 @@ from skillchain.skills.carry import target_top
 
 _ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 _HOVER = 0.05  # the oracle brings the load's bottom this far above the target (m) as it moves over
+_NEAR = 0.05  # horizontal distance (m) within which the oracle's approach is the final one
 
 
 class PlaceParams(SkillParams):
@@ -109,14 +110,20 @@ class Place(Skill):
         held = touching or state.gripper_opening < width + 0.002
         # At the edge of the arm's reach the hand stalls a few mm short of release_height; without
         # this it would stay there, alternating between lowering and opening, until timeout.
-        stalled = -g[2] < 2 * self.p.release_height and state.eef_vel[2] > -0.01
-        if held and -g[2] > self.p.release_height and not stalled:
-            # Lower onto the target (xy first when off), still holding. Far off, at half speed
-            # (a fast sideways move swings the load in the pinch) and down to _HOVER above the
-            # target: a stretching arm rises unless told otherwise (20 cm, short of a far pad).
-            far = norm(g[:2]) >= 0.01
-            move = np.array([g[0], g[1], min(0.0, g[2] + _HOVER) if far else g[2]])
-            step = np.clip(2 * move / _ACTION_SCALE, -1, 1) * [1, 1, 0.5]
+        off = norm(g[:2])
+        far = off > _NEAR
+        # A hand stopped at full reach near enough over the target goes down regardless.
+        stuck = off < 0.5 * self.p.xy_tolerance and norm(state.eef_vel) < 0.01
+        over = off < 0.01 or stuck
+        stalled = not far and -g[2] < 2 * self.p.release_height and state.eef_vel[2] > -0.01
+        if held and (-g[2] > self.p.release_height or far) and not stalled:
+            # Lower onto the target (xy first when off), still holding. Far off: at half speed
+            # (a fast sideways move swings the load in the pinch) and at _HOVER above the
+            # target, since a stretching arm rises or sinks unless told otherwise (20 cm up,
+            # short of a far pad; down to the table beside the kitchen's counter). Near: the
+            # height is held (a rise there sets a loosely pinched wide cup swinging).
+            z = g[2] if over else (g[2] + _HOVER if far else 0.0)
+            step = np.clip(2 * np.array([g[0], g[1], z]) / _ACTION_SCALE, -1, 1) * [1, 1, 0.5]
             step[:2] *= 0.5 if far else 1.0
             return np.concatenate([step, [CLOSE]])
         resting = -g[2] <= self.p.rest_gap
