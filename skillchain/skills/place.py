@@ -108,13 +108,13 @@ class Place(Skill):
         # A wide cup swinging in a loose pinch loses finger contact for a step now and then; the
         # hand still closed around it means it is still held (opening there would drop it).
         held = touching or state.gripper_opening < width + 0.002
-        # At the edge of the arm's reach the hand stalls a few mm short of release_height; without
-        # this it would stay there, alternating between lowering and opening, until timeout.
         off = norm(g[:2])
         far = off > _NEAR
         # A hand stopped at full reach near enough over the target goes down regardless.
         stuck = off < 0.5 * self.p.xy_tolerance and norm(state.eef_vel) < 0.01
         over = off < 0.01 or stuck
+        # At the edge of the arm's reach the hand stalls a few mm short of release_height; without
+        # this it would stay there, alternating between lowering and opening, until timeout.
         stalled = not far and -g[2] < 2 * self.p.release_height and state.eef_vel[2] > -0.01
         if held and (-g[2] > self.p.release_height or far) and not stalled:
             # Lower onto the target (xy first when off), still holding. Far off: at half speed
