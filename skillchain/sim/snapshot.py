@@ -23,12 +23,17 @@ class Snapshot:
         env_timestep: robosuite's control-step counter.
         objects: The concrete objects (variants) the model was built with, as JSON-able dicts;
             restoring into a model built otherwise rebuilds it first.
+        grippers: Every gripper's commanded finger state (robosuite's ``current_action``). It
+            moves 0.2 per step towards the command, so a closed hand restored without it
+            restarts from wherever the env's gripper last was and opens for a few steps: 5 of
+            40 table legs slipped out of the fingers on the first step after such a restore.
     """
 
     physics: np.ndarray
     controllers: tuple[dict[str, Any], ...]
     env_timestep: int
     objects: tuple[dict[str, Any], ...] = ()
+    grippers: tuple[np.ndarray, ...] = ()
 
 
 def _part_controllers(env: Any) -> list[Any]:
@@ -36,6 +41,10 @@ def _part_controllers(env: Any) -> list[Any]:
     for robot in env.robots:
         parts.extend(robot.composite_controller.part_controllers.values())
     return parts
+
+
+def _grippers(env: Any) -> list[Any]:
+    return [g for robot in env.robots for g in robot.gripper.values()]
 
 
 def take(env: Any) -> Snapshot:
@@ -47,7 +56,8 @@ def take(env: Any) -> Snapshot:
         {k: copy.deepcopy(v) for k, v in vars(c).items() if isinstance(v, np.ndarray)}
         for c in _part_controllers(env)
     )
-    return Snapshot(physics=physics, controllers=controllers, env_timestep=int(env.timestep))
+    grippers = tuple(np.array(g.current_action, dtype=float) for g in _grippers(env))
+    return Snapshot(physics=physics, controllers=controllers, env_timestep=int(env.timestep), grippers=grippers)
 
 
 def restore(env: Any, snap: Snapshot) -> None:
@@ -61,4 +71,7 @@ def restore(env: Any, snap: Snapshot) -> None:
         # Controllers cache kinematics from the last update; refresh them from the restored sim.
         if hasattr(ctrl, "update"):
             ctrl.update(force=True)
+    if snap.grippers:
+        for gripper, action in zip(_grippers(env), snap.grippers, strict=True):
+            gripper.current_action = np.array(action, dtype=float)
     env.timestep = snap.env_timestep

@@ -49,6 +49,7 @@ class StartBank:
             env_timestep=np.array([s.env_timestep for s in self.snapshots]),
             controllers=np.array(json.dumps(controllers)),
             objects=np.array(json.dumps([list(s.objects) for s in self.snapshots])),
+            grippers=np.array(json.dumps([[g.tolist() for g in s.grippers] for s in self.snapshots])),
             meta=np.array(json.dumps({"scene_hash": self.scene_hash, "source": self.source})),
         )
         tmp.replace(path)
@@ -66,6 +67,7 @@ class StartBank:
                 controllers = json.loads(str(f["controllers"]))
                 objects = json.loads(str(f["objects"]))
                 meta = json.loads(str(f["meta"]))
+                grippers = json.loads(str(f["grippers"])) if "grippers" in f else None
         except FileNotFoundError:
             raise CheckpointError(f"no start bank at {path}; make one with: skillchain bank SKILL") from None
         except (OSError, ValueError, KeyError) as exc:
@@ -75,14 +77,20 @@ class StartBank:
                 f"{path} was made in another scene (hash {meta['scene_hash']}, current {scene_hash}); "
                 "make it again with: skillchain bank SKILL"
             )
+        if grippers is None:
+            raise CheckpointError(
+                f"{path} was made before banks stored the grippers' state (its hands would open on "
+                "restore); make it again with: skillchain bank SKILL"
+            )
         snaps = tuple(
             Snapshot(
                 physics=p,
                 controllers=tuple({k: np.asarray(v) for k, v in c.items()} for c in ctrl),
                 env_timestep=int(n),
                 objects=tuple(objs),
+                grippers=tuple(np.asarray(g) for g in grip),
             )
-            for p, n, ctrl, objs in zip(physics, steps, controllers, objects, strict=True)
+            for p, n, ctrl, objs, grip in zip(physics, steps, controllers, objects, grippers, strict=True)
         )
         return cls(snaps, meta["scene_hash"], meta["source"])
 
