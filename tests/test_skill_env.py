@@ -109,3 +109,27 @@ def test_snapshot_restores_object_variant() -> None:
     e.scene.restore(snap)
     assert e.scene.objects[0] == variant
     e.close()
+
+
+def test_snapshot_restores_the_grippers_commanded_state() -> None:
+    # robosuite moves a gripper's command 0.2 per step: restored without it, a closed hand
+    # would reopen for a few steps (and drop what it held).
+    e = SkillEnv(load_skill_spec(ROOT / "skills" / "grasp.yaml"))
+    e.reset(seed=1)
+    close = np.array([0.0, 0.0, 0.0, 1.0], dtype=np.float32)
+    for _ in range(6):
+        e.step(close)
+    snap = e.scene.snapshot()
+    def fingers() -> list[np.ndarray]:
+        out = []
+        for _ in range(3):
+            e.step(close)
+            out.append(e.state.gripper_qpos.copy())
+        return out
+
+    live = fingers()
+    e.reset(seed=2)  # another episode: its gripper command starts from zero
+    e.scene.restore(snap)
+    for x, y in zip(live, fingers(), strict=True):
+        np.testing.assert_allclose(x, y, atol=1e-5)
+    e.close()
