@@ -69,17 +69,22 @@ start:
         aim_fraction: 0.5
       max_steps: 60
 train:
-  timesteps: 30000
+  # As pour: clone well (120 demos, 10,000 steps), let the critics learn the cloned policy's
+  # values before the actor moves (place-s0-aim, without: 77% cloned, 43-60% in the first
+  # 7,500 steps), keep the BC term comparable to the Q term, ship the best validation model.
+  # place-s1-bc (20,000 steps): best at 5,000 (87% held-out), 63-83% after: 10,000 steps.
+  timesteps: 10000
   seed: 0
-  # Twice the demos and clone steps of place-bank-s0: the starts now include moving over.
-  demos: 60
+  demos: 120
   demo_noise: 0.2
-  bc_steps: 4000
-  bc_weight: 1.0       # keep learning from the demos (Q-filtered BC, DemoSAC)
+  bc_steps: 10000
+  bc_weight: 2.0
+  critic_warmup: 5000
+  q_normalize: true
   select: best
   sac:
     gamma: 0.95
-    ent_coef: auto_0.05   # start with little entropy bonus, so SAC keeps the BC warm start
+    ent_coef: auto_0.05
     learning_starts: 0
     net_arch: [256, 256]
   eval_every: 2500
