@@ -134,6 +134,9 @@ def eval_skill_cmd(
     record_chain_start: Annotated[
         bool, typer.Option("--record-chain-start", help="Write the chain-start result into the card.")
     ] = False,
+    record_held_out: Annotated[
+        bool, typer.Option("--record-held-out", help="Write the held-out result into the card.")
+    ] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
@@ -143,6 +146,11 @@ def eval_skill_cmd(
     from skillchain.skills.library import LIBRARY, load_policy
     from skillchain.skills.spec import resolve_skill_spec
 
+    # Checked before the episodes run: a card records only what it claims.
+    if record_chain_start and not (chain_start and policy == "library"):
+        raise SpecError("--record-chain-start needs --chain-start and the library policy")
+    if record_held_out and (chain_start or policy != "library" or sim_timestep is not None):
+        raise SpecError("--record-held-out needs the library policy in its own start distribution")
     spec, _ = resolve_skill_spec(skill)
     env_spec = spec
     if sim_timestep is not None:
@@ -170,11 +178,13 @@ def eval_skill_cmd(
     env.close()
     _print_eval_table(res)
     if record_chain_start:
-        if not (chain_start and policy == "library"):
-            raise SpecError("--record-chain-start needs --chain-start and the library policy")
         from skillchain.skills.library import record_chain_start as record
 
         out.print(f"recorded chain-start success in {record(spec.skill, res)}")
+    if record_held_out:
+        from skillchain.skills.library import record_held_out as record_held
+
+        out.print(f"recorded held-out success in {record_held(spec.skill, res)}")
     if json_path is not None:
         res.to_json(json_path)
         out.print(f"wrote {json_path}")

@@ -91,3 +91,11 @@ def test_validate_checks_curricula(tmp_path: Path) -> None:
     res = _run("validate", str(bad))
     line = _one_line_error(res)
     assert res.returncode == 2 and f"{bad}:" in line and "did you mean 'reset_oracle'" in line
+
+
+def test_card_records_are_refused_for_what_they_would_not_measure() -> None:
+    # Refused before any episode runs: a card records only the library policy's own numbers.
+    line = _one_line_error(_run("eval-skill", "reach", "--policy", "oracle", "--record-held-out"))
+    assert "--record-held-out needs the library policy" in line
+    line = _one_line_error(_run("eval-skill", "reach", "--record-chain-start"))
+    assert "--record-chain-start needs --chain-start" in line

@@ -57,7 +57,9 @@ def take(env: Any) -> Snapshot:
         for c in _part_controllers(env)
     )
     grippers = tuple(np.array(g.current_action, dtype=float) for g in _grippers(env))
-    return Snapshot(physics=physics, controllers=controllers, env_timestep=int(env.timestep), grippers=grippers)
+    return Snapshot(
+        physics=physics, controllers=controllers, env_timestep=int(env.timestep), grippers=grippers
+    )
 
 
 def restore(env: Any, snap: Snapshot) -> None:

@@ -162,6 +162,23 @@ def record_chain_start(skill: str, result: Any, library: Path = LIBRARY) -> Path
     return folder / CARD_FILE
 
 
+def record_held_out(skill: str, result: Any, library: Path = LIBRARY) -> Path:
+    """Writes a new held-out evaluation of the shipped ``skill`` into its card (e.g. after a
+    fix to the simulator or a rebuilt start bank changed what the training-time one measured).
+
+    Args:
+        skill: The skill.
+        result: A :class:`~skillchain.skills.evaluate.SkillEvalResult` of the library policy
+            from the skill's own start distribution.
+        library: The library folder.
+    """
+    folder = library / skill
+    card = read_card(folder)
+    held = HeldOut.from_result(result, "HELD_OUT, re-evaluated by eval-skill --record-held-out")
+    card.model_copy(update={"held_out": held}).write(folder)
+    return folder / CARD_FILE
+
+
 def ship(run_dir: Path, name: str, library: Path = LIBRARY) -> Path:
     """Copies a finished run's ``policy.zip`` and ``card.json`` (and video) into the library."""
     if not (run_dir / POLICY_FILE).exists() or not (run_dir / CARD_FILE).exists():
