@@ -120,6 +120,7 @@ def test_snapshot_restores_the_grippers_commanded_state() -> None:
     for _ in range(6):
         e.step(close)
     snap = e.scene.snapshot()
+
     def fingers() -> list[np.ndarray]:
         out = []
         for _ in range(3):
