@@ -177,14 +177,12 @@ def eval_skill_cmd(
     )
     env.close()
     _print_eval_table(res)
+    from skillchain.skills.library import record_eval
+
     if record_chain_start:
-        from skillchain.skills.library import record_chain_start as record
-
-        out.print(f"recorded chain-start success in {record(spec.skill, res)}")
+        out.print(f"recorded chain-start success in {record_eval(spec.skill, res, 'chain_start')}")
     if record_held_out:
-        from skillchain.skills.library import record_held_out as record_held
-
-        out.print(f"recorded held-out success in {record_held(spec.skill, res)}")
+        out.print(f"recorded held-out success in {record_eval(spec.skill, res, 'held_out')}")
     if json_path is not None:
         res.to_json(json_path)
         out.print(f"wrote {json_path}")

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import ValidationError
 
@@ -146,36 +146,29 @@ def library_actor(skill: str, library: Path = LIBRARY) -> Any:
     return sb3_actor(model)
 
 
-def record_chain_start(skill: str, result: Any, library: Path = LIBRARY) -> Path:
-    """Writes a chain-start evaluation of the shipped ``skill`` into its card.
+_RECORDED = {
+    "chain_start": "HELD_OUT, predecessors from skills/library",
+    "held_out": "HELD_OUT, re-evaluated by eval-skill --record-held-out",
+}
+
+
+def record_eval(
+    skill: str, result: Any, field: Literal["chain_start", "held_out"], library: Path = LIBRARY
+) -> Path:
+    """Writes an evaluation of the shipped ``skill`` into its card.
 
     Args:
         skill: The skill.
-        result: A :class:`~skillchain.skills.evaluate.SkillEvalResult` of the library policy
-            started from its shipped predecessors' terminal states.
+        result: A :class:`~skillchain.skills.evaluate.SkillEvalResult` of the library policy.
+        field: ``chain_start`` (started from its shipped predecessors' terminal states) or
+            ``held_out`` (its own start distribution, re-measured after e.g. a fix to the
+            simulator or a rebuilt start bank changed what the training-time one measured).
         library: The library folder.
     """
     folder = library / skill
     card = read_card(folder)
-    held = HeldOut.from_result(result, "HELD_OUT, predecessors from skills/library")
-    card.model_copy(update={"chain_start": held}).write(folder)
-    return folder / CARD_FILE
-
-
-def record_held_out(skill: str, result: Any, library: Path = LIBRARY) -> Path:
-    """Writes a new held-out evaluation of the shipped ``skill`` into its card (e.g. after a
-    fix to the simulator or a rebuilt start bank changed what the training-time one measured).
-
-    Args:
-        skill: The skill.
-        result: A :class:`~skillchain.skills.evaluate.SkillEvalResult` of the library policy
-            from the skill's own start distribution.
-        library: The library folder.
-    """
-    folder = library / skill
-    card = read_card(folder)
-    held = HeldOut.from_result(result, "HELD_OUT, re-evaluated by eval-skill --record-held-out")
-    card.model_copy(update={"held_out": held}).write(folder)
+    held = HeldOut.from_result(result, _RECORDED[field])
+    card.model_copy(update={field: held}).write(folder)
     return folder / CARD_FILE
 
 
