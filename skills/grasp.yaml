@@ -7,14 +7,11 @@ skill: grasp
 bind:
   object: cube
 params:
-  # Each episode closes a wide (>= 5 cm) object 1.2–3 cm below its top, anything narrower 3 cm
-  # below (or at the centre of a small object): the tasks pinch a cup's rim at 1.2 cm (pour
-  # needs the palm clear of the opening) and legs and boxes at 3 cm; a tall leg pinched at
-  # 1.2 cm tips over in the fingers (most failures of grasp-s0-d8, trained without the width
-  # rule). The policy sees the grasp point, so it learns to close where it is asked.
+  # Each episode closes 1.2–3 cm below the top (or at the centre of a small object): the
+  # tasks pinch a cup's rim at 1.2 cm (pour needs the palm clear of the opening) and legs and
+  # boxes at 3 cm. The policy sees the grasp point, so it learns to close where it is asked.
   depth: 0.03
   depth_range: [0.012, 0.03]
-  depth_range_min_width: 0.05
   lift: 0.02
   xy_tolerance: 0.005  # oracle: align within 5 mm before descending
   xy_gain: 2.0
