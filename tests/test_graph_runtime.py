@@ -113,7 +113,7 @@ def test_max_steps_explicit_or_from_the_skill_spec(tmp_path: Path) -> None:
     g = TaskGraph(_table(), skills_dir=ROOT / "skills")
     assert g.max_steps("check") == 7
     assert g.max_steps("look") == 50  # skills/reach.yaml
-    assert g.max_steps("attach_leg1") == 60  # skills/place.yaml
+    assert g.max_steps("attach_leg1") == 80  # skills/place.yaml
     bare = TaskGraph(_table(), skills_dir=tmp_path)
     assert bare.max_steps("look") == DEFAULT_MAX_STEPS
 
