@@ -50,14 +50,8 @@ def plot_success_curves(series: list[tuple[str, list[dict[str, Any]]]], title: s
         ax.plot([p["step"] for p in curve], [p["success_rate"] for p in curve], marker="o", ms=3, label=label)
     ax.set_xlabel("env steps")
     counts = sorted({int(p["episodes"]) for _, c in series for p in c if "episodes" in p})
-    n = (
-        ""
-        if not counts
-        else f" ({counts[0]} episodes)"
-        if len(counts) == 1
-        else f" ({counts[0]}-{counts[-1]} episodes)"
-    )
-    ax.set_ylabel("validation success" + n)
+    span = "-".join(str(n) for n in sorted({counts[0], counts[-1]})) if counts else ""
+    ax.set_ylabel(f"validation success ({span} episodes)" if span else "validation success")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)

@@ -74,6 +74,10 @@ class WorldState:
         """Whether object ``obj``'s own z axis is within ``max_tilt_deg`` of vertical."""
         return bool(self.up_axis(obj)[2] >= np.cos(np.radians(max_tilt_deg)))
 
+    def width(self, obj: str) -> float:
+        """Twice object ``obj``'s largest horizontal half extent (m): what a pinch must span."""
+        return 2.0 * float(np.max(self.extents[obj][:2]))
+
     def up_axis(self, obj: str) -> np.ndarray:
         """The object's own z axis in the world frame."""
         return self.objects[obj].z_axis

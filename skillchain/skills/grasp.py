@@ -98,8 +98,10 @@ class Grasp(Skill):
         assert isinstance(params, GraspParams)
         if params.depth_range is not None:
             depth = float(rng.uniform(*params.depth_range))  # drawn for every object: one stream
-            width = 2.0 * float(np.max(state.extents[bindings["object"]][:2]))
-            if params.depth_range_min_width is None or width >= params.depth_range_min_width:
+            wide = params.depth_range_min_width is None or (
+                state.width(bindings["object"]) >= params.depth_range_min_width
+            )
+            if wide:
                 params = params.model_copy(update={"depth": depth})
         return cls(bindings, params, max_steps, object_start=state.objects[bindings["object"]].pos.copy())
 

@@ -104,7 +104,7 @@ class Place(Skill):
     def oracle(self, state: WorldState) -> np.ndarray:
         g = self._gap(state)
         touching = any(state.finger_contacts.get(self.obj, (False, False)))
-        width = 2.0 * float(np.max(state.extents[self.obj][:2]))
+        width = state.width(self.obj)
         # A wide cup swinging in a loose pinch loses finger contact for a step now and then; the
         # hand still closed around it means it is still held (opening there would drop it).
         held = touching or state.gripper_opening < width + 0.002
@@ -129,11 +129,10 @@ class Place(Skill):
         resting = -g[2] <= self.p.rest_gap
         if touching and (state.gripper_opening < width + 0.004 or not resting):
             return np.array([0.0, 0.0, 0.0, OPEN])  # let go
-        if touching:
-            # Open wider than the object resting on the target, and a fingertip still rests
-            # against it (a wide cup at the gripper's limit): rise, and the finger slides off.
-            return np.array([0.0, 0.0, 0.3, OPEN])
-        return np.array([0.0, 0.0, 0.3, OPEN])  # released: back off upwards
+        # Released: back off upwards. Also when open wider than the object resting on the target
+        # and a fingertip still rests against it (a wide cup at the gripper's limit): the finger
+        # slides off as the hand rises.
+        return np.array([0.0, 0.0, 0.3, OPEN])
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.clip(action, -1.0, 1.0)
