@@ -15,12 +15,34 @@ def _batch(obs: Any) -> Any:
     return np.asarray(obs)[None]
 
 
+def add_transition(
+    buffer: Any,
+    obs: Any,
+    next_obs: Any,
+    action: np.ndarray,
+    reward: float,
+    terminated: bool,
+    truncated: bool,
+    info: dict[str, Any],
+) -> None:
+    """Adds one single-env transition to an SB3 buffer.
+
+    Time-limit ends are marked ``TimeLimit.truncated`` so SB3 still bootstraps through them.
+    """
+    buffer.add(
+        _batch(obs),
+        _batch(next_obs),
+        np.asarray(action, dtype=np.float32)[None],
+        np.array([reward], dtype=np.float32),
+        np.array([terminated or truncated]),
+        [{**info, "TimeLimit.truncated": truncated and not terminated}],
+    )
+
+
 def add_demonstrations(
     env: SkillEnv, buffers: list[Any], episodes: int, noise: float, rng: np.random.Generator
 ) -> dict[str, float]:
     """Runs the noisy oracle for ``episodes`` episodes and adds every transition to the buffers.
-
-    Time-limit ends are marked ``TimeLimit.truncated`` so SB3 still bootstraps through them.
 
     Args:
         env: A skill env (not the training env, so its episode stream is untouched).
@@ -43,14 +65,7 @@ def add_demonstrations(
             next_obs, reward, terminated, truncated, info = env.step(action)
             done = terminated or truncated
             for buffer in buffers:
-                buffer.add(
-                    _batch(obs),
-                    _batch(next_obs),
-                    action[None],
-                    np.array([reward], dtype=np.float32),
-                    np.array([done]),
-                    [{**info, "TimeLimit.truncated": truncated and not terminated}],
-                )
+                add_transition(buffer, obs, next_obs, action, float(reward), terminated, truncated, info)
             obs = next_obs
             transitions += 1
         successes += bool(info.get("is_success"))

@@ -56,6 +56,8 @@ class Card(FrozenModel):
     algorithm: str
     env_steps: int
     demo_transitions: int
+    dagger_transitions: int = 0  # oracle-labelled states of the clone's own episodes
+    dagger_success: list[float] | None = None  # the clone's success in each DAgger round
     wall_time_s: float
     seed: int
     held_out: HeldOut

@@ -13,13 +13,17 @@ from typing import Any
 import numpy as np
 
 
-def pretrain_from_demos(model: Any, steps: int, batch_size: int) -> dict[str, float]:
+def pretrain_from_demos(model: Any, steps: int, batch_size: int, bc_buffer: Any = None) -> dict[str, float]:
     """Runs ``steps`` joint BC (actor) + TD (critic) updates on the replay buffer.
 
     Args:
         model: An SB3 SAC model whose replay buffer holds the demonstrations.
         steps: Gradient steps.
         batch_size: Transitions per step.
+        bc_buffer: Where the actor's targets come from, when they are not the replay buffer's
+            own actions (DAgger: the oracle's labels of states the policy visited, while the
+            replay buffer holds the actions that were executed). By default the actor clones
+            the very batch the critic learns from.
 
     Returns:
         Final ``{"bc_nll", "critic_loss"}``.
@@ -39,9 +43,10 @@ def pretrain_from_demos(model: Any, steps: int, batch_size: int) -> dict[str, fl
         ent_coef = th.exp(model.log_ent_coef.detach()) if model.ent_coef_optimizer else model.ent_coef_tensor
         critic_loss = critic_td_step(model, data, ent_coef)
 
-        mean, log_std, kwargs = actor.get_action_dist_params(data.observations)
+        bc = data if bc_buffer is None else bc_buffer.sample(batch_size)
+        mean, log_std, kwargs = actor.get_action_dist_params(bc.observations)
         dist = actor.action_dist.proba_distribution(mean, log_std, **kwargs)
-        nll = -dist.log_prob(data.actions.clamp(-0.999, 0.999)).mean()
+        nll = -dist.log_prob(bc.actions.clamp(-0.999, 0.999)).mean()
         actor.optimizer.zero_grad()
         nll.backward()
         actor.optimizer.step()

@@ -43,6 +43,8 @@ class TrainSpec(FrozenModel):
     def _bc_needs_demos(self) -> TrainSpec:
         if self.bc_weight > 0 and (self.demos == 0 or self.her is not None):
             raise ValueError("bc_weight > 0 needs demos > 0 and no her (DemoSAC keeps flat demos)")
+        if self.dagger_rounds > 0 and self.bc_weight == 0:
+            raise ValueError("dagger_rounds > 0 needs bc_weight > 0 (DemoSAC keeps the oracle's labels)")
         return self
 
     timesteps: int = Field(30_000, gt=0)
@@ -51,6 +53,13 @@ class TrainSpec(FrozenModel):
     demo_noise: float = Field(0.3, ge=0.0, description="std of Gaussian noise on demo actions")
     bc_steps: int = Field(0, ge=0, description="BC actor + TD critic warm-start steps on the demos")
     bc_weight: float = Field(0.0, ge=0.0, description="Q-filtered BC weight in SAC's actor loss (DemoSAC)")
+    dagger_rounds: int = Field(
+        0,
+        ge=0,
+        description="after BC: rounds of running the clone and cloning the oracle's labels of its states",
+    )
+    dagger_episodes: int = Field(20, gt=0, description="policy episodes per DAgger round")
+    dagger_bc_steps: int = Field(2_000, ge=0, description="BC + TD steps after each DAgger round")
     critic_warmup: int = Field(
         0, ge=0, description="first online updates that train only the critics (DemoSAC)"
     )

@@ -24,6 +24,7 @@ from skillchain.curricula.skill_teacher import TeacherCurriculum
 from skillchain.errors import CheckpointError, CurriculumError, SpecError
 from skillchain.seeding import Stream
 from skillchain.skills.callbacks import AtomicCheckpoint, PeriodicEval, Progress, WallClock
+from skillchain.skills.dagger import run_dagger
 from skillchain.skills.demo_sac import DemoSAC
 from skillchain.skills.demos import add_demonstrations
 from skillchain.skills.env import SkillEnv
@@ -102,19 +103,36 @@ def make_model(spec: SkillSpec, env: Any, tensorboard: Path | None = None) -> An
     )
 
 
-def warm_start(model: Any, spec: SkillSpec, env: SkillEnv) -> dict[str, float]:
+def warm_start(model: Any, spec: SkillSpec, env: SkillEnv) -> dict[str, Any]:
     """Puts ``train.demos`` noisy oracle episodes, run in ``env``, into the model's replay
-    buffer (and DemoSAC's demo buffer), then runs ``train.bc_steps`` of BC + TD pretraining.
+    buffer (and DemoSAC's demo buffer), runs ``train.bc_steps`` of BC + TD pretraining, then
+    ``train.dagger_rounds`` DAgger rounds (see :mod:`skillchain.skills.dagger`).
 
     Returns:
-        The demonstrations' and the pretraining's statistics.
+        The demonstrations' and the pretraining's statistics; with DAgger also
+        ``dagger_transitions`` and ``dagger`` (per round: the clone's success and losses).
     """
     t = spec.train
     buffers = [model.replay_buffer]
     if isinstance(model, DemoSAC):
-        buffers.append(model.make_demo_buffer(max(1, t.demos * spec.max_steps)))
-    stats = add_demonstrations(env, buffers, t.demos, t.demo_noise, seeding.generator(Stream.DEMOS, t.seed))
-    return stats | pretrain_from_demos(model, t.bc_steps, t.sac.batch_size)
+        labelled = t.dagger_rounds * t.dagger_episodes
+        buffers.append(model.make_demo_buffer(max(1, (t.demos + labelled) * spec.max_steps)))
+    rng = seeding.generator(Stream.DEMOS, t.seed)
+    stats: dict[str, Any] = add_demonstrations(env, buffers, t.demos, t.demo_noise, rng)
+    stats |= pretrain_from_demos(model, t.bc_steps, t.sac.batch_size)
+    if t.dagger_rounds > 0:
+        rounds = run_dagger(
+            model,
+            env,
+            model.demo_buffer,
+            rounds=t.dagger_rounds,
+            episodes=t.dagger_episodes,
+            bc_steps=t.dagger_bc_steps,
+            batch_size=t.sac.batch_size,
+            rng=rng,  # drawn after the demos: runs without DAgger see the same demos as before
+        )
+        stats |= {"dagger_transitions": sum(r["transitions"] for r in rounds), "dagger": rounds}
+    return stats
 
 
 CURRICULUM_FILE = "curriculum.yaml"
@@ -382,6 +400,8 @@ def train_skill(
         algorithm="SAC+HER" if t.her else ("SAC+Q-filtered BC" if t.bc_weight > 0 else "SAC"),
         env_steps=int(model.num_timesteps),
         demo_transitions=int(demo_stats["transitions"]),
+        dagger_transitions=int(demo_stats.get("dagger_transitions", 0)),
+        dagger_success=[r["success_rate"] for r in demo_stats.get("dagger", [])] or None,
         wall_time_s=round(train_wall, 1),
         seed=t.seed,
         held_out=HeldOut.from_result(held),

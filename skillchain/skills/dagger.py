@@ -1,0 +1,97 @@
+"""DAgger rounds after behaviour cloning: the oracle labels the states the cloned policy visits.
+
+A clone trained only on the oracle's own trajectories drifts into states the oracle never
+shows it (Ross et al., 2011). In place, for instance, a cup held over a counter at the edge of
+the arm's reach stops 1.4 cm short of the top; the oracle lets go there after one step, so its
+demos hold almost no such state, and the clone keeps holding until it times out. Each round
+runs the current policy, asks the oracle what it would have done in every state it reached,
+and clones those labels together with the demonstrations.
+
+The executed transitions go into the replay buffer (the critics learn from what really
+happened); the labels go into the BC buffer (DemoSAC's demonstration buffer), which both the
+pretraining between rounds and DemoSAC's online BC term read.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import numpy as np
+
+from skillchain.skills.demos import add_transition
+from skillchain.skills.env import SkillEnv
+from skillchain.skills.pretrain import pretrain_from_demos
+
+
+def dagger_round(
+    model: Any, env: SkillEnv, bc_buffer: Any, episodes: int, rng: np.random.Generator
+) -> dict[str, float]:
+    """Runs the model's deterministic policy for ``episodes`` episodes, labelling every state.
+
+    Args:
+        model: An SB3 SAC model (its replay buffer receives the executed transitions).
+        env: A skill env with flat observations (not the training env).
+        bc_buffer: Receives the same transitions with the oracle's action in place of the
+            policy's.
+        episodes: Episodes to run.
+        rng: Source of the episode seeds.
+
+    Returns:
+        ``{"episodes", "transitions", "success_rate", "disagreement"}``: the policy's success in
+        these episodes, and the mean distance between its actions and the oracle's.
+    """
+    transitions = successes = 0
+    gap = 0.0
+    for _ in range(episodes):
+        obs, _ = env.reset(seed=int(rng.integers(2**31)))
+        done = False
+        info: dict[str, Any] = {}
+        while not done:
+            label = env.oracle_action()
+            action, _ = model.predict(obs, deterministic=True)
+            action = np.asarray(action, dtype=np.float32)
+            next_obs, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            add_transition(
+                model.replay_buffer, obs, next_obs, action, float(reward), terminated, truncated, info
+            )
+            add_transition(bc_buffer, obs, next_obs, label, float(reward), terminated, truncated, info)
+            gap += float(np.linalg.norm(action - label))
+            obs = next_obs
+            transitions += 1
+        successes += bool(info.get("is_success"))
+    return {
+        "episodes": float(episodes),
+        "transitions": float(transitions),
+        "success_rate": successes / episodes if episodes else 0.0,
+        "disagreement": gap / transitions if transitions else 0.0,
+    }
+
+
+def run_dagger(
+    model: Any,
+    env: SkillEnv,
+    bc_buffer: Any,
+    *,
+    rounds: int,
+    episodes: int,
+    bc_steps: int,
+    batch_size: int,
+    rng: np.random.Generator,
+) -> list[dict[str, float]]:
+    """``rounds`` DAgger rounds, each followed by ``bc_steps`` of BC (on ``bc_buffer``) + TD.
+
+    Returns:
+        Per round, :func:`dagger_round`'s statistics and the pretraining's final losses.
+    """
+    out = []
+    for k in range(rounds):
+        stats = dagger_round(model, env, bc_buffer, episodes, rng)
+        # A round takes minutes; say how the clone did in it.
+        print(
+            f"dagger round {k + 1}/{rounds}: the clone succeeded in {stats['success_rate']:.0%}",
+            file=sys.stderr,
+        )
+        out.append(stats | pretrain_from_demos(model, bc_steps, batch_size, bc_buffer))
+    return out
