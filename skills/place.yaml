@@ -1,7 +1,7 @@
 # place(object, on): lower the held object onto the target, let go, leave it resting upright.
 # Starts where carry ends: over the target (furniture, and the cup over the counter), or, half
-# the time, 5–20 cm away from it and up to 10 cm above it, with a wide cup pinched by its rim
-# or deeper, as pour leaves the cup in the kitchen.
+# the time, 5–20 cm away from it and up to 16 cm above it, with a wide cup pinched by its rim
+# or deeper, as pour leaves the cup in the kitchen (its bottom 12–17 cm above the counter).
 skill: place
 bind:
   object: cube
@@ -62,7 +62,7 @@ start:
       bind: {object: cube, to: pad}
       params:
         clearance_low: 0.02
-        clearance_high: 0.10
+        clearance_high: 0.16
         xy_tolerance: 0.015
         z_tolerance: 0.02
         aim_offset: [0.05, 0.20]
@@ -73,6 +73,8 @@ train:
   # values before the actor moves (place-s0-aim, without: 77% cloned, 43-60% in the first
   # 7,500 steps), keep the BC term comparable to the Q term, ship the best validation model.
   # place-s1-bc (20,000 steps): best at 5,000 (87% held-out), 63-83% after: 10,000 steps.
+  # place-s0-hi (carry's clearance up to 16 cm, was 10; 7,500 steps): 95.5% held-out; the
+  # kitchen's place starts, first try, 96 of 98 (was 75: starts higher than any it had seen).
   timesteps: 10000
   seed: 0
   demos: 120
