@@ -19,15 +19,15 @@ from skillchain.skills.train import train_skill
 pytestmark = pytest.mark.mujoco
 
 
-class _StillPolicy:
-    """Stands in for a model: always the zero action, with a real replay buffer."""
+class _ConstantPolicy:
+    """Stands in for a model: always the same action, with a real replay buffer."""
 
-    def __init__(self, buffer: Any, dim: int) -> None:
+    def __init__(self, buffer: Any, action: np.ndarray) -> None:
         self.replay_buffer = buffer
-        self.dim = dim
+        self.action = action.astype(np.float32)
 
     def predict(self, obs: Any, deterministic: bool = True) -> tuple[np.ndarray, None]:
-        return np.zeros(self.dim, dtype=np.float32), None
+        return self.action, None
 
 
 def test_a_round_executes_the_policy_and_stores_the_oracles_labels(tiny_reach_spec: Path) -> None:
@@ -35,8 +35,10 @@ def test_a_round_executes_the_policy_and_stores_the_oracles_labels(tiny_reach_sp
     env = SkillEnv(spec)
     model = DemoSAC("MlpPolicy", env, learning_starts=0, device="cpu", seed=0)
     labels = model.make_demo_buffer(500)
-    dim = int(env.action_space.shape[0])
-    stats = dagger_round(_StillPolicy(model.replay_buffer, dim), env, labels, 2, np.random.default_rng(0))
+    still = np.zeros(env.action_space.shape, dtype=np.float32)
+    stats = dagger_round(
+        _ConstantPolicy(model.replay_buffer, still), env, labels, 2, np.random.default_rng(0)
+    )
 
     n = int(stats["transitions"])
     assert n == model.replay_buffer.size() == labels.size() > 0
@@ -49,6 +51,23 @@ def test_a_round_executes_the_policy_and_stores_the_oracles_labels(tiny_reach_sp
     # Both buffers hold the same states: only the action differs.
     np.testing.assert_array_equal(model.replay_buffer.observations[:n], labels.observations[:n])
     np.testing.assert_array_equal(model.replay_buffer.rewards[:n], labels.rewards[:n])
+    env.close()
+
+
+def test_each_label_is_the_oracles_action_in_the_state_the_policy_acted_in(tiny_reach_spec: Path) -> None:
+    spec = load_skill_spec(tiny_reach_spec)
+    env = SkillEnv(spec)
+    model = DemoSAC("MlpPolicy", env, learning_starts=0, device="cpu", seed=0)
+    labels = model.make_demo_buffer(500)
+    push = np.full(env.action_space.shape, 0.4, dtype=np.float32)  # the hand moves every step
+    dagger_round(_ConstantPolicy(model.replay_buffer, push), env, labels, 1, np.random.default_rng(0))
+
+    env.reset(seed=int(np.random.default_rng(0).integers(2**31)))  # the same episode again
+    expected = []
+    for _ in range(labels.size()):
+        expected.append(env.oracle_action())
+        env.step(push)
+    np.testing.assert_allclose(labels.actions[: labels.size(), 0], np.array(expected), atol=1e-6)
     env.close()
 
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from skillchain.skills.demos import add_transition
+from skillchain.skills.demos import add_transition, rollouts
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.pretrain import pretrain_from_demos
 
@@ -41,31 +41,25 @@ def dagger_round(
         ``{"episodes", "transitions", "success_rate", "disagreement"}``: the policy's success in
         these episodes, and the mean distance between its actions and the oracle's.
     """
-    transitions = successes = 0
-    gap = 0.0
-    for _ in range(episodes):
-        obs, _ = env.reset(seed=int(rng.integers(2**31)))
-        done = False
-        info: dict[str, Any] = {}
-        while not done:
-            label = env.oracle_action()
-            action, _ = model.predict(obs, deterministic=True)
-            action = np.asarray(action, dtype=np.float32)
-            next_obs, reward, terminated, truncated, info = env.step(action)
-            done = terminated or truncated
-            add_transition(
-                model.replay_buffer, obs, next_obs, action, float(reward), terminated, truncated, info
-            )
-            add_transition(bc_buffer, obs, next_obs, label, float(reward), terminated, truncated, info)
-            gap += float(np.linalg.norm(action - label))
-            obs = next_obs
-            transitions += 1
-        successes += bool(info.get("is_success"))
+    gap = [0.0]
+    label: list[np.ndarray] = []
+
+    def act(obs: Any) -> np.ndarray:
+        label[:] = [env.oracle_action()]  # asked before the step, in the state the policy sees
+        action, _ = model.predict(obs, deterministic=True)
+        return np.asarray(action, dtype=np.float32)
+
+    def record(obs: Any, next_obs: Any, action: np.ndarray, *rest: Any) -> None:
+        add_transition(model.replay_buffer, obs, next_obs, action, *rest)
+        add_transition(bc_buffer, obs, next_obs, label[0], *rest)
+        gap[0] += float(np.linalg.norm(action - label[0]))
+
+    transitions, successes = rollouts(env, episodes, rng, act, record)
     return {
         "episodes": float(episodes),
         "transitions": float(transitions),
         "success_rate": successes / episodes if episodes else 0.0,
-        "disagreement": gap / transitions if transitions else 0.0,
+        "disagreement": gap[0] / transitions if transitions else 0.0,
     }
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -39,6 +40,38 @@ def add_transition(
     )
 
 
+Transition = Callable[[Any, Any, np.ndarray, float, bool, bool, dict[str, Any]], None]
+"""Receives ``(obs, next_obs, action, reward, terminated, truncated, info)`` of each step."""
+
+
+def rollouts(
+    env: SkillEnv,
+    episodes: int,
+    rng: np.random.Generator,
+    act: Callable[[Any], np.ndarray],
+    record: Transition,
+) -> tuple[int, int]:
+    """Runs ``episodes`` episodes of ``act`` (observation → action), passing every step to ``record``.
+
+    Returns:
+        The number of transitions and of successful episodes.
+    """
+    transitions = successes = 0
+    for _ in range(episodes):
+        obs, _ = env.reset(seed=int(rng.integers(2**31)))
+        done = False
+        info: dict[str, Any] = {}
+        while not done:
+            action = act(obs)
+            next_obs, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            record(obs, next_obs, action, float(reward), terminated, truncated, info)
+            obs = next_obs
+            transitions += 1
+        successes += bool(info.get("is_success"))
+    return transitions, successes
+
+
 def add_demonstrations(
     env: SkillEnv, buffers: list[Any], episodes: int, noise: float, rng: np.random.Generator
 ) -> dict[str, float]:
@@ -54,21 +87,16 @@ def add_demonstrations(
     Returns:
         ``{"episodes", "transitions", "success_rate"}`` of the demonstrations.
     """
-    transitions = successes = 0
-    for _ in range(episodes):
-        obs, _ = env.reset(seed=int(rng.integers(2**31)))
-        done = False
-        info: dict[str, Any] = {}
-        while not done:
-            action = env.oracle_action() + noise * rng.standard_normal(env.action_space.shape)
-            action = np.clip(action, -1.0, 1.0).astype(np.float32)
-            next_obs, reward, terminated, truncated, info = env.step(action)
-            done = terminated or truncated
-            for buffer in buffers:
-                add_transition(buffer, obs, next_obs, action, float(reward), terminated, truncated, info)
-            obs = next_obs
-            transitions += 1
-        successes += bool(info.get("is_success"))
+
+    def act(obs: Any) -> np.ndarray:
+        action = env.oracle_action() + noise * rng.standard_normal(env.action_space.shape)
+        return np.clip(action, -1.0, 1.0).astype(np.float32)
+
+    def record(*step: Any) -> None:
+        for buffer in buffers:
+            add_transition(buffer, *step)
+
+    transitions, successes = rollouts(env, episodes, rng, act, record)
     return {
         "episodes": float(episodes),
         "transitions": float(transitions),
