@@ -73,8 +73,9 @@ train:
   # values before the actor moves (place-s0-aim, without: 77% cloned, 43-60% in the first
   # 7,500 steps), keep the BC term comparable to the Q term, ship the best validation model.
   # place-s1-bc (20,000 steps): best at 5,000 (87% held-out), 63-83% after: 10,000 steps.
-  # place-s0-hi (carry's clearance up to 16 cm, was 10; 7,500 steps): 95.5% held-out; the
-  # kitchen's place starts, first try, 96 of 98 (was 75: starts higher than any it had seen).
+  # place-s0-hi (carry's clearance up to 16 cm, was 10; --timesteps 7500): 95.5% held-out,
+  # 96.0% on the bank rebuilt with that chain; from the kitchen's place starts, first try,
+  # 96 of 98 (was 75: those starts were higher than any it had seen).
   timesteps: 10000
   seed: 0
   demos: 120
