@@ -20,10 +20,11 @@ pytestmark = pytest.mark.mujoco
 
 
 class _ConstantPolicy:
-    """Stands in for a model: always the same action, with a real replay buffer."""
+    """Stands in for a model: always the same action, with the real model's buffers."""
 
-    def __init__(self, buffer: Any, action: np.ndarray) -> None:
-        self.replay_buffer = buffer
+    def __init__(self, model: DemoSAC, action: np.ndarray) -> None:
+        self.replay_buffer = model.replay_buffer
+        self.demo_buffer = model.demo_buffer
         self.action = action.astype(np.float32)
 
     def predict(self, obs: Any, deterministic: bool = True) -> tuple[np.ndarray, None]:
@@ -36,9 +37,7 @@ def test_a_round_executes_the_policy_and_stores_the_oracles_labels(tiny_reach_sp
     model = DemoSAC("MlpPolicy", env, learning_starts=0, device="cpu", seed=0)
     labels = model.make_demo_buffer(500)
     still = np.zeros(env.action_space.shape, dtype=np.float32)
-    stats = dagger_round(
-        _ConstantPolicy(model.replay_buffer, still), env, labels, 2, np.random.default_rng(0)
-    )
+    stats = dagger_round(_ConstantPolicy(model, still), env, 2, np.random.default_rng(0))
 
     n = int(stats["transitions"])
     assert n == model.replay_buffer.size() == labels.size() > 0
@@ -60,7 +59,7 @@ def test_each_label_is_the_oracles_action_in_the_state_the_policy_acted_in(tiny_
     model = DemoSAC("MlpPolicy", env, learning_starts=0, device="cpu", seed=0)
     labels = model.make_demo_buffer(500)
     push = np.full(env.action_space.shape, 0.4, dtype=np.float32)  # the hand moves every step
-    dagger_round(_ConstantPolicy(model.replay_buffer, push), env, labels, 1, np.random.default_rng(0))
+    dagger_round(_ConstantPolicy(model, push), env, 1, np.random.default_rng(0))
 
     env.reset(seed=int(np.random.default_rng(0).integers(2**31)))  # the same episode again
     expected = []

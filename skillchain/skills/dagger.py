@@ -1,15 +1,14 @@
 """DAgger rounds after behaviour cloning: the oracle labels the states the cloned policy visits.
 
 A clone trained only on the oracle's own trajectories drifts into states the oracle never
-shows it (Ross et al., 2011). In place, for instance, a cup held over a counter at the edge of
-the arm's reach stops 1.4 cm short of the top; the oracle lets go there after one step, so its
-demos hold almost no such state, and the clone keeps holding until it times out. Each round
-runs the current policy, asks the oracle what it would have done in every state it reached,
-and clones those labels together with the demonstrations.
+shows it (Ross et al., 2011): in place, a cup held at the edge of the arm's reach stops short
+of the counter, the oracle lets go there after one step, and its demos hold almost no such
+state. Each round runs the current policy, asks the oracle what it would have done in every
+state it reached, and clones those labels together with the demonstrations.
 
 The executed transitions go into the replay buffer (the critics learn from what really
-happened); the labels go into the BC buffer (DemoSAC's demonstration buffer), which both the
-pretraining between rounds and DemoSAC's online BC term read.
+happened); the labels go into DemoSAC's demonstration buffer, which both the pretraining
+between rounds and DemoSAC's online BC term read.
 """
 
 from __future__ import annotations
@@ -19,21 +18,19 @@ from typing import Any
 
 import numpy as np
 
+from skillchain.skills.demo_sac import DemoSAC
 from skillchain.skills.demos import add_transition, rollouts
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.pretrain import pretrain_from_demos
 
 
-def dagger_round(
-    model: Any, env: SkillEnv, bc_buffer: Any, episodes: int, rng: np.random.Generator
-) -> dict[str, float]:
+def dagger_round(model: DemoSAC, env: SkillEnv, episodes: int, rng: np.random.Generator) -> dict[str, float]:
     """Runs the model's deterministic policy for ``episodes`` episodes, labelling every state.
 
     Args:
-        model: An SB3 SAC model (its replay buffer receives the executed transitions).
+        model: Its replay buffer receives the executed transitions, its demonstration buffer
+            the same transitions with the oracle's action in place of the policy's.
         env: A skill env with flat observations (not the training env).
-        bc_buffer: Receives the same transitions with the oracle's action in place of the
-            policy's.
         episodes: Episodes to run.
         rng: Source of the episode seeds.
 
@@ -41,32 +38,35 @@ def dagger_round(
         ``{"episodes", "transitions", "success_rate", "disagreement"}``: the policy's success in
         these episodes, and the mean distance between its actions and the oracle's.
     """
-    gap = [0.0]
-    label: list[np.ndarray] = []
+    assert model.demo_buffer is not None
+    labels = model.demo_buffer
+    gap = 0.0
+    label = np.zeros(0, dtype=np.float32)
 
     def act(obs: Any) -> np.ndarray:
-        label[:] = [env.oracle_action()]  # asked before the step, in the state the policy sees
+        nonlocal label
+        label = env.oracle_action()  # asked before the step, in the state the policy sees
         action, _ = model.predict(obs, deterministic=True)
         return np.asarray(action, dtype=np.float32)
 
     def record(obs: Any, next_obs: Any, action: np.ndarray, *rest: Any) -> None:
+        nonlocal gap
         add_transition(model.replay_buffer, obs, next_obs, action, *rest)
-        add_transition(bc_buffer, obs, next_obs, label[0], *rest)
-        gap[0] += float(np.linalg.norm(action - label[0]))
+        add_transition(labels, obs, next_obs, label, *rest)
+        gap += float(np.linalg.norm(action - label))
 
     transitions, successes = rollouts(env, episodes, rng, act, record)
     return {
         "episodes": float(episodes),
         "transitions": float(transitions),
         "success_rate": successes / episodes if episodes else 0.0,
-        "disagreement": gap[0] / transitions if transitions else 0.0,
+        "disagreement": gap / transitions if transitions else 0.0,
     }
 
 
 def run_dagger(
-    model: Any,
+    model: DemoSAC,
     env: SkillEnv,
-    bc_buffer: Any,
     *,
     rounds: int,
     episodes: int,
@@ -74,18 +74,19 @@ def run_dagger(
     batch_size: int,
     rng: np.random.Generator,
 ) -> list[dict[str, float]]:
-    """``rounds`` DAgger rounds, each followed by ``bc_steps`` of BC (on ``bc_buffer``) + TD.
+    """``rounds`` DAgger rounds, each followed by ``bc_steps`` of BC (on the demonstration
+    buffer) + TD.
 
     Returns:
         Per round, :func:`dagger_round`'s statistics and the pretraining's final losses.
     """
     out = []
     for k in range(rounds):
-        stats = dagger_round(model, env, bc_buffer, episodes, rng)
+        stats = dagger_round(model, env, episodes, rng)
         # A round takes minutes; say how the clone did in it.
         print(
             f"dagger round {k + 1}/{rounds}: the clone succeeded in {stats['success_rate']:.0%}",
             file=sys.stderr,
         )
-        out.append(stats | pretrain_from_demos(model, bc_steps, batch_size, bc_buffer))
+        out.append(stats | pretrain_from_demos(model, bc_steps, batch_size, model.demo_buffer))
     return out

@@ -124,7 +124,6 @@ def warm_start(model: Any, spec: SkillSpec, env: SkillEnv) -> dict[str, Any]:
         rounds = run_dagger(
             model,
             env,
-            model.demo_buffer,
             rounds=t.dagger_rounds,
             episodes=t.dagger_episodes,
             bc_steps=t.dagger_bc_steps,
