@@ -7,11 +7,14 @@ skill: grasp
 bind:
   object: cube
 params:
-  # Each episode closes 1.2–3 cm below the top (or at the centre of a small object): the
-  # tasks pinch a cup's rim at 1.2 cm (pour needs the palm clear of the opening) and legs and
-  # boxes at 3 cm. The policy sees the grasp point, so it learns to close where it is asked.
+  # A cup (at least 5 cm wide) closes 1.2–3 cm below its top, drawn per episode: the tasks
+  # pinch a cup's rim at 1.2 cm (pour needs the palm clear of the opening). Legs and boxes
+  # close at 3 cm, as the tasks ask: a leg pinched nearer its top meets the fingers' wide upper
+  # part first, is shoved at its top edge and tips (the oracle lost 6 of 200 that way).
+  # The policy sees the grasp point, so it learns to close where it is asked.
   depth: 0.03
   depth_range: [0.012, 0.03]
+  depth_range_min_width: 0.05
   lift: 0.02
   xy_tolerance: 0.005  # oracle: align within 5 mm before descending
   xy_gain: 2.0
@@ -19,6 +22,11 @@ max_steps: 60
 scene:
   sim_timestep: 0.005
   control_freq: 20
+  # As in the kitchen, table_assembly and stool: the hand is held pointing down. A policy
+  # trained with the hand left to tilt (OSC_POSITION, 10° median, up to 37°) closed 8-9 mm off
+  # a far leg once the task held the hand upright, and knocked it away (grasp_leg3 94%).
+  controller: OSC_POSE
+  hold_upright: true
   robot_init_noise: 0.15
   resample_every: 10     # a new object shape every 10 episodes
   objects:
@@ -44,17 +52,27 @@ start:
         offset_high: [0.01, 0.01, 0.06]
       max_steps: 50
 train:
-  timesteps: 60000
-  seed: 0
-  demos: 50
+  # Behaviour cloning of 120 noisy oracle demos, then 4 DAgger rounds (the clone acts, the
+  # oracle labels), a critic warm-up, and online SAC with the BC term; the best validation
+  # model is kept. grasp-s1-up: 100% held-out (200/200), 100% chain-start, 23.7 min alone.
+  timesteps: 7500
+  seed: 1
+  demos: 120
   demo_noise: 0.2
-  bc_steps: 3000
+  bc_steps: 10000
+  bc_weight: 2.0
+  dagger_rounds: 4
+  dagger_episodes: 30
+  dagger_bc_steps: 3000
+  critic_warmup: 5000
+  q_normalize: true
   sac:
     gamma: 0.95
     learning_starts: 0
+    ent_coef: auto_0.05
     net_arch: [256, 256]
   select: best
-  eval_every: 5000
+  eval_every: 2500
   eval_episodes: 40
-  checkpoint_every: 5000
+  checkpoint_every: 2500
   final_eval_episodes: 200

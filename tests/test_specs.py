@@ -8,6 +8,8 @@ import pytest
 import yaml
 
 from skillchain.errors import SpecError, UnknownNameError
+from skillchain.graph.spec import load_task_spec
+from skillchain.skills.grasp import GraspParams
 from skillchain.skills.spec import load_skill_spec, resolve_skill_spec
 
 from .conftest import ROOT
@@ -128,3 +130,26 @@ def test_start_chain_needs_steps(tmp_path: Path) -> None:
     p = _mutated(tmp_path, "train:", "start:\n  type: chain\ntrain:")
     with pytest.raises(SpecError, match="type: chain needs a non-empty chain"):
         load_skill_spec(p)
+
+
+@pytest.mark.parametrize("task", sorted(p.stem for p in (ROOT / "tasks").glob("*.yaml")))
+def test_grasp_trains_the_depth_each_task_asks_for(task: str) -> None:
+    """Every grasp in a shipped task closes at a depth the grasp spec trains for that object:
+    a cup (at least ``depth_range_min_width`` wide) within ``depth_range``, a leg or box at
+    ``depth`` (the spec keeps narrow objects there, since a shallow pinch tips a tall leg)."""
+    trained = load_skill_spec(ROOT / "skills" / "grasp.yaml").parsed_params()
+    assert isinstance(trained, GraspParams) and trained.depth_range is not None
+    assert trained.depth_range_min_width is not None
+    spec = load_task_spec(ROOT / "tasks" / f"{task}.yaml")
+    objects = {o.name: o for o in spec.scene.objects}
+    grasps = [s for s in spec.subtasks if s.skill == "grasp"]
+    for sub in grasps:
+        asked = sub.parsed_params()
+        assert isinstance(asked, GraspParams)
+        width = 2 * max(objects[sub.bind["object"]].half_extents[:2])
+        if width >= trained.depth_range_min_width:
+            lo, hi = trained.depth_range
+            assert lo <= asked.depth <= hi, f"{sub.id}: depth {asked.depth} outside {trained.depth_range}"
+        else:
+            narrow = f"{sub.id}: {width:.3f} m wide, asked for depth {asked.depth}"
+            assert asked.depth == pytest.approx(trained.depth), narrow
