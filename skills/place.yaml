@@ -1,7 +1,8 @@
 # place(object, on): lower the held object onto the target, let go, leave it resting upright.
 # Starts where carry ends: over the target (furniture, and the cup over the counter), or, half
-# the time, 5–20 cm away from it and up to 16 cm above it, with a wide cup pinched by its rim
-# or deeper, as pour leaves the cup in the kitchen (its bottom 12–17 cm above the counter).
+# the time, 5–20 cm back toward the robot from it and up to 16 cm above it, with a wide cup
+# pinched by its rim or deeper, as pour leaves the cup in the kitchen (its bottom 12–17 cm above
+# the counter).
 skill: place
 bind:
   object: cube
@@ -67,6 +68,9 @@ start:
         z_tolerance: 0.02
         aim_offset: [0.05, 0.20]
         aim_fraction: 0.5
+        # Back toward the robot, as pour leaves the cup beside the kitchen's counter: aimed
+        # outward from a far pad, the arm ends stretched straight (the oracle's 4 of 12 losses).
+        aim_angle_deg: [120.0, 240.0]
       max_steps: 60
 train:
   # As pour: clone well (120 demos, 10,000 steps), let the critics learn the cloned policy's
@@ -76,7 +80,13 @@ train:
   # place-s0-hi (carry's clearance up to 16 cm, was 10; --timesteps 7500): 95.5% held-out,
   # 96.0% on the bank rebuilt with that chain; from the kitchen's place starts, first try,
   # 96 of 98 (was 75: those starts were higher than any it had seen).
-  timesteps: 10000
+  # place-s0-aim2 (carry aims back toward the robot; the oracle steers a swinging load by the
+  # hand and pivots a tilted one upright before letting go): cloned 93% on validation, 57%
+  # after 2,500 online steps; the step-5,000 model shipped: 96.5% held-out, 98.5% chain-start.
+  # Its demos came from the oracle before two later tweaks (lift a load set down off the target
+  # only past 0.9 of xy_tolerance, was 0.6; an upright load's height as before): those stopped
+  # 5 kitchen timeouts at the counter, where the stretched arm drifts while the hand opens.
+  timesteps: 7500
   seed: 0
   demos: 120
   demo_noise: 0.2

@@ -126,3 +126,57 @@ def test_place_oracle_moves_over_at_half_speed_and_hovers_down() -> None:
     assert far_low[2] > 0 and far_low[3] > 0  # back up to it, still holding
     near = p.oracle(_state((0.07, 0.1, 0.9)))  # 3 cm off: the final approach holds its height
     assert near[0] == pytest.approx(1.0) and near[2] == 0.0
+
+
+def test_carry_aim_angle_keeps_the_offset_toward_the_robot() -> None:
+    s = _state((0.1, 0.1, 0.9))
+    rng = np.random.default_rng(1)
+    back = CarryParams(aim_offset=(0.05, 0.2), aim_fraction=1.0, aim_angle_deg=(120.0, 240.0))
+    for _ in range(50):
+        c = Carry.for_episode({"object": "cube", "to": "pad"}, back, 60, s, rng)
+        dx, dy = c.carry_point(s)[:2] - np.array(PAD[:2])
+        assert dx <= -0.5 * np.hypot(dx, dy) + 1e-9  # within 60° of -x, the robot's side
+    with pytest.raises(ValueError, match="aim_angle_deg"):
+        CarryParams(aim_offset=(0.05, 0.2), aim_angle_deg=(240.0, 120.0))
+
+
+def _tilted(state, deg):  # type: ignore[no-untyped-def]
+    import math
+
+    lean = math.radians(deg)  # about the world y axis: the top leans to +x
+    quat = np.array([math.cos(lean / 2), 0.0, math.sin(lean / 2), 0.0])
+    object.__setattr__(state.objects["cube"], "quat", quat)
+    return state
+
+
+def test_place_oracle_steers_a_swinging_load_by_the_hand() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    # The hand is over the pad; the load hangs 2 cm to +x of it.
+    still = _state((0.12, 0.1, 0.9), eef=(0.1, 0.1, 0.93))
+    assert p.oracle(still)[0] < -0.5  # at rest it is where it is: bring it over
+    swinging = _state((0.12, 0.1, 0.9), eef=(0.1, 0.1, 0.93), vel=(0.3, 0.0, 0.0))
+    assert abs(p.oracle(swinging)[0]) < 1e-9  # swinging: the hand is over, chasing would pump it
+    low = _state((0.1, 0.1, 0.835), vel=(0.3, 0.0, 0.0))
+    assert p.oracle(low)[3] > 0  # low enough to let go, but swinging: hold on until it is still
+
+
+def test_place_oracle_pivots_a_tilted_load_upright_before_letting_go() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    # 35° tilted (the 4 cm cube tips at 45°) with its lowest edge on the pad: its centre is
+    # h cos + r sin = 2.8 cm above the pad's top.
+    down = _tilted(_state((0.1, 0.1, 0.81 + 0.028)), 35.0)
+    a = p.oracle(down)
+    assert a[0] < 0 and a[3] > 0  # hand back over the bottom (-x), still holding
+    high = _tilted(_state((0.1, 0.1, 0.9)), 35.0)
+    assert p.oracle(high)[2] < 0  # first down to the pad
+    assert p.oracle(_tilted(_state((0.1, 0.1, 0.81 + 0.023)), 15.0))[3] < 0  # far from tipping: open
+    upright = _state((0.1, 0.1, 0.81 + 0.02))
+    assert p.oracle(upright)[3] < 0  # upright on the pad: open
+
+
+def test_place_oracle_lifts_a_load_set_down_off_the_target_and_moves_it_over() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    beside = _state((0.13, 0.1, 0.83))  # on the pad's top, 3 cm off its centre
+    a = p.oracle(beside)
+    assert a[0] < 0 and a[2] > 0 and a[3] > 0  # up, over, still holding
+    assert p.oracle(_state((0.115, 0.1, 0.83)))[3] < 0  # 1.5 cm off: near enough, let go

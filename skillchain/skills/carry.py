@@ -35,6 +35,10 @@ class CarryParams(SkillParams):
             over the target itself (``place`` after ``pour``, which leaves the cup 10–20 cm
             from the counter).
         aim_fraction: The share of episodes that aim off the target (with ``aim_offset``).
+        aim_angle_deg: Directions of the aim offset (degrees counter-clockwise from +x, which
+            points away from the robot), drawn uniformly in between. Aiming outward from a far
+            target leaves the arm stretched straight, where it can neither lower nor retract
+            the load; no task asks a successor to start there.
     """
 
     clearance_low: float = Field(0.05, ge=0.0)
@@ -46,11 +50,15 @@ class CarryParams(SkillParams):
     oracle_descends_far: bool = True
     aim_offset: tuple[float, float] | None = None
     aim_fraction: float = Field(1.0, ge=0.0, le=1.0)
+    aim_angle_deg: tuple[float, float] = (0.0, 360.0)
 
     @model_validator(mode="after")
     def _ordered(self) -> CarryParams:
         if self.aim_offset is not None and not 0.0 <= self.aim_offset[0] <= self.aim_offset[1]:
             raise ValueError(f"aim_offset {list(self.aim_offset)}: want [low, high], 0 <= low <= high")
+        lo, hi = self.aim_angle_deg
+        if not (lo <= hi <= lo + 360.0):
+            raise ValueError(f"aim_angle_deg {[lo, hi]}: want [low, high], low <= high <= low + 360")
         return self
 
 
@@ -106,7 +114,7 @@ class Carry(Skill):
         aim = (0.0, 0.0)
         # Drawn only when asked for, so that specs without aim_offset keep their random streams.
         if params.aim_offset is not None and rng.random() < params.aim_fraction:
-            r, phi = rng.uniform(*params.aim_offset), rng.uniform(0.0, 2.0 * math.pi)
+            r, phi = rng.uniform(*params.aim_offset), math.radians(rng.uniform(*params.aim_angle_deg))
             aim = (float(r * math.cos(phi)), float(r * math.sin(phi)))
         return cls(bindings, params, max_steps, clearance, aim)
 

@@ -16,6 +16,8 @@ from skillchain.skills.carry import target_top
 _ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 _HOVER = 0.05  # the oracle brings the load's bottom this far above the target (m) as it moves over
 _NEAR = 0.05  # horizontal distance (m) within which the oracle's approach is the final one
+_TIP_MARGIN = 0.5  # the oracle straightens a load tilted past this share of its tipping tan
+_SWING = 0.05  # speed (m/s) of the load against the hand above which it counts as swinging
 
 
 class PlaceParams(SkillParams):
@@ -108,6 +110,12 @@ class Place(Skill):
         # A wide cup swinging in a loose pinch loses finger contact for a step now and then; the
         # hand still closed around it means it is still held (opening there would drop it).
         held = touching or state.gripper_opening < width + 0.002
+        # A load swinging in the pinch (its centre moving against the hand) is steered by the
+        # hand: chasing its centre pumps the swing (a wide cup reached 77° that way).
+        swinging = norm(state.object_vel[self.obj] - state.eef_vel) > _SWING
+        if swinging:
+            g = g.copy()
+            g[:2] += state.objects[self.obj].pos[:2] - state.eef.pos[:2]
         off = norm(g[:2])
         far = off > _NEAR
         # A hand stopped at full reach near enough over the target goes down regardless.
@@ -116,17 +124,38 @@ class Place(Skill):
         # At the edge of the arm's reach the hand stalls a few mm short of release_height; without
         # this it would stay there, alternating between lowering and opening, until timeout.
         stalled = not far and -g[2] < 2 * self.p.release_height and state.eef_vel[2] > -0.01
-        if held and (-g[2] > self.p.release_height or far) and not stalled:
+        # Tilted in the pinch past half the angle at which it would tip over (a thin leg let go
+        # at 9° falls), the load goes down until its lowest edge touches, then is pivoted upright
+        # about that edge before the hand opens. Not a foot going into a socket: the socket's
+        # weld sets that leg upright.
+        up = state.up_axis(self.obj)
+        lean = up[:2]  # the top's horizontal lead over the bottom: sin(tilt)
+        h, r = float(state.extents[self.obj][2]), float(max(state.extents[self.obj][:2]))
+        tip = (r / h) * max(float(up[2]), 1e-6)  # sin(tilt) at which it would tip, times cos
+        leaning = norm(lean) > _TIP_MARGIN * tip and not self.p.foot
+        drop = -g[2]  # how far the load still has to go down: its bottom, or tilted, its lowest edge
+        if leaning:
+            drop += h * (1.0 - float(up[2])) - r * norm(lean)
+        if held and leaning and not far and (drop < 0.002 or stalled):
+            step = np.clip(-lean * 2.0 * h / _ACTION_SCALE, -0.15, 0.15)
+            return np.array([step[0], step[1], -0.05, CLOSE])
+        # Set down (or dragged while pivoted) off the target: lift it clear and move it over.
+        # Only when nearly upright: lifting a tilted load swings it back (pivot, lift, repeat).
+        misplaced = held and off > 0.9 * self.p.xy_tolerance and norm(lean) < 0.5 * _TIP_MARGIN * tip
+        low = drop <= (0.002 if leaning else self.p.release_height)
+        if held and (far or misplaced or not (low or stalled)):
             # Lower onto the target (xy first when off), still holding. Far off: at half speed
             # (a fast sideways move swings the load in the pinch) and at _HOVER above the
             # target, since a stretching arm rises or sinks unless told otherwise (20 cm up,
             # short of a far pad; down to the table beside the kitchen's counter). Near: the
             # height is held (a rise there sets a loosely pinched wide cup swinging).
-            z = g[2] if over else (g[2] + _HOVER if far else 0.0)
+            z = -drop if over else (g[2] + _HOVER if far else max(0.0, 0.01 - drop))
             step = np.clip(2 * np.array([g[0], g[1], z]) / _ACTION_SCALE, -1, 1) * [1, 1, 0.5]
             step[:2] *= 0.5 if far else 1.0
             return np.concatenate([step, [CLOSE]])
         resting = -g[2] <= self.p.rest_gap
+        if touching and swinging:
+            return np.array([0.0, 0.0, 0.0, CLOSE])  # let go only once it hangs still
         if touching and (state.gripper_opening < width + 0.004 or not resting):
             return np.array([0.0, 0.0, 0.0, OPEN])  # let go
         # Released: back off upwards. Also when open wider than the object resting on the target
