@@ -131,7 +131,7 @@ class Place(Skill):
         up = state.up_axis(self.obj)
         lean = up[:2]  # the top's horizontal lead over the bottom: sin(tilt)
         h, r = float(state.extents[self.obj][2]), float(max(state.extents[self.obj][:2]))
-        tip = (r / h) * max(float(up[2]), 1e-6)  # sin(tilt) at which it would tip, times cos
+        tip = (r / h) * max(float(up[2]), 1e-6)  # |lean| > tip: tan(tilt) > r / h, it tips over
         leaning = norm(lean) > _TIP_MARGIN * tip and not self.p.foot
         drop = -g[2]  # how far the load still has to go down: its bottom, or tilted, its lowest edge
         if leaning:
