@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -21,6 +23,13 @@ def _state(cube, fingers=(True, True), vel=(0.0, 0.0, 0.0), eef=None):  # type: 
     )
     object.__setattr__(s, "object_vel", {"cube": np.array(vel), "pad": np.zeros(3)})
     return s
+
+
+def _tilted(state, deg):  # type: ignore[no-untyped-def]
+    lean = math.radians(deg)  # about the world y axis: the top leans to +x
+    quat = np.array([math.cos(lean / 2), 0.0, math.sin(lean / 2), 0.0])
+    object.__setattr__(state.objects["cube"], "quat", quat)
+    return state
 
 
 def test_carry_success_over_target_at_height() -> None:
@@ -62,12 +71,8 @@ def test_place_oracle_releases_where_the_hand_stalls_just_short() -> None:
 
 
 def test_place_foot_follows_a_leaning_object() -> None:
-    import math
-
-    lean = math.radians(15.0)  # about the world y axis: the top leans to +x, the foot to -x
-    tilted = _state((0.1, 0.1, 0.9))
-    quat = np.array([math.cos(lean / 2), 0.0, math.sin(lean / 2), 0.0])
-    object.__setattr__(tilted.objects["cube"], "quat", quat)
+    lean = math.radians(15.0)  # the top leans to +x, the foot to -x
+    tilted = _tilted(_state((0.1, 0.1, 0.9)), 15.0)
     centre = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)._gap(tilted)
     foot = Place({"object": "cube", "on": "pad"}, PlaceParams(foot=True), 60)._gap(tilted)
     assert abs(centre[0]) < 1e-9  # straight below the centre: over the target
@@ -138,15 +143,6 @@ def test_carry_aim_angle_keeps_the_offset_toward_the_robot() -> None:
         assert dx <= -0.5 * np.hypot(dx, dy) + 1e-9  # within 60° of -x, the robot's side
     with pytest.raises(ValueError, match="aim_angle_deg"):
         CarryParams(aim_offset=(0.05, 0.2), aim_angle_deg=(240.0, 120.0))
-
-
-def _tilted(state, deg):  # type: ignore[no-untyped-def]
-    import math
-
-    lean = math.radians(deg)  # about the world y axis: the top leans to +x
-    quat = np.array([math.cos(lean / 2), 0.0, math.sin(lean / 2), 0.0])
-    object.__setattr__(state.objects["cube"], "quat", quat)
-    return state
 
 
 def test_place_oracle_steers_a_swinging_load_by_the_hand() -> None:

@@ -129,19 +129,20 @@ class Place(Skill):
         # about that edge before the hand opens. Not a foot going into a socket: the socket's
         # weld sets that leg upright.
         up = state.up_axis(self.obj)
-        lean = up[:2]  # the top's horizontal lead over the bottom: sin(tilt)
+        lean = up[:2]  # the top's horizontal lead over the bottom
+        sin_tilt = norm(lean)
         h, r = float(state.extents[self.obj][2]), float(max(state.extents[self.obj][:2]))
-        tip = (r / h) * max(float(up[2]), 1e-6)  # |lean| > tip: tan(tilt) > r / h, it tips over
-        leaning = norm(lean) > _TIP_MARGIN * tip and not self.p.foot
+        tip = (r / h) * max(float(up[2]), 1e-6)  # sin_tilt > tip: tan(tilt) > r / h, it tips over
+        leaning = sin_tilt > _TIP_MARGIN * tip and not self.p.foot
         drop = -g[2]  # how far the load still has to go down: its bottom, or tilted, its lowest edge
         if leaning:
-            drop += h * (1.0 - float(up[2])) - r * norm(lean)
+            drop += h * (1.0 - float(up[2])) - r * sin_tilt
         if held and leaning and not far and (drop < 0.002 or stalled):
             step = np.clip(-lean * 2.0 * h / _ACTION_SCALE, -0.15, 0.15)
             return np.array([step[0], step[1], -0.05, CLOSE])
         # Set down (or dragged while pivoted) off the target: lift it clear and move it over.
         # Only when nearly upright: lifting a tilted load swings it back (pivot, lift, repeat).
-        misplaced = held and off > 0.9 * self.p.xy_tolerance and norm(lean) < 0.5 * _TIP_MARGIN * tip
+        misplaced = held and off > 0.9 * self.p.xy_tolerance and sin_tilt < 0.5 * _TIP_MARGIN * tip
         low = drop <= (0.002 if leaning else self.p.release_height)
         if held and (far or misplaced or not (low or stalled)):
             # Lower onto the target (xy first when off), still holding. Far off: at half speed
