@@ -1,0 +1,225 @@
+"""Records what the CLI produces on fixed seeds, and compares two recordings.
+
+A refactor that claims to change no behaviour proves it here: ``record`` runs the shipped
+evaluations (every task with its oracle and its shipped skills, every skill's shipped policy)
+and short training runs (a skill with SAC, one under ALP-GMM, a reset-free pair, the high level
+with and without the backward curriculum, flat SAC) with fixed seeds, each writing its JSON or
+``eval.jsonl``; ``compare`` then checks two recordings for equality, timing fields aside.
+
+Usage::
+
+    python -m benchmarks.behaviour_check record OUT [--code DIR] [--only evals|trainers] [--jobs 2]
+    python -m benchmarks.behaviour_check compare BEFORE AFTER
+
+``--code DIR`` runs the CLI of another checkout (a ``git worktree`` of the commit before a
+change), so that the "before" side is recorded from the code as it was. Later work that changes
+results on purpose records its own before and after with the same two commands.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+TASKS = ("kitchen", "table_assembly", "stool", "drawer_to_table")
+SKILLS = ("reach", "grasp", "lift", "carry", "place", "open", "pour")
+TASK_EPISODES = 20
+SKILL_EPISODES = 50
+TIMING_KEYS = frozenset({"wall_time_s", "wall_s", "time_s", "elapsed_s", "date", "fps", "steps_per_s"})
+"""Keys whose values measure time, not behaviour; ``compare`` ignores them at any depth."""
+
+app = typer.Typer(add_completion=False, no_args_is_help=True)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One CLI run and the files of its output folder that hold its behaviour."""
+
+    name: str
+    args: tuple[str, ...]
+    outputs: tuple[str, ...]
+
+
+def _tiny_reach(folder: Path) -> Path:
+    """The shipped reach spec with a training recipe of a few hundred steps."""
+    data = yaml.safe_load((REPO / "skills" / "reach.yaml").read_text())
+    data["train"].update(
+        timesteps=400, demos=2, eval_every=200, eval_episodes=2, checkpoint_every=200, final_eval_episodes=3
+    )
+    data["train"]["sac"].update(batch_size=32, net_arch=[32, 32])
+    path = folder / "reach_tiny.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _tiny_open(folder: Path) -> tuple[Path, Path]:
+    """The shipped open spec and reset-free curriculum, shrunk to a run of 120 steps."""
+    data = yaml.safe_load((REPO / "skills" / "open.yaml").read_text())
+    data["train"].update(demos=1, bc_steps=20, eval_every=60, eval_episodes=1, final_eval_episodes=2)
+    data["train"]["sac"].update(batch_size=32, net_arch=[32, 32])
+    spec = folder / "open_tiny.yaml"
+    spec.write_text(yaml.safe_dump(data))
+    cur = yaml.safe_load((REPO / "curricula" / "reset_free_open.yaml").read_text())
+    cur.update(switch_every=30, reset_horizon=20, reset_demos=1, forward_train={"critic_warmup": 10})
+    curriculum = folder / "reset_free_tiny.yaml"
+    curriculum.write_text(yaml.safe_dump(cur))
+    return spec, curriculum
+
+
+def _cases(out: Path, only: str | None) -> Iterator[Case]:
+    """Every recorded run; its output folder is ``out / case.name``."""
+    if only in (None, "evals"):
+        for task in TASKS:
+            for policy in ("oracle", "skills"):
+                name = f"evaluate_{task}_{policy}"
+                args = ("evaluate", f"tasks/{task}.yaml", "--policy", policy)
+                args += ("--episodes", str(TASK_EPISODES), "--seed", "0", "--json", str(out / name / "result.json"))
+                yield Case(name, args, ("result.json",))
+        for skill in SKILLS:
+            name = f"eval_skill_{skill}"
+            args = ("eval-skill", skill, "--episodes", str(SKILL_EPISODES), "--seed", "0")
+            yield Case(name, (*args, "--json", str(out / name / "result.json")), ("result.json",))
+    if only in (None, "trainers"):
+        specs = out / "specs"
+        specs.mkdir(parents=True, exist_ok=True)
+        reach = _tiny_reach(specs)
+        open_spec, reset_free = _tiny_open(specs)
+        skill_files = ("eval.jsonl", "card.json")
+        yield Case("train_skill_reach", ("train-skill", str(reach), "--run-dir", str(out / "train_skill_reach")), skill_files)
+        yield Case(
+            "train_skill_reach_alp_gmm",
+            ("train-skill", str(reach), "--curriculum", "curricula/alp_gmm_reach.yaml", "--run-dir", str(out / "train_skill_reach_alp_gmm")),
+            (*skill_files, "curriculum.jsonl"),
+        )
+        yield Case(
+            "train_skill_open_reset_free",
+            ("train-skill", str(open_spec), "--curriculum", str(reset_free), "--timesteps", "120", "--run-dir", str(out / "train_skill_open_reset_free")),
+            ("eval.jsonl", "final.json"),
+        )
+        task_args = ("--actors", "oracle", "--eval-episodes", "2", "--final-episodes", "3", "--checkpoint-minutes", "1000")
+        for name, extra in (
+            ("train_task_stool_ppo", ("--algo", "maskable-ppo", "--timesteps", "128", "--eval-every", "64")),
+            ("train_task_stool_backward", ("--algo", "maskable-ppo", "--timesteps", "128", "--eval-every", "64", "--curriculum", "curricula/backward_stool.yaml")),
+            ("train_task_stool_flat_sac", ("--algo", "flat-sac", "--timesteps", "300", "--eval-every", "150")),
+        ):
+            args = ("train-task", "tasks/stool.yaml", *extra, *task_args, "--run-dir", str(out / name))
+            yield Case(name, args, ("eval.jsonl", "final.json"))
+
+
+def _run(case: Case, code: Path, out: Path) -> tuple[str, float, int, str]:
+    """Runs one case with the CLI of ``code``; returns its name, wall time, exit code and stderr tail."""
+    env = {**os.environ, "PYTHONPATH": str(code), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    (out / case.name).mkdir(parents=True, exist_ok=True)
+    t0 = time.monotonic()
+    res = subprocess.run(
+        [sys.executable, "-m", "skillchain", *case.args, "--no-progress"],
+        cwd=code,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    (out / case.name / "stdout.txt").write_text(res.stdout)
+    return case.name, time.monotonic() - t0, res.returncode, res.stderr[-2000:]
+
+
+@app.command()
+def record(
+    out: Annotated[Path, typer.Argument(help="Folder for the recording.")],
+    code: Annotated[Path, typer.Option(help="Checkout whose CLI runs (default: this one).")] = REPO,
+    only: Annotated[str | None, typer.Option(help="'evals' or 'trainers' (default: both).")] = None,
+    jobs: Annotated[int, typer.Option(help="Runs side by side.")] = 2,
+) -> None:
+    """Runs every case and writes its outputs under ``OUT/<case>/``."""
+    out = out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    cases = list(_cases(out, only))
+    # A train-skill run refuses an existing run folder that is not its own resume; start clean.
+    for c in cases:
+        if c.name.startswith("train_") and (out / c.name).exists():
+            subprocess.run(["rm", "-rf", str(out / c.name)], check=True)
+    failed = 0
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        for name, secs, rc, err in pool.map(lambda c: _run(c, code.resolve(), out), cases):
+            print(f"{name}: exit {rc} in {secs:.0f} s", flush=True)
+            if rc != 0:
+                failed += 1
+                print(err, file=sys.stderr)
+    manifest = {c.name: {"args": list(c.args), "outputs": list(c.outputs)} for c in cases}
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    raise typer.Exit(1 if failed else 0)
+
+
+def _strip(value: Any) -> Any:
+    """``value`` without timing fields (at any depth)."""
+    if isinstance(value, dict):
+        return {k: _strip(v) for k, v in value.items() if k not in TIMING_KEYS}
+    if isinstance(value, list):
+        return [_strip(v) for v in value]
+    return value
+
+
+def _load(path: Path) -> list[Any]:
+    """A JSON file as one record, a JSON-lines file as its records."""
+    text = path.read_text()
+    if path.suffix == ".jsonl":
+        return [_strip(json.loads(line)) for line in text.splitlines() if line.strip()]
+    return [_strip(json.loads(text))]
+
+
+def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
+    """Where ``a`` and ``b`` first differ (a JSON path), or None when they are equal."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if k not in a or k not in b:
+                return f"{where}.{k}: only in {'after' if k not in a else 'before'}"
+            d = _first_difference(a[k], b[k], f"{where}.{k}")
+            if d:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return f"{where}: {len(a)} items before, {len(b)} after"
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            d = _first_difference(x, y, f"{where}[{i}]")
+            if d:
+                return d
+        return None
+    return None if a == b else f"{where}: {a!r} before, {b!r} after"
+
+
+@app.command()
+def compare(
+    before: Annotated[Path, typer.Argument(help="The recording before the change.")],
+    after: Annotated[Path, typer.Argument(help="The recording after it.")],
+) -> None:
+    """Checks that every output of ``BEFORE`` is equal in ``AFTER``, timing fields aside."""
+    manifest = json.loads((before / "manifest.json").read_text())
+    differing = 0
+    for name, entry in manifest.items():
+        for output in entry["outputs"]:
+            a, b = before / name / output, after / name / output
+            if not b.exists():
+                print(f"{name}/{output}: missing after")
+                differing += 1
+                continue
+            diff = _first_difference(_load(a), _load(b))
+            print(f"{name}/{output}: {'identical' if diff is None else 'DIFFERS at ' + diff}")
+            differing += diff is not None
+    print(f"{differing} of {sum(len(e['outputs']) for e in manifest.values())} outputs differ")
+    raise typer.Exit(1 if differing else 0)
+
+
+if __name__ == "__main__":
+    app()
