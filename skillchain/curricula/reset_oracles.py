@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from skillchain.geometry import norm
+from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import Skill
 
@@ -23,7 +24,6 @@ if TYPE_CHECKING:
 
 ResetOracle = Callable[[Skill, WorldState, "ResetGoal"], np.ndarray]
 
-_ACTION_SCALE = 0.05  # OSC maps an action of 1 to 5 cm
 _CLOSED = 0.005  # drawer opening (m) that counts as shut for the demonstrator
 _CLEAR = 0.04  # height above the handle the hand rises to before it travels home
 
@@ -46,14 +46,14 @@ def close_drawer(skill: Skill, state: WorldState, goal: ResetGoal) -> np.ndarray
         # drawer's front (however far behind the bar that is) and it closes.
         if abs(lateral) < 0.03 and abs(dz) < 0.02 and depth > -0.02:
             inward, lateral_axis = drawer_frame(state, skill.cab)
-            move = _ACTION_SCALE * inward - lateral * lateral_axis
+            move = ACTION_SCALE * inward - lateral * lateral_axis
             move[2] = -dz
-            return np.clip(move / _ACTION_SCALE, -1.0, 1.0)
+            return np.clip(move / ACTION_SCALE, -1.0, 1.0)
         return skill.oracle(state)  # open's approach: above the gap, then down behind the bar
     eef = state.eef.pos
     if eef[2] < hook[2] + _CLEAR and norm((eef - hook)[:2]) < 0.06:
         return np.array([0.0, 0.0, 1.0])  # straight up: moving off sideways would catch the bar
-    return np.clip((goal.nearest_eef(state) - eef) / _ACTION_SCALE, -1.0, 1.0)
+    return np.clip((goal.nearest_eef(state) - eef) / ACTION_SCALE, -1.0, 1.0)
 
 
 RESET_ORACLES: Mapping[str, ResetOracle] = MappingProxyType({"close_drawer": close_drawer})

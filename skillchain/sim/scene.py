@@ -20,6 +20,7 @@ from skillchain.errors import SimulationError
 from skillchain.sim import objects as objects_lib
 from skillchain.sim import robosuite_setup
 from skillchain.sim import snapshot as snapshots
+from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
 from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_model, particle_offsets
 from skillchain.sim.snapshot import Snapshot
@@ -27,7 +28,6 @@ from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
 
 _PLACEMENT_TRIES = 200
-_ROTATION_PER_UNIT = 0.5  # OSC_POSE: rad per step at a rotation action of 1
 
 
 def _controller_config(spec: SceneSpec) -> dict[str, Any]:
@@ -35,11 +35,11 @@ def _controller_config(spec: SceneSpec) -> dict[str, Any]:
 
     config = load_composite_controller_config(controller="BASIC", robot=spec.robot)
     arm = config["body_parts"]["right"]
-    rot = [_ROTATION_PER_UNIT] * 3 if spec.controller == "OSC_POSE" else []
+    rot = [ROTATION_SCALE] * 3 if spec.controller == "OSC_POSE" else []
     arm.update(
         type=spec.controller,
-        output_max=[0.05, 0.05, 0.05, *rot],
-        output_min=[-0.05, -0.05, -0.05, *(-r for r in rot)],
+        output_max=[ACTION_SCALE] * 3 + rot,
+        output_min=[-ACTION_SCALE] * 3 + [-r for r in rot],
     )
     for key in ("orientation_limits", "uncouple_pos_ori"):
         arm.pop(key, None)
@@ -391,7 +391,7 @@ class Scene:
         tilt = 0.5 * math.atan2(sin, cos) * axis / sin if sin > 1e-9 else self._no_rotation
         error = math.remainder(self._home_yaw - _yaw_of(self.state.eef.x_axis), math.tau)
         yaw = np.array([0.0, 0.0, 0.5 * error])
-        return np.asarray(np.clip((tilt + yaw) / _ROTATION_PER_UNIT, -1.0, 1.0))
+        return np.asarray(np.clip((tilt + yaw) / ROTATION_SCALE, -1.0, 1.0))
 
     def _connect(self, state: WorldState) -> bool:
         """Switches on the weld of every connection whose part sits in its socket, aligned."""

@@ -9,10 +9,9 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from skillchain.geometry import norm
+from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
-
-_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 
 
 class CarryParams(SkillParams):
@@ -153,7 +152,7 @@ class Carry(Skill):
             e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
         elif far and not self.p.oracle_descends_far:
             e = np.array([e[0], e[1], 0.0])
-        return np.clip(e / _ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
+        return np.clip(e / ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])

@@ -9,11 +9,11 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from skillchain.geometry import norm
+from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams
 
 Vec3 = tuple[float, float, float]
-_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 
 
 class GraspParams(SkillParams):
@@ -171,7 +171,7 @@ class Grasp(Skill):
         d = self.grasp_point(state) - state.eef.pos
         if state.pinched(self.obj):
             return np.array([0.0, 0.0, 1.0, CLOSE])  # holding: raise
-        gain = np.array([self.p.xy_gain, self.p.xy_gain, 1.0]) / _ACTION_SCALE
+        gain = np.array([self.p.xy_gain, self.p.xy_gain, 1.0]) / ACTION_SCALE
         if any(state.finger_contacts.get(self.obj, (False, False))):
             if d[2] >= -0.01:
                 return np.array([0.0, 0.0, 0.0, CLOSE])  # one finger touches: keep still, finish closing

@@ -8,10 +8,9 @@ from collections.abc import Mapping
 import numpy as np
 from pydantic import Field
 
+from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
-
-_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 
 
 class LiftParams(SkillParams):
@@ -95,10 +94,10 @@ class Lift(Skill):
         )
 
     def oracle(self, state: WorldState) -> np.ndarray:
-        up = np.clip((self._to_go(state) + 0.02) / _ACTION_SCALE, 0.3, 1.0)
+        up = np.clip((self._to_go(state) + 0.02) / ACTION_SCALE, 0.3, 1.0)
         # Hold the hand's xy: robosuite's OSC takes each delta from where the hand is, so a pure
         # "up" drifts sideways (9 cm over a 14 cm lift in the kitchen, into the drawer's wall).
-        xy = (self.start_xy - state.eef.pos[:2]) / _ACTION_SCALE
+        xy = (self.start_xy - state.eef.pos[:2]) / ACTION_SCALE
         return np.concatenate([np.clip(xy, -1.0, 1.0), [up]])
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:

@@ -14,12 +14,12 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.geometry import norm
+from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_RADIUS
 from skillchain.sim.spec import SceneSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
 
-_ACTION_SCALE = 0.05  # OSC maps an action of 1 to 5 cm
 _HOOK = HANDLE_RADIUS + 0.012  # where the closed fingers sit: just behind the handle bar
 
 
@@ -124,18 +124,18 @@ class Open(Skill):
         hooked = abs(lateral) < 0.03 and abs(dz) < 0.02 and -0.02 < depth < 0.03
         if hooked:
             # Pull out, keeping the fingers at the bar's height and at its middle.
-            move = -self.p.oracle_speed * _ACTION_SCALE * inward - lateral * lateral_axis
+            move = -self.p.oracle_speed * ACTION_SCALE * inward - lateral * lateral_axis
             move[2] = -dz
-            return np.clip(move / _ACTION_SCALE, -1.0, 1.0)
+            return np.clip(move / ACTION_SCALE, -1.0, 1.0)
         above = abs(lateral) < 0.01 and abs(depth) < 0.006
         if above:
-            return np.clip((hook - state.eef.pos) / _ACTION_SCALE, -1.0, 1.0)  # straight down
+            return np.clip((hook - state.eef.pos) / ACTION_SCALE, -1.0, 1.0)  # straight down
         # Go to the point above the gap first, so the fingers never land on the bar.
         target = hook + np.array([0.0, 0.0, 0.06])
         delta = target - state.eef.pos
         if state.eef.pos[2] < hook[2] + 0.03:
             delta = np.array([0.0, 0.0, delta[2]])  # too low: rise before moving sideways
-        return np.clip(delta / _ACTION_SCALE, -1.0, 1.0)
+        return np.clip(delta / ACTION_SCALE, -1.0, 1.0)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])

@@ -9,11 +9,11 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.geometry import norm
+from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams, hand_features
 from skillchain.skills.carry import target_top
 
-_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 _HOVER = 0.05  # the oracle brings the load's bottom this far above the target (m) as it moves over
 _NEAR = 0.05  # horizontal distance (m) within which the oracle's approach is the final one
 _TIP_MARGIN = 0.5  # the oracle straightens a load tilted past this share of its tipping tan
@@ -138,7 +138,7 @@ class Place(Skill):
         if leaning:
             drop += h * (1.0 - float(up[2])) - r * sin_tilt
         if held and leaning and not far and (drop < 0.002 or stalled):
-            step = np.clip(-lean * 2.0 * h / _ACTION_SCALE, -0.15, 0.15)
+            step = np.clip(-lean * 2.0 * h / ACTION_SCALE, -0.15, 0.15)
             return np.array([step[0], step[1], -0.05, CLOSE])
         # Set down (or dragged while pivoted) off the target: lift it clear and move it over.
         # Only when nearly upright: lifting a tilted load swings it back (pivot, lift, repeat).
@@ -151,7 +151,7 @@ class Place(Skill):
             # short of a far pad; down to the table beside the kitchen's counter). Near: the
             # height is held (a rise there sets a loosely pinched wide cup swinging).
             z = -drop if over else (g[2] + _HOVER if far else max(0.0, 0.01 - drop))
-            step = np.clip(2 * np.array([g[0], g[1], z]) / _ACTION_SCALE, -1, 1) * [1, 1, 0.5]
+            step = np.clip(2 * np.array([g[0], g[1], z]) / ACTION_SCALE, -1, 1) * [1, 1, 0.5]
             step[:2] *= 0.5 if far else 1.0
             return np.concatenate([step, [CLOSE]])
         resting = -g[2] <= self.p.rest_gap

@@ -10,13 +10,11 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.geometry import norm
+from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
 from skillchain.sim.spec import SceneSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
 from skillchain.skills.carry import target_top
-
-_ACTION_SCALE = 0.05  # OSC maps a position action of 1 to 5 cm
-_TILT_SCALE = 0.5  # ... and a rotation action of 1 to 0.5 rad (our OSC_POSE output_max)
 
 
 class PourParams(SkillParams):
@@ -195,12 +193,12 @@ class Pour(Skill):
         # Keep the opening, not the centre, over the target and a few cm above its rim, a little
         # short of the middle: the beads leave the opening moving towards the spout side.
         want = target_top(state, self.into) + np.array([0.0, 0.0, 0.04]) - 0.025 * self.spout
-        move = (want - self.mouth(state)) / _ACTION_SCALE
+        move = (want - self.mouth(state)) / ACTION_SCALE
         if tilt < math.radians(60.0):
-            move[2] = (self.hold_z - state.eef.pos[2]) / _ACTION_SCALE
+            move[2] = (self.hold_z - state.eef.pos[2]) / ACTION_SCALE
         if goal == 0.0:
             move = np.zeros(3)  # poured: tip back in place
-        turn = np.clip((goal - tilt) / _TILT_SCALE, -1.0, 1.0)
+        turn = np.clip((goal - tilt) / ROTATION_SCALE, -1.0, 1.0)
         if goal > 0.0 and tilt < math.radians(30.0):
             turn = min(turn, 0.4)  # start gently: the rim pinch is shallow
         if goal > 0.0 and tilt > math.radians(80.0):
@@ -210,7 +208,7 @@ class Pour(Skill):
         lean = float(state.up_axis(self.cup) @ self.axis)
         level = 0.0
         if abs(tilt) < math.radians(45.0):
-            level = float(np.clip(math.asin(max(-1.0, min(1.0, lean))) / _TILT_SCALE, -1.0, 1.0))
+            level = float(np.clip(math.asin(max(-1.0, min(1.0, lean))) / ROTATION_SCALE, -1.0, 1.0))
         return np.concatenate([np.clip(move, -1.0, 1.0), [turn, level]])
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:

@@ -10,11 +10,11 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from skillchain.geometry import norm
+from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams
 
 Vec3 = tuple[float, float, float]
-_ACTION_SCALE = 0.05  # OSC_POSITION maps an action of 1 to 5 cm
 
 
 class ReachParams(SkillParams):
@@ -129,7 +129,7 @@ class Reach(GoalSkill):
 
     def oracle(self, state: WorldState) -> np.ndarray:
         delta = self.target(state) - state.eef.pos
-        return np.clip(self.p.oracle_gain * delta / _ACTION_SCALE, -1.0, 1.0)
+        return np.clip(self.p.oracle_gain * delta / ACTION_SCALE, -1.0, 1.0)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [OPEN]])
