@@ -25,11 +25,12 @@ import yaml
 from benchmarks.common import RESULTS, md_table, write_results
 from skillchain import checkpoints
 from skillchain.seeding import Stream, seeds
+from skillchain.skills.actors import Actor, oracle_actor, policy_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import Policy, oracle_policy, run_episodes, sb3_policy
+from skillchain.skills.evaluate import run_episodes
 from skillchain.skills.library import load_policy
 from skillchain.skills.spec import load_skill_spec
-from skillchain.skills.train import train_skill
+from skillchain.training.skill import train_skill
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -113,7 +114,7 @@ def _curriculum_file(exp: Experiment, out: Path, uniform: bool) -> Path:
 
 
 def _grid_success(
-    exp: Experiment, folder: Path, spec_path: Path, episodes: int, policy: Policy | None
+    exp: Experiment, folder: Path, spec_path: Path, episodes: int, policy: Actor | None
 ) -> dict[str, float]:
     """Held-out success at each grid value, of ``policy`` (None: the oracle)."""
     base = yaml.safe_load(spec_path.read_text())
@@ -124,19 +125,19 @@ def _grid_success(
         path.write_text(yaml.safe_dump(data))
         env = SkillEnv(load_skill_spec(path))
         res = run_episodes(
-            env, policy or oracle_policy, seeds(Stream.HELD_OUT, 0, episodes), name=str(folder), seed=0
+            env, policy or oracle_actor, seeds(Stream.HELD_OUT, 0, episodes), name=str(folder), seed=0
         )
         env.close()
         out[f"{value:g}"] = res.success_rate
     return out
 
 
-def _policy(run: Path, spec_path: Path) -> Policy:
+def _policy(run: Path, spec_path: Path) -> Actor:
     # The policy's card matches the training spec; the grid specs differ only in one parameter.
     train_env = SkillEnv(load_skill_spec(spec_path))
     model, _ = load_policy(run, load_skill_spec(spec_path), train_env)
     train_env.close()
-    return sb3_policy(model)
+    return policy_actor(model)
 
 
 def main() -> None:

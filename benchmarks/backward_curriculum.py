@@ -18,7 +18,7 @@ from typing import Any
 
 from benchmarks.common import RESULTS, md_table, plot_task_curves, write_results
 from skillchain.tasks.task_policy import TaskRunConfig
-from skillchain.tasks.train_task import RunOptions, train_task
+from skillchain.training.task import RunOptions, train_task
 
 ROOT = Path(__file__).resolve().parents[1]
 

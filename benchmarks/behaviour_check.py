@@ -37,8 +37,8 @@ TASKS = ("kitchen", "table_assembly", "stool", "drawer_to_table")
 SKILLS = ("reach", "grasp", "lift", "carry", "place", "open", "pour")
 TASK_EPISODES = 20
 SKILL_EPISODES = 50
-TIMING_KEYS = frozenset({"wall_time_s", "wall_s", "time_s", "elapsed_s", "date", "fps", "steps_per_s"})
-"""Keys whose values measure time, not behaviour; ``compare`` ignores them at any depth."""
+TIMING_KEYS = frozenset({"wall_time_s", "created", "date"})
+"""Keys whose values are clock readings, not behaviour; ``compare`` ignores them at any depth."""
 
 app = typer.Typer(add_completion=False, no_args_is_help=True)
 
@@ -78,14 +78,39 @@ def _tiny_open(folder: Path) -> tuple[Path, Path]:
     return spec, curriculum
 
 
+def _tiny_alp_gmm(folder: Path) -> Path:
+    """An ALP-GMM curriculum over reach's tolerance that refits every 4 episodes."""
+    path = folder / "alp_gmm_tiny.yaml"
+    path.write_text(
+        "type: alp_gmm\nskill: reach\nparams:\n  - {name: skill.tolerance, low: 0.005, high: 0.05}\n"
+        "fit_rate: 4\nk_min: 2\nk_max: 3\n"
+    )
+    return path
+
+
 def _cases(out: Path, only: str | None) -> Iterator[Case]:
-    """Every recorded run; its output folder is ``out / case.name``."""
+    """The recorded runs (``only``: ``evals``, ``trainers`` or case names, comma-separated);
+    each writes into ``out / case.name``."""
+    names = set(only.split(",")) if only not in (None, "evals", "trainers") else None
+    for case in _all_cases(out, None if names else only):
+        if names is None or case.name in names:
+            yield case
+
+
+def _all_cases(out: Path, only: str | None) -> Iterator[Case]:
     if only in (None, "evals"):
         for task in TASKS:
             for policy in ("oracle", "skills"):
                 name = f"evaluate_{task}_{policy}"
                 args = ("evaluate", f"tasks/{task}.yaml", "--policy", policy)
-                args += ("--episodes", str(TASK_EPISODES), "--seed", "0", "--json", str(out / name / "result.json"))
+                args += (
+                    "--episodes",
+                    str(TASK_EPISODES),
+                    "--seed",
+                    "0",
+                    "--json",
+                    str(out / name / "result.json"),
+                )
                 yield Case(name, args, ("result.json",))
         for skill in SKILLS:
             name = f"eval_skill_{skill}"
@@ -96,23 +121,67 @@ def _cases(out: Path, only: str | None) -> Iterator[Case]:
         specs.mkdir(parents=True, exist_ok=True)
         reach = _tiny_reach(specs)
         open_spec, reset_free = _tiny_open(specs)
-        skill_files = ("eval.jsonl", "card.json")
-        yield Case("train_skill_reach", ("train-skill", str(reach), "--run-dir", str(out / "train_skill_reach")), skill_files)
+        skill_files = ("eval.jsonl", "card.json", "monitor.monitor.csv")
+        yield Case(
+            "train_skill_reach",
+            ("train-skill", str(reach), "--run-dir", str(out / "train_skill_reach")),
+            skill_files,
+        )
         yield Case(
             "train_skill_reach_alp_gmm",
-            ("train-skill", str(reach), "--curriculum", "curricula/alp_gmm_reach.yaml", "--run-dir", str(out / "train_skill_reach_alp_gmm")),
+            (
+                "train-skill",
+                str(reach),
+                "--curriculum",
+                str(_tiny_alp_gmm(specs)),
+                "--run-dir",
+                str(out / "train_skill_reach_alp_gmm"),
+            ),
             (*skill_files, "curriculum.jsonl"),
         )
         yield Case(
             "train_skill_open_reset_free",
-            ("train-skill", str(open_spec), "--curriculum", str(reset_free), "--timesteps", "120", "--run-dir", str(out / "train_skill_open_reset_free")),
+            (
+                "train-skill",
+                str(open_spec),
+                "--curriculum",
+                str(reset_free),
+                "--timesteps",
+                "120",
+                "--run-dir",
+                str(out / "train_skill_open_reset_free"),
+            ),
             ("eval.jsonl", "final.json"),
         )
-        task_args = ("--actors", "oracle", "--eval-episodes", "2", "--final-episodes", "3", "--checkpoint-minutes", "1000")
+        task_args = (
+            "--actors",
+            "oracle",
+            "--eval-episodes",
+            "2",
+            "--final-episodes",
+            "3",
+            "--checkpoint-minutes",
+            "1000",
+        )
         for name, extra in (
             ("train_task_stool_ppo", ("--algo", "maskable-ppo", "--timesteps", "128", "--eval-every", "64")),
-            ("train_task_stool_backward", ("--algo", "maskable-ppo", "--timesteps", "128", "--eval-every", "64", "--curriculum", "curricula/backward_stool.yaml")),
-            ("train_task_stool_flat_sac", ("--algo", "flat-sac", "--timesteps", "300", "--eval-every", "150")),
+            (
+                "train_task_stool_backward",
+                (
+                    "--algo",
+                    "maskable-ppo",
+                    "--timesteps",
+                    "128",
+                    "--eval-every",
+                    "64",
+                    "--curriculum",
+                    "curricula/backward_stool.yaml",
+                ),
+            ),
+            (
+                "train_task_stool_flat_sac",
+                ("--algo", "flat-sac", "--timesteps", "300", "--eval-every", "150"),
+            ),
         ):
             args = ("train-task", "tasks/stool.yaml", *extra, *task_args, "--run-dir", str(out / name))
             yield Case(name, args, ("eval.jsonl", "final.json"))
@@ -156,26 +225,38 @@ def record(
             if rc != 0:
                 failed += 1
                 print(err, file=sys.stderr)
-    manifest = {c.name: {"args": list(c.args), "outputs": list(c.outputs)} for c in cases}
-    (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    kept = out / "manifest.json"  # a partial recording adds its cases to the ones already there
+    manifest = json.loads(kept.read_text()) if kept.exists() else {}
+    manifest |= {c.name: {"args": list(c.args), "outputs": list(c.outputs)} for c in cases}
+    kept.write_text(json.dumps(manifest, indent=2) + "\n")
     raise typer.Exit(1 if failed else 0)
 
 
-def _strip(value: Any) -> Any:
-    """``value`` without timing fields (at any depth)."""
+def _strip(value: Any, root: str) -> Any:
+    """``value`` without timing fields (at any depth), its recording's folder named ``<REC>``
+    in strings (run folders and spec paths live in the recording)."""
     if isinstance(value, dict):
-        return {k: _strip(v) for k, v in value.items() if k not in TIMING_KEYS}
+        return {k: _strip(v, root) for k, v in value.items() if k not in TIMING_KEYS}
     if isinstance(value, list):
-        return [_strip(v) for v in value]
+        return [_strip(v, root) for v in value]
+    if isinstance(value, str):
+        return value.replace(root, "<REC>")
     return value
 
 
-def _load(path: Path) -> list[Any]:
+def _load(path: Path, root: Path) -> list[Any]:
     """A JSON file as one record, a JSON-lines file as its records."""
     text = path.read_text()
-    if path.suffix == ".jsonl":
-        return [_strip(json.loads(line)) for line in text.splitlines() if line.strip()]
-    return [_strip(json.loads(text))]
+    if path.suffix == ".csv":  # SB3's monitor: a JSON comment line, then r,l,t per episode
+        lines = text.splitlines()[1:]
+        header = lines[0].split(",")
+        return [{k: v for k, v in zip(header, ln.split(","), strict=True) if k != "t"} for ln in lines[1:]]
+    rows = (
+        [json.loads(line) for line in text.splitlines() if line.strip()]
+        if path.suffix == ".jsonl"
+        else [json.loads(text)]
+    )
+    return [_strip(r, str(root.resolve())) for r in rows]
 
 
 def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
@@ -214,7 +295,7 @@ def compare(
                 print(f"{name}/{output}: missing after")
                 differing += 1
                 continue
-            diff = _first_difference(_load(a), _load(b))
+            diff = _first_difference(_load(a, before), _load(b, after))
             print(f"{name}/{output}: {'identical' if diff is None else 'DIFFERS at ' + diff}")
             differing += diff is not None
     print(f"{differing} of {sum(len(e['outputs']) for e in manifest.values())} outputs differ")

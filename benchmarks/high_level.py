@@ -15,16 +15,16 @@ from typing import Any
 
 from benchmarks.common import RESULTS, md_table, plot_task_curves, write_results
 from skillchain import checkpoints
-from skillchain.eval.stats import wilson_interval
+from skillchain.metrics import wilson_interval
 from skillchain.tasks.task_policy import TaskRunConfig
 
 
 def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
     """The first-available chain executor's full-task success on the held-out seeds."""
-    from skillchain.eval.task_eval import evaluate_task
     from skillchain.graph.spec import load_task_spec
     from skillchain.paths import LIBRARY
     from skillchain.seeding import Stream, seeds
+    from skillchain.tasks.evaluate import evaluate_task
     from skillchain.tasks.executor import ChainExecutor
     from skillchain.tasks.high_level import high_level_actors
 

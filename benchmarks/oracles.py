@@ -15,8 +15,9 @@ from pathlib import Path
 from benchmarks.common import RESULTS, md_table, write_results
 from skillchain.seeding import Stream, seeds
 from skillchain.skills import SKILLS
+from skillchain.skills.actors import oracle_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import oracle_policy, run_episodes
+from skillchain.skills.evaluate import run_episodes
 from skillchain.skills.spec import load_skill_spec
 
 
@@ -38,7 +39,7 @@ def main() -> None:
         env = SkillEnv(load_skill_spec(Path("skills") / f"{name}.yaml"))
         res = run_episodes(
             env,
-            oracle_policy,
+            oracle_actor,
             seeds(Stream.HELD_OUT, args.seed, args.episodes),
             name="oracle",
             seed=args.seed,

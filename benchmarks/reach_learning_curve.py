@@ -15,7 +15,7 @@ from typing import Any
 from benchmarks.common import RESULTS, md_table, plot_success_curves, write_results
 from skillchain import checkpoints
 from skillchain.skills.spec import load_skill_spec
-from skillchain.skills.train import train_skill
+from skillchain.training.skill import train_skill
 
 SPEC = Path("skills/reach.yaml")
 

@@ -17,9 +17,9 @@ from typing import Any
 
 from benchmarks.common import RESULTS, md_table, write_results
 from skillchain import checkpoints
-from skillchain.curricula.reset_free_run import train_reset_free
 from skillchain.curricula.spec import ResetFreeSpec, load_curriculum_spec
 from skillchain.skills.spec import SkillSpec, load_skill_spec
+from skillchain.training.reset_free import train_reset_free
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -211,12 +211,13 @@ def _held_out(run: Path, skill: SkillSpec, episodes: int) -> float:
     from stable_baselines3 import SAC
 
     from skillchain.seeding import Stream, seeds
+    from skillchain.skills.actors import policy_actor
     from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import run_episodes, sb3_policy
+    from skillchain.skills.evaluate import run_episodes
 
     env = SkillEnv(skill)
     model = SAC.load(run / "forward.zip", device="cpu")
-    res = run_episodes(env, sb3_policy(model), seeds(Stream.HELD_OUT, 0, episodes), name=str(run), seed=0)
+    res = run_episodes(env, policy_actor(model), seeds(Stream.HELD_OUT, 0, episodes), name=str(run), seed=0)
     env.close()
     cache.write_text(json.dumps({"episodes": episodes, "success_rate": res.success_rate}) + "\n")
     return res.success_rate

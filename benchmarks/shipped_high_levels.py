@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common import md_table, write_results
-from skillchain.eval.stats import wilson_interval
+from skillchain.metrics import wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -27,8 +27,8 @@ def _evaluate(task: str, policy: str, episodes: int, path: Path) -> dict[str, An
         data: dict[str, Any] = json.loads(path.read_text())
         if data["episodes"] == episodes:
             return data
-    from skillchain.eval.task_eval import evaluate_named
     from skillchain.seeding import Stream, seeds
+    from skillchain.tasks.evaluate import evaluate_named
 
     res = evaluate_named(ROOT / "tasks" / f"{task}.yaml", policy, seeds(Stream.HELD_OUT, 0, episodes))
     res.write_json(path)

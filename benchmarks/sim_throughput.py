@@ -19,8 +19,9 @@ from benchmarks.common import md_table, write_results
 from skillchain.seeding import Stream, seeds
 from skillchain.sim import robosuite_setup
 from skillchain.sim.scene import _controller_config
+from skillchain.skills.actors import oracle_actor, policy_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import oracle_policy, run_episodes, sb3_policy
+from skillchain.skills.evaluate import run_episodes
 from skillchain.skills.library import LIBRARY, load_policy
 from skillchain.skills.spec import SkillSpec, load_skill_spec
 
@@ -129,11 +130,11 @@ def success(spec: SkillSpec, ts: float, episodes: int) -> dict[str, Any]:
     env = SkillEnv(_with_timestep(spec, ts))
     ep_seeds = seeds(Stream.HELD_OUT, 0, episodes)
     out: dict[str, Any] = {
-        "oracle": run_episodes(env, oracle_policy, ep_seeds, name="oracle", seed=0).success_rate
+        "oracle": run_episodes(env, oracle_actor, ep_seeds, name="oracle", seed=0).success_rate
     }
     if (LIBRARY / "reach" / "policy.zip").exists():
         model, _ = load_policy(LIBRARY / "reach", spec, env)
-        out["policy"] = run_episodes(env, sb3_policy(model), ep_seeds, name="policy", seed=0).success_rate
+        out["policy"] = run_episodes(env, policy_actor(model), ep_seeds, name="policy", seed=0).success_rate
     env.close()
     return out
 

@@ -16,9 +16,10 @@ from dataclasses import asdict
 from pathlib import Path
 
 from benchmarks.common import RESULTS, md_table, write_results
-from skillchain.eval.task_eval import evaluate_task, plot_subtasks
 from skillchain.graph.spec import load_task_spec
+from skillchain.report import plot_subtasks
 from skillchain.seeding import Stream, seeds
+from skillchain.tasks.evaluate import evaluate_task
 from skillchain.tasks.executor import ChainExecutor, make_actors
 
 

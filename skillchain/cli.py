@@ -7,6 +7,7 @@ shows the traceback instead.
 from __future__ import annotations
 
 import json
+import shlex
 import sys
 from pathlib import Path
 from typing import Annotated, Any
@@ -16,6 +17,7 @@ from rich.console import Console
 from rich.table import Table
 
 from skillchain.errors import SkillchainError, SpecError
+from skillchain.metrics import SkillEvalResult
 from skillchain.paths import SKILLS_DIR, repo_path
 
 app = typer.Typer(
@@ -56,10 +58,10 @@ def train_skill_cmd(
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train one skill with SAC (oracle demos, checkpoints, evaluation, card)."""
-    from skillchain.curricula.reset_free_run import is_reset_free_run, train_reset_free
     from skillchain.skills.library import ship as ship_run
     from skillchain.skills.spec import resolve_skill_spec
-    from skillchain.skills.train import train_skill
+    from skillchain.training.reset_free import is_reset_free_run, train_reset_free
+    from skillchain.training.skill import train_skill
 
     spec, path = resolve_skill_spec(skill)
     reset_free = _reset_free_curriculum(spec, curriculum)
@@ -74,6 +76,7 @@ def train_skill_cmd(
             demos=demos if demos is not None else spec.train.demos,
             resume=resume,
             progress=progress,
+            command=_command_line(),
         )
         last = counters.curve[-1]
         out.print(
@@ -93,11 +96,21 @@ def train_skill_cmd(
         progress=progress,
         video=video,
         curriculum=curriculum,
+        command=_command_line(),
     )
     out.print(res.held_out.summary())
     out.print(f"{res.env_steps} env steps in {res.wall_time_s / 60:.1f} min; run folder {res.run_dir}")
     if ship:
         out.print(f"shipped to {ship_run(res.run_dir, spec.skill)}")
+
+
+def _command_line() -> str:
+    """This invocation as a shell command (recorded in run folders and cards)."""
+    # The console script, or ``python -m skillchain``; anything else (an in-process test runner)
+    # has no command line of ours.
+    if not sys.argv[0].endswith(("skillchain", "skillchain/__main__.py")):
+        return "skillchain (in-process)"
+    return shlex.join(["skillchain", *sys.argv[1:]])
 
 
 def _reset_free_curriculum(spec: Any, curriculum: Path | None) -> Any:
@@ -141,8 +154,9 @@ def eval_skill_cmd(
 ) -> None:
     """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
     from skillchain.seeding import Stream, seeds
+    from skillchain.skills.actors import Actor, oracle_actor, policy_actor
     from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import Policy, chain_start_env, oracle_policy, run_episodes, sb3_policy
+    from skillchain.skills.evaluate import chain_start_env, run_episodes
     from skillchain.skills.library import LIBRARY, load_policy
     from skillchain.skills.spec import resolve_skill_spec
 
@@ -157,14 +171,14 @@ def eval_skill_cmd(
         scene = spec.scene.model_copy(update={"sim_timestep": sim_timestep})
         env_spec = spec.model_copy(update={"scene": scene})
     env = chain_start_env(env_spec) if chain_start else SkillEnv(env_spec)
-    act: Policy
+    act: Actor
     if policy == "oracle":
-        act, name = oracle_policy, "oracle"
+        act, name = oracle_actor, "oracle"
     else:
         folder = LIBRARY / spec.skill if policy == "library" else Path(policy)
         folder = folder.parent if folder.suffix == ".zip" else folder
         model, _card = load_policy(folder, spec, env)
-        act, name = sb3_policy(model), str(folder)
+        act, name = policy_actor(model), str(folder)
     res = run_episodes(
         env,
         act,
@@ -237,24 +251,12 @@ def evaluate_cmd(
 
     Columns: reached, succeeded, success when reached, cumulative; then the full task's success.
     """
-    from skillchain.eval.task_eval import evaluate_named, plot_subtasks, subtask_table
+    from skillchain.report import plot_subtasks, subtask_console_table, subtask_table
     from skillchain.seeding import Stream, seeds
+    from skillchain.tasks.evaluate import evaluate_named
 
     res = evaluate_named(task, policy, seeds(Stream.HELD_OUT, seed, episodes), video=video, progress=progress)
-    table = Table(title=f"{res.task} — {res.policy} ({res.episodes} episodes, seed {seed})")
-    for col in ("subtask", "reached", "succeeded", "success when reached", "cumulative"):
-        table.add_column(col, justify="left" if col == "subtask" else "right")
-    for r in res.subtasks:
-        table.add_row(
-            r["id"],
-            f"{r['reached']:.1%}",
-            f"{r['succeeded']:.1%}",
-            f"{r['conditional']:.1%}",
-            f"{r['cumulative']:.1%}",
-        )
-    lo, hi = res.chain_ci95
-    table.add_row("full task", "", f"{res.chain_success:.1%}", f"95% CI {lo:.1%}–{hi:.1%}", "")
-    out.print(table)
+    out.print(subtask_console_table(res, seed))
     out.print(
         f"mean subtasks completed {res.mean_completed:.2f} of {len(res.subtask_success)}; "
         f"mean steps {res.mean_steps:.0f}"
@@ -299,6 +301,10 @@ def train_task_cmd(
     eval_every: Annotated[int | None, typer.Option(help="Steps between validation evaluations.")] = None,
     eval_episodes: Annotated[int, typer.Option(help="Episodes per validation evaluation.")] = 10,
     final_episodes: Annotated[int, typer.Option(help="Held-out episodes of the final report.")] = 50,
+    hparams: Annotated[
+        Path | None,
+        typer.Option(help="A YAML of the algorithm's hyperparameters that differ from its defaults."),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train a task-level policy overnight (checkpoints, --resume, per-subtask evaluation, report).
@@ -307,11 +313,15 @@ def train_task_cmd(
     report.md, final.json and curve.png.
     """
     from skillchain.graph.spec import load_task_spec
-    from skillchain.tasks.task_policy import ALGOS, TaskRunConfig
-    from skillchain.tasks.train_task import RunOptions, train_task
+    from skillchain.specio import load_spec
+    from skillchain.tasks.task_policy import ALGORITHMS, TaskRunConfig
+    from skillchain.training.task import RunOptions, train_task
 
-    if algo not in ALGOS:
-        raise SpecError(f"--algo {algo!r}: choose one of {', '.join(ALGOS)}")
+    if algo not in ALGORITHMS:
+        raise SpecError(f"--algo {algo!r}: choose one of {', '.join(ALGORITHMS)}")
+    overrides = {}
+    if hparams is not None:  # validated now, with file:line errors, before any simulation
+        overrides = load_spec(hparams, ALGORITHMS[algo].params).model_dump(mode="json", exclude_unset=True)
     if actors not in ("skills", "mixed", "oracle"):
         raise SpecError(f"--actors {actors!r}: choose skills, mixed or oracle")
     if curriculum is not None:
@@ -335,6 +345,7 @@ def train_task_cmd(
             resume=True,
             options=options,
             extend={"timesteps": timesteps, "hours": hours, "target_success": target_success},
+            command=_command_line(),
         )
     else:
         if task is None:
@@ -349,8 +360,9 @@ def train_task_cmd(
             hours=hours,
             target_success=target_success,
             curriculum=str(curriculum.resolve()) if curriculum is not None else None,
+            hparams=overrides,
         )
-        res = train_task(config, run_dir, options=options)
+        res = train_task(config, run_dir, options=options, command=_command_line())
     out.print(
         f"{res.run_dir}: {res.steps:,} steps ({res.low_level_steps:,} low-level), "
         f"{res.wall_time_s / 60:.1f} min, stopped: {res.stopped_because}; "
@@ -395,21 +407,10 @@ def validate_cmd(
     out.print(f"{file}: ok ({len(graph.ids)} subtasks, DAG depth {graph.depth})")
 
 
-def _print_eval_table(res: object) -> None:
-    from skillchain.skills.evaluate import SkillEvalResult
+def _print_eval_table(res: SkillEvalResult) -> None:
+    from skillchain.report import skill_table
 
-    assert isinstance(res, SkillEvalResult)
-    t = Table(title=f"{res.skill} — {res.policy}")
-    cols = ["episodes", "successes", "success", "95% CI", "failures", "mean length"]
-    row = [str(res.episodes), str(res.successes), f"{res.success_rate:.1%}"]
-    row += [f"{res.ci95[0]:.1%}–{res.ci95[1]:.1%}", str(res.failures), f"{res.mean_length:.1f}"]
-    if res.predecessor_failures:
-        cols.append("predecessor failures")
-        row.append(str(res.predecessor_failures))
-    for col in cols:
-        t.add_column(col, justify="right")
-    t.add_row(*row)
-    out.print(t)
+    out.print(skill_table(res))
 
 
 @skills_app.command("list")

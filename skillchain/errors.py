@@ -38,3 +38,8 @@ class SimulationError(SkillchainError):
 
 class CurriculumError(SkillchainError):
     """A curriculum or teacher was built or fed inconsistently (bad bounds, task or reward)."""
+
+
+class UsageError(SkillchainError, ValueError):
+    """An env or function was called against its contract (``step`` before ``reset``, reset
+    options of the wrong kind, an action out of range)."""

@@ -10,11 +10,11 @@ import pytest
 import yaml
 
 from skillchain.errors import SpecError
-from skillchain.skills.dagger import dagger_round
-from skillchain.skills.demo_sac import DemoSAC
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.spec import load_skill_spec
-from skillchain.skills.train import train_skill
+from skillchain.training.dagger import dagger_round
+from skillchain.training.demo_sac import DemoSAC
+from skillchain.training.skill import train_skill
 
 pytestmark = pytest.mark.mujoco
 

@@ -7,11 +7,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from skillchain.skills.demo_sac import DemoSAC
+from skillchain import checkpoints
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.library import load_policy
 from skillchain.skills.spec import load_skill_spec
-from skillchain.skills.train import _load_checkpoint, train_skill
+from skillchain.training.demo_sac import DemoSAC
+from skillchain.training.sac import load_sac
+from skillchain.training.skill import train_skill
 
 pytestmark = pytest.mark.mujoco
 
@@ -28,7 +30,8 @@ def test_demo_sac_run_resume_and_load(tiny_reach_spec: Path, tmp_path: Path) -> 
     assert (run / "checkpoints" / "step_0000000200" / "demo_buffer.pkl").exists()
 
     env = SkillEnv(spec)
-    model, ckpt = _load_checkpoint(run, env, spec)
+    ckpt = checkpoints.candidates(run / "checkpoints")[0]
+    model = load_sac(spec, ckpt.path, env)
     assert isinstance(model, DemoSAC) and ckpt.step == 200
     assert model.demo_buffer is not None and model.demo_buffer.size() == res.card.demo_transitions
 

@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from skillchain.skills.spec import load_skill_spec
-from skillchain.skills.train import train_skill
+from skillchain.training.skill import train_skill
 
 pytestmark = pytest.mark.mujoco
 

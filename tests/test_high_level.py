@@ -12,9 +12,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import skillchain.tasks  # registers the shipped tasks
-from skillchain.errors import CheckpointError
+from skillchain.errors import CheckpointError, SimulationError
 from skillchain.graph.spec import load_task_spec
-from skillchain.skills.runner import oracle_actor
+from skillchain.skills.actors import oracle_actor
 from skillchain.tasks.high_level import HighLevelEnv, high_level_actors
 
 from .conftest import ROOT
@@ -200,7 +200,7 @@ def test_maskable_ppo_learns_a_few_steps(env: HighLevelEnv) -> None:
 
 
 def test_backward_curriculum_starts_late_and_records_outcomes(env: HighLevelEnv) -> None:
-    from skillchain.curricula.backward_starts import BackwardStarts
+    from skillchain.curricula.backward_starts import BackwardCurriculum, BackwardStarts
     from skillchain.curricula.spec import BackwardSpec
 
     spec = BackwardSpec.model_validate(
@@ -215,26 +215,29 @@ def test_backward_curriculum_starts_late_and_records_outcomes(env: HighLevelEnv)
         }
     )
     starts = BackwardStarts(spec, env.task, np.random.default_rng(0))
-    env.set_curriculum(starts)
-    try:
-        outcome = None
-        for seed in range(4):  # the oracle chain sometimes fails to insert: find one that works
-            obs, info = env.reset(seed=seed)
-            assert info["start_stage"] == 1
-            leg0 = [s for s in env.subtask_ids if s.endswith("leg0")]
-            assert all(info["subtasks"][s] for s in leg0)  # the prefix was fast-forwarded
-            assert all(_feature(env, obs, f"done:{s}") == 1.0 for s in leg0)
-            assert env.action_masks().tolist() == [s == "reach_leg1" for s in env.subtask_ids]
-            done = False
-            while not done:
-                obs, _, term, trunc, info = env.step(int(np.flatnonzero(env.action_masks())[0]))
-                done = term or trunc
-            outcome = info.get("curriculum_event")
-            if outcome is not None:
-                break
-        assert outcome is not None and outcome.to_stage == 0  # a success moved the start earlier
-        assert len(starts.banks[1]) == 1 and starts.fast_forward_steps > 0
-        obs, info = env.reset(seed=9)
-        assert info["start_stage"] == 0 and not any(info["subtasks"].values())
-    finally:
-        env.set_curriculum(None)
+    wrapped = BackwardCurriculum(env, starts)
+    outcome = None
+    for seed in range(4):  # the oracle chain sometimes fails to insert: find one that works
+        obs, info = wrapped.reset(seed=seed)
+        assert info["start_stage"] == 1
+        leg0 = [s for s in env.subtask_ids if s.endswith("leg0")]
+        assert all(info["subtasks"][s] for s in leg0)  # the prefix was fast-forwarded
+        assert all(_feature(env, obs, f"done:{s}") == 1.0 for s in leg0)
+        assert env.action_masks().tolist() == [s == "reach_leg1" for s in env.subtask_ids]
+        done = False
+        while not done:
+            obs, _, term, trunc, info = wrapped.step(int(np.flatnonzero(env.action_masks())[0]))
+            done = term or trunc
+        outcome = info.get("curriculum_event")
+        if outcome is not None:
+            break
+    assert outcome is not None and outcome.to_stage == 0  # a success moved the start earlier
+    assert len(starts.banks[1]) == 1 and starts.fast_forward_steps > 0
+    obs, info = wrapped.reset(seed=9)
+    assert info["start_stage"] == 0 and not any(info["subtasks"].values())
+
+
+def test_a_prefix_that_never_completes_is_a_clear_error(env: HighLevelEnv) -> None:
+    # A grasp's initiation set wants the open hand above its leg: from the scene's start it refuses.
+    with pytest.raises(SimulationError, match="grasp_leg1 of 'stool' failed 2 times in a row"):
+        env.reset(seed=0, options={"prefix": ["grasp_leg1"], "prefix_tries": 2})

@@ -12,15 +12,14 @@ import numpy as np
 import pytest
 
 from skillchain import checkpoints
-from skillchain.curricula.reset_free import ResetFreeTrainer, ResetGoal, lnt_abort
-from skillchain.curricula.reset_free_run import train_reset_free
-from skillchain.curricula.reset_oracles import close_drawer
 from skillchain.curricula.spec import ResetFreeSpec
 from skillchain.errors import CheckpointError
 from skillchain.sim.scene import Scene
 from skillchain.skills.base import SKILLS
-from skillchain.skills.demo_sac import DemoSAC
+from skillchain.skills.reset import ResetGoal, close_drawer
 from skillchain.skills.spec import load_skill_spec
+from skillchain.training.demo_sac import DemoSAC
+from skillchain.training.reset_free import ResetFreeTrainer, lnt_abort, train_reset_free
 
 ROOT = Path(__file__).resolve().parents[1]
 

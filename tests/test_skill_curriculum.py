@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from skillchain import checkpoints
-from skillchain.curricula.skill_teacher import TeacherCurriculum
+from skillchain.curricula.skill_teacher import ParamCurriculum, TeacherCurriculum
 from skillchain.curricula.spec import load_curriculum_spec
 from skillchain.errors import SpecError
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.spec import load_skill_spec
-from skillchain.skills.train import train_skill
+from skillchain.training.skill import train_skill
 
 pytestmark = pytest.mark.mujoco
 
@@ -29,19 +29,19 @@ def _alp_spec(tmp_path: Path) -> Path:
     return path
 
 
-def test_env_hook_draws_and_reports_every_episode(tiny_reach_spec: Path, tmp_path: Path) -> None:
+def test_wrapper_draws_and_reports_every_episode(tiny_reach_spec: Path, tmp_path: Path) -> None:
     spec = load_skill_spec(tiny_reach_spec)
     cur = load_curriculum_spec(_alp_spec(tmp_path))
     teacher = TeacherCurriculum(cur, "reach", spec.params, np.random.default_rng(0))  # type: ignore[arg-type]
-    env = SkillEnv(spec)
-    env.set_curriculum(teacher)
+    skill_env = SkillEnv(spec)
+    env = ParamCurriculum(skill_env, teacher)
     tolerances = []
     for seed in range(3):
         env.reset(seed=seed)
-        assert env.skill is not None
-        tolerances.append(env.skill.p.tolerance)  # type: ignore[attr-defined]
+        assert skill_env.skill is not None
+        tolerances.append(skill_env.skill.p.tolerance)  # type: ignore[attr-defined]
         for _ in range(200):
-            _, _, term, trunc, info = env.step(env.oracle_action())
+            _, _, term, trunc, info = env.step(skill_env.oracle_action())
             if term or trunc:
                 break
         assert info["task"]["skill.tolerance"] == pytest.approx(tolerances[-1])

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import pytest
 
-from skillchain.eval.stats import wilson_interval
+from skillchain.metrics import wilson_interval
 
 
 def test_wilson_matches_reference_values() -> None:

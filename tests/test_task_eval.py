@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from skillchain.eval.task_eval import subtask_rows, subtask_table, summarise
-from skillchain.tasks.executor import Attempt, TaskEpisode
+from skillchain.metrics import Attempt, Outcome, TaskEpisode, subtask_rows, summarise
+from skillchain.report import subtask_table
 
 AFTER = {"a": (), "b": ("a",), "c": ()}  # b needs a; c is independent
 
@@ -26,7 +26,7 @@ def test_reached_follows_dependencies_and_cumulative_the_declaration_order() -> 
 
 def test_without_dependencies_reached_means_attempted() -> None:
     ep = TaskEpisode(
-        seed=0, done={"a": True, "b": False, "c": False}, attempts=[Attempt("b", False, "timeout", 5)]
+        seed=0, done={"a": True, "b": False, "c": False}, attempts=[Attempt("b", False, Outcome.TIMEOUT, 5)]
     )
     rows = {r["id"]: r for r in subtask_rows([ep])}
     assert rows["a"]["reached"] == 1.0  # done implies reached

@@ -1,40 +1,36 @@
-"""The env side of the backward curriculum: start states for each stage of a task.
+"""The backward curriculum applied to a task env: start states for each stage of a task.
 
 A stage is a subtask where the learner takes over; every subtask declared before it is
-fast-forwarded (by oracles or learned skills) and the resulting physics state, with the set of
-subtasks it completed, is cached in a per-stage bank of ``bank_size`` snapshots. Once a stage's
-bank is full, a start there costs a restore, not a replay. The :class:`BackwardSchedule`
-decides which stage each episode starts at; the env reports each episode's outcome back.
+fast-forwarded (by oracles or learned skills) and the resulting start (a physics snapshot and
+the subtasks it completed) is cached in a per-stage bank of ``bank_size`` starts. Once a
+stage's bank is full, a start there costs a restore, not a replay. The
+:class:`BackwardSchedule` decides which stage each episode starts at.
+
+:class:`BackwardCurriculum` wraps the high-level env: it turns each decision into the env's
+reset options (``start`` or ``prefix``, see
+:meth:`~skillchain.tasks.high_level.HighLevelEnv.reset`), banks the starts the env reports, and
+gives the schedule each episode's outcome. The env knows nothing of curricula.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, SupportsFloat
 
+import gymnasium as gym
 import numpy as np
 
 from skillchain.curricula.backward import BackwardSchedule, StageEvent
 from skillchain.curricula.spec import BackwardSpec
 from skillchain.errors import CheckpointError, CurriculumError
 from skillchain.graph.spec import TaskSpec
-from skillchain.sim.snapshot import Snapshot
 from skillchain.skills.bank import StartBank
+from skillchain.tasks.start import TaskStart
 
-
-@dataclass(frozen=True)
-class StageStart:
-    """A start state of one stage: the physics and the subtasks already done in it."""
-
-    snapshot: Snapshot
-    done: frozenset[str]
-
-
-FastForward = Callable[[tuple[str, ...]], StageStart | None]
-"""Plays the given subtasks in order from a fresh reset; None if one of them fails."""
+PREFIX_TRIES = 20
+"""Fresh starts attempted at a stage's prefix before giving up (a prefix subtask can fail)."""
 
 
 class BackwardStarts:
@@ -63,7 +59,7 @@ class BackwardStarts:
         self.spec = spec
         self.schedule: BackwardSchedule = spec.schedule(rng, len(self.stage_ids))
         self._rng = rng
-        self.banks: list[list[StageStart]] = [[] for _ in self.stage_ids]
+        self.banks: list[list[TaskStart]] = [[] for _ in self.stage_ids]
         self.events: list[StageEvent] = []
         self.current: int | None = None
         self.fast_forward_steps = 0
@@ -74,36 +70,34 @@ class BackwardStarts:
         """The schedule's current start stage."""
         return self.schedule.stage
 
-    def start(self, fast_forward: FastForward, tries: int = 20) -> StageStart:
-        """Chooses this episode's stage and returns a start state for it.
-
-        Args:
-            fast_forward: Builds a fresh start by playing the stage's prefix.
-            tries: Fresh starts attempted before giving up (a prefix subtask can fail).
-
-        Raises:
-            CurriculumError: If no attempt at the prefix succeeds.
-        """
+    def next_start(self) -> dict[str, Any]:
+        """Chooses this episode's stage; returns the env's reset options that start there:
+        a banked ``start`` once the stage's bank is full, else the stage's ``prefix`` to play."""
         stage = self.schedule.sample_start()
         self.current = stage
         bank = self.banks[stage]
         if not self.prefixes[stage]:
-            start = fast_forward(())
-            if start is None:
-                raise CurriculumError("the task's initial state could not be reset")
-            return start
+            return {"prefix": ()}
         if self.spec.bank_size and len(bank) >= self.spec.bank_size:
-            return bank[int(self._rng.integers(len(bank)))]
-        for _ in range(tries):
-            start = fast_forward(self.prefixes[stage])
-            if start is not None:
-                if self.spec.bank_size:
-                    bank.append(start)
-                return start
-        raise CurriculumError(
-            f"fast-forwarding to stage {self.stage_ids[stage]!r} failed {tries} times in a row "
-            f"(source: {self.spec.source}); check that the task's oracle chain succeeds"
-        )
+            return {"start": bank[int(self._rng.integers(len(bank)))]}
+        return {
+            "prefix": self.prefixes[stage],
+            "prefix_actors": self.spec.source,
+            "prefix_tries": PREFIX_TRIES,
+        }
+
+    def started(self, info: Mapping[str, Any]) -> None:
+        """Takes the env's reset ``info``: counts its fast-forward steps and banks the start it
+        played (when the current stage has a prefix and room in its bank)."""
+        self.fast_forward_steps += int(info.get("fast_forward_steps", 0))
+        start = info.get("start")  # only there when the env played a prefix: the bank had room
+        if (
+            self.current is not None
+            and start is not None
+            and self.prefixes[self.current]
+            and self.spec.bank_size
+        ):
+            self.banks[self.current].append(start)
 
     def finish(self, success: bool) -> StageEvent | None:
         """Records the outcome of the episode started by :meth:`start`."""
@@ -153,4 +147,41 @@ class BackwardStarts:
             raise CheckpointError(f"{path.with_suffix('.json')}: unreadable ({exc})") from None
         self.banks = [[] for _ in self.stage_ids]
         for snap, m in zip(bank.snapshots, meta, strict=True):
-            self.banks[int(m["stage"])].append(StageStart(snap, frozenset(m["done"])))
+            self.banks[int(m["stage"])].append(TaskStart(snap, frozenset(m["done"])))
+
+
+class BackwardCurriculum(gym.Wrapper[Any, Any, Any, Any]):
+    """Starts each episode of a high-level env where a :class:`BackwardStarts` chooses, and
+    reports each ended episode's outcome to it.
+
+    ``info`` of a reset gets ``start_stage`` (the stage index); the last step of an episode
+    gets ``curriculum_event`` when the schedule moved.
+
+    Args:
+        env: A high-level task env.
+        starts: The curriculum's stage choice and start banks.
+    """
+
+    def __init__(self, env: gym.Env[Any, Any], starts: BackwardStarts) -> None:
+        super().__init__(env)
+        self.starts = starts
+        actors_of = getattr(env.unwrapped, "actors_of", None)
+        if actors_of is not None:
+            actors_of(starts.spec.source)  # loads the prefix's policies now: a missing one fails here
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        choice = self.starts.next_start()
+        obs, info = self.env.reset(seed=seed, options={**(options or {}), **choice})
+        self.starts.started(info)
+        info["start_stage"] = self.starts.current
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if terminated or truncated:
+            event = self.starts.finish(terminated and not info.get("dead_end", False))
+            if event is not None:
+                info["curriculum_event"] = event
+        return obs, reward, terminated, truncated, info

@@ -1,21 +1,23 @@
 """ALP-GMM driving a skill's training: each episode's skill parameters come from the teacher.
 
-A :class:`TeacherCurriculum` is installed into a :class:`~skillchain.skills.env.SkillEnv` with
-``env_method("set_curriculum", ...)``; the env asks it for the parameters of every episode it
-starts and reports every episode it ends (success and return), so the teacher sees exactly the
-episodes the learner trained on, in order, without reading the algorithm's locals.
+:class:`ParamCurriculum` wraps a skill env (any gymnasium env whose ``reset`` takes
+``options={"params": SkillParams}``, as :class:`~skillchain.skills.env.SkillEnv` does): it asks
+the teacher for the parameters of every episode it starts and reports every episode it ends
+(success and return), so the teacher sees exactly the episodes the learner trained on, in
+order, without reading the algorithm's locals. The env knows nothing of curricula.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, SupportsFloat
 
+import gymnasium as gym
 import numpy as np
 
 from skillchain.curricula.alp_gmm import ALPGMMTeacher
 from skillchain.curricula.spec import AlpGmmSpec
-from skillchain.errors import CurriculumError
+from skillchain.errors import CurriculumError, UsageError
 from skillchain.skills.base import SKILLS, SkillParams
 
 
@@ -79,3 +81,42 @@ class TeacherCurriculum:
         """Restores :meth:`state_dict`'s output."""
         self.teacher.load_state_dict(state["teacher"])
         self.episodes = int(state["episodes"])
+
+
+class ParamCurriculum(gym.Wrapper[Any, Any, Any, Any]):
+    """Draws each episode's skill parameters from a teacher and reports each ended episode.
+
+    The parameters reach the env through ``reset(options={"params": …})``; the ended episode's
+    task vector (named) is added to the last step's ``info["task"]``.
+
+    Args:
+        env: A skill env.
+        teacher: The teacher.
+
+    Raises:
+        UsageError: If the env relabels goals (HER): its rewards assume one parameter set.
+    """
+
+    def __init__(self, env: gym.Env[Any, Any], teacher: TeacherCurriculum) -> None:
+        super().__init__(env)
+        if getattr(env.unwrapped, "goal_obs", False):
+            raise UsageError("a parameter curriculum cannot be combined with HER goal relabelling")
+        self.teacher = teacher
+        self._task: np.ndarray | None = None
+        self._return = 0.0
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        self._task, params = self.teacher.next_params()
+        self._return = 0.0
+        return self.env.reset(seed=seed, options={**(options or {}), "params": params})
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._return += float(reward)
+        if self._task is not None and (terminated or truncated):
+            self.teacher.record(self._task, bool(info.get("is_success")), self._return)
+            info["task"] = self.teacher.spec.named(self._task)
+            self._task = None
+        return obs, reward, terminated, truncated, info

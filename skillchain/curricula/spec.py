@@ -22,6 +22,7 @@ from skillchain.curricula.backward import BackwardSchedule
 from skillchain.errors import CurriculumError
 from skillchain.registry import Registry
 from skillchain.skills.base import SKILLS, SkillParams
+from skillchain.skills.reset import RESET_ORACLES
 from skillchain.skills.spec import TrainSpec
 from skillchain.specio import FrozenModel, Loc, format_validation_error, load_spec, unknown_key_hint
 
@@ -335,7 +336,7 @@ class ResetFreeSpec(FrozenModel):
             aborts the forward policy (reset reward in [-1, 0]).
         reset_horizon: ``T``, the reset policy's episode length.
         reset_oracle: A scripted reset demonstrator (a name in
-            :data:`skillchain.curricula.reset_oracles.RESET_ORACLES`), or None.
+            :data:`skillchain.skills.reset.RESET_ORACLES`), or None.
         reset_demos: Demonstrated reset attempts (each after a noisy forward-oracle episode) put
             in the reset policy's replay buffer before training, followed by behaviour cloning,
             as the forward policy is warm-started; 0 learns the reset policy from scratch.
@@ -377,7 +378,6 @@ class ResetFreeSpec(FrozenModel):
             if key not in TrainSpec.model_fields:
                 hint = unknown_key_hint(key, list(TrainSpec.model_fields))
                 raise _LocatedError(("forward_train", key), f"unknown train setting {key!r}; {hint}")
-        from skillchain.curricula.reset_oracles import RESET_ORACLES
 
         if self.forward_skill not in SKILLS:
             raise _LocatedError(("forward_skill",), SKILLS.unknown_message(self.forward_skill))

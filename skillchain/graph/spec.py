@@ -119,6 +119,11 @@ class TaskSpec(FrozenModel):
         """The subtasks that must be done (``goal``, or every subtask)."""
         return self.goal if self.goal is not None else tuple(s.id for s in self.subtasks)
 
+    @property
+    def dependencies(self) -> dict[str, tuple[str, ...]]:
+        """Each subtask's ``after`` list, by id."""
+        return {s.id: tuple(s.after) for s in self.subtasks}
+
     def subtask(self, sid: str) -> SubtaskSpec:
         """The subtask with id ``sid``.
 

@@ -7,6 +7,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from skillchain.registry import Registry
 from skillchain.specio import FrozenModel
 
 Range = tuple[float, float]
@@ -279,7 +280,6 @@ class SceneSpec(FrozenModel):
 
     def object(self, name: str) -> ObjectSpec:
         """The object called ``name``."""
-        from skillchain.registry import Registry
 
         reg: Registry[ObjectSpec] = Registry("object")
         for o in self.objects:

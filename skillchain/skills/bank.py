@@ -16,6 +16,7 @@ import numpy as np
 from tqdm import tqdm
 
 from skillchain.errors import CheckpointError
+from skillchain.seeding import Stream, seeds
 from skillchain.sim.snapshot import Snapshot
 
 
@@ -103,7 +104,6 @@ def collect(env: Any, episodes: int, seed: int, progress: bool = True) -> tuple[
     Returns:
         The snapshots and how many predecessor runs failed on the way.
     """
-    from skillchain.seeding import Stream, seeds
 
     before = env.chain_failures
     out = []

@@ -11,6 +11,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
+import gymnasium as gym
 import numpy as np
 
 from skillchain.registry import Registry
@@ -183,6 +184,29 @@ def hand_features(state: WorldState, obj: str) -> np.ndarray:
             [state.gripper_opening, float(left), float(right)],
         ]
     )
+
+
+def skill_spaces(skill_cls: type[Skill], goal_obs: bool = False) -> tuple[gym.Space[Any], gym.spaces.Box]:
+    """Observation and action spaces of a skill's policy (Dict observations for HER)."""
+    action = gym.spaces.Box(-1.0, 1.0, shape=(skill_cls.action_dim,), dtype=np.float32)
+    if not goal_obs:
+        return gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.obs_dim,), dtype=np.float32), action
+    assert issubclass(skill_cls, GoalSkill)
+    g = gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.goal_dim,), dtype=np.float32)
+    obs = gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.goal_obs_dim,), dtype=np.float32)
+    return gym.spaces.Dict({"observation": obs, "achieved_goal": g, "desired_goal": g}), action
+
+
+def skill_observation(skill: Skill, state: WorldState, goal_obs: bool) -> Any:
+    """The observation a skill policy sees (a dict of goal parts for HER policies)."""
+    if not goal_obs:
+        return skill.observe(state)
+    assert isinstance(skill, GoalSkill)
+    return {
+        "observation": skill.observe_goal_free(state),
+        "achieved_goal": skill.achieved_goal(state),
+        "desired_goal": skill.desired_goal(state),
+    }
 
 
 SKILLS: Registry[type[Skill]] = Registry("skill")

@@ -13,42 +13,19 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
-from skillchain.curricula.skill_teacher import TeacherCurriculum
-from skillchain.errors import SimulationError
+from skillchain.errors import SimulationError, UsageError
 from skillchain.paths import repo_path
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import Actor, oracle_actor
 from skillchain.skills.bank import StartBank
-from skillchain.skills.base import SKILLS, GoalSkill, Skill
-from skillchain.skills.runner import Actor, oracle_actor, run_skill
+from skillchain.skills.base import SKILLS, GoalSkill, Skill, SkillParams, skill_observation, skill_spaces
+from skillchain.skills.runner import run_skill
 from skillchain.skills.spec import SkillSpec
 
 _START_TRIES = 50
-
-
-def skill_spaces(skill_cls: type[Skill], goal_obs: bool = False) -> tuple[gym.Space[Any], gym.spaces.Box]:
-    """Observation and action spaces of a skill's env (Dict observations for HER)."""
-    action = gym.spaces.Box(-1.0, 1.0, shape=(skill_cls.action_dim,), dtype=np.float32)
-    if not goal_obs:
-        return gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.obs_dim,), dtype=np.float32), action
-    assert issubclass(skill_cls, GoalSkill)
-    g = gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.goal_dim,), dtype=np.float32)
-    obs = gym.spaces.Box(-10.0, 10.0, shape=(skill_cls.goal_obs_dim,), dtype=np.float32)
-    return gym.spaces.Dict({"observation": obs, "achieved_goal": g, "desired_goal": g}), action
-
-
-def skill_observation(skill: Skill, state: WorldState, goal_obs: bool) -> Any:
-    """The observation a skill policy sees (a dict of goal parts for HER policies)."""
-    if not goal_obs:
-        return skill.observe(state)
-    assert isinstance(skill, GoalSkill)
-    return {
-        "observation": skill.observe_goal_free(state),
-        "achieved_goal": skill.achieved_goal(state),
-        "desired_goal": skill.desired_goal(state),
-    }
 
 
 class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
@@ -91,20 +68,6 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         self.skill: Skill | None = None
         self._steps = 0
         self.observation_space, self.action_space = skill_spaces(self.skill_cls, self.goal_obs)
-        self.curriculum: TeacherCurriculum | None = None
-        self._task: np.ndarray | None = None  # this episode's curriculum task
-        self._return = 0.0
-
-    def set_curriculum(self, curriculum: TeacherCurriculum | None) -> None:
-        """Env hook: draw every later episode's skill parameters from ``curriculum`` and report
-        each ended episode to it (None: the spec's own parameters).
-
-        Raises:
-            SimulationError: With HER, whose relabelled rewards assume one parameter set.
-        """
-        if curriculum is not None and self.goal_obs:
-            raise SimulationError("a parameter curriculum cannot be combined with HER goal relabelling")
-        self.curriculum = curriculum
 
     def with_renderer(self) -> SkillEnv:
         """A copy of this env (same spec, goal observations and chain actors) with a renderer."""
@@ -119,7 +82,9 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
 
         Args:
             seed: Reseeds the env's generator (and through it robosuite's).
-            options: ``{"snapshot": Snapshot}`` starts from that physics state instead.
+            options: ``{"snapshot": Snapshot}`` starts from that physics state instead;
+                ``{"params": SkillParams}`` binds this episode's skill with those parameters
+                instead of the spec's (a parameter curriculum's choice).
 
         Returns:
             The observation, and an info dict with the episode's ``skill`` (bindings, drawn
@@ -129,14 +94,16 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         super().reset(seed=seed)
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        params = self.params
-        self._task, self._return = None, 0.0
-        if self.curriculum is not None:
-            self._task, params = self.curriculum.next_params()
+        options = options or {}
+        params = options.get("params", self.params)
+        if params is not self.params and self.goal_obs:
+            raise UsageError("per-episode skill parameters cannot be combined with HER goal relabelling")
+        if not isinstance(params, SkillParams):
+            raise UsageError(f"options['params'] must be SkillParams, got {type(params).__name__}")
         for attempt in range(_START_TRIES):
             state = self.scene.reset(self._rng, reseeded=seed is not None and attempt == 0)
             source = "reset"
-            if options and isinstance(options.get("snapshot"), Snapshot):
+            if isinstance(options.get("snapshot"), Snapshot):
                 state, source = self.scene.restore(options["snapshot"]), "snapshot"
             elif self.bank is not None and self._rng.random() < self.skill_spec.start.bank_fraction:
                 state, source = self.scene.restore(self.bank.sample(self._rng)), "bank"
@@ -169,11 +136,6 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         terminated = success or "failure" in terms
         truncated = not terminated and self._steps >= skill.max_steps
         info: dict[str, Any] = {"is_success": success, "reward_terms": terms}
-        self._return += float(reward)
-        if self.curriculum is not None and self._task is not None and (terminated or truncated):
-            self.curriculum.record(self._task, success, self._return)
-            info["task"] = self.curriculum.spec.named(self._task)
-            self._task = None
         return self._observe(state), float(reward), terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
@@ -201,8 +163,17 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
 
     def _require_skill(self) -> Skill:
         if self.skill is None:
-            raise SimulationError("call reset() before step()")
+            raise UsageError("call reset() before step()")
         return self.skill
+
+    @property
+    def active_skill(self) -> Skill:
+        """The skill bound for the current episode.
+
+        Raises:
+            UsageError: Before the first :meth:`reset`.
+        """
+        return self._require_skill()
 
     def _observe(self, state: WorldState) -> Any:
         return skill_observation(self._require_skill(), state, self.goal_obs)

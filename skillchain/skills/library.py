@@ -9,14 +9,18 @@ from __future__ import annotations
 
 import json
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+import gymnasium as gym
 from pydantic import ValidationError
 
 from skillchain.errors import CheckpointError
 from skillchain.paths import LIBRARY
-from skillchain.skills.spec import SkillSpec
+from skillchain.skills.actors import Actor, policy_actor
+from skillchain.skills.base import SKILLS, skill_spaces
+from skillchain.skills.spec import SkillSpec, resolve_skill_spec
 from skillchain.specio import FrozenModel
 
 POLICY_FILE, CARD_FILE = "policy.zip", "card.json"
@@ -34,7 +38,7 @@ class HeldOut(FrozenModel):
 
     @classmethod
     def from_result(cls, result: Any, stream: str = "HELD_OUT") -> HeldOut:
-        """From a :class:`~skillchain.skills.evaluate.SkillEvalResult`."""
+        """From a :class:`~skillchain.metrics.SkillEvalResult`."""
         return cls(
             episodes=result.episodes,
             successes=result.successes,
@@ -91,7 +95,15 @@ def read_card(folder: Path) -> Card:
         raise CheckpointError(f"{path}: malformed card ({str(exc).splitlines()[0]})") from None
 
 
-def check_compatible(card: Card, spec: SkillSpec, where: Path, env: Any) -> None:
+@dataclass(frozen=True)
+class Spaces:
+    """The observation and action spaces a policy must have been trained for."""
+
+    observation_space: gym.Space[Any]
+    action_space: gym.Space[Any]
+
+
+def check_compatible(card: Card, spec: SkillSpec, where: Path, env: Spaces | gym.Env[Any, Any]) -> None:
     """Raises CheckpointError unless the card matches ``spec`` and ``env``'s spaces."""
     retrain = f"retrain with: skillchain train-skill {spec.skill} --ship"
     if card.spec_hash != spec.env_hash():
@@ -107,7 +119,7 @@ def check_compatible(card: Card, spec: SkillSpec, where: Path, env: Any) -> None
             )
 
 
-def load_policy(folder: Path, spec: SkillSpec, env: Any) -> tuple[Any, Card]:
+def load_policy(folder: Path, spec: SkillSpec, env: Spaces | gym.Env[Any, Any]) -> tuple[Any, Card]:
     """Loads a policy after checking its card against ``spec`` and ``env``.
 
     Raises:
@@ -129,23 +141,16 @@ def load_policy(folder: Path, spec: SkillSpec, env: Any) -> tuple[Any, Card]:
     return model, card
 
 
-def library_actor(skill: str, library: Path = LIBRARY) -> Any:
-    """The shipped policy of ``skill`` as an :data:`Actor`, checked against ``skills/<skill>.yaml``.
+def library_actor(skill: str, library: Path = LIBRARY) -> Actor:
+    """The shipped policy of ``skill`` as an actor, checked against ``skills/<skill>.yaml``.
 
     Raises:
         CheckpointError: If the policy is missing or does not match its spec.
     """
-    from types import SimpleNamespace
-
-    from skillchain.skills.base import SKILLS
-    from skillchain.skills.env import skill_spaces
-    from skillchain.skills.runner import sb3_actor
-    from skillchain.skills.spec import resolve_skill_spec
-
     spec, _ = resolve_skill_spec(skill)
     obs, act = skill_spaces(SKILLS.get(skill), spec.train.her is not None)
-    model, _ = load_policy(library / skill, spec, SimpleNamespace(observation_space=obs, action_space=act))
-    return sb3_actor(model)
+    model, _ = load_policy(library / skill, spec, Spaces(obs, act))
+    return policy_actor(model)
 
 
 _RECORDED = {
@@ -161,7 +166,7 @@ def record_eval(
 
     Args:
         skill: The skill.
-        result: A :class:`~skillchain.skills.evaluate.SkillEvalResult` of the library policy.
+        result: A :class:`~skillchain.metrics.SkillEvalResult` of the library policy.
         field: ``chain_start`` (started from its shipped predecessors' terminal states) or
             ``held_out`` (its own start distribution, re-measured after e.g. a fix to the
             simulator or a rebuilt start bank changed what the training-time one measured).

@@ -1,39 +1,17 @@
-"""Running a bound skill to termination in a scene: for start distributions and executors."""
+"""Running a bound skill to termination in a scene: the loop every executor, the high-level
+env and the skill env's chain starts share."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import Actor
 from skillchain.skills.base import Skill
-
-Actor = Callable[[Skill, WorldState], np.ndarray]
-"""Maps a bound skill and the current state to an action in the skill's action space."""
-
-
-def oracle_actor(skill: Skill, state: WorldState) -> np.ndarray:
-    """The skill's scripted controller."""
-    return skill.oracle(state)
-
-
-def sb3_actor(model: Any) -> Actor:
-    """A trained SB3 policy as an actor (deterministic) on the skill's own observation."""
-    import gymnasium as gym
-
-    goal_obs = isinstance(model.observation_space, gym.spaces.Dict)
-
-    def act(skill: Skill, state: WorldState) -> np.ndarray:
-        from skillchain.skills.env import skill_observation
-
-        action, _ = model.predict(skill_observation(skill, state, goal_obs), deterministic=True)
-        return np.asarray(action, dtype=np.float64)
-
-    return act
 
 
 @dataclass(frozen=True)

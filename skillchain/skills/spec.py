@@ -9,6 +9,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 
 from skillchain.errors import SkillchainError, SpecError
 from skillchain.paths import SKILLS_DIR
+from skillchain.registry import Registry
 from skillchain.sim.spec import SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.specio import FrozenModel, format_validation_error, read_yaml, spec_hash
@@ -211,7 +212,6 @@ def resolve_skill_spec(name_or_path: str, skills_dir: Path = SKILLS_DIR) -> tupl
         # Report it as the user would type it (cards record this path) when under the cwd.
         shown = candidate.relative_to(Path.cwd()) if candidate.is_relative_to(Path.cwd()) else candidate
         return load_skill_spec(candidate), shown
-    from skillchain.registry import Registry
 
     known: Registry[Path] = Registry("skill spec")
     for f in sorted(skills_dir.glob("*.yaml")):

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
@@ -19,59 +18,16 @@ import numpy as np
 
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec
+from skillchain.metrics import Attempt, Outcome, TaskEpisode
 from skillchain.paths import SKILLS_DIR
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import Actor, oracle_actor
 from skillchain.skills.base import SKILLS, Skill
-from skillchain.skills.runner import Actor, oracle_actor, run_skill
+from skillchain.skills.library import LIBRARY, library_actor
+from skillchain.skills.runner import run_skill
 
 ActorKind = Literal["oracle", "skills"]
-
-
-@dataclass(frozen=True)
-class Attempt:
-    """One run of one subtask's skill.
-
-    Attributes:
-        subtask: Subtask id.
-        success: Whether the subtask's success predicate held when the skill stopped.
-        outcome: ``"success"``, ``"failure"`` (the skill's failure predicate), ``"timeout"``
-            (its step budget ran out), ``"unmet"`` (the skill succeeded but the subtask's
-            predicate does not hold) or ``"cannot_start"`` (its initiation set refused).
-        steps: Control steps used.
-    """
-
-    subtask: str
-    success: bool
-    outcome: str
-    steps: int
-
-
-@dataclass
-class TaskEpisode:
-    """How one episode of a task went.
-
-    Attributes:
-        seed: The episode's reset seed.
-        done: Completion flag per subtask, in declaration order.
-        attempts: Every skill run, in order.
-        steps: Control steps of the whole episode.
-    """
-
-    seed: int
-    done: dict[str, bool]
-    attempts: list[Attempt] = field(default_factory=list)
-    steps: int = 0
-
-    @property
-    def completed(self) -> int:
-        """Number of subtasks completed."""
-        return sum(self.done.values())
-
-    @property
-    def success(self) -> bool:
-        """Whether every subtask was completed."""
-        return all(self.done.values())
 
 
 def make_actors(spec: TaskSpec, kind: ActorKind, library: Path | None = None) -> dict[str, Actor]:
@@ -82,7 +38,6 @@ def make_actors(spec: TaskSpec, kind: ActorKind, library: Path | None = None) ->
     """
     if kind == "oracle":
         return {s.skill: oracle_actor for s in spec.subtasks}
-    from skillchain.skills.library import LIBRARY, library_actor
 
     return {name: library_actor(name, library or LIBRARY) for name in {s.skill for s in spec.subtasks}}
 
@@ -127,18 +82,12 @@ class ChainExecutor:
             sid, skill = picked
             tries[sid] += 1
             if not skill.can_start(state):
-                episode.attempts.append(Attempt(sid, False, "cannot_start", 0))
+                episode.attempts.append(Attempt(sid, False, Outcome.CANNOT_START, 0))
                 continue
             run = run_skill(self.scene, skill, self.actors[skill.name], rng, on_step=on_step)
             state = run.state
             ok = self.graph.succeeded(sid, state, skill)
-            if ok:
-                outcome = "success"
-            elif run.success:
-                outcome = "unmet"  # the skill says done, the subtask's own predicate disagrees
-            else:
-                outcome = "failure" if run.failed else "timeout"
-            episode.attempts.append(Attempt(sid, ok, outcome, run.steps))
+            episode.attempts.append(Attempt(sid, ok, Outcome.of_run(ok, run.success, run.failed), run.steps))
             episode.steps += run.steps
             if ok:
                 done.add(sid)

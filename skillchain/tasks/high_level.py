@@ -24,18 +24,21 @@ from typing import Any, Literal, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
-from skillchain.curricula.backward_starts import BackwardStarts, StageStart
-from skillchain.errors import CheckpointError
+from skillchain.errors import CheckpointError, SimulationError, UsageError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.metrics import Attempt, Outcome
 from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import Actor, oracle_actor
 from skillchain.skills.base import SKILLS, Skill
-from skillchain.skills.runner import Actor, SkillRun, oracle_actor, run_skill
+from skillchain.skills.library import POLICY_FILE, library_actor
+from skillchain.skills.runner import run_skill
 from skillchain.tasks.env import TASKS_DIR, task_features, task_info
-from skillchain.tasks.executor import Attempt, make_actors
+from skillchain.tasks.executor import make_actors
+from skillchain.tasks.start import TaskStart
 
 HLActorKind = Literal["oracle", "skills", "mixed"]
 """``oracle``: every skill's scripted controller; ``skills``: the shipped policies (all must
@@ -66,7 +69,6 @@ def high_level_actors(
         return shipped, dict.fromkeys(names, "policy")
     if kind != "mixed":
         raise ValueError(f"actors must be one of 'oracle', 'skills', 'mixed'; got {kind!r}")
-    from skillchain.skills.library import POLICY_FILE, library_actor
 
     actors: dict[str, Actor] = {}
     sources: dict[str, str] = {}
@@ -119,7 +121,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
     1.–4. is :func:`~skillchain.tasks.env.task_features`, the flat task env's observation over
     these objects. ``info`` has :func:`~skillchain.tasks.env.task_info`'s ``subtasks``,
     ``completed``, ``is_success``, and per decision ``subtask`` (the chosen id), ``invalid``,
-    ``outcome`` (an :class:`~skillchain.tasks.executor.Attempt` outcome, or ``"invalid"``),
+    ``outcome`` (an :class:`~skillchain.metrics.Attempt` outcome, or ``"invalid"``),
     ``actor`` (``"policy"``/``"oracle"``/``"custom"``), ``low_level_steps``,
     ``total_low_level_steps``, ``decisions`` and ``dead_end``; the reset's ``info`` also has
     ``actors`` (:attr:`actor_sources`: where each skill's actor comes from).
@@ -180,9 +182,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         """Every skill run of the current episode, in order."""
         self.on_step: Callable[[WorldState], None] | None = None
         """Called with every low-level state while a skill runs (e.g. to film an episode)."""
-        self.curriculum: BackwardStarts | None = None
-        """Set by :meth:`set_curriculum`: episodes start at a stage of a backward curriculum."""
-        self._ff_actors: dict[str, Actor] = {}
+        self._library = skills_dir / "library" if library is None else Path(library)
+        self._prefix_actors: dict[str, dict[str, Actor]] = {}  # by actor kind, built on first use
         state = self.scene.reset(self._rng, reseeded=True)
         self._joints = [n for n in state.joints if "/" in n]  # articulations, as in TaskEnv
         self.feature_names = self._feature_names()
@@ -272,20 +273,39 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Starts an episode from the scene's start distribution.
+        """Starts an episode from the scene's start distribution, or from a given start.
 
         Args:
             seed: Reseeds the env's generator (and through it robosuite's).
-            options: Unused.
+            options: ``{"start": TaskStart}`` starts from that snapshot with its subtasks done;
+                ``{"prefix": (id, …)}`` first plays those subtasks in order from a fresh reset
+                (each with its retries), by ``"prefix_actors"`` (``oracle``/``skills``/``mixed``;
+                default: the env's own actors), trying up to ``"prefix_tries"`` times (default
+                1). A backward curriculum starts its episodes this way.
+
+        Returns:
+            The observation and ``info``; after a prefix, ``info["start"]`` is the
+            :class:`~skillchain.tasks.start.TaskStart` it reached and
+            ``info["fast_forward_steps"]`` the control steps spent playing it.
+
+        Raises:
+            SimulationError: If no attempt at the prefix completes it.
         """
         super().reset(seed=seed)
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        self._done = set()
-        if self.curriculum is None:
+        options = options or {}
+        start: TaskStart | None = options.get("start")
+        prefix = options.get("prefix")
+        played = 0
+        if start is None and prefix is not None:
+            start, played = self._play(
+                tuple(prefix), options.get("prefix_actors"), int(options.get("prefix_tries", 1))
+            )
+        if start is None:
+            self._done = set()
             state = self.scene.reset(self._rng, reseeded=seed is not None)
         else:
-            start = self.curriculum.start(self._fast_forward)
             state = self.scene.restore(start.snapshot)
             self._done = set(start.done)
         self._tries = Counter()
@@ -295,29 +315,54 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self._prepare(state)
         info = self._info(None, "reset", 0)
         info.update(dead_end=False, actors=dict(self.actor_sources))
-        if self.curriculum is not None:
-            info["start_stage"] = self.curriculum.current
+        if prefix is not None:
+            info.update(start=start, fast_forward_steps=played)
         return self._observe(state), info
 
-    # -- backward curriculum (env hooks) ---------------------------------------------------
+    # -- starting after a prefix -----------------------------------------------------------
 
-    def set_curriculum(
-        self, starts: BackwardStarts | None, fast_forward: Mapping[str, Actor] | None = None
-    ) -> None:
-        """Starts later episodes at the stages ``starts`` chooses (None: the task's own start).
+    def actors_of(self, kind: HLActorKind | None) -> Mapping[str, Actor]:
+        """The actors of ``kind`` (None: the env's own), built once per kind. A curriculum asks
+        for the actors that play its prefixes up front, so a missing policy fails at once.
 
-        Args:
-            starts: The curriculum's stage choice and start banks.
-            fast_forward: Who plays the subtasks before a stage (an actor per skill); default
-                the env's own actors.
+        Raises:
+            CheckpointError: A shipped policy of ``kind`` is missing or stale.
         """
-        self.curriculum = starts
-        self._ff_actors = dict(fast_forward) if fast_forward is not None else dict(self.actors)
+        if kind is None:
+            return self.actors
+        if kind not in self._prefix_actors:
+            self._prefix_actors[kind] = high_level_actors(self.task, kind, self._library)[0]
+        return self._prefix_actors[kind]
 
-    def _fast_forward(self, prefix: tuple[str, ...]) -> StageStart | None:
-        """Plays ``prefix`` in order from a fresh reset (with the subtasks' retries)."""
+    def _play(self, prefix: tuple[str, ...], kind: HLActorKind | None, tries: int) -> tuple[TaskStart, int]:
+        """Plays ``prefix`` from fresh resets until one attempt completes it (at most ``tries``).
+
+        Returns:
+            The start it reached and the control steps every attempt took together.
+        """
+        actors, steps = self.actors_of(kind), 0
+        for _ in range(tries):
+            start, used = self._fast_forward(prefix, actors)
+            steps += used
+            if start is not None:
+                return start, steps
+        raise SimulationError(
+            f"playing the subtasks {', '.join(prefix)} of {self.task.name!r} failed {tries} times in a "
+            f"row (actors: {kind or 'the env default'}); check that the task's oracle chain succeeds"
+        )
+
+    def _fast_forward(
+        self, prefix: tuple[str, ...], actors: Mapping[str, Actor]
+    ) -> tuple[TaskStart | None, int]:
+        """Plays ``prefix`` in order from a fresh reset (with the subtasks' retries).
+
+        Returns:
+            The start reached (None if a subtask of the prefix was not done) and the control
+            steps it took.
+        """
         state = self.scene.reset(self._rng, reseeded=False)
         done: set[str] = set()
+        steps = 0
         for sid in prefix:
             sub = self.graph.subtask(sid)
             for _ in range(1 + sub.retries):
@@ -326,26 +371,25 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
                 )
                 if not skill.can_start(state):
                     break
-                run = run_skill(self.scene, skill, self._ff_actors[skill.name], self._rng)
+                run = run_skill(self.scene, skill, actors[skill.name], self._rng)
                 state = run.state
-                assert self.curriculum is not None
-                self.curriculum.fast_forward_steps += run.steps
+                steps += run.steps
                 if self.graph.succeeded(sid, state, skill):
                     done.add(sid)
                     break
             if sid not in done:
-                return None
-        return StageStart(self.scene.snapshot(), frozenset(done))
+                return None, steps
+        return TaskStart(self.scene.snapshot(), frozenset(done)), steps
 
     def step(self, action: int | np.integer) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         """Runs subtask ``action`` (when the mask allows it) to its skill's termination."""
         a = int(action)
         if not 0 <= a < len(self.subtask_ids):
-            raise ValueError(f"action {a} is not a subtask index (0…{len(self.subtask_ids) - 1})")
+            raise UsageError(f"action {a} is not a subtask index (0…{len(self.subtask_ids) - 1})")
         self._decisions += 1
         sid = self.subtask_ids[a]
         if not self._mask[a]:
-            reward, steps, outcome = self.invalid_action_penalty, 0, "invalid"
+            reward, steps, outcome = self.invalid_action_penalty, 0, Outcome.INVALID
             state = self.scene.state
         else:
             skill = self._bound[sid]
@@ -353,7 +397,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             run = run_skill(self.scene, skill, self.actors[skill.name], self._rng, on_step=self.on_step)
             state, steps = run.state, run.steps
             ok = self.graph.succeeded(sid, state, skill)
-            outcome = _outcome(ok, run)
+            outcome = Outcome.of_run(ok, run.success, run.failed)
             self.attempts.append(Attempt(sid, ok, outcome, steps))
             self._total_steps += steps
             if ok:
@@ -368,10 +412,6 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         truncated = not terminated and (out_of_budget or self._decisions >= self.max_decisions)
         info = self._info(sid, outcome, steps)
         info["dead_end"] = dead_end
-        if self.curriculum is not None and (terminated or truncated):
-            event = self.curriculum.finish(complete)
-            if event is not None:
-                info["curriculum_event"] = event
         return self._observe(state), reward, terminated, truncated, info
 
     def _info(self, sid: str | None, outcome: str, steps: int) -> dict[str, Any]:
@@ -395,15 +435,6 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
 
     def close(self) -> None:
         self.scene.close()
-
-
-def _outcome(ok: bool, run: SkillRun) -> str:
-    """An :class:`~skillchain.tasks.executor.Attempt` outcome, as the chain executor names it."""
-    if ok:
-        return "success"
-    if run.success:
-        return "unmet"  # the skill says done, the subtask's own predicate disagrees
-    return "failure" if run.failed else "timeout"
 
 
 def register_high_level() -> list[str]:

@@ -1,30 +1,19 @@
-"""SB3 callbacks of skill training: periodic evaluation, atomic checkpoints, a progress bar."""
+"""Small SB3 callbacks the trainers compose: periodic evaluation, checkpoints, a progress bar,
+the teacher's log."""
 
 from __future__ import annotations
 
-import json
-import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
+from skillchain.curricula.skill_teacher import TeacherCurriculum
+from skillchain.skills.actors import policy_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import run_episodes, sb3_policy
-
-
-class WallClock:
-    """Wall time of a run across resumes."""
-
-    def __init__(self, before: float = 0.0) -> None:
-        self.before = before
-        self.started = time.monotonic()
-
-    def total(self) -> float:
-        """Seconds spent in this run so far, including earlier processes."""
-        return self.before + time.monotonic() - self.started
+from skillchain.skills.evaluate import run_episodes
+from skillchain.training.run import Run
 
 
 class PeriodicEval(BaseCallback):
@@ -38,20 +27,19 @@ class PeriodicEval(BaseCallback):
         env: SkillEnv,
         seeds: list[int],
         every: int,
-        log_file: Path,
-        clock: WallClock,
+        run: Run,
         on_result: Callable[[dict[str, Any]], None] | None = None,
     ) -> None:
         super().__init__()
         self.env, self.seeds, self.every = env, seeds, every
-        self.log_file, self.clock = log_file, clock
+        self.run = run
         self.on_result = on_result
         self.last_step = -1
         self.last_rate: float | None = None
 
     def evaluate(self) -> dict[str, Any]:
         """Runs the evaluation now and records it."""
-        res = run_episodes(self.env, sb3_policy(self.model), self.seeds, name="train", seed=0)
+        res = run_episodes(self.env, policy_actor(self.model), self.seeds, name="train", seed=0)
         row = {
             "step": int(self.model.num_timesteps),
             "success_rate": res.success_rate,
@@ -59,10 +47,9 @@ class PeriodicEval(BaseCallback):
             "episodes": res.episodes,
             "mean_length": res.mean_length,
             "mean_return": res.mean_return,
-            "wall_time_s": round(self.clock.total(), 2),
+            "wall_time_s": round(self.run.clock.total(), 2),
         }
-        with open(self.log_file, "a") as f:
-            f.write(json.dumps(row) + "\n")
+        self.run.log_eval(row)
         self.logger.record("eval/success_rate", res.success_rate)
         self.logger.record("eval/mean_length", res.mean_length)
         self.logger.record("eval/mean_return", res.mean_return)
@@ -120,3 +107,28 @@ class Progress(BaseCallback):
 
     def _on_training_end(self) -> None:
         self.bar.close()
+
+
+class TeacherLog(BaseCallback):
+    """Logs the teacher under ``curriculum/*`` and appends a row to ``curriculum.jsonl`` at
+    every mixture refit (what the teacher believes, as the run goes)."""
+
+    def __init__(self, teacher: TeacherCurriculum, run: Run, log: str) -> None:
+        super().__init__()
+        self.teacher, self.run, self.log = teacher, run, log
+        self.fits = teacher.teacher.n_updates // teacher.spec.fit_rate
+
+    def _on_step(self) -> bool:
+        fits = self.teacher.teacher.n_updates // self.teacher.spec.fit_rate
+        if fits != self.fits:
+            self.fits = fits
+            stats = self.teacher.stats()
+            for k, v in stats.items():
+                self.logger.record(f"curriculum/{k}", v)
+            gmm = self.teacher.teacher.gmm
+            row: dict[str, Any] = {"step": int(self.model.num_timesteps), **stats}
+            if gmm is not None:
+                row["alp_means"] = gmm.alp_means.tolist()
+                row["means"] = [self.teacher.teacher.to_raw(m[:-1]).tolist() for m in gmm.means]
+            self.run.append(self.log, row)
+        return True

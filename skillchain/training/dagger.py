@@ -14,14 +14,17 @@ between rounds and DemoSAC's online BC term read.
 from __future__ import annotations
 
 import sys
-from typing import Any
 
 import numpy as np
 
-from skillchain.skills.demo_sac import DemoSAC
-from skillchain.skills.demos import add_transition, rollouts
+from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import policy_actor
+from skillchain.skills.base import Skill
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.pretrain import pretrain_from_demos
+from skillchain.skills.rollout import Transition, rollout
+from skillchain.training.demo_sac import DemoSAC
+from skillchain.training.demos import add_transition
+from skillchain.training.pretrain import pretrain_from_demos
 
 
 def dagger_round(model: DemoSAC, env: SkillEnv, episodes: int, rng: np.random.Generator) -> dict[str, float]:
@@ -40,26 +43,27 @@ def dagger_round(model: DemoSAC, env: SkillEnv, episodes: int, rng: np.random.Ge
     """
     assert model.demo_buffer is not None
     labels = model.demo_buffer
+    policy = policy_actor(model, env.goal_obs)
     gap = 0.0
     label = np.zeros(0, dtype=np.float32)
 
-    def act(obs: Any) -> np.ndarray:
+    def act(skill: Skill, state: WorldState) -> np.ndarray:
         nonlocal label
-        label = env.oracle_action()  # asked before the step, in the state the policy sees
-        action, _ = model.predict(obs, deterministic=True)
-        return np.asarray(action, dtype=np.float32)
+        label = skill.oracle(state).astype(np.float32)  # in the state the policy acts in
+        return policy(skill, state)
 
-    def record(obs: Any, next_obs: Any, action: np.ndarray, *rest: Any) -> None:
+    def record(step: Transition) -> None:
         nonlocal gap
-        add_transition(model.replay_buffer, obs, next_obs, action, *rest)
-        add_transition(labels, obs, next_obs, label, *rest)
-        gap += float(np.linalg.norm(action - label))
+        add_transition(model.replay_buffer, step)
+        add_transition(labels, step, label)
+        gap += float(np.linalg.norm(step.action - label))
 
-    transitions, successes = rollouts(env, episodes, rng, act, record)
+    runs = [rollout(env, act, int(rng.integers(2**31)), on_step=record) for _ in range(episodes)]
+    transitions = sum(r.steps for r in runs)
     return {
         "episodes": float(episodes),
         "transitions": float(transitions),
-        "success_rate": successes / episodes if episodes else 0.0,
+        "success_rate": sum(r.success for r in runs) / episodes if episodes else 0.0,
         "disagreement": gap / transitions if transitions else 0.0,
     }
 

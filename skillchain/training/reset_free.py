@@ -12,109 +12,61 @@ forward policy alone with a hard reset after every forward episode, at the same 
 With the spec's ``share_data``, the reset policy's transitions are also stored for the forward
 policy, relabelled with the forward reward, so that it learns from as many transitions as an
 episodic learner although half of the steps are the reset policy's.
+
+``skillchain train-skill open --curriculum curricula/reset_free_open.yaml`` lands in
+:func:`train_reset_free`. Its :class:`~skillchain.training.run.Run` folder holds ``config.json``
+(what was asked), ``commands.txt``, ``eval.jsonl`` (one row per evaluation of the forward
+policy: success, env steps, hard resets, aborts; also in ``tb/`` as ``curriculum/…``),
+``checkpoints/step_<n>/`` (both policies, their replay buffers, the scene's physics, every
+generator and counter; written atomically at the boundary between a reset and the next forward
+episode) and, at the end, ``forward.zip`` (the final forward model, or with ``select: best`` the
+one with the best validation success; the final one is also kept as ``forward_final.zip``),
+``reset.zip`` and ``final.json``.
 """
 
 from __future__ import annotations
 
 import json
-import math
+import shutil
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
+from pydantic import ValidationError
+from tqdm import tqdm
 
 from skillchain.curricula.spec import ResetFreeSpec
+from skillchain.errors import CheckpointError
+from skillchain.seeding import Stream, seeds
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import policy_actor
+from skillchain.skills.bank import StartBank
 from skillchain.skills.base import SKILLS, Skill
+from skillchain.skills.env import SkillEnv
+from skillchain.skills.evaluate import run_episodes
+from skillchain.skills.reset import RESET_ORACLES, ResetGoal, state_features
 from skillchain.skills.spec import SkillSpec
+from skillchain.specio import FrozenModel
+from skillchain.training.pretrain import pretrain_from_demos
+from skillchain.training.run import Run
+from skillchain.training.sac import make_model, warm_start
 
 Mode = Literal["reset_free", "episodic"]
-
-
-def _articulations(state: WorldState) -> list[str]:
-    return [j for j in sorted(state.joints) if "/" in j]  # scene objects' joints, not the robot's
-
-
-def state_features(state: WorldState) -> np.ndarray:
-    """What 'back to the start' compares: articulation joints, grip site, free objects."""
-    joints = [state.joints[j] for j in _articulations(state)]
-    objects = [state.objects[o].pos for o in sorted(state.objects)]
-    return np.concatenate([np.asarray(joints, dtype=np.float64), state.eef.pos, *objects])
-
-
-class ResetGoal:
-    """The reset policy's task: the initial-state distribution, as the features of the initial
-    states seen at hard resets.
-
-    Distances are measured in tolerance units: each joint's difference divided by
-    ``joint_tolerance``, each position's by ``tolerance``. A drawer left 5 cm open then weighs as
-    much as a hand 50 cm from home, so neither the reward nor the policy's observation can
-    ignore it (in metres it would be a twentieth of the hand's distance).
-
-    Args:
-        tolerance: Distance (m) from an initial state's grip site (and each object) within which
-            the scene counts as reset.
-        joint_tolerance: The same for the articulations' joints (m or rad): a drawer must be
-            shut more precisely than the hand must be home.
-        scale: Distance (tolerance units) at which the reward reaches ``-tanh(1)``.
-    """
-
-    def __init__(self, tolerance: float = 0.05, joint_tolerance: float = 0.01, scale: float = 3.0) -> None:
-        self.tolerance, self.joint_tolerance, self.scale = tolerance, joint_tolerance, scale
-        self.initial: list[np.ndarray] = []
-
-    def add_initial(self, state: WorldState) -> None:
-        """Records a hard reset's state as part of the distribution."""
-        self.initial.append(state_features(state))
-
-    def _units(self, state: WorldState) -> np.ndarray:
-        n, size = len(_articulations(state)), len(self.initial[0])
-        return np.concatenate([np.full(n, self.joint_tolerance), np.full(size - n, self.tolerance)])
-
-    def offset(self, state: WorldState) -> np.ndarray:
-        """Nearest initial state's features − this state's, in tolerance units."""
-        diff = (np.asarray(self.initial) - state_features(state)) / self._units(state)
-        return np.asarray(diff[int(np.argmin(np.linalg.norm(diff, axis=1)))])
-
-    def nearest_eef(self, state: WorldState) -> np.ndarray:
-        """The grip-site position of the nearest initial state with the scene's objects where
-        they are now (a bolted cabinet cannot be moved to another start's pose), or of the
-        nearest initial state if there is none such."""
-        f = state_features(state)
-        start = len(_articulations(state))
-        same = [g for g in self.initial if np.allclose(g[start + 3 :], f[start + 3 :], atol=0.01)]
-        nearest = min(
-            same or self.initial,
-            key=lambda g: float(np.linalg.norm(g[start : start + 3] - f[start : start + 3])),
-        )
-        return nearest[start : start + 3]
-
-    def distance(self, state: WorldState) -> float:
-        """Distance (tolerance units) to the nearest initial state."""
-        return float(np.linalg.norm(self.offset(state)))
-
-    def reward(self, state: WorldState) -> float:
-        """In [-1, 0]: 0 at an initial state."""
-        return self.reward_at(self.offset(state))
-
-    def reward_at(self, offset: np.ndarray) -> float:
-        """The reward of a state whose :meth:`offset` is ``offset``."""
-        return -math.tanh(float(np.linalg.norm(offset)) / self.scale)
-
-    def reached(self, state: WorldState) -> bool:
-        """Whether some initial state has every joint within ``joint_tolerance`` of this
-        state's, and the grip site and every object within ``tolerance``."""
-        f = state_features(state)
-        n = len(_articulations(state))
-        diff = np.abs(np.asarray(self.initial) - f)
-        joints_ok = (diff[:, :n] < self.joint_tolerance).all(axis=1)
-        points = (np.asarray(self.initial)[:, n:] - f[n:]).reshape(len(self.initial), -1, 3)
-        points_ok = (np.linalg.norm(points, axis=2) < self.tolerance).all(axis=1)
-        return bool((joints_ok & points_ok).any())
+FINAL_FILE = "final.json"
+TB_KEYS = (
+    "success_rate",
+    "hard_resets",
+    "aborts",
+    "forward_episodes",
+    "forward_successes",
+    "reset_attempts",
+    "reset_successes",
+)
+"""Evaluation-row fields logged to tensorboard as ``curriculum/<key>``."""
 
 
 def lnt_abort(q_reset: float, q_min: float) -> bool:
@@ -182,10 +134,6 @@ class ResetFreeTrainer:
         from stable_baselines3 import SAC
         from stable_baselines3.common.logger import configure
 
-        from skillchain.skills.env import SkillEnv
-        from skillchain.skills.pretrain import pretrain_from_demos
-        from skillchain.skills.train import make_model, warm_start
-
         self.skill_spec, self.spec, self.mode = skill_spec, spec, mode
         self.cls = SKILLS.get(skill_spec.skill)
         self.params = skill_spec.parsed_params()
@@ -238,7 +186,6 @@ class ResetFreeTrainer:
         the training scene, putting the reset transitions in the reset policy's replay and demo
         buffers. As with the forward policy's demonstrations, the steps are not counted in the
         budget; a failed demonstrated reset is a hard reset and is counted."""
-        from skillchain.curricula.reset_oracles import RESET_ORACLES
 
         assert self.spec.reset_oracle is not None  # the spec's validator requires one
         oracle = RESET_ORACLES[self.spec.reset_oracle]
@@ -436,8 +383,6 @@ class ResetFreeTrainer:
         import torch as th
         from stable_baselines3.common.save_util import save_to_pkl
 
-        from skillchain.skills.bank import StartBank
-
         for name, model in (("forward", self.fwd_model), ("reset", self.rst_model)):
             model.save(folder / f"{name}.zip")
             model.save_replay_buffer(folder / f"{name}_buffer.pkl")
@@ -469,9 +414,6 @@ class ResetFreeTrainer:
         from stable_baselines3.common.logger import configure
         from stable_baselines3.common.save_util import load_from_pkl
 
-        from skillchain.errors import CheckpointError
-        from skillchain.skills.bank import StartBank
-
         if state["mode"] != self.mode:
             raise CheckpointError(f"{folder}: a {state['mode']} checkpoint, not {self.mode}")
         models = []
@@ -495,14 +437,11 @@ class ResetFreeTrainer:
     def _evaluate(
         self, episodes: int, log: Path | None, on_eval: Callable[[dict[str, Any]], None] | None
     ) -> None:
-        from skillchain.seeding import Stream, seeds
-        from skillchain.skills.env import SkillEnv
-        from skillchain.skills.evaluate import run_episodes, sb3_policy
 
         env = getattr(self, "_eval_env", None) or SkillEnv(self.skill_spec)
         self._eval_env = env
         res = run_episodes(
-            env, sb3_policy(self.fwd_model), seeds(Stream.VALIDATION, 0, episodes), name="fwd", seed=0
+            env, policy_actor(self.fwd_model), seeds(Stream.VALIDATION, 0, episodes), name="fwd", seed=0
         )
         row = {
             "step": self.counters.env_steps,
@@ -515,3 +454,153 @@ class ResetFreeTrainer:
                 f.write(json.dumps(row) + "\n")
         if on_eval is not None:
             on_eval(row)
+
+
+class ResetFreeRunConfig(FrozenModel):
+    """A reset-free run's config, kept as ``config.json``: the mode, seed, demonstrations and
+    the reset-free settings."""
+
+    file_name: ClassVar[str] = "config.json"
+
+    mode: Mode
+    seed: int
+    demos: int
+    spec: ResetFreeSpec
+
+    def dump(self) -> str:
+        return json.dumps(self.model_dump(mode="json"), indent=2) + "\n"
+
+    @classmethod
+    def parse(cls, path: Path) -> ResetFreeRunConfig:
+        try:
+            return cls.model_validate(json.loads(path.read_text()))
+        except (ValueError, ValidationError) as exc:
+            raise CheckpointError(f"{path}: unreadable run config ({str(exc).splitlines()[0]})") from None
+
+
+def train_reset_free(
+    skill_spec: SkillSpec,
+    spec: ResetFreeSpec | None,
+    run_dir: Path,
+    *,
+    steps: int,
+    mode: Mode = "reset_free",
+    seed: int = 0,
+    demos: int = 30,
+    resume: bool = False,
+    checkpoint_every: int = 2_500,
+    eval_every: int = 2_500,
+    eval_episodes: int = 10,
+    progress: bool = True,
+    command: str = "train_reset_free() from Python",
+) -> Counters:
+    """Trains (or continues) a reset-free or episodic run of ``spec``'s forward skill.
+
+    Args:
+        skill_spec: The forward skill's spec.
+        spec: The reset-free settings (None with ``resume``: the run's own, kept in its
+            ``config.json``).
+        run_dir: The run folder.
+        steps: Env-step budget of the whole run; with ``resume`` it may extend it.
+        mode: ``reset_free`` or ``episodic`` (the baseline).
+        seed: Seed of the scene, the policies and the exploration (a resume keeps the run's).
+        demos: Oracle demonstration episodes of the forward skill (not counted in ``steps``).
+        resume: Continue from the newest loadable checkpoint in ``run_dir``.
+        checkpoint_every: Env steps between checkpoints.
+        eval_every: Env steps between evaluations of the forward policy.
+        eval_episodes: Validation episodes per evaluation.
+        progress: Show a progress bar over env steps.
+        command: How the run was invoked (the CLI passes its command line).
+
+    Returns:
+        The run's counters, with its evaluation curve.
+
+    Raises:
+        CheckpointError: ``resume`` with nothing to resume, or a fresh start in a used folder.
+    """
+    import torch
+    from stable_baselines3.common.logger import configure
+
+    torch.set_num_threads(1)  # small networks: one thread is faster (measured for SAC skills)
+    hint = f"skillchain train-skill {skill_spec.skill} --curriculum CURRICULUM --run-dir {run_dir}"
+    if resume:
+        run, config = Run.resume(run_dir, ResetFreeRunConfig, command=command, hint=hint, kind="reset-free")
+        seed, mode = config.seed, config.mode
+        trainer = ResetFreeTrainer(skill_spec, config.spec, mode, seed, demos=0, reset_demos=0)
+        run.load(lambda ckpt: trainer.load(ckpt.path, ckpt.state))
+        run.say_resumed(f" of {steps}")
+    else:
+        if spec is None:
+            raise CheckpointError(f"{run_dir}: a new reset-free run needs its curriculum spec")
+        config = ResetFreeRunConfig(mode=mode, seed=seed, demos=demos, spec=spec)
+        run = Run.create(run_dir, config, command=command, hint=hint)
+        trainer = ResetFreeTrainer(skill_spec, spec, mode, seed, demos=demos)
+
+    # `select: best` (in the forward skill's train settings or the spec's forward_train) ships
+    # the forward model with the best validation success, as train-skill does.
+    best = run.best_model(trainer.fwd_model) if trainer.train_spec.select == "best" else None
+    tb = configure(str(run.tensorboard_dir), ["tensorboard"])
+
+    def on_eval(row: dict[str, Any]) -> None:
+        # The pair's decisions and their outcome, as the other curricula log theirs.
+        for key in TB_KEYS:
+            tb.record(f"curriculum/{key}", row[key])
+        tb.dump(int(row["step"]))
+        if best is not None:
+            best.offer(row)
+
+    last = [trainer.counters.env_steps]
+    bar = tqdm(total=steps, initial=trainer.counters.env_steps, unit="step", disable=not progress)
+
+    def boundary(t: ResetFreeTrainer) -> None:
+        bar.update(t.counters.env_steps - bar.n)
+        bar.set_postfix(hard_resets=t.counters.hard_resets, success=_last_success(t))
+        if t.counters.env_steps - last[0] >= checkpoint_every:
+            run.save(t.counters.env_steps, t.write_files, t.state_dict())
+            last[0] = t.counters.env_steps
+
+    counters = trainer.run(
+        steps,
+        eval_every,
+        eval_episodes,
+        run.eval_log,
+        on_boundary=boundary,
+        on_eval=on_eval,
+    )
+    bar.close()
+    tb.close()
+    run.save(counters.env_steps, trainer.write_files, trainer.state_dict())
+    trainer.fwd_model.save(run_dir / "forward_final.zip")
+    shipped, step, rate = (
+        run_dir / "forward_final.zip",
+        counters.env_steps,
+        counters.curve[-1]["success_rate"],
+    )
+    if best is not None and best.step is not None:
+        shipped, step, rate = best.path, best.step, best.rate
+    shutil.copyfile(shipped, run_dir / "forward.zip")
+    trainer.rst_model.save(run_dir / "reset.zip")
+    final = {k: v for k, v in asdict(counters).items() if k != "curve"} | {
+        "mode": mode,
+        "seed": seed,
+        "success_rate": counters.curve[-1]["success_rate"],
+        "q_min": trainer.q_min,
+        "select": trainer.train_spec.select,
+        "selected_step": step,
+        "selected_success_rate": rate,
+    }
+    (run_dir / FINAL_FILE).write_text(json.dumps(final, indent=2) + "\n")
+    return counters
+
+
+def is_reset_free_run(run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds a reset-free run (its ``config.json`` names a mode)."""
+    try:
+        return "mode" in json.loads((run_dir / ResetFreeRunConfig.file_name).read_text())
+    except (OSError, ValueError):
+        return False
+
+
+def _last_success(trainer: ResetFreeTrainer) -> str:
+    curve = trainer.counters.curve
+    return f"{curve[-1]['success_rate']:.0%}" if curve else "-"

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from skillchain.training.demo_sac import critic_td_step
+
 
 def pretrain_from_demos(model: Any, steps: int, batch_size: int, bc_buffer: Any = None) -> dict[str, float]:
     """Runs ``steps`` joint BC (actor) + TD (critic) updates on the replay buffer.
@@ -30,8 +32,6 @@ def pretrain_from_demos(model: Any, steps: int, batch_size: int, bc_buffer: Any 
     """
     import torch as th
     from stable_baselines3.common.utils import polyak_update
-
-    from skillchain.skills.demo_sac import critic_td_step
 
     if steps <= 0 or model.replay_buffer.size() == 0:
         return {"bc_nll": float("nan"), "critic_loss": float("nan")}

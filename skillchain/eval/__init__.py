@@ -1,1 +1,0 @@
-"""Evaluation: statistics, per-skill and per-subtask evaluation, reports, plots and videos."""

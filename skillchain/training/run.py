@@ -1,0 +1,240 @@
+"""One run folder, whatever trains in it: the skill SAC, the task level, the reset-free pair.
+
+A :class:`Run` owns the folder's life cycle and the files every trainer keeps:
+
+- ``create`` refuses a folder that already holds a run (so nothing is overwritten by accident),
+  clears the logs of a run that never checkpointed, and writes the run's config;
+- ``resume`` reads the config back, and :meth:`Run.load` loads the newest checkpoint that loads
+  cleanly (older ones when it is damaged), restores the wall clock and cuts the logs back to its
+  step, so a resumed run writes the rows an uninterrupted one would;
+- ``commands.txt`` records every invocation (the first and each ``--resume``);
+- ``eval.jsonl`` (the learning curve), ``tb/`` (tensorboard), ``best/`` (the best validated
+  model) and ``checkpoints/step_<n>/`` (written atomically; what goes in is declared by the
+  trainer as a writer and a JSON-able state).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, ClassVar, Protocol, Self, TypeVar
+
+from skillchain import checkpoints
+from skillchain.errors import CheckpointError
+
+EVAL_FILE = "eval.jsonl"
+COMMANDS_FILE = "commands.txt"
+T = TypeVar("T")
+
+
+class WallClock:
+    """Wall time of a run across resumes."""
+
+    def __init__(self, before: float = 0.0) -> None:
+        self.before = before
+        self.started = time.monotonic()
+
+    def total(self) -> float:
+        """Seconds spent in this run so far, including earlier processes."""
+        return self.before + time.monotonic() - self.started
+
+
+class RunConfig(Protocol):
+    """What a run trains, as kept in its folder (``file_name``) for resumes and records."""
+
+    file_name: ClassVar[str]
+
+    def dump(self) -> str:
+        """The file's text."""
+        ...
+
+    @classmethod
+    def parse(cls, path: Path) -> Self:
+        """Reads the file back.
+
+        Raises:
+            CheckpointError: If it is unreadable.
+        """
+        ...
+
+
+C = TypeVar("C", bound=RunConfig)
+
+
+def read_jsonl(path: Path) -> list[dict[str, Any]]:
+    """The rows of a JSON-lines log (none if it does not exist)."""
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+class Run:
+    """A run folder (see the module docstring). Build it with :meth:`create` or :meth:`resume`.
+
+    Attributes:
+        folder: The run folder.
+        clock: Wall time across resumes (restored by :meth:`load`).
+        resumed_from: The step of the checkpoint :meth:`load` restored, or None.
+    """
+
+    def __init__(self, folder: Path, logs: Sequence[str], hint: str) -> None:
+        self.folder = folder
+        self.logs = (EVAL_FILE, *logs)
+        self.hint = hint
+        self.clock = WallClock()
+        self.resumed_from: int | None = None
+
+    @classmethod
+    def create(
+        cls,
+        folder: Path,
+        config: RunConfig,
+        *,
+        command: str,
+        hint: str,
+        logs: Sequence[str] = (),
+        finished: Sequence[str] = (),
+    ) -> Run:
+        """A fresh run in ``folder``.
+
+        Args:
+            folder: The run folder (created).
+            config: What the run trains (written to ``config.file_name``).
+            command: How it was started (for ``commands.txt`` and the card).
+            hint: The command that resumes it, for error messages.
+            logs: JSON-lines logs besides ``eval.jsonl`` that a resume cuts back.
+            finished: Files whose presence means the folder holds a finished run.
+
+        Raises:
+            CheckpointError: If the folder already holds a run (checkpoints or ``finished``).
+        """
+        if checkpoints.candidates(folder / "checkpoints") or any((folder / f).exists() for f in finished):
+            raise CheckpointError(
+                f"{folder} already holds a run; continue it with --resume or pick another --run-dir"
+            )
+        folder.mkdir(parents=True, exist_ok=True)
+        run = cls(folder, logs, hint)
+        for name in (*run.logs, COMMANDS_FILE):  # left by a run that never checkpointed
+            (folder / name).unlink(missing_ok=True)
+        shutil.rmtree(folder / "best", ignore_errors=True)  # its best model too
+        run.write_config(config)
+        run.log_command(command)
+        return run
+
+    @classmethod
+    def resume(
+        cls,
+        folder: Path,
+        config_type: type[C],
+        *,
+        command: str,
+        hint: str,
+        kind: str,
+        logs: Sequence[str] = (),
+    ) -> tuple[Run, C]:
+        """An existing run in ``folder`` and its config; call :meth:`load` next.
+
+        Args:
+            folder: The run folder.
+            config_type: The type of its config.
+            command: How this resume was invoked (for ``commands.txt``).
+            hint: The command that starts such a run, for error messages.
+            kind: What trains in such a run (``train-skill``, …), for error messages.
+            logs: JSON-lines logs besides ``eval.jsonl`` that :meth:`load` cuts back.
+
+        Raises:
+            CheckpointError: If ``folder`` holds no such run (its config is missing or unreadable).
+        """
+        path = folder / config_type.file_name
+        if not path.exists():
+            raise CheckpointError(
+                f"--resume: {folder} holds no run (not a {kind} run: no {path.name}); start one with: {hint}"
+            )
+        config = config_type.parse(path)
+        run = cls(folder, logs, hint)
+        run.log_command(command)
+        return run, config
+
+    # -- files -----------------------------------------------------------------------------
+
+    @property
+    def checkpoints_dir(self) -> Path:
+        """``checkpoints/``."""
+        return self.folder / "checkpoints"
+
+    @property
+    def tensorboard_dir(self) -> Path:
+        """``tb/``."""
+        return self.folder / "tb"
+
+    @property
+    def eval_log(self) -> Path:
+        """``eval.jsonl``: one row per validation evaluation."""
+        return self.folder / EVAL_FILE
+
+    def write_config(self, config: RunConfig) -> None:
+        """Writes (or, on a resume with new budgets, rewrites) the run's config atomically."""
+        tmp = self.folder / (config.file_name + ".tmp")
+        tmp.write_text(config.dump())
+        tmp.replace(self.folder / config.file_name)
+
+    def log_command(self, command: str) -> None:
+        """Appends one invocation to ``commands.txt``."""
+        with open(self.folder / COMMANDS_FILE, "a") as f:
+            f.write(command + "\n")
+
+    def commands(self) -> list[str]:
+        """Every recorded invocation, in order."""
+        return (self.folder / COMMANDS_FILE).read_text().splitlines()
+
+    def log_eval(self, row: dict[str, Any]) -> None:
+        """Appends one evaluation row to ``eval.jsonl``."""
+        self.append(EVAL_FILE, row)
+
+    def append(self, log: str, row: dict[str, Any]) -> None:
+        """Appends one row to the JSON-lines log ``log``."""
+        with open(self.folder / log, "a") as f:
+            f.write(json.dumps(row) + "\n")
+
+    def eval_rows(self) -> list[dict[str, Any]]:
+        """The rows of ``eval.jsonl``."""
+        return read_jsonl(self.eval_log)
+
+    def evaluated_at(self, step: int) -> bool:
+        """Whether ``eval.jsonl`` has a row for ``step``."""
+        return any(r["step"] == step for r in self.eval_rows())
+
+    # -- checkpoints -----------------------------------------------------------------------
+
+    def save(self, step: int, write: Callable[[Path], None], state: dict[str, Any]) -> Path:
+        """Writes a checkpoint: ``write(folder)`` writes its files, ``state`` (plus the wall
+        time so far) goes into its ``state.json``."""
+        return checkpoints.save(
+            self.checkpoints_dir, step, write, {**state, "wall_time_s": self.clock.total()}
+        )
+
+    def load(self, load: Callable[[checkpoints.Checkpoint], T]) -> tuple[T, checkpoints.Checkpoint]:
+        """Loads the newest checkpoint that loads cleanly (falling back to older ones), restores
+        the wall clock and cuts the logs back to its step.
+
+        Raises:
+            CheckpointError: If no checkpoint loads.
+        """
+        loaded, ckpt = checkpoints.load_newest(self.checkpoints_dir, load, self.hint)
+        self.resumed_from = ckpt.step
+        self.clock = WallClock(float(ckpt.state.get("wall_time_s", 0.0)))  # older reset-free runs kept none
+        for log in self.logs:
+            checkpoints.truncate_log(self.folder / log, ckpt.step)
+        return loaded, ckpt
+
+    def best_model(self, model: Any) -> checkpoints.BestModel:
+        """Keeps the best validated model in ``best/`` (a resume keeps the earlier best)."""
+        return checkpoints.BestModel(self.folder / "best", model, self.resumed_from)
+
+    def say_resumed(self, of: str = "") -> None:
+        """Tells stderr where the run resumes."""
+        print(f"resuming {self.folder} from step {self.resumed_from}{of}", file=sys.stderr)
