@@ -225,6 +225,7 @@ def record(
             if rc != 0:
                 failed += 1
                 print(err, file=sys.stderr)
+    (out / "code.txt").write_text(str(code.resolve()) + "\n")  # paths into it are named <CODE>
     kept = out / "manifest.json"  # a partial recording adds its cases to the ones already there
     manifest = json.loads(kept.read_text()) if kept.exists() else {}
     manifest |= {c.name: {"args": list(c.args), "outputs": list(c.outputs)} for c in cases}
@@ -232,20 +233,22 @@ def record(
     raise typer.Exit(1 if failed else 0)
 
 
-def _strip(value: Any, root: str) -> Any:
-    """``value`` without timing fields (at any depth), its recording's folder named ``<REC>``
-    in strings (run folders and spec paths live in the recording)."""
+def _strip(value: Any, names: dict[str, str]) -> Any:
+    """``value`` without timing fields (at any depth), with the paths ``names`` maps replaced
+    in strings (run folders live in the recording, shipped policies in the checkout)."""
     if isinstance(value, dict):
-        return {k: _strip(v, root) for k, v in value.items() if k not in TIMING_KEYS}
+        return {k: _strip(v, names) for k, v in value.items() if k not in TIMING_KEYS}
     if isinstance(value, list):
-        return [_strip(v, root) for v in value]
+        return [_strip(v, names) for v in value]
     if isinstance(value, str):
-        return value.replace(root, "<REC>")
+        for path, name in names.items():
+            value = value.replace(path, name)
     return value
 
 
 def _load(path: Path, root: Path) -> list[Any]:
-    """A JSON file as one record, a JSON-lines file as its records."""
+    """A JSON file as one record, a JSON-lines file as its records (paths named, timing
+    fields dropped)."""
     text = path.read_text()
     if path.suffix == ".csv":  # SB3's monitor: a JSON comment line, then r,l,t per episode
         lines = text.splitlines()[1:]
@@ -256,7 +259,10 @@ def _load(path: Path, root: Path) -> list[Any]:
         if path.suffix == ".jsonl"
         else [json.loads(text)]
     )
-    return [_strip(r, str(root.resolve())) for r in rows]
+    names = {str(root.resolve()): "<REC>"}  # the recording first: it may lie inside the checkout
+    if (root / "code.txt").exists():
+        names[(root / "code.txt").read_text().strip()] = "<CODE>"
+    return [_strip(r, names) for r in rows]
 
 
 def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
