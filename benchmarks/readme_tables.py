@@ -1,38 +1,52 @@
-"""Regenerates the README's results section from the cards and ``benchmarks/results/*.md``.
+"""Writes ``docs/results.md``, the generated results page, from the skill cards and the
+benchmarks' tables.
 
-Run: ``.venv/bin/python -m benchmarks.readme_tables``. The section between the markers
-``<!-- results:start -->`` and ``<!-- results:end -->`` is replaced; nothing else is touched.
+Run: ``.venv/bin/python -m benchmarks.readme_tables`` after a benchmark has rerun or a skill has
+been shipped. It reads ``skills/library/*/card.json`` and the ``benchmarks/results/<name>.md``
+that each benchmark writes beside its ``<name>.json``, runs nothing, and rewrites the whole page
+(links made relative to ``docs/``). The page is not edited by hand.
 """
 
 from __future__ import annotations
 
+import os
+import re
+from collections.abc import Sequence
 from pathlib import Path
 
 from benchmarks.common import RESULTS, md_table
-from skillchain.skills.library import list_cards
+from skillchain.paths import REPO
+from skillchain.skills.library import Card, list_cards
 
-README = Path("README.md")
-START, END = "<!-- results:start -->", "<!-- results:end -->"
-ORDER = (
-    "sim_throughput",
-    "reach_learning_curve",
-    "skill_curves",
-    "oracles",
-    "task_chains_oracle",
-    "task_chains_skills",
-    "high_level",
-    "shipped_high_levels",
-    "backward_curriculum",
-    "alp_gmm_reach",
-    "alp_gmm_reach_height",
-    "reset_free",
+PAGE = REPO / "docs" / "results.md"
+COMMAND = "python -m benchmarks.readme_tables"
+SECTIONS: tuple[tuple[str, str], ...] = (
+    ("sim_throughput", "python -m benchmarks.sim_throughput"),
+    ("reach_learning_curve", "python -m benchmarks.reach_learning_curve"),
+    ("skill_curves", "python -m benchmarks.skill_curves"),
+    ("oracles", "python -m benchmarks.oracles"),
+    ("task_chains_oracle", "python -m benchmarks.task_chains --policy oracle"),
+    ("task_chains_skills", "python -m benchmarks.task_chains --policy skills"),
+    ("high_level", "python -m benchmarks.high_level RUN [RUN ...]"),
+    ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
+    ("backward_curriculum", "python -m benchmarks.backward_curriculum"),
+    ("alp_gmm_reach", "python -m benchmarks.alp_gmm_reach"),
+    ("alp_gmm_reach_height", "python -m benchmarks.alp_gmm_reach --experiment height"),
+    ("reset_free", "python -m benchmarks.reset_free"),
 )
+"""The benchmark tables on the page, in order, with the command that remeasures each."""
+ORDER = tuple(name for name, _ in SECTIONS)
+SKILLS_TITLE = "Skill library (from `skills/library/*/card.json`)"
+SKILLS_COMMAND = "skillchain train-skill SKILL --ship"
+
+_LINK = re.compile(r"\]\((?!https?://|/|#)([^)\s]+)\)")
+_FILE_SPAN = re.compile(r"`([\w.-]+\.(?:png|md|json))`")
 
 
-def skills_table() -> str:
-    """The skill library as a markdown table, from the cards."""
+def skills_table(cards: Sequence[Card]) -> str:
+    """The skill library as a markdown section, from the cards."""
     rows = []
-    for c in list_cards():
+    for c in cards:
         h = c.held_out
         chain = f"{c.chain_start.success_rate:.1%}" if c.chain_start else "—"
         rows.append(
@@ -46,7 +60,7 @@ def skills_table() -> str:
                 c.algorithm,
             ]
         )
-    return "### Skill library (from `skills/library/*/card.json`)\n\n" + md_table(
+    return f"## {SKILLS_TITLE}\n\n" + md_table(
         [
             "skill",
             "held-out success (95% CI)",
@@ -60,23 +74,63 @@ def skills_table() -> str:
     )
 
 
-def section() -> str:
-    """The whole generated section."""
-    parts = [skills_table()]
-    for name in ORDER:
-        md = RESULTS / f"{name}.md"
-        if md.exists():
-            text = md.read_text().replace("](", "](benchmarks/results/").replace("## ", "### ", 1)
-            parts.append(text)
-    return "\n".join(parts)
+def relink(text: str, results: Path, prefix: str) -> str:
+    """``text`` of ``results/<name>.md`` with its relative links, and the result files it names
+    in backticks (``task_kitchen_oracle.png``), pointing at ``prefix`` + file."""
+    text = _LINK.sub(lambda m: f"]({prefix}{m.group(1)})", text)
+
+    def span(m: re.Match[str]) -> str:
+        name = m.group(1)
+        return f"[`{name}`]({prefix}{name})" if (results / name).exists() else m.group(0)
+
+    return _FILE_SPAN.sub(span, text)
+
+
+def _title(text: str, fallback: str) -> str:
+    first = text.lstrip().splitlines()[0] if text.strip() else ""
+    return first[3:].strip() if first.startswith("## ") else fallback
+
+
+def render(results: Path = RESULTS, cards: Sequence[Card] | None = None, page: Path = PAGE) -> str:
+    """The whole results page.
+
+    Args:
+        results: The folder of the benchmarks' ``<name>.md`` (and figures).
+        cards: The skill library's cards (default: the shipped library's).
+        page: Where the page will be written (links are made relative to its folder).
+    """
+    cards = list_cards() if cards is None else cards
+    prefix = Path(os.path.relpath(results, page.parent)).as_posix() + "/"
+    parts, index = [skills_table(cards)], [(SKILLS_TITLE, SKILLS_COMMAND)]
+    for name, command in SECTIONS:
+        md = results / f"{name}.md"
+        if not md.exists():
+            continue
+        text = md.read_text()
+        index.append((_title(text, name), f"{command}"))
+        text = relink(text, results, prefix).rstrip() + "\n"
+        figure = f"{name}.png"
+        if (results / figure).exists() and figure not in text:
+            text += f"\n![{name}]({prefix}{figure})\n"
+        parts.append(text)
+    rows = [[title, f"`{command}`"] for title, command in index]
+    header = (
+        "# Results\n\n"
+        f"<!-- Generated by `{COMMAND}`: do not edit by hand. -->\n\n"
+        f"This page is generated by `{COMMAND}` from the skill cards "
+        "(`skills/library/*/card.json`) and the tables the benchmarks write "
+        "(`benchmarks/results/*.md`, beside their `.json`). Do not edit it by hand: rerun the "
+        "benchmark, then regenerate the page. Every table ends with the machine, the package "
+        "versions and the date of its measurement.\n\n" + md_table(["section", "measured by"], rows)
+    )
+    return "\n".join([header, *parts])
 
 
 def main() -> None:
-    """Rewrites the README's generated section."""
-    text = README.read_text()
-    head, _, rest = text.partition(START)
-    _, _, tail = rest.partition(END)
-    README.write_text(f"{head}{START}\n{section()}\n{END}{tail}")
+    """Rewrites ``docs/results.md``."""
+    PAGE.parent.mkdir(parents=True, exist_ok=True)
+    PAGE.write_text(render())
+    print(f"wrote {PAGE.relative_to(REPO)}")
 
 
 if __name__ == "__main__":
