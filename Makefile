@@ -24,7 +24,8 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: sysdeps $(STAMP)
-	$(BIN)/skillchain eval-skill reach --episodes 50 --seed 1000 --video runs/demo/reach.mp4 --json runs/demo/reach.json
+	$(BIN)/skillchain evaluate tasks/kitchen.yaml --policy skills --episodes 5 --seed 0 \
+		--video runs/demo/kitchen.mp4 --plot runs/demo/kitchen.png --json runs/demo/kitchen.json
 
 test: sysdeps $(STAMP)
 	$(BIN)/python -m pytest -m "not slow" -q

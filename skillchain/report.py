@@ -16,6 +16,9 @@ import numpy as np
 
 from skillchain.metrics import SkillEvalResult, TaskEvalResult
 
+Colour = tuple[int, int, int]
+"""An RGB colour."""
+
 
 def subtask_table(res: TaskEvalResult) -> str:
     """A markdown table of :attr:`TaskEvalResult.subtasks` and the full task's success."""
@@ -145,6 +148,30 @@ def plot_subtasks(results: Sequence[TaskEvalResult], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def caption(frame: np.ndarray, lines: Sequence[str], colour: Colour = (255, 255, 255)) -> np.ndarray:
+    """``frame`` with ``lines`` of text drawn in its top-left corner on a dark band."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    image = Image.fromarray(frame)
+    draw = ImageDraw.Draw(image, "RGBA")
+    size = max(12, frame.shape[0] // 24)
+    font = ImageFont.load_default(size=size)
+    band = int(size * 1.35 * len(lines) + size * 0.6)
+    draw.rectangle((0, 0, frame.shape[1], band), fill=(0, 0, 0, 150))
+    for k, text in enumerate(lines):
+        draw.text((size // 2, size // 3 + k * size * 1.35), text, fill=colour, font=font)
+    return np.asarray(image)
+
+
+OUTCOME_COLOURS: dict[str, Colour] = {"success": (120, 230, 120)}
+"""Caption colour of an attempt's outcome (any other outcome is drawn in red)."""
+
+
+def outcome_colour(outcome: str) -> Colour:
+    """Green for a success, red otherwise."""
+    return OUTCOME_COLOURS.get(outcome, (240, 110, 100))
 
 
 def write_video(path: Path, frames: Sequence[np.ndarray], fps: float) -> bool:

@@ -11,7 +11,7 @@ import dataclasses
 import functools
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -130,6 +130,42 @@ def _midpoint_pose(spec: ObjectSpec) -> ObjectSpec:
         return spec
     p = spec.placement
     return spec.model_copy(update={"pose": (sum(p.x) / 2, sum(p.y) / 2, sum(p.yaw) / 2)})
+
+
+class SceneLike(Protocol):
+    """What envs, executors and trainers use of a scene: :class:`Scene` (robosuite and
+    MuJoCo), or a stand-in without physics for fast tests of the logic around it."""
+
+    spec: SceneSpec
+
+    def reset(self, rng: np.random.Generator, *, reseeded: bool = False) -> WorldState:
+        """Resets the scene from ``rng``; returns the new state."""
+        ...
+
+    def step(self, controller_action: np.ndarray) -> WorldState:
+        """Applies one controller action for one control step."""
+        ...
+
+    @property
+    def state(self) -> WorldState:
+        """The state after the last reset, step or restore."""
+        ...
+
+    def snapshot(self) -> Snapshot:
+        """A restorable copy of the current state."""
+        ...
+
+    def restore(self, snap: Snapshot) -> WorldState:
+        """Restores ``snap``; returns the state it holds."""
+        ...
+
+    def render(self, width: int = 320, height: int = 240, camera: str = "frontview") -> np.ndarray:
+        """An RGB frame."""
+        ...
+
+    def close(self) -> None:
+        """Frees what the scene holds."""
+        ...
 
 
 class Scene:

@@ -7,6 +7,7 @@ failure; ``reset(seed=...)`` seeds both our generator and robosuite's.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any, SupportsFloat
 
@@ -16,13 +17,13 @@ import numpy as np
 from skillchain.errors import SimulationError, UsageError
 from skillchain.paths import repo_path
 from skillchain.seeding import RngCheckpoint
-from skillchain.sim.scene import Scene
+from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor, oracle_actor
 from skillchain.skills.bank import StartBank
 from skillchain.skills.base import SKILLS, GoalSkill, Skill, SkillParams, skill_observation, skill_spaces
-from skillchain.skills.runner import run_skill
+from skillchain.skills.runner import ChainStep, run_chain
 from skillchain.skills.spec import SkillSpec
 
 _START_TRIES = 50
@@ -36,6 +37,8 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         goal_obs: Dict observations (``observation``/``achieved_goal``/``desired_goal``) for
             HER; default: whether the spec enables HER.
         render: Build an offscreen renderer (for videos).
+        scene: The scene to run in (default: built from the spec; a stand-in without physics,
+            tests the logic fast).
     """
 
     metadata = {"render_modes": ["rgb_array"]}
@@ -47,6 +50,7 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         goal_obs: bool | None = None,
         render: bool = False,
         chain_actors: Sequence[Actor] | None = None,
+        scene: SceneLike | None = None,
     ) -> None:
         self.skill_spec = spec
         chain = spec.start.chain
@@ -63,7 +67,7 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         if self.goal_obs and not issubclass(self.skill_cls, GoalSkill):
             raise SimulationError(f"skill {spec.skill!r} has no goals; HER cannot be used")
         self.render_mode = "rgb_array" if render else None
-        self.scene = Scene(spec.scene, render=render)
+        self.scene: SceneLike = scene if scene is not None else Scene(spec.scene, render=render)
         self._rng = np.random.default_rng()
         self.skill: Skill | None = None
         self._steps = 0
@@ -107,7 +111,7 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
                 state, source = self.scene.restore(options["snapshot"]), "snapshot"
             elif self.bank is not None and self._rng.random() < self.skill_spec.start.bank_fraction:
                 state, source = self.scene.restore(self.bank.sample(self._rng)), "bank"
-            elif not self._run_chain(state):
+            elif not self._run_chain():
                 self.chain_failures += 1
                 continue
             elif self.skill_spec.start.chain:
@@ -148,18 +152,17 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
 
     # -- helpers ---------------------------------------------------------------------------
 
-    def _run_chain(self, state: WorldState) -> bool:
+    def _run_chain(self) -> bool:
         """Runs the preceding skills to success; False if one of them does not succeed."""
-        noise = self.skill_spec.start.noise
-        for (cls, params, step), actor in zip(self._chain, self._chain_actors, strict=True):
-            skill = cls.for_episode(step.bind, params, step.max_steps, self.scene.state, self._rng)
-            if not skill.can_start(self.scene.state):
-                return False
-            if skill.succeeded(self.scene.state):
-                continue
-            if not run_skill(self.scene, skill, actor, self._rng, noise).success:
-                return False
-        return True
+        chain = [
+            ChainStep(
+                bind=functools.partial(cls.for_episode, step.bind, params, step.max_steps),
+                actor=actor,
+                skip_if_succeeded=True,
+            )
+            for (cls, params, step), actor in zip(self._chain, self._chain_actors, strict=True)
+        ]
+        return run_chain(self.scene, chain, self._rng, self.skill_spec.start.noise).completed
 
     def _require_skill(self) -> Skill:
         if self.skill is None:

@@ -1,14 +1,14 @@
-"""Running a bound skill to termination in a scene: the loop every executor, the high-level
-env and the skill env's chain starts share."""
+"""Running skills in a scene: one bound skill to termination (the loop every executor, the
+high-level env and the skill env share), and chains of skills played in order."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from skillchain.sim.scene import Scene
+from skillchain.sim.scene import SceneLike
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor
 from skillchain.skills.base import Skill
@@ -25,7 +25,7 @@ class SkillRun:
 
 
 def run_skill(
-    scene: Scene,
+    scene: SceneLike,
     skill: Skill,
     actor: Actor,
     rng: np.random.Generator,
@@ -55,3 +55,71 @@ def run_skill(
         if skill.failed(state):
             return SkillRun(state, False, True, n)
     return SkillRun(state, False, False, skill.max_steps)
+
+
+@dataclass(frozen=True)
+class ChainStep:
+    """One step of a chain of skills played in order.
+
+    Attributes:
+        bind: Binds the step's skill in the state it starts from (drawing its per-episode
+            parameters from the chain's generator).
+        actor: Who acts.
+        tries: Runs allowed before the chain fails at this step.
+        done: Whether a run left the step done (default: the skill succeeded).
+        skip_if_succeeded: A skill whose success already holds when bound is not run.
+    """
+
+    bind: Callable[[WorldState, np.random.Generator], Skill]
+    actor: Actor
+    tries: int = 1
+    done: Callable[[WorldState, Skill, SkillRun], bool] | None = None
+    skip_if_succeeded: bool = False
+
+
+@dataclass(frozen=True)
+class ChainRun:
+    """How a chain played by :func:`run_chain` ended."""
+
+    completed: bool
+    steps: int
+    done: int
+    """How many chain steps were done."""
+
+
+def run_chain(
+    scene: SceneLike, chain: Sequence[ChainStep], rng: np.random.Generator, noise: float = 0.0
+) -> ChainRun:
+    """Plays ``chain`` in order from the scene's current state; stops at the first step that
+    cannot start or is not done within its tries. The skill env's chain starts and the high
+    level's prefixes (a backward curriculum's fast-forward) are played here.
+
+    Args:
+        scene: The scene.
+        chain: The steps.
+        rng: Source of the bindings' parameters and of the action noise.
+        noise: Std of Gaussian noise added to each action.
+    """
+    steps = 0
+    for k, step in enumerate(chain):
+        done = False
+        for _ in range(step.tries):
+            state = scene.state
+            skill = step.bind(state, rng)
+            if not skill.can_start(state):
+                break
+            if step.skip_if_succeeded and skill.succeeded(state):
+                done = True
+                break
+            run = run_skill(scene, skill, step.actor, rng, noise)
+            steps += run.steps
+            if (step.done or _skill_succeeded)(run.state, skill, run):
+                done = True
+                break
+        if not done:
+            return ChainRun(False, steps, k)
+    return ChainRun(True, steps, len(chain))
+
+
+def _skill_succeeded(_state: WorldState, _skill: Skill, run: SkillRun) -> bool:
+    return run.success

@@ -3,7 +3,7 @@ level, over held-out episodes, summarised per subtask and per full chain."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -11,12 +11,56 @@ from tqdm import tqdm
 
 from skillchain.errors import SpecError
 from skillchain.graph.spec import load_task_spec
-from skillchain.metrics import TaskEpisode, TaskEvalResult, summarise
+from skillchain.metrics import Attempt, TaskEpisode, TaskEvalResult, summarise
 from skillchain.paths import repo_path
-from skillchain.report import write_video
+from skillchain.report import caption, outcome_colour, write_video
 from skillchain.sim.world_state import WorldState
 from skillchain.tasks.executor import ChainExecutor, make_actors
 from skillchain.tasks.task_policy import TaskPolicy, load_task_policy, make_env, run_episode
+
+VIDEO_SIZE = (640, 480)
+"""Width and height of task videos."""
+VIDEO_CAMERA = "sideview"
+"""The camera of task videos: from the table's side, it sees the hand and the objects."""
+HOLD_FRAMES = 10
+"""Frames an attempt's outcome stays on screen (half a second at 20 Hz)."""
+
+
+class Film:
+    """Films an executor's episode: every frame captioned with the task, the running subtask
+    and its try, and each attempt's outcome held on screen for a moment.
+
+    Args:
+        executor: The executor (built with ``render=True``) whose scene is filmed.
+        frames: Receives the frames.
+    """
+
+    def __init__(self, executor: ChainExecutor, frames: list[np.ndarray]) -> None:
+        self.executor, self.frames = executor, frames
+        self.lines = [f"{executor.spec.name}: start"]
+        self.colour = (255, 255, 255)
+        self.tries: dict[str, int] = {}
+
+    def step(self, _state: WorldState) -> None:
+        """Adds a frame of the current state."""
+        frame = self.executor.scene.render(*VIDEO_SIZE, camera=VIDEO_CAMERA)
+        self.frames.append(caption(frame, self.lines, self.colour))
+
+    def subtask(self, sid: str, attempt: Attempt | None) -> None:
+        """Captions the subtask that starts, or holds the outcome of the attempt that ended."""
+        ids = [s.id for s in self.executor.spec.subtasks]
+        if attempt is None:
+            self.tries[sid] = self.tries.get(sid, 0) + 1
+        tries = self.tries.get(sid, 0)
+        again = f" (try {tries})" if tries > 1 else ""
+        self.lines = [f"{self.executor.spec.name}: subtask {ids.index(sid) + 1}/{len(ids)}", f"{sid}{again}"]
+        self.colour = (255, 255, 255)
+        if attempt is None:
+            return
+        self.lines.append(f"{attempt.outcome} after {attempt.steps} steps")
+        self.colour = outcome_colour(attempt.outcome)
+        for _ in range(HOLD_FRAMES):
+            self.step(self.executor.scene.state)
 
 
 def evaluate_task(
@@ -37,7 +81,8 @@ def evaluate_task(
         camera: The same task built with ``render=True``; runs the filmed episodes.
         policy: Name of the policy for the report.
         seeds: Reset seeds, one per episode.
-        video: Where to write an mp4 of the first ``video_episodes`` episodes.
+        video: Where to write an mp4 of the first ``video_episodes`` episodes (640×480, captioned
+            with the running subtask and each attempt's outcome).
         video_episodes: How many episodes the video shows.
         progress: Show a progress bar.
     """
@@ -45,7 +90,8 @@ def evaluate_task(
     episodes = []
     for i, s in enumerate(tqdm(seeds, desc=f"eval {executor.spec.name}", disable=not progress)):
         if video is not None and camera is not None and i < video_episodes:
-            episodes.append(camera.run(int(s), on_step=_film(camera, frames)))
+            film = Film(camera, frames)
+            episodes.append(camera.run(int(s), on_step=film.step, on_subtask=film.subtask))
         else:
             episodes.append(executor.run(int(s)))
     if video is not None:
@@ -122,16 +168,12 @@ def _filmed_episode(policy: TaskPolicy, seed: int, video: Path) -> TaskEpisode:
     """One episode in a separate rendering env, written to ``video``."""
     camera = make_env(policy.config, render=True)
     frames: list[np.ndarray] = []
-    episode = run_episode(policy, camera, seed, on_step=lambda _s: frames.append(camera.scene.render()))
+    episode = run_episode(
+        policy,
+        camera,
+        seed,
+        on_step=lambda _s: frames.append(camera.scene.render(*VIDEO_SIZE, camera=VIDEO_CAMERA)),
+    )
     write_video(video, frames, fps=camera.task.scene.control_freq)
     camera.close()
     return episode
-
-
-def _film(executor: ChainExecutor, frames: list[np.ndarray]) -> Callable[[WorldState], None]:
-    """A step hook that appends a frame of ``executor``'s scene to ``frames``."""
-
-    def hook(_state: WorldState) -> None:
-        frames.append(executor.scene.render())
-
-    return hook

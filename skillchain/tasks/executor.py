@@ -20,7 +20,7 @@ from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec
 from skillchain.metrics import Attempt, Outcome, TaskEpisode
 from skillchain.paths import SKILLS_DIR
-from skillchain.sim.scene import Scene
+from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor, oracle_actor
 from skillchain.skills.base import SKILLS, Skill
@@ -42,6 +42,23 @@ def make_actors(spec: TaskSpec, kind: ActorKind, library: Path | None = None) ->
     return {name: library_actor(name, library or LIBRARY) for name in {s.skill for s in spec.subtasks}}
 
 
+def attempt_subtask(
+    scene: SceneLike,
+    graph: TaskGraph,
+    sid: str,
+    skill: Skill,
+    actor: Actor,
+    rng: np.random.Generator,
+    on_step: Callable[[WorldState], None] | None = None,
+) -> Attempt:
+    """Runs subtask ``sid``'s bound skill to its termination and classifies the attempt by the
+    subtask's own success predicate (the executor's and the high level's one way to run a
+    subtask)."""
+    run = run_skill(scene, skill, actor, rng, on_step=on_step)
+    ok = graph.succeeded(sid, run.state, skill)
+    return Attempt(sid, ok, Outcome.of_run(ok, run.success, run.failed), run.steps)
+
+
 class ChainExecutor:
     """Runs a task graph in its scene with the given actors.
 
@@ -49,6 +66,8 @@ class ChainExecutor:
         spec: The task.
         actors: An actor per skill name (see :func:`make_actors`).
         render: Build an offscreen renderer (for videos).
+        scene: The scene to run in (default: built from the spec; a stand-in without physics,
+            tests the logic fast).
         skills_dir: Where ``<skill>.yaml`` give subtasks their default step budgets.
     """
 
@@ -58,16 +77,29 @@ class ChainExecutor:
         actors: Mapping[str, Actor],
         *,
         render: bool = False,
+        scene: SceneLike | None = None,
         skills_dir: Path = SKILLS_DIR,
     ) -> None:
         self.spec = spec
         self.graph = TaskGraph(spec, skills_dir)
         self.actors = dict(actors)
-        self.scene = Scene(spec.scene, render=render)
+        self.scene: SceneLike = scene if scene is not None else Scene(spec.scene, render=render)
         self._params = {s.id: s.parsed_params() for s in spec.subtasks}
 
-    def run(self, seed: int, on_step: Callable[[WorldState], None] | None = None) -> TaskEpisode:
-        """Runs one episode from the scene's start distribution seeded with ``seed``."""
+    def run(
+        self,
+        seed: int,
+        on_step: Callable[[WorldState], None] | None = None,
+        on_subtask: Callable[[str, Attempt | None], None] | None = None,
+    ) -> TaskEpisode:
+        """Runs one episode from the scene's start distribution seeded with ``seed``.
+
+        Args:
+            seed: The reset seed.
+            on_step: Called with the reset state and every later state (e.g. to film).
+            on_subtask: Called with a subtask's id and None when its skill starts, and with its
+                :class:`~skillchain.metrics.Attempt` when the attempt ended.
+        """
         rng = np.random.default_rng(seed)
         state = self.scene.reset(rng, reseeded=True)
         if on_step is not None:
@@ -82,14 +114,18 @@ class ChainExecutor:
             sid, skill = picked
             tries[sid] += 1
             if not skill.can_start(state):
-                episode.attempts.append(Attempt(sid, False, Outcome.CANNOT_START, 0))
-                continue
-            run = run_skill(self.scene, skill, self.actors[skill.name], rng, on_step=on_step)
-            state = run.state
-            ok = self.graph.succeeded(sid, state, skill)
-            episode.attempts.append(Attempt(sid, ok, Outcome.of_run(ok, run.success, run.failed), run.steps))
-            episode.steps += run.steps
-            if ok:
+                attempt = Attempt(sid, False, Outcome.CANNOT_START, 0)
+            else:
+                if on_subtask is not None:
+                    on_subtask(sid, None)
+                actor = self.actors[skill.name]
+                attempt = attempt_subtask(self.scene, self.graph, sid, skill, actor, rng, on_step)
+                state = self.scene.state
+            episode.attempts.append(attempt)
+            if on_subtask is not None:
+                on_subtask(sid, attempt)
+            episode.steps += attempt.steps
+            if attempt.success:
                 done.add(sid)
         episode.done = self.graph.flags(done)
         return episode

@@ -16,6 +16,7 @@ Importing :mod:`skillchain.tasks` registers every shipped task as ``skillchain/<
 
 from __future__ import annotations
 
+import functools
 from collections import Counter
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -30,14 +31,14 @@ from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import Attempt, Outcome
 from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
-from skillchain.sim.scene import Scene
+from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor, oracle_actor
 from skillchain.skills.base import SKILLS, Skill
 from skillchain.skills.library import POLICY_FILE, library_actor
-from skillchain.skills.runner import run_skill
+from skillchain.skills.runner import ChainStep, SkillRun, run_chain
 from skillchain.tasks.env import TASKS_DIR, task_features, task_info
-from skillchain.tasks.executor import make_actors
+from skillchain.tasks.executor import attempt_subtask, make_actors
 from skillchain.tasks.start import TaskStart
 
 HLActorKind = Literal["oracle", "skills", "mixed"]
@@ -103,6 +104,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             the repository's ``skills/``.
         library: The shipped policies; default ``<skills_dir>/library``.
         render: Build an offscreen renderer.
+        scene: The scene to run in (default: built from the task's spec; a stand-in without
+            physics tests the logic fast).
 
     Observation (float32, clipped to [-10, 10], fixed size per task; :attr:`feature_names`
     names every entry):
@@ -147,6 +150,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         skills_dir: Path | None = None,
         library: Path | None = None,
         render: bool = False,
+        scene: SceneLike | None = None,
     ) -> None:
         self.task = task if isinstance(task, TaskSpec) else load_task_spec(Path(task))
         skills_dir = SKILLS_DIR if skills_dir is None else Path(skills_dir)
@@ -170,7 +174,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self.render_mode = "rgb_array" if render else None
         self._params = {s.id: s.parsed_params() for s in self.task.subtasks}
         self._objects, self._pairs = self._layout()
-        self.scene = Scene(self.task.scene, render=render)
+        self.scene: SceneLike = scene if scene is not None else Scene(self.task.scene, render=render)
         self._rng = np.random.default_rng()
         self._done: set[str] = set()
         self._tries: Counter[str] = Counter()
@@ -360,26 +364,23 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             The start reached (None if a subtask of the prefix was not done) and the control
             steps it took.
         """
-        state = self.scene.reset(self._rng, reseeded=False)
-        done: set[str] = set()
-        steps = 0
-        for sid in prefix:
-            sub = self.graph.subtask(sid)
-            for _ in range(1 + sub.retries):
-                skill = SKILLS.get(sub.skill).for_episode(
-                    sub.bind, self._params[sid], self.graph.max_steps(sid), state, self._rng
-                )
-                if not skill.can_start(state):
-                    break
-                run = run_skill(self.scene, skill, actors[skill.name], self._rng)
-                state = run.state
-                steps += run.steps
-                if self.graph.succeeded(sid, state, skill):
-                    done.add(sid)
-                    break
-            if sid not in done:
-                return None, steps
-        return TaskStart(self.scene.snapshot(), frozenset(done)), steps
+        self.scene.reset(self._rng, reseeded=False)
+        chain = [self._chain_step(sid, actors) for sid in prefix]
+        played = run_chain(self.scene, chain, self._rng)
+        if not played.completed:
+            return None, played.steps
+        return TaskStart(self.scene.snapshot(), frozenset(prefix)), played.steps
+
+    def _chain_step(self, sid: str, actors: Mapping[str, Actor]) -> ChainStep:
+        """Subtask ``sid`` as a step of a chain: done when its success predicate holds."""
+        sub = self.graph.subtask(sid)
+
+        def done(state: WorldState, skill: Skill, _run: SkillRun) -> bool:
+            return self.graph.succeeded(sid, state, skill)
+
+        cls = SKILLS.get(sub.skill)
+        bind = functools.partial(cls.for_episode, sub.bind, self._params[sid], self.graph.max_steps(sid))
+        return ChainStep(bind=bind, actor=actors[sub.skill], tries=1 + sub.retries, done=done)
 
     def step(self, action: int | np.integer) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         """Runs subtask ``action`` (when the mask allows it) to its skill's termination."""
@@ -394,11 +395,10 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         else:
             skill = self._bound[sid]
             self._tries[sid] += 1
-            run = run_skill(self.scene, skill, self.actors[skill.name], self._rng, on_step=self.on_step)
-            state, steps = run.state, run.steps
-            ok = self.graph.succeeded(sid, state, skill)
-            outcome = Outcome.of_run(ok, run.success, run.failed)
-            self.attempts.append(Attempt(sid, ok, outcome, steps))
+            actor = self.actors[skill.name]
+            attempt = attempt_subtask(self.scene, self.graph, sid, skill, actor, self._rng, self.on_step)
+            state, steps, ok, outcome = self.scene.state, attempt.steps, attempt.success, attempt.outcome
+            self.attempts.append(attempt)
             self._total_steps += steps
             if ok:
                 self._done.add(sid)
