@@ -112,6 +112,19 @@ def _all_cases(out: Path, only: str | None) -> Iterator[Case]:
                     str(out / name / "result.json"),
                 )
                 yield Case(name, args, ("result.json",))
+        for task in ("kitchen", "table_assembly"):  # the shipped high levels (tasks/policies/)
+            name = f"evaluate_{task}_shipped_hl"
+            args = ("evaluate", f"tasks/{task}.yaml", "--policy", f"tasks/policies/{task}-maskable-ppo")
+            args += ("--episodes", "10", "--seed", "0", "--json", str(out / name / "result.json"))
+            yield Case(name, args, ("result.json",))
+        for skill, extra in (
+            ("place", ("--policy", "oracle")),
+            ("pour", ("--policy", "oracle")),
+            ("carry", ("--chain-start",)),
+        ):
+            name = f"eval_skill_{skill}_{extra[-1].strip('-').replace('-', '_')}"
+            args = ("eval-skill", skill, *extra, "--episodes", "20", "--seed", "0")
+            yield Case(name, (*args, "--json", str(out / name / "result.json")), ("result.json",))
         for skill in SKILLS:
             name = f"eval_skill_{skill}"
             args = ("eval-skill", skill, "--episodes", str(SKILL_EPISODES), "--seed", "0")
