@@ -17,6 +17,7 @@ from typing import Any, TypeVar
 
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic_core import ErrorDetails, InitErrorDetails, PydanticCustomError
 
 from skillchain.errors import SpecError
 
@@ -140,6 +141,75 @@ def format_validation_error(
     more = len(exc.errors()) - 1
     tail = f" [+{more} more error{'s' if more > 1 else ''}]" if more else ""
     return f"{_where(path, full, marks)}: {key}: {msg}{tail}"
+
+
+class LocatedError(ValueError):
+    """A cross-field problem found by a model validator, and the key it is about (relative to
+    the validated model), so that the message points at that key's line.
+
+    Args:
+        loc: Where the problem stands.
+        message: What is wrong and how to fix it.
+        cause: A nested model's own validation error (e.g. a skill's ``params`` validated by
+            its parameter model): ``loc`` is then where that data stands, ``model`` its model.
+        model: See ``cause``.
+    """
+
+    def __init__(
+        self,
+        loc: Loc,
+        message: str,
+        cause: ValidationError | None = None,
+        model: type[BaseModel] | None = None,
+    ) -> None:
+        super().__init__(f"{'.'.join(str(p) for p in loc)}: {message}")
+        self.loc = loc
+        self.message = message
+        self.cause = cause
+        self.model = model
+
+
+def plain(message: str) -> PydanticCustomError:
+    """An error type whose message is ``message`` as written (no pydantic prefix)."""
+    return PydanticCustomError("spec", "{message}", {"message": message})
+
+
+def plain_details(err: ErrorDetails, loc: Loc) -> InitErrorDetails:
+    """One pydantic error at ``loc``; a validator's ``value_error`` keeps only its own message
+    (pydantic's "Value error, " adds nothing), and its input when the message does not quote it."""
+    if err["type"] != "value_error":
+        out: InitErrorDetails = {"type": err["type"], "loc": loc, "input": err["input"]}
+        if "ctx" in err:
+            out["ctx"] = err["ctx"]
+        return out
+    message = str(err.get("ctx", {}).get("error", err["msg"]))
+    shown = err["input"] if repr(err["input"]) not in message else {}
+    return {"type": plain(message), "loc": loc, "input": shown}
+
+
+def located_problem(exc: ValidationError) -> LocatedError | None:
+    """The :class:`LocatedError` a model validator raised first, if it did."""
+    problem = exc.errors()[0].get("ctx", {}).get("error")
+    return problem if isinstance(problem, LocatedError) else None
+
+
+def describe_located(
+    problem: LocatedError,
+    path: Path,
+    marks: dict[Loc, tuple[int, int]],
+    model: type[BaseModel],
+    at: Loc = (),
+) -> str:
+    """The one line of a :class:`LocatedError` raised by ``model``'s validator on the data at
+    ``at`` of the file."""
+    if problem.cause is not None and problem.model is not None:
+        return format_validation_error(problem.cause, path, marks, problem.model, prefix=(*at, *problem.loc))
+    details: list[InitErrorDetails] = [
+        {"type": plain(problem.message), "loc": (*at, *problem.loc), "input": {}}
+    ]
+    return format_validation_error(
+        ValidationError.from_exception_data(model.__name__, details), path, marks, model
+    )
 
 
 Describe = Callable[[ValidationError, Any, Path, dict[Loc, tuple[int, int]]], str]

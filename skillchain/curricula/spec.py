@@ -14,7 +14,7 @@ from typing import Annotated, Any, Literal, get_args, get_origin
 import numpy as np
 from numpy.typing import ArrayLike
 from pydantic import BaseModel, Field, RootModel, ValidationError, field_validator, model_validator
-from pydantic_core import InitErrorDetails, PydanticCustomError
+from pydantic_core import InitErrorDetails
 
 import skillchain.skills  # noqa: F401  (registers the skills)
 from skillchain.curricula.alp_gmm import ALPGMMTeacher, scale_return
@@ -24,20 +24,21 @@ from skillchain.registry import Registry
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.skills.reset import RESET_ORACLES
 from skillchain.skills.spec import TrainSpec
-from skillchain.specio import FrozenModel, Loc, format_validation_error, load_spec, unknown_key_hint
+from skillchain.specio import (
+    FrozenModel,
+    Loc,
+    LocatedError,
+    format_validation_error,
+    load_spec,
+    located_problem,
+    plain,
+    plain_details,
+    unknown_key_hint,
+)
 
 ID_PATTERN = r"^[a-z][a-z0-9_]*$"
 _PARAM_RX = re.compile(r"^skill\.(?P<field>[a-z_][a-z0-9_]*)(\.(?P<index>[0-9]+))?$")
 START_SUBTASK = "start.subtask"
-
-
-class _LocatedError(ValueError):
-    """A cross-field problem that knows which key (relative to its model) it is about."""
-
-    def __init__(self, loc: Loc, message: str) -> None:
-        super().__init__(message)
-        self.loc = loc
-        self.message = message
 
 
 class TaskParam(FrozenModel):
@@ -65,7 +66,7 @@ class TaskParam(FrozenModel):
     @model_validator(mode="after")
     def _ordered(self) -> TaskParam:
         if not self.low < self.high:
-            raise _LocatedError(("high",), f"high must be > low (got low={self.low}, high={self.high})")
+            raise LocatedError(("high",), f"high must be > low (got low={self.low}, high={self.high})")
         return self
 
     @property
@@ -145,45 +146,45 @@ class AlpGmmSpec(FrozenModel):
     @model_validator(mode="after")
     def _consistent(self) -> AlpGmmSpec:
         if not self.params:
-            raise _LocatedError(("params",), "needs at least one task dimension")
+            raise LocatedError(("params",), "needs at least one task dimension")
         if self.k_min > self.k_max:
-            raise _LocatedError(("k_max",), f"k_max must be >= k_min (got {self.k_max} < {self.k_min})")
+            raise LocatedError(("k_max",), f"k_max must be >= k_min (got {self.k_max} < {self.k_min})")
         if self.k_max > self.fit_rate:
-            raise _LocatedError(
+            raise LocatedError(
                 ("k_max",), f"k_max ({self.k_max}) cannot exceed fit_rate ({self.fit_rate}), the rows fitted"
             )
         if self.reward == "return":
             if self.return_low is None or self.return_high is None:
-                raise _LocatedError(("reward",), "reward: return needs return_low and return_high")
+                raise LocatedError(("reward",), "reward: return needs return_low and return_high")
             if not self.return_low < self.return_high:
-                raise _LocatedError(("return_high",), "return_high must be > return_low")
+                raise LocatedError(("return_high",), "return_high must be > return_low")
         elif self.return_low is not None or self.return_high is not None:
             key = "return_low" if self.return_low is not None else "return_high"
-            raise _LocatedError((key,), "return_low/return_high apply to reward: return only")
+            raise LocatedError((key,), "return_low/return_high apply to reward: return only")
         if self.skill is not None and self.skill not in SKILLS:
-            raise _LocatedError(("skill",), SKILLS.unknown_message(self.skill))
+            raise LocatedError(("skill",), SKILLS.unknown_message(self.skill))
         seen: set[str] = set()
         for i, p in enumerate(self.params):
             if p.name in seen:
-                raise _LocatedError(("params", i, "name"), f"task dimension {p.name!r} is listed twice")
+                raise LocatedError(("params", i, "name"), f"task dimension {p.name!r} is listed twice")
             seen.add(p.name)
             target = p.skill_field
             if target is None:  # start.subtask
                 if p.low < 0:
-                    raise _LocatedError(("params", i, "low"), "start.subtask is an index: low must be >= 0")
+                    raise LocatedError(("params", i, "low"), "start.subtask is an index: low must be >= 0")
                 continue
             if self.skill is None:
-                raise _LocatedError(("params", i, "name"), f"{p.name} needs skill: (the skill it overrides)")
+                raise LocatedError(("params", i, "name"), f"{p.name} needs skill: (the skill it overrides)")
             params_model = SKILLS.get(self.skill).params_model
             problem = _field_kind(params_model, *target)
             if problem is not None:
-                raise _LocatedError(("params", i, "name"), f"skill {self.skill!r} {problem}")
+                raise LocatedError(("params", i, "name"), f"skill {self.skill!r} {problem}")
             field, index = target
             if index is None:  # both ends must be values the skill accepts (e.g. tolerance > 0)
                 for end, value in (("low", p.low), ("high", p.high)):
                     message = _rejected(params_model, field, value)
                     if message is not None:
-                        raise _LocatedError(("params", i, end), f"{p.name} = {value}: {message}")
+                        raise LocatedError(("params", i, end), f"{p.name} = {value}: {message}")
         return self
 
     @property
@@ -287,12 +288,12 @@ class BackwardSpec(FrozenModel):
     @model_validator(mode="after")
     def _consistent(self) -> BackwardSpec:
         if self.regress_below is not None and self.regress_below >= self.threshold:
-            raise _LocatedError(("regress_below",), "regress_below must be < threshold")
+            raise LocatedError(("regress_below",), "regress_below must be < threshold")
         if self.stages is not None:
             seen: set[str] = set()
             for i, s in enumerate(self.stages):
                 if s in seen:
-                    raise _LocatedError(("stages", i), f"stage {s!r} is listed twice")
+                    raise LocatedError(("stages", i), f"stage {s!r} is listed twice")
                 seen.add(s)
         return self
 
@@ -377,17 +378,17 @@ class ResetFreeSpec(FrozenModel):
         for key in self.forward_train:
             if key not in TrainSpec.model_fields:
                 hint = unknown_key_hint(key, list(TrainSpec.model_fields))
-                raise _LocatedError(("forward_train", key), f"unknown train setting {key!r}; {hint}")
+                raise LocatedError(("forward_train", key), f"unknown train setting {key!r}; {hint}")
 
         if self.forward_skill not in SKILLS:
-            raise _LocatedError(("forward_skill",), SKILLS.unknown_message(self.forward_skill))
+            raise LocatedError(("forward_skill",), SKILLS.unknown_message(self.forward_skill))
         if self.reset_oracle is not None and self.reset_oracle not in RESET_ORACLES:
             known = ", ".join(sorted(RESET_ORACLES))
-            raise _LocatedError(
+            raise LocatedError(
                 ("reset_oracle",), f"unknown reset oracle {self.reset_oracle!r} (known: {known})"
             )
         if self.reset_demos and self.reset_oracle is None:
-            raise _LocatedError(("reset_demos",), "reset_demos needs a reset_oracle to demonstrate them")
+            raise LocatedError(("reset_demos",), "reset_demos needs a reset_oracle to demonstrate them")
         return self
 
     def forward_train_for(self, base: TrainSpec) -> TrainSpec:
@@ -434,28 +435,25 @@ class _CurriculumFile(RootModel[CurriculumSpec]):
     """A whole curriculum file."""
 
 
-def _custom(message: str) -> PydanticCustomError:
-    return PydanticCustomError("curriculum_spec", "{message}", {"message": message})
-
-
 def _one_line(
     exc: ValidationError, path: Path, marks: dict[Loc, tuple[int, int]], model: type[BaseModel]
 ) -> str:
-    """The first error in plain words, a :class:`_LocatedError` moved to the key it names."""
+    """The first error in plain words, a :class:`~skillchain.specio.LocatedError` moved to the
+    key it names."""
     errors = exc.errors()
-    err = errors[0]
-    problem = err.get("ctx", {}).get("error")
-    if err["type"] == "value_error" and isinstance(problem, ValueError):
-        loc: Loc = tuple(err["loc"])
-        message = str(problem)
-        if isinstance(problem, _LocatedError):
-            loc = (*loc, *problem.loc)
-        # Our validators quote the bad value already; pydantic's "Value error, " adds nothing.
-        shown = err["input"] if repr(err["input"]) not in message else {}
-        details: list[InitErrorDetails] = [{"type": _custom(message), "loc": loc, "input": shown}]
-        details += [{"type": _custom(e["msg"]), "loc": tuple(e["loc"]), "input": {}} for e in errors[1:]]
-        exc = ValidationError.from_exception_data(model.__name__, details)
-    return format_validation_error(exc, path, marks, model)
+    first = errors[0]
+    problem = located_problem(exc)
+    if problem is not None:
+        loc: Loc = (*first["loc"], *problem.loc)
+        details: list[InitErrorDetails] = [{"type": plain(problem.message), "loc": loc, "input": {}}]
+    elif first["type"] == "value_error":
+        details = [plain_details(first, tuple(first["loc"]))]
+    else:
+        return format_validation_error(exc, path, marks, model)
+    details += [{"type": plain(e["msg"]), "loc": tuple(e["loc"]), "input": {}} for e in errors[1:]]
+    return format_validation_error(
+        ValidationError.from_exception_data(model.__name__, details), path, marks, model
+    )
 
 
 def _describe(exc: ValidationError, data: Any, path: Path, marks: dict[Loc, tuple[int, int]]) -> str:
@@ -468,9 +466,9 @@ def _describe(exc: ValidationError, data: Any, path: Path, marks: dict[Loc, tupl
             types.add(name, m)
         if kind is None:
             message = f"required key is missing (one of {', '.join(_MODELS)})"
-            details: list[InitErrorDetails] = [{"type": _custom(message), "loc": ("type",), "input": {}}]
+            details: list[InitErrorDetails] = [{"type": plain(message), "loc": ("type",), "input": {}}]
         else:
-            details = [{"type": _custom(types.unknown_message(str(kind))), "loc": ("type",), "input": {}}]
+            details = [{"type": plain(types.unknown_message(str(kind))), "loc": ("type",), "input": {}}]
         return format_validation_error(
             ValidationError.from_exception_data("CurriculumSpec", details), path, marks, FrozenModel
         )

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, get_args
 
 from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
-from pydantic_core import InitErrorDetails, PydanticCustomError
+from pydantic_core import InitErrorDetails
 
 import skillchain.skills  # noqa: F401  (registers the skills)
 from skillchain.errors import SkillchainError
@@ -23,7 +23,18 @@ from skillchain.registry import Registry
 from skillchain.sim.objects import DRAWER_JOINT
 from skillchain.sim.spec import SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
-from skillchain.specio import FrozenModel, Loc, format_validation_error, load_spec, read_yaml
+from skillchain.specio import (
+    FrozenModel,
+    Loc,
+    LocatedError,
+    describe_located,
+    format_validation_error,
+    load_spec,
+    located_problem,
+    plain,
+    plain_details,
+    read_yaml,
+)
 
 ID_PATTERN = r"^[a-z][a-z0-9_]*$"
 DEFAULT_MAX_STEPS = 100
@@ -139,31 +150,6 @@ class TaskSpec(FrozenModel):
 # -- checks that need the whole task -------------------------------------------------------------
 
 
-class TaskConsistencyError(ValueError):
-    """A task spec that parses but is inconsistent, and where (raised during validation).
-
-    Args:
-        loc: Where in the spec the problem stands.
-        message: What is wrong and how to fix it.
-        cause: The skill parameter model's own error, when ``params`` are wrong (``loc`` is then
-            the ``params`` mapping and ``model`` the parameter model).
-        model: See ``cause``.
-    """
-
-    def __init__(
-        self,
-        loc: Loc,
-        message: str,
-        cause: ValidationError | None = None,
-        model: type[BaseModel] | None = None,
-    ) -> None:
-        super().__init__(f"{'.'.join(str(p) for p in loc)}: {message}")
-        self.loc = loc
-        self.message = message
-        self.cause = cause
-        self.model = model
-
-
 def _registry(kind: str, names: Iterable[str]) -> Registry[None]:
     """A registry of bare names, for "did you mean" messages."""
     reg: Registry[None] = Registry(kind)
@@ -173,7 +159,7 @@ def _registry(kind: str, names: Iterable[str]) -> Registry[None]:
     return reg
 
 
-def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[TaskConsistencyError]:
+def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[LocatedError]:
     where: Loc = ("subtasks", i, "bind")
     objects = _registry("object", [o.name for o in scene.objects])
     groups = {p.name for p in scene.particles}
@@ -183,7 +169,7 @@ def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[Ta
             continue  # a site ("top/socket0"): the skill's check_bindings below checks it
         if obj not in objects:
             hint = f"; {obj!r} is a particle group" if obj in groups else ""
-            yield TaskConsistencyError((*where, role), objects.unknown_message(obj) + hint)
+            yield LocatedError((*where, role), objects.unknown_message(obj) + hint)
             return
     try:
         SKILLS.get(sub.skill).check_bindings(sub.bind, scene)
@@ -194,7 +180,7 @@ def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[Ta
         roles = SKILLS.get(sub.skill).roles
         extra = [r for r in sub.bind if r not in roles]
         blamed = extra[0] if extra else next((r for r, o in sub.bind.items() if repr(o) in text), None)
-        yield TaskConsistencyError(where if blamed is None else (*where, blamed), text)
+        yield LocatedError(where if blamed is None else (*where, blamed), text)
 
 
 def _reference_problem(ref: Reference, scene: SceneSpec) -> str | None:
@@ -252,14 +238,14 @@ def _cycle(subtasks: tuple[SubtaskSpec, ...]) -> tuple[list[str], Loc] | None:
     return None
 
 
-def task_problems(spec: TaskSpec) -> Iterator[TaskConsistencyError]:
+def task_problems(spec: TaskSpec) -> Iterator[LocatedError]:
     """Every inconsistency of a parsed task, in a fixed order: duplicate ids, then per subtask
     its bindings, params, success predicate and ``after``, then ``goal``, then cycles."""
     first: dict[str, int] = {}
     for i, s in enumerate(spec.subtasks):
         if s.id in first:
             msg = f"duplicate subtask id {s.id!r} (also subtasks.{first[s.id]}); give each subtask its own id"
-            yield TaskConsistencyError(("subtasks", i, "id"), msg)
+            yield LocatedError(("subtasks", i, "id"), msg)
             return  # the checks below look subtasks up by id
         first[s.id] = i
     ids = _registry("subtask", first)
@@ -269,22 +255,22 @@ def task_problems(spec: TaskSpec) -> Iterator[TaskConsistencyError]:
         try:
             params_model.model_validate(s.params)
         except ValidationError as exc:
-            yield TaskConsistencyError(("subtasks", i, "params"), str(exc), cause=exc, model=params_model)
+            yield LocatedError(("subtasks", i, "params"), str(exc), cause=exc, model=params_model)
         if s.success is not None:
             for ref in s.success.references():
                 if (problem := _reference_problem(ref, spec.scene)) is not None:
-                    yield TaskConsistencyError(("subtasks", i, "success", *ref.loc), problem)
+                    yield LocatedError(("subtasks", i, "success", *ref.loc), problem)
         for k, dep in enumerate(s.after):
             if dep not in ids:
-                yield TaskConsistencyError(("subtasks", i, "after", k), ids.unknown_message(dep))
+                yield LocatedError(("subtasks", i, "after", k), ids.unknown_message(dep))
     for k, gid in enumerate(spec.goal or ()):
         if gid not in ids:
-            yield TaskConsistencyError(("goal", k), ids.unknown_message(gid))
+            yield LocatedError(("goal", k), ids.unknown_message(gid))
     found = _cycle(spec.subtasks)
     if found is not None:
         loop, loc = found
         msg = f"dependency cycle {' -> '.join(loop)}; remove one of these after: entries"
-        yield TaskConsistencyError(loc, msg)
+        yield LocatedError(loc, msg)
 
 
 # -- turning pydantic's errors into one precise line ----------------------------------------------
@@ -342,28 +328,16 @@ def _untagged(loc: Loc, data: Any) -> Loc:
     return tuple(out)
 
 
-def _custom(message: str) -> PydanticCustomError:
-    return PydanticCustomError("task_spec", "{message}", {"message": message})
-
-
 def _rewrite(err: Any, data: Any) -> InitErrorDetails:
     """One pydantic error with a file-shaped loc and a plain message."""
     loc = _untagged(tuple(err["loc"]), data)
-    out: InitErrorDetails = {"type": err["type"], "loc": loc, "input": err["input"]}
-    if "ctx" in err:
-        out["ctx"] = err["ctx"]
     types = _registry("predicate type", PREDICATE_TYPES)
     if err["type"] == "union_tag_invalid":
-        out = {"type": _custom(types.unknown_message(err["ctx"]["tag"])), "loc": (*loc, "type"), "input": {}}
-    elif err["type"] == "union_tag_not_found":
+        return {"type": plain(types.unknown_message(err["ctx"]["tag"])), "loc": (*loc, "type"), "input": {}}
+    if err["type"] == "union_tag_not_found":
         known = ", ".join(PREDICATE_TYPES)
-        out = {"type": _custom(f"a predicate needs a type: key, one of {known}"), "loc": loc, "input": {}}
-    elif err["type"] == "value_error":
-        message = str(err["ctx"]["error"])
-        # The messages of our validators quote the bad value already.
-        shown = err["input"] if repr(err["input"]) not in message else {}
-        out = {"type": _custom(message), "loc": loc, "input": shown}
-    return out
+        return {"type": plain(f"a predicate needs a type: key, one of {known}"), "loc": loc, "input": {}}
+    return plain_details(err, loc)
 
 
 def describe_validation_error(
@@ -375,16 +349,9 @@ def describe_validation_error(
     suggestion from the model that owns the key, however deep it stands.
     """
     errors = exc.errors()
-    problem = errors[0].get("ctx", {}).get("error")
-    if isinstance(problem, TaskConsistencyError):
-        if problem.cause is not None and problem.model is not None:
-            return format_validation_error(problem.cause, path, marks, problem.model, prefix=problem.loc)
-        details: list[InitErrorDetails] = [
-            {"type": _custom(problem.message), "loc": problem.loc, "input": {}}
-        ]
-        return format_validation_error(
-            ValidationError.from_exception_data("TaskSpec", details), path, marks, TaskSpec
-        )
+    problem = located_problem(exc)
+    if problem is not None:
+        return describe_located(problem, path, marks, TaskSpec)
     details = sorted((_rewrite(e, data) for e in errors), key=lambda e: e["type"] != "extra_forbidden")
     model: type[BaseModel] = TaskSpec
     prefix: Loc = ()
