@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from skillchain.report import Curve, markdown_table, plot_curves
 from skillchain.versions import machine, package_versions
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -33,33 +34,16 @@ def write_results(name: str, payload: dict[str, Any], table: str) -> None:
 
 def md_table(header: list[str], rows: list[list[Any]]) -> str:
     """A GitHub markdown table."""
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
+    return markdown_table(header, rows)
 
 
 def plot_success_curves(series: list[tuple[str, list[dict[str, Any]]]], title: str, path: Path) -> None:
     """Validation success vs env steps, one line per ``(label, eval.jsonl rows)``, as a PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
-    for label, curve in series:
-        ax.plot([p["step"] for p in curve], [p["success_rate"] for p in curve], marker="o", ms=3, label=label)
-    ax.set_xlabel("env steps")
     counts = sorted({int(p["episodes"]) for _, c in series for p in c if "episodes" in p})
     span = "-".join(str(n) for n in sorted({counts[0], counts[-1]})) if counts else ""
-    ax.set_ylabel(f"validation success ({span} episodes)" if span else "validation success")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
+    curves = [Curve(label, [p["step"] for p in c], [p["success_rate"] for p in c]) for label, c in series]
+    ylabel = f"validation success ({span} episodes)" if span else "validation success"
+    plot_curves(curves, path, title=title, xlabel="env steps", ylabel=ylabel)
 
 
 def plot_task_curves(
@@ -67,22 +51,14 @@ def plot_task_curves(
 ) -> None:
     """Validation full-task success vs learner low-level steps, one line per ``(label,
     eval.jsonl rows of a train-task run, colour or None)``, as a PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), dpi=120)
-    for label, rows, color in series:
-        xs = [r["low_level_steps"] for r in rows]
-        ax.plot(xs, [r["full_success"] for r in rows], color=color, marker="o", ms=3, alpha=0.8, label=label)
-    ax.set_xlabel("low-level control steps (learner)")
-    ax.set_ylabel("validation full-task success")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2 if len(series) > 4 else 1)
-    ax.set_title(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
+    curves = [
+        Curve(label, [r["low_level_steps"] for r in rows], [r["full_success"] for r in rows], color)
+        for label, rows, color in series
+    ]
+    plot_curves(
+        curves,
+        path,
+        title=title,
+        xlabel="low-level control steps (learner)",
+        ylabel="validation full-task success",
+    )
