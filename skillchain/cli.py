@@ -270,6 +270,9 @@ def evaluate_cmd(
         )
     if plot is not None:
         plot_subtasks([res], plot)
+    for path in (json_path, markdown, plot, video):
+        if path is not None and path.exists():
+            out.print(f"wrote {path}")
 
 
 @app.command("train-task")
