@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from skillchain.sim.world_state import Pose
 from skillchain.skills.carry import Carry, CarryParams
 from skillchain.skills.place import Place, PlaceParams
 
@@ -15,21 +16,31 @@ from .conftest import make_state
 PAD = (0.1, 0.1, 0.805)
 
 
-def _state(cube, fingers=(True, True), vel=(0.0, 0.0, 0.0), eef=None):  # type: ignore[no-untyped-def]
-    s = make_state(eef=eef or (cube[0], cube[1], cube[2]), objects={"cube": cube, "pad": PAD})
-    object.__setattr__(s, "finger_contacts", {"cube": fingers, "pad": (False, False)})
-    object.__setattr__(
-        s, "extents", {"cube": np.array([0.02, 0.02, 0.02]), "pad": np.array([0.05, 0.05, 0.005])}
+def _state(  # type: ignore[no-untyped-def]
+    cube,
+    fingers=(True, True),
+    vel=(0.0, 0.0, 0.0),
+    eef=None,
+    *,
+    lean=0.0,
+    eef_vel=(0.0, 0.0, 0.0),
+    gripper=(0.04, -0.04),
+):
+    """The cube at ``cube``, ``lean`` degrees tilted, held by ``fingers``, above the pad."""
+    return make_state(
+        eef=eef or (cube[0], cube[1], cube[2]),
+        objects={"cube": Pose(pos=np.array(cube, dtype=float), quat=_lean(lean)), "pad": PAD},
+        gripper=gripper,
+        eef_vel=eef_vel,
+        object_vel={"cube": vel},
+        finger_contacts={"cube": fingers, "pad": (False, False)},
+        extents={"cube": (0.02, 0.02, 0.02), "pad": (0.05, 0.05, 0.005)},
     )
-    object.__setattr__(s, "object_vel", {"cube": np.array(vel), "pad": np.zeros(3)})
-    return s
 
 
-def _tilted(state, deg):  # type: ignore[no-untyped-def]
+def _lean(deg):  # type: ignore[no-untyped-def]
     lean = math.radians(deg)  # about the world y axis: the top leans to +x
-    quat = np.array([math.cos(lean / 2), 0.0, math.sin(lean / 2), 0.0])
-    object.__setattr__(state.objects["cube"], "quat", quat)
-    return state
+    return np.array([math.cos(lean / 2), 0.0, math.sin(lean / 2), 0.0])
 
 
 def test_carry_success_over_target_at_height() -> None:
@@ -65,14 +76,14 @@ def test_place_oracle_releases_where_the_hand_stalls_just_short() -> None:
     p = Place({"object": "cube", "on": "pad"}, PlaceParams(release_height=0.008), 60)
     short = _state((0.1, 0.1, 0.81 + 0.02 + 0.012))  # bottom 12 mm above the pad
     assert p.oracle(short)[3] < 0  # the hand is not going lower (arm at full reach): open
-    object.__setattr__(short, "eef_vel", np.array([0.0, 0.0, -0.05]))
-    a = p.oracle(short)
+    lowering = _state((0.1, 0.1, 0.81 + 0.02 + 0.012), eef_vel=(0.0, 0.0, -0.05))
+    a = p.oracle(lowering)
     assert a[2] < 0 and a[3] > 0  # still on its way down: keep lowering
 
 
 def test_place_foot_follows_a_leaning_object() -> None:
     lean = math.radians(15.0)  # the top leans to +x, the foot to -x
-    tilted = _tilted(_state((0.1, 0.1, 0.9)), 15.0)
+    tilted = _state((0.1, 0.1, 0.9), lean=15.0)
     centre = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)._gap(tilted)
     foot = Place({"object": "cube", "on": "pad"}, PlaceParams(foot=True), 60)._gap(tilted)
     assert abs(centre[0]) < 1e-9  # straight below the centre: over the target
@@ -115,12 +126,12 @@ def test_carry_without_aim_offset_draws_as_before() -> None:
 
 def test_place_oracle_keeps_holding_a_load_that_loses_contact_for_a_step() -> None:
     p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
-    slipping = _state((0.1, 0.1, 0.9), fingers=(False, False))
-    object.__setattr__(slipping, "gripper_qpos", np.array([0.02, -0.02]))  # closed on the 4 cm cube
+    # Closed on the 4 cm cube.
+    slipping = _state((0.1, 0.1, 0.9), fingers=(False, False), gripper=(0.02, -0.02))
     a = p.oracle(slipping)
     assert a[2] < 0 and a[3] > 0  # still lowering, still closed
-    object.__setattr__(slipping, "gripper_qpos", np.array([0.04, -0.04]))  # open: really let go
-    assert p.oracle(slipping)[3] < 0
+    let_go = _state((0.1, 0.1, 0.9), fingers=(False, False), gripper=(0.04, -0.04))  # open: really let go
+    assert p.oracle(let_go)[3] < 0
 
 
 def test_place_oracle_moves_over_at_half_speed_and_hovers_down() -> None:
@@ -160,12 +171,12 @@ def test_place_oracle_pivots_a_tilted_load_upright_before_letting_go() -> None:
     p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
     # 35° tilted (the 4 cm cube tips at 45°) with its lowest edge on the pad: its centre is
     # h cos + r sin = 2.8 cm above the pad's top.
-    down = _tilted(_state((0.1, 0.1, 0.81 + 0.028)), 35.0)
+    down = _state((0.1, 0.1, 0.81 + 0.028), lean=35.0)
     a = p.oracle(down)
     assert a[0] < 0 and a[3] > 0  # hand back over the bottom (-x), still holding
-    high = _tilted(_state((0.1, 0.1, 0.9)), 35.0)
+    high = _state((0.1, 0.1, 0.9), lean=35.0)
     assert p.oracle(high)[2] < 0  # first down to the pad
-    assert p.oracle(_tilted(_state((0.1, 0.1, 0.81 + 0.023)), 15.0))[3] < 0  # far from tipping: open
+    assert p.oracle(_state((0.1, 0.1, 0.81 + 0.023), lean=15.0))[3] < 0  # far from tipping: open
     upright = _state((0.1, 0.1, 0.81 + 0.02))
     assert p.oracle(upright)[3] < 0  # upright on the pad: open
 

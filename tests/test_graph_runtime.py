@@ -120,15 +120,15 @@ def test_max_steps_explicit_or_from_the_skill_spec(tmp_path: Path) -> None:
 
 def test_success_is_the_predicate_or_else_the_skills_own() -> None:
     g = TaskGraph(_table())
-    s = make_state()
     skill = Open({"articulated": "cabinet"}, OpenParams(threshold=0.1), 100)
-    object.__setattr__(s, "joints", {"cabinet/drawer": 0.2})
-    assert not g.succeeded("attach_leg1", s, skill)  # its predicate: not connected yet
-    object.__setattr__(s, "connections", frozenset({frozenset(("leg1", "top"))}))
-    assert g.succeeded("attach_leg1", s, skill)
-    assert g.succeeded("look", s, skill)  # no predicate: the skill says (drawer out 0.2 >= 0.1)
-    object.__setattr__(s, "joints", {"cabinet/drawer": 0.05})
-    assert not g.succeeded("look", s, skill)
+    drawer_out = make_state(joints={"cabinet/drawer": 0.2})
+    assert not g.succeeded("attach_leg1", drawer_out, skill)  # its predicate: not connected yet
+    leg1 = frozenset({frozenset(("leg1", "top"))})
+    joined = make_state(joints={"cabinet/drawer": 0.2}, connections=leg1)
+    assert g.succeeded("attach_leg1", joined, skill)
+    assert g.succeeded("look", joined, skill)  # no predicate: the skill says (drawer out 0.2 >= 0.1)
+    drawer_in = make_state(joints={"cabinet/drawer": 0.05}, connections=leg1)
+    assert not g.succeeded("look", drawer_in, skill)
 
 
 def test_kitchen_is_a_chain() -> None:

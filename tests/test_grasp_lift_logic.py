@@ -14,11 +14,14 @@ from .conftest import make_state
 CUBE = (0.0, 0.0, 0.82)
 
 
-def _state(eef, cube=CUBE, fingers=(False, False), opening=0.04):  # type: ignore[no-untyped-def]
-    s = make_state(eef=eef, objects={"cube": cube}, gripper=(opening / 2, -opening / 2))
-    object.__setattr__(s, "finger_contacts", {"cube": fingers})
-    object.__setattr__(s, "extents", {"cube": np.array([0.02, 0.02, 0.02])})
-    return s
+def _state(eef, cube=CUBE, fingers=(False, False), opening=0.04, extents=(0.02, 0.02, 0.02)):  # type: ignore[no-untyped-def]
+    return make_state(
+        eef=eef,
+        objects={"cube": cube},
+        gripper=(opening / 2, -opening / 2),
+        finger_contacts={"cube": fingers},
+        extents={"cube": extents},
+    )
 
 
 def _grasp() -> Grasp:
@@ -112,8 +115,7 @@ def test_lift_oracle_rises_straight_up_from_where_it_started() -> None:
 
 def test_grasp_depth_range_draws_each_episode_and_moves_the_grasp_point() -> None:
     params = GraspParams(depth_range=(0.005, 0.015))
-    big = _state(eef=(0.0, 0.0, 0.9))
-    object.__setattr__(big, "extents", {"cube": np.array([0.02, 0.02, 0.04])})
+    big = _state(eef=(0.0, 0.0, 0.9), extents=(0.02, 0.02, 0.04))
     rng = np.random.default_rng(0)
     grasps = [Grasp.for_episode({"object": "cube"}, params, 60, big, rng) for _ in range(20)]
     depths = np.array([g.p.depth for g in grasps])
@@ -132,9 +134,8 @@ def test_grasp_depth_range_must_be_ordered() -> None:
 
 def test_grasp_depth_range_min_width_keeps_narrow_objects_at_depth() -> None:
     params = GraspParams(depth=0.03, depth_range=(0.005, 0.015), depth_range_min_width=0.05)
-    wide, narrow = _state(eef=(0.0, 0.0, 0.9)), _state(eef=(0.0, 0.0, 0.9))
-    object.__setattr__(wide, "extents", {"cube": np.array([0.03, 0.03, 0.04])})  # 6 cm: a cup
-    object.__setattr__(narrow, "extents", {"cube": np.array([0.015, 0.015, 0.08])})  # 3 cm: a leg
+    wide = _state(eef=(0.0, 0.0, 0.9), extents=(0.03, 0.03, 0.04))  # 6 cm: a cup
+    narrow = _state(eef=(0.0, 0.0, 0.9), extents=(0.015, 0.015, 0.08))  # 3 cm: a leg
     rng = np.random.default_rng(0)
     assert 0.005 <= Grasp.for_episode({"object": "cube"}, params, 60, wide, rng).p.depth <= 0.015
     assert Grasp.for_episode({"object": "cube"}, params, 60, narrow, rng).p.depth == 0.03

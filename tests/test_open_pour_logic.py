@@ -14,10 +14,12 @@ from .conftest import make_state
 
 
 def _cabinet_state(eef, opening, handle=(-0.1, 0.0, 0.87)):  # type: ignore[no-untyped-def]
-    s = make_state(eef=eef, objects={"cab": (0.0, 0.0, 0.87)})
-    object.__setattr__(s, "joints", {"cab/drawer": opening})
-    object.__setattr__(s, "sites", {"cab/handle": np.array(handle)})
-    return s
+    return make_state(
+        eef=eef,
+        objects={"cab": (0.0, 0.0, 0.87)},
+        joints={"cab/drawer": opening},
+        sites={"cab/handle": handle},
+    )
 
 
 def test_open_succeeds_past_the_threshold_and_rewards_progress() -> None:
@@ -41,18 +43,15 @@ def test_open_oracle_approaches_from_above_then_pulls() -> None:
 
 
 def _cup_state(tilt_deg, beads, cup=(0.0, 0.0, 1.0), bowl=(0.05, 0.0, 0.83)):  # type: ignore[no-untyped-def]
-    s = make_state(eef=(cup[0], cup[1], cup[2] + 0.03), objects={"cup": cup, "bowl": bowl})
     t = math.radians(tilt_deg)  # about the world y axis: the cup top turns towards +x
     quat = np.array([math.cos(t / 2), 0.0, math.sin(t / 2), 0.0])
-    objects = dict(s.objects)
-    objects["cup"] = Pose(pos=np.array(cup), quat=quat)
-    object.__setattr__(s, "objects", objects)
-    object.__setattr__(s, "finger_contacts", {"cup": (True, True), "bowl": (False, False)})
-    object.__setattr__(
-        s, "extents", {"cup": np.array([0.03, 0.03, 0.045]), "bowl": np.array([0.08, 0.08, 0.03])}
+    return make_state(
+        eef=(cup[0], cup[1], cup[2] + 0.03),
+        objects={"cup": Pose(pos=np.array(cup), quat=quat), "bowl": bowl},
+        finger_contacts={"cup": (True, True), "bowl": (False, False)},
+        extents={"cup": (0.03, 0.03, 0.045), "bowl": (0.08, 0.08, 0.03)},
+        particles={"beads": beads},
     )
-    object.__setattr__(s, "particles", {"beads": np.array(beads, dtype=float)})
-    return s
 
 
 def _pour() -> Pour:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import pytest
@@ -34,23 +35,24 @@ PREDICATE: TypeAdapter[Predicate] = TypeAdapter(Predicate)
 
 
 def _state(
-    objects: dict[str, tuple[float, float, float]],
+    objects: Mapping[str, tuple[float, float, float] | Pose],
     extents: dict[str, tuple[float, float, float]],
     pinched: tuple[str, ...] = (),
+    particles: np.ndarray | None = None,
 ) -> WorldState:
-    s = make_state(objects=objects)
-    object.__setattr__(s, "extents", {k: np.array(v) for k, v in extents.items()})
-    object.__setattr__(s, "finger_contacts", {k: (True, True) for k in pinched})
-    return s
+    return make_state(
+        objects=objects,
+        extents=extents,
+        finger_contacts={k: (True, True) for k in pinched},
+        particles=None if particles is None else {"beads": particles},
+    )
 
 
-def _tilt(s: WorldState, obj: str, deg: float) -> None:
-    """Turns ``obj`` by ``deg`` about the world x axis."""
+def _tilted(pos: tuple[float, float, float], deg: float) -> Pose:
+    """A pose at ``pos`` turned by ``deg`` about the world x axis."""
     half = math.radians(deg) / 2
     quat = np.array([math.cos(half), math.sin(half), 0.0, 0.0])
-    objects = dict(s.objects)
-    objects[obj] = Pose(pos=objects[obj].pos, quat=quat)
-    object.__setattr__(s, "objects", objects)
+    return Pose(pos=np.array(pos, dtype=float), quat=quat)
 
 
 # A cup (radius 3 cm, half height 4.5 cm) standing on the table, a pad 1 cm thick next to it.
@@ -59,8 +61,7 @@ EXTENTS = {"cup": (0.03, 0.03, 0.045), "pad": (0.05, 0.05, 0.005), "bowl": (0.08
 
 
 def test_joint_above() -> None:
-    s = make_state()
-    object.__setattr__(s, "joints", {"cabinet/drawer": 0.16})
+    s = make_state(joints={"cabinet/drawer": 0.16})
     assert JointAbove(joint="cabinet/drawer", value=0.15).evaluate(s)
     assert JointAbove(joint="cabinet/drawer", value=0.16).evaluate(s)  # at the value counts
     assert not JointAbove(joint="cabinet/drawer", value=0.17).evaluate(s)
@@ -69,8 +70,8 @@ def test_joint_above() -> None:
 def test_in_gripper_needs_both_fingers() -> None:
     s = _state(CUP, EXTENTS, pinched=("cup",))
     assert InGripper(object="cup").evaluate(s)
-    object.__setattr__(s, "finger_contacts", {"cup": (True, False)})
-    assert not InGripper(object="cup").evaluate(s)
+    one_finger = make_state(objects=CUP, extents=EXTENTS, finger_contacts={"cup": (True, False)})
+    assert not InGripper(object="cup").evaluate(one_finger)
 
 
 def test_on_rests_bottom_on_top_and_not_held() -> None:
@@ -111,30 +112,30 @@ def test_lifted_measures_the_bottom_above_the_table() -> None:
 def test_upright() -> None:
     s = _state(CUP, EXTENTS)
     assert Upright(object="cup", max_tilt_deg=10.0).evaluate(s)
-    _tilt(s, "cup", 30.0)
-    assert not Upright(object="cup", max_tilt_deg=20.0).evaluate(s)
-    assert Upright(object="cup", max_tilt_deg=35.0).evaluate(s)
+    tipped = _state({"cup": _tilted(CUP["cup"], 30.0)}, EXTENTS)
+    assert not Upright(object="cup", max_tilt_deg=20.0).evaluate(tipped)
+    assert Upright(object="cup", max_tilt_deg=35.0).evaluate(tipped)
 
 
 def test_particles_in_counts_the_share_in_the_container_frame() -> None:
-    s = _state({"cup": (0.0, 0.0, 1.0), "bowl": (0.3, 0.0, TABLE_Z + 0.03)}, EXTENTS)
+    objects = {"cup": (0.0, 0.0, 1.0), "bowl": (0.3, 0.0, TABLE_Z + 0.03)}
     in_bowl = [(0.3, 0.0, TABLE_Z + 0.02)] * 8
-    object.__setattr__(s, "particles", {"beads": np.array([*in_bowl, (0.0, 0.0, 1.0), (0.0, 0.0, 1.0)])})
+    s = _state(objects, EXTENTS, particles=np.array([*in_bowl, (0.0, 0.0, 1.0), (0.0, 0.0, 1.0)]))
     assert ParticlesIn(group="beads", container="bowl", fraction=0.8).evaluate(s)
     assert not ParticlesIn(group="beads", container="bowl", fraction=0.9).evaluate(s)
     assert ParticlesIn(group="beads", container="cup", fraction=0.2).evaluate(s)
     # Tipped by 90°, the cup's cylinder lies along y: a bead 4 cm off along y is still inside.
-    _tilt(s, "cup", 90.0)
-    object.__setattr__(s, "particles", {"beads": np.array([(0.0, 0.04, 1.0)])})
+    tipped = {**objects, "cup": _tilted(objects["cup"], 90.0)}
+    s = _state(tipped, EXTENTS, particles=np.array([(0.0, 0.04, 1.0)]))
     assert ParticlesIn(group="beads", container="cup", fraction=1.0).evaluate(s)
-    object.__setattr__(s, "particles", {"beads": np.zeros((0, 3))})
+    s = _state(tipped, EXTENTS, particles=np.zeros((0, 3)))
     assert not ParticlesIn(group="beads", container="bowl").evaluate(s)
 
 
 def test_connected_reads_connections_when_the_state_has_them() -> None:
     s = make_state()
     assert not Connected(a="leg_a", b="top").evaluate(s)  # no connections attribute yet
-    object.__setattr__(s, "connections", {frozenset(("top", "leg_a"))})
+    s = make_state(connections={frozenset(("top", "leg_a"))})
     assert Connected(a="leg_a", b="top").evaluate(s)
     assert not Connected(a="leg_b", b="top").evaluate(s)
 

@@ -34,10 +34,10 @@ def test_site_bindings_are_checked_against_the_objects_sites() -> None:
 
 
 def test_carry_aims_over_a_site() -> None:
-    s = make_state(objects={"leg": (0.0, 0.0, 0.95), "top": (0.1, 0.1, 0.81)})
-    object.__setattr__(s, "sites", {"top/socket0": np.array([0.05, 0.06, 0.822])})
-    object.__setattr__(
-        s, "extents", {"leg": np.array([0.015, 0.015, 0.07]), "top": np.array([0.15, 0.12, 0.012])}
+    s = make_state(
+        objects={"leg": (0.0, 0.0, 0.95), "top": (0.1, 0.1, 0.81)},
+        sites={"top/socket0": (0.05, 0.06, 0.822)},
+        extents={"leg": (0.015, 0.015, 0.07), "top": (0.15, 0.12, 0.012)},
     )
     assert np.allclose(target_top(s, "top/socket0"), [0.05, 0.06, 0.822])
     c = Carry({"object": "leg", "to": "top/socket0"}, CarryParams(), 60, clearance=0.03)
