@@ -1,10 +1,14 @@
-"""Shared fixtures: paths, a tiny reach spec for fast training runs, a fake WorldState."""
+"""Shared fixtures: paths, a tiny reach spec for fast training runs, a fake WorldState; and the
+guard that holds tests not marked ``mujoco`` to building no MuJoCo simulation."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
-from collections.abc import Iterable, Mapping, Sequence
+import tempfile
+from collections.abc import Generator, Iterable, Mapping, Sequence
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -15,6 +19,156 @@ from skillchain.sim.world_state import Pose, WorldState
 
 ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+# -- the simulation guard ------------------------------------------------------------------------
+# A test not marked ``mujoco`` must build no MuJoCo simulation, neither in the pytest process nor
+# in a Python process it starts (the CLI). tests/_sim_guard/sitecustomize.py notices model
+# compiles and robosuite imports; such a test then fails, naming what it built and where. So
+# ``-m "not mujoco"`` (make test-fast) proves its promise on every run, and a mis-marked test is
+# caught in any run, with or without xdist. ``--sim-audit`` also lists the tests marked
+# ``mujoco`` that built nothing (candidates to unmark).
+
+_GUARD_DIR = Path(__file__).resolve().parent / "_sim_guard"
+
+
+def _load_guard_module() -> ModuleType:
+    spec = importlib.util.spec_from_file_location(
+        "skillchain_test_sim_guard", _GUARD_DIR / "sitecustomize.py"
+    )
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+class _SimGuard:
+    """Collects the simulation events of the test being watched, in-process and from its children."""
+
+    def __init__(self, audit: bool) -> None:
+        self.audit = audit
+        self.module = _load_guard_module()
+        fd, name = tempfile.mkstemp(prefix="skillchain-sim-guard-", suffix=".log")
+        os.close(fd)
+        self.log = Path(name)
+        self.watching = False
+        self.events: list[str] = []
+        self.saved_env: dict[str, str | None] = {}
+        self.module.install(self._report)
+
+    def _report(self, event: str) -> None:
+        if self.watching:
+            self.events.append(event)
+
+    def start(self, item: pytest.Item) -> None:
+        if item.get_closest_marker("mujoco") is not None and not self.audit:
+            return
+        self.watching = True
+        self.log.write_text("")
+        child_path = os.pathsep.join(p for p in (str(_GUARD_DIR), os.environ.get("PYTHONPATH")) if p)
+        for key, value in ((self.module.LOG_ENV, str(self.log)), ("PYTHONPATH", child_path)):
+            self.saved_env.setdefault(key, os.environ.get(key))
+            os.environ[key] = value
+
+    def take(self) -> list[str]:
+        """The events since the last call, each once, in order."""
+        if not self.watching:
+            return []
+        events = [*self.events, *self.log.read_text().splitlines()]
+        self.events.clear()
+        self.log.write_text("")
+        return list(dict.fromkeys(events))
+
+    def stop(self) -> None:
+        for key, value in self.saved_env.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+        self.saved_env.clear()
+        self.watching = False
+
+    def judge(self, item: pytest.Item, events: list[str]) -> None:
+        if not events:
+            return
+        if item.get_closest_marker("mujoco") is not None:
+            item.stash[_BUILT] = True
+            return
+        shown = "\n  ".join(events[:5]) + ("\n  ..." if len(events) > 5 else "")
+        pytest.fail(
+            f"{item.nodeid} is not marked mujoco but built a MuJoCo simulation:\n  {shown}\n"
+            "Mark it @pytest.mark.mujoco (it then leaves make test-fast), or test it on a hand-made state.",
+            pytrace=False,
+        )
+
+
+_GUARD = pytest.StashKey[_SimGuard]()
+_BUILT = pytest.StashKey[bool]()
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--sim-audit",
+        action="store_true",
+        help="also list the tests marked mujoco that built no MuJoCo simulation",
+    )
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.stash[_GUARD] = _SimGuard(audit=bool(config.getoption("sim_audit")))
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    guard = config.stash.get(_GUARD, None)
+    if guard is not None:
+        guard.log.unlink(missing_ok=True)
+
+
+@pytest.hookimpl(wrapper=True, tryfirst=True)
+def pytest_runtest_setup(item: pytest.Item) -> Generator[None, None, None]:
+    item.config.stash[_GUARD].start(item)
+    return (yield)
+
+
+@pytest.hookimpl(wrapper=True, tryfirst=True)
+def pytest_runtest_call(item: pytest.Item) -> Generator[None, None, None]:
+    result = yield
+    guard = item.config.stash[_GUARD]
+    guard.judge(item, guard.take())  # what setup and the test body built
+    return result
+
+
+@pytest.hookimpl(wrapper=True, tryfirst=True)
+def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None) -> Generator[None, None, None]:
+    guard = item.config.stash[_GUARD]
+    try:
+        result = yield
+        events = guard.take()  # what teardown built, or all of it if setup or the body failed
+    finally:
+        guard.stop()
+    if guard.audit and item.get_closest_marker("mujoco") is not None:
+        built = bool(events) or item.stash.get(_BUILT, False)
+        item.user_properties.append(("sim_built", built))
+    guard.judge(item, events)
+    return result
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter, config: pytest.Config) -> None:
+    if not config.getoption("sim_audit"):
+        return
+    idle = sorted(
+        {
+            report.nodeid
+            for reports in terminalreporter.stats.values()
+            for report in reports
+            if getattr(report, "when", None) == "teardown"
+            and any(tuple(p) == ("sim_built", False) for p in report.user_properties)
+        }
+    )
+    terminalreporter.section("sim audit: marked mujoco, built no MuJoCo simulation")
+    for nodeid in idle:
+        terminalreporter.line(nodeid)
+    terminalreporter.line(f"{len(idle)} test(s)")
 
 
 @pytest.fixture(autouse=True)
