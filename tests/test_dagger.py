@@ -16,8 +16,6 @@ from skillchain.skills.env import SkillEnv
 from skillchain.skills.spec import load_skill_spec
 from skillchain.skills.train import train_skill
 
-pytestmark = pytest.mark.mujoco
-
 
 class _ConstantPolicy:
     """Stands in for a model: always the same action, with the real model's buffers."""
@@ -31,6 +29,7 @@ class _ConstantPolicy:
         return self.action, None
 
 
+@pytest.mark.mujoco
 def test_a_round_executes_the_policy_and_stores_the_oracles_labels(tiny_reach_spec: Path) -> None:
     spec = load_skill_spec(tiny_reach_spec)
     env = SkillEnv(spec)
@@ -53,6 +52,7 @@ def test_a_round_executes_the_policy_and_stores_the_oracles_labels(tiny_reach_sp
     env.close()
 
 
+@pytest.mark.mujoco
 def test_each_label_is_the_oracles_action_in_the_state_the_policy_acted_in(tiny_reach_spec: Path) -> None:
     spec = load_skill_spec(tiny_reach_spec)
     env = SkillEnv(spec)
@@ -70,6 +70,7 @@ def test_each_label_is_the_oracles_action_in_the_state_the_policy_acted_in(tiny_
     env.close()
 
 
+@pytest.mark.mujoco
 def test_train_skill_records_dagger_in_the_card(tiny_reach_spec: Path, tmp_path: Path) -> None:
     data = yaml.safe_load(tiny_reach_spec.read_text())
     data["train"].update(

@@ -13,9 +13,8 @@ from skillchain.skills.library import load_policy
 from skillchain.skills.spec import load_skill_spec
 from skillchain.skills.train import _load_checkpoint, train_skill
 
-pytestmark = pytest.mark.mujoco
 
-
+@pytest.mark.mujoco
 def test_demo_sac_run_resume_and_load(tiny_reach_spec: Path, tmp_path: Path) -> None:
     data = yaml.safe_load(tiny_reach_spec.read_text())
     data["train"].update(bc_weight=1.0, bc_steps=20, timesteps=200, checkpoint_every=100)
@@ -51,6 +50,7 @@ def test_bc_weight_needs_demos(tiny_reach_spec: Path, tmp_path: Path) -> None:
         load_skill_spec(path)
 
 
+@pytest.mark.mujoco
 def test_critic_warmup_leaves_the_actor_alone(tiny_reach_spec: Path, tmp_path: Path) -> None:
     import torch as th
     from stable_baselines3.common.logger import configure

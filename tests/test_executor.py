@@ -14,9 +14,8 @@ from skillchain.tasks.executor import ChainExecutor, make_actors
 
 from .conftest import ROOT
 
-pytestmark = pytest.mark.mujoco
 
-
+@pytest.mark.mujoco
 def test_oracle_executor_follows_the_graph_and_retries() -> None:
     spec = load_task_spec(ROOT / "tasks" / "kitchen.yaml")
     ex = ChainExecutor(spec, make_actors(spec, "oracle"))
@@ -38,6 +37,7 @@ def test_oracle_executor_follows_the_graph_and_retries() -> None:
     assert all(tried.count(s.id) <= 1 + s.retries for s in spec.subtasks)
 
 
+@pytest.mark.mujoco
 def test_evaluate_command_writes_per_subtask_json(tmp_path: Path) -> None:
     out = tmp_path / "kitchen.json"
     res = subprocess.run(

@@ -19,8 +19,6 @@ from skillchain.tasks.high_level import HighLevelEnv, high_level_actors
 
 from .conftest import ROOT
 
-pytestmark = pytest.mark.mujoco
-
 STOOL = ROOT / "tasks" / "stool.yaml"
 
 
@@ -41,6 +39,7 @@ def _feature(env: HighLevelEnv, obs: np.ndarray, name: str) -> float:
     return float(obs[env.feature_names.index(name)])
 
 
+@pytest.mark.mujoco
 def test_registered_ids_and_check_env() -> None:
     assert set(skillchain.tasks.HL_TASK_IDS) == {
         "skillchain/KitchenHL-v0",
@@ -60,6 +59,7 @@ def test_registered_ids_and_check_env() -> None:
         e.close()
 
 
+@pytest.mark.mujoco
 def test_masks_follow_the_graph_at_reset_and_after_a_subtask(env: HighLevelEnv) -> None:
     obs, info = env.reset(seed=0)
     first_level = env.graph.levels()[0]
@@ -82,6 +82,7 @@ def test_masks_follow_the_graph_at_reset_and_after_a_subtask(env: HighLevelEnv) 
     assert _feature(env, obs, "tries:reach_leg0") == pytest.approx(1 / 3)  # 1 of 1 + 2 retries
 
 
+@pytest.mark.mujoco
 def test_an_invalid_action_costs_the_penalty_and_changes_nothing(env: HighLevelEnv) -> None:
     obs, info = env.reset(seed=1)
     eef = env.scene.state.eef.pos.copy()
@@ -110,6 +111,7 @@ def _first_valid_episode(env: HighLevelEnv, seed: int) -> tuple[float, dict[str,
     raise AssertionError("episode did not end within max_decisions")
 
 
+@pytest.mark.mujoco
 def test_oracle_first_valid_policy_completes_stool_with_exact_reward(env: HighLevelEnv) -> None:
     # The stool oracle chain is ~85% reliable (a leg may miss its socket), so try a few seeds;
     # the reward accounting must hold on every episode, complete or not.
@@ -133,6 +135,7 @@ def test_oracle_first_valid_policy_completes_stool_with_exact_reward(env: HighLe
     assert completed == 1
 
 
+@pytest.mark.mujoco
 def test_low_level_budget_truncates(env: HighLevelEnv) -> None:
     env.max_low_level_steps = 30
     try:
@@ -144,6 +147,7 @@ def test_low_level_budget_truncates(env: HighLevelEnv) -> None:
     assert ret == pytest.approx(info["completed"] - env.step_cost * 30)
 
 
+@pytest.mark.mujoco
 def test_rng_state_round_trip(env: HighLevelEnv) -> None:
     env.reset(seed=5)
     saved = env.get_rng_state()
@@ -182,6 +186,7 @@ class _CountInvalid(gym.Wrapper[np.ndarray, np.int64, np.ndarray, np.int64]):
         return out
 
 
+@pytest.mark.mujoco
 def test_maskable_ppo_learns_a_few_steps(env: HighLevelEnv) -> None:
     from sb3_contrib import MaskablePPO
     from sb3_contrib.common.maskable.utils import get_action_masks
@@ -199,6 +204,7 @@ def test_maskable_ppo_learns_a_few_steps(env: HighLevelEnv) -> None:
     assert counter.invalid == 0  # the policy only ever picks subtasks the mask allows
 
 
+@pytest.mark.mujoco
 def test_backward_curriculum_starts_late_and_records_outcomes(env: HighLevelEnv) -> None:
     from skillchain.curricula.backward_starts import BackwardStarts
     from skillchain.curricula.spec import BackwardSpec

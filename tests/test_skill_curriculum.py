@@ -17,8 +17,6 @@ from skillchain.skills.env import SkillEnv
 from skillchain.skills.spec import load_skill_spec
 from skillchain.skills.train import train_skill
 
-pytestmark = pytest.mark.mujoco
-
 
 def _alp_spec(tmp_path: Path) -> Path:
     path = tmp_path / "alp.yaml"
@@ -29,6 +27,7 @@ def _alp_spec(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.mujoco
 def test_env_hook_draws_and_reports_every_episode(tiny_reach_spec: Path, tmp_path: Path) -> None:
     spec = load_skill_spec(tiny_reach_spec)
     cur = load_curriculum_spec(_alp_spec(tmp_path))
@@ -50,6 +49,7 @@ def test_env_hook_draws_and_reports_every_episode(tiny_reach_spec: Path, tmp_pat
     env.close()
 
 
+@pytest.mark.mujoco
 def test_train_skill_checkpoints_and_resumes_the_teacher(tiny_reach_spec: Path, tmp_path: Path) -> None:
     spec = load_skill_spec(tiny_reach_spec)
     run = tmp_path / "run"
@@ -64,6 +64,7 @@ def test_train_skill_checkpoints_and_resumes_the_teacher(tiny_reach_spec: Path, 
     assert after["teacher"]["tasks"][: len(state["teacher"]["tasks"])] == state["teacher"]["tasks"]
 
 
+@pytest.mark.mujoco
 def test_wrong_curriculum_kind_is_a_spec_error(tiny_reach_spec: Path, tmp_path: Path) -> None:
     spec = load_skill_spec(tiny_reach_spec)
     root = Path(__file__).resolve().parents[1]

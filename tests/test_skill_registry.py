@@ -16,7 +16,6 @@ from skillchain.skills.spec import load_skill_spec
 
 from .conftest import ROOT
 
-pytestmark = pytest.mark.mujoco
 NAMES = SKILLS.names()
 
 
@@ -32,6 +31,7 @@ def test_every_skill_has_a_spec() -> None:
     assert not missing
 
 
+@pytest.mark.mujoco
 def test_check_env(env: SkillEnv) -> None:
     check_env(env, skip_render_check=True)
     assert env.observation_space.shape == (env.skill_cls.obs_dim,)
@@ -43,6 +43,7 @@ def test_check_env(env: SkillEnv) -> None:
 ORACLE_MIN_WINS = {"pour": 8}
 
 
+@pytest.mark.mujoco
 def test_oracle_solves_nine_of_ten_seeds(env: SkillEnv) -> None:
     # The oracles' held-out rates are measured by benchmarks/oracles.py; here a handful of
     # fixed seeds, allowing one miss (e.g. a heavy cup slipping in the fingers).
@@ -60,6 +61,7 @@ def test_oracle_solves_nine_of_ten_seeds(env: SkillEnv) -> None:
     assert wins >= ORACLE_MIN_WINS.get(env.skill_spec.skill, 9)
 
 
+@pytest.mark.mujoco
 def test_shipped_policy_loads_and_acts(env: SkillEnv) -> None:
     folder = LIBRARY / env.skill_spec.skill
     if not (folder / "policy.zip").exists():

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = pytest.mark.mujoco
 CLI = [sys.executable, "-m", "skillchain"]
 
 
@@ -25,6 +24,7 @@ def _train(spec: Path, run: Path, *extra: str) -> subprocess.Popen[str]:
     )
 
 
+@pytest.mark.mujoco
 def test_kill_and_resume_continues_step_count(tiny_reach_spec: Path, tmp_path: Path) -> None:
     run = tmp_path / "run"
     proc = _train(tiny_reach_spec, run)

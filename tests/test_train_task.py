@@ -16,8 +16,6 @@ import pytest
 
 from skillchain import checkpoints
 
-pytestmark = pytest.mark.mujoco
-
 REPO = Path(__file__).resolve().parents[1]
 STOOL = REPO / "tasks" / "stool.yaml"
 
@@ -50,6 +48,7 @@ def _train_args(run: Path, timesteps: int, algo: str = "maskable-ppo", eval_ever
     ]
 
 
+@pytest.mark.mujoco
 def test_kill_resume_and_evaluate(tmp_path: Path) -> None:
     run = tmp_path / "run"
     proc = subprocess.Popen(_cli(*_train_args(run, 256)), cwd=REPO, stderr=subprocess.PIPE, text=True)
@@ -117,6 +116,7 @@ def test_kill_resume_and_evaluate(tmp_path: Path) -> None:
     assert load_task_policy(shipped).config.algo == "maskable-ppo"
 
 
+@pytest.mark.mujoco
 def test_flat_sac_runs_and_reports(tmp_path: Path) -> None:
     run = tmp_path / "flat"
     res = subprocess.run(
@@ -153,6 +153,7 @@ def test_bad_invocations_fail_in_one_line(args: list[str], code: int, message: s
     assert len(res.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.mujoco
 @pytest.mark.slow
 def test_backward_curriculum_moves_checkpoints_and_resumes(tmp_path: Path) -> None:
     spec = tmp_path / "bw.yaml"
