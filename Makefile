@@ -5,8 +5,11 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
+# Test tiers: pytest-xdist workers (the machine has 2 cores) and the slowest tests listed.
+JOBS ?= 2
+PYTEST := $(BIN)/python -m pytest -q -n $(JOBS) --durations=15
 
-.PHONY: demo test test-all lint sysdeps clean-venv
+.PHONY: demo test test-fast test-all lint sysdeps clean-venv
 
 # Headless rendering (videos) needs Mesa's EGL; install it when missing and we are root.
 sysdeps:
@@ -26,16 +29,24 @@ $(STAMP): pyproject.toml
 demo: sysdeps $(STAMP)
 	$(BIN)/skillchain eval-skill reach --episodes 50 --seed 1000 --video runs/demo/reach.mp4 --json runs/demo/reach.json
 
+# No simulator: pure logic and CLI error paths; a test that builds a MuJoCo scene here fails.
+test-fast: $(STAMP)
+	$(PYTEST) -m "not mujoco and not slow"
+
+# The default suite (what CI runs): everything but the tests marked slow.
 test: sysdeps $(STAMP)
-	$(BIN)/python -m pytest -m "not slow" -q
+	$(PYTEST) -m "not slow"
 
 test-all: sysdeps $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(PYTEST)
 
+# lint-imports checks the layer contract once pyproject.toml declares one.
 lint: $(STAMP)
 	$(BIN)/ruff check skillchain tests benchmarks
 	$(BIN)/ruff format --check skillchain tests benchmarks
 	$(BIN)/mypy skillchain
+	@if grep -q '^\[tool\.importlinter\]' pyproject.toml; then echo "$(BIN)/lint-imports"; $(BIN)/lint-imports; \
+	else echo "lint-imports skipped: pyproject.toml has no [tool.importlinter] contract"; fi
 
 clean-venv:
 	rm -rf $(VENV)
