@@ -1,5 +1,5 @@
 """Shared fixtures: paths, a tiny reach spec for fast training runs, a fake WorldState; and the
-guard that holds tests not marked ``mujoco`` to building no MuJoCo simulation."""
+guard that holds tests not marked ``mujoco`` to using no MuJoCo simulation."""
 
 from __future__ import annotations
 
@@ -22,12 +22,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 # -- the simulation guard ------------------------------------------------------------------------
-# A test not marked ``mujoco`` must build no MuJoCo simulation, neither in the pytest process nor
+# A test not marked ``mujoco`` must use no MuJoCo simulation, neither in the pytest process nor
 # in a Python process it starts (the CLI). tests/_sim_guard/sitecustomize.py notices model
-# compiles and robosuite imports; such a test then fails, naming what it built and where. So
-# ``-m "not mujoco"`` (make test-fast) proves its promise on every run, and a mis-marked test is
-# caught in any run, with or without xdist. ``--sim-audit`` also lists the tests marked
-# ``mujoco`` that built nothing (candidates to unmark).
+# compiles and steps and robosuite imports; such a test then fails, naming what it did and where.
+# So ``-m "not mujoco"`` (make test-fast) proves its promise on every run, and a mis-marked test
+# is caught in any run, with or without xdist. ``--sim-audit`` also lists the tests marked
+# ``mujoco`` that used none (candidates to unmark).
 
 _GUARD_DIR = Path(__file__).resolve().parent / "_sim_guard"
 
@@ -51,19 +51,15 @@ class _SimGuard:
         fd, name = tempfile.mkstemp(prefix="skillchain-sim-guard-", suffix=".log")
         os.close(fd)
         self.log = Path(name)
-        self.watching = False
         self.events: list[str] = []
         self.saved_env: dict[str, str | None] = {}
-        self.module.install(self._report)
-
-    def _report(self, event: str) -> None:
-        if self.watching:
-            self.events.append(event)
+        self.watch = self.module.Watch(self.events.append)
+        self.module.install(self.watch)
 
     def start(self, item: pytest.Item) -> None:
         if item.get_closest_marker("mujoco") is not None and not self.audit:
             return
-        self.watching = True
+        self.watch.reset(on=True)
         self.log.write_text("")
         child_path = os.pathsep.join(p for p in (str(_GUARD_DIR), os.environ.get("PYTHONPATH")) if p)
         for key, value in ((self.module.LOG_ENV, str(self.log)), ("PYTHONPATH", child_path)):
@@ -72,7 +68,7 @@ class _SimGuard:
 
     def take(self) -> list[str]:
         """The events since the last call, each once, in order."""
-        if not self.watching:
+        if not self.watch.on:
             return []
         events = [*self.events, *self.log.read_text().splitlines()]
         self.events.clear()
@@ -86,7 +82,7 @@ class _SimGuard:
             else:
                 os.environ[key] = value
         self.saved_env.clear()
-        self.watching = False
+        self.watch.reset(on=False)
 
     def judge(self, item: pytest.Item, events: list[str]) -> None:
         if not events:
@@ -96,7 +92,7 @@ class _SimGuard:
             return
         shown = "\n  ".join(events[:5]) + ("\n  ..." if len(events) > 5 else "")
         pytest.fail(
-            f"{item.nodeid} is not marked mujoco but built a MuJoCo simulation:\n  {shown}\n"
+            f"{item.nodeid} is not marked mujoco but used a MuJoCo simulation:\n  {shown}\n"
             "Mark it @pytest.mark.mujoco (it then leaves make test-fast), or test it on a hand-made state.",
             pytrace=False,
         )
@@ -110,7 +106,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption(
         "--sim-audit",
         action="store_true",
-        help="also list the tests marked mujoco that built no MuJoCo simulation",
+        help="also list the tests marked mujoco that compiled, stepped and imported no MuJoCo model",
     )
 
 
@@ -134,7 +130,7 @@ def pytest_runtest_setup(item: pytest.Item) -> Generator[None, None, None]:
 def pytest_runtest_call(item: pytest.Item) -> Generator[None, None, None]:
     result = yield
     guard = item.config.stash[_GUARD]
-    guard.judge(item, guard.take())  # what setup and the test body built
+    guard.judge(item, guard.take())  # what setup and the test body used
     return result
 
 
@@ -143,7 +139,7 @@ def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None) -> 
     guard = item.config.stash[_GUARD]
     try:
         result = yield
-        events = guard.take()  # what teardown built, or all of it if setup or the body failed
+        events = guard.take()  # what teardown used, or all of it if setup or the body failed
     finally:
         guard.stop()
     if guard.audit and item.get_closest_marker("mujoco") is not None:
@@ -165,7 +161,7 @@ def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter, config: p
             and any(tuple(p) == ("sim_built", False) for p in report.user_properties)
         }
     )
-    terminalreporter.section("sim audit: marked mujoco, built no MuJoCo simulation")
+    terminalreporter.section("sim audit: marked mujoco, used no MuJoCo simulation")
     for nodeid in idle:
         terminalreporter.line(nodeid)
     terminalreporter.line(f"{len(idle)} test(s)")

@@ -1,11 +1,16 @@
-"""Notices a MuJoCo simulation being built, so that tests not marked ``mujoco`` prove they build none.
+"""Notices a MuJoCo simulation being used, so that tests not marked ``mujoco`` prove they use none.
 
-It only observes; every wrapped call runs unchanged. Two events count as building a simulation:
+It only observes; every wrapped call runs unchanged. These events count as using a simulation:
 
 - compiling a MuJoCo model: ``mujoco.MjModel.from_xml_string`` / ``from_xml_path`` /
   ``from_binary_path`` or ``mujoco.MjSpec.compile`` (every robosuite env and every plain-MuJoCo
   load passes through one of them);
+- stepping one: ``mujoco.mj_step`` / ``mj_step1`` / ``mj_step2`` / ``mj_forward`` (so a test
+  that borrows a scene built by another test's module-scoped fixture counts too);
 - importing ``robosuite`` (skillchain imports it only on the way to building a scene).
+
+Each kind of event is reported once per watch (a test, or a whole child process), and a wrapped
+call costs one attribute test while nothing is watched.
 
 Importing ``mujoco`` alone does not count: ``skillchain.sim.scene`` imports it at module level,
 and pytest imports every test module while collecting, deselected or not.
@@ -42,9 +47,8 @@ _COMPILERS = (
     ("MjModel", "from_binary_path"),
     ("MjSpec", "compile"),
 )
+_STEPPERS = ("mj_step", "mj_step1", "mj_step2", "mj_forward")
 _NOT_THE_CALLER = (os.sep + "robosuite" + os.sep, os.sep + "mujoco" + os.sep, "<frozen ", "importlib")
-
-Report = Callable[[str], None]
 
 
 def _caller() -> str:
@@ -56,37 +60,60 @@ def _caller() -> str:
     return "?"
 
 
-def _wrap(func: Callable[..., Any], what: str, report: Report) -> Callable[..., Any]:
+class Watch:
+    """Passes each kind of event, once, to ``report`` while ``on``; ``reset`` starts a new watch."""
+
+    def __init__(self, report: Callable[[str], None], on: bool = False) -> None:
+        self.report = report
+        self.on = on
+        self.seen: set[str] = set()
+
+    def event(self, what: str) -> None:
+        if self.on and what not in self.seen:
+            self.seen.add(what)
+            self.report(f"{what} at {_caller()}")
+
+    def reset(self, on: bool) -> None:
+        self.on = on
+        self.seen.clear()
+
+
+def _wrap(func: Callable[..., Any], what: str, watch: Watch) -> Callable[..., Any]:
     def guarded(*args: Any, **kwargs: Any) -> Any:
-        report(f"{what} at {_caller()}")
+        if watch.on:
+            watch.event(what)
         return func(*args, **kwargs)
 
     guarded._sim_guard = True  # type: ignore[attr-defined]
     return guarded
 
 
-def _patch(mujoco: ModuleType, report: Report) -> None:
+def _patch(mujoco: ModuleType, watch: Watch) -> None:
+    targets: list[tuple[Any, str, str]] = [(mujoco, name, f"mujoco.{name}") for name in _STEPPERS]
     for cls_name, name in _COMPILERS:
-        cls = getattr(mujoco, cls_name, None)
-        if cls is None or not hasattr(cls, name) or getattr(getattr(cls, name), "_sim_guard", False):
+        if hasattr(mujoco, cls_name):
+            targets.append((getattr(mujoco, cls_name), name, f"mujoco.{cls_name}.{name}"))
+    for owner, name, what in targets:
+        func = getattr(owner, name, None)
+        if func is None or getattr(func, "_sim_guard", False):
             continue
-        guarded = _wrap(getattr(cls, name), f"mujoco.{cls_name}.{name}", report)
-        static = isinstance(inspect.getattr_static(cls, name), staticmethod)
-        setattr(cls, name, staticmethod(guarded) if static else guarded)
+        guarded = _wrap(func, what, watch)
+        static = isinstance(owner, type) and isinstance(inspect.getattr_static(owner, name), staticmethod)
+        setattr(owner, name, staticmethod(guarded) if static else guarded)
 
 
 class _Finder(importlib.abc.MetaPathFinder):
     """Reports a first import of robosuite; patches mujoco right after its first import."""
 
-    def __init__(self, report: Report) -> None:
-        self.report = report
+    def __init__(self, watch: Watch) -> None:
+        self.watch = watch
         self.busy = False
 
     def find_spec(
         self, fullname: str, path: Sequence[str] | None = None, target: ModuleType | None = None
     ) -> importlib.machinery.ModuleSpec | None:
         if fullname == "robosuite":
-            self.report(f"import robosuite at {_caller()}")
+            self.watch.event("import robosuite")
         if fullname != "mujoco" or self.busy:
             return None
         self.busy = True
@@ -98,21 +125,21 @@ class _Finder(importlib.abc.MetaPathFinder):
         if loader is None:
             return None
         execute = loader.exec_module
-        report = self.report
+        watch = self.watch
 
         def exec_module(module: ModuleType) -> None:
             execute(module)
-            _patch(module, report)
+            _patch(module, watch)
 
         loader.exec_module = exec_module  # type: ignore[method-assign]  # this module's loader only
         return spec
 
 
-def install(report: Report) -> None:
-    """Calls ``report(event)`` at every model compile and at the first robosuite import."""
+def install(watch: Watch) -> None:
+    """Feeds ``watch`` every model compile and step, and the first robosuite import."""
     if "mujoco" in sys.modules:
-        _patch(sys.modules["mujoco"], report)
-    sys.meta_path.insert(0, _Finder(report))
+        _patch(sys.modules["mujoco"], watch)
+    sys.meta_path.insert(0, _Finder(watch))
 
 
 def _append_to_log(event: str) -> None:
@@ -129,5 +156,5 @@ def _run_shadowed_sitecustomize() -> None:
 
 if __name__ == "sitecustomize":
     if os.environ.get(LOG_ENV):
-        install(_append_to_log)
+        install(Watch(_append_to_log, on=True))
     _run_shadowed_sitecustomize()
