@@ -5,8 +5,11 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
+# Test tiers: pytest-xdist workers (the machine has 2 cores) and the slowest tests listed.
+JOBS ?= 2
+PYTEST := $(BIN)/python -m pytest -q -n $(JOBS) --durations=15
 
-.PHONY: demo test test-all lint sysdeps clean-venv
+.PHONY: demo test test-fast test-all lint sysdeps clean-venv
 
 # Headless rendering (videos) needs Mesa's EGL; install it when missing and we are root.
 sysdeps:
@@ -27,16 +30,23 @@ demo: sysdeps $(STAMP)
 	$(BIN)/skillchain evaluate tasks/kitchen.yaml --policy skills --episodes 5 --seed 0 \
 		--video runs/demo/kitchen.mp4 --plot runs/demo/kitchen.png --json runs/demo/kitchen.json
 
+# No simulator: pure logic and CLI error paths; a test that builds a MuJoCo scene here fails.
+test-fast: $(STAMP)
+	$(PYTEST) -m "not mujoco and not slow"
+
+# The default suite (what CI runs): everything but the tests marked slow.
 test: sysdeps $(STAMP)
-	$(BIN)/python -m pytest -m "not slow" -q
+	$(PYTEST) -m "not slow"
 
 test-all: sysdeps $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(PYTEST)
 
+# lint-imports checks the layer contracts of pyproject.toml ([tool.importlinter]).
 lint: $(STAMP)
 	$(BIN)/ruff check skillchain tests benchmarks
 	$(BIN)/ruff format --check skillchain tests benchmarks
 	$(BIN)/mypy skillchain
+	$(BIN)/lint-imports
 
 clean-venv:
 	rm -rf $(VENV)

@@ -15,9 +15,8 @@ from skillchain.training.demo_sac import DemoSAC
 from skillchain.training.sac import load_sac
 from skillchain.training.skill import train_skill
 
-pytestmark = pytest.mark.mujoco
 
-
+@pytest.mark.mujoco
 def test_demo_sac_run_resume_and_load(tiny_reach_spec: Path, tmp_path: Path) -> None:
     data = yaml.safe_load(tiny_reach_spec.read_text())
     data["train"].update(bc_weight=1.0, bc_steps=20, timesteps=200, checkpoint_every=100)
@@ -54,6 +53,7 @@ def test_bc_weight_needs_demos(tiny_reach_spec: Path, tmp_path: Path) -> None:
         load_skill_spec(path)
 
 
+@pytest.mark.mujoco
 def test_critic_warmup_leaves_the_actor_alone(tiny_reach_spec: Path, tmp_path: Path) -> None:
     import torch as th
     from stable_baselines3.common.logger import configure
