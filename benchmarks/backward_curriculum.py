@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common import RESULTS, md_table, plot_task_curves, write_results
-from skillchain.tasks.task_policy import TaskRunConfig
+from skillchain.tasks.algorithms import TaskRunConfig
 from skillchain.training.task import RunOptions, train_task
 
 ROOT = Path(__file__).resolve().parents[1]

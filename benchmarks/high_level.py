@@ -16,7 +16,7 @@ from typing import Any
 from benchmarks.common import RESULTS, md_table, plot_task_curves, write_results
 from skillchain import checkpoints
 from skillchain.metrics import wilson_interval
-from skillchain.tasks.task_policy import TaskRunConfig
+from skillchain.tasks.algorithms import TaskRunConfig
 
 
 def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:

@@ -58,13 +58,15 @@ def train_skill_cmd(
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train one skill with SAC (oracle demos, checkpoints, evaluation, card)."""
-    from skillchain.skills.library import ship as ship_run
     from skillchain.skills.spec import resolve_skill_spec
+
+    # The specs first: a bad name or file fails before torch and the simulator are imported.
+    spec, path = resolve_skill_spec(skill)
+    reset_free = _reset_free_curriculum(spec, curriculum)
+    from skillchain.skills.library import ship as ship_run
     from skillchain.training.reset_free import is_reset_free_run, train_reset_free
     from skillchain.training.skill import train_skill
 
-    spec, path = resolve_skill_spec(skill)
-    reset_free = _reset_free_curriculum(spec, curriculum)
     if reset_free is not None or (resume and run_dir is not None and is_reset_free_run(run_dir)):
         rf_dir = run_dir or repo_path(f"runs/skills/{spec.skill}-reset-free-s{seed or 0}")
         counters = train_reset_free(
@@ -317,8 +319,7 @@ def train_task_cmd(
     """
     from skillchain.graph.spec import load_task_spec
     from skillchain.specio import load_spec
-    from skillchain.tasks.task_policy import ALGORITHMS, TaskRunConfig
-    from skillchain.training.task import RunOptions, train_task
+    from skillchain.tasks.algorithms import ALGORITHMS, TaskRunConfig
 
     if algo not in ALGORITHMS:
         raise SpecError(f"--algo {algo!r}: choose one of {', '.join(ALGORITHMS)}")
@@ -334,6 +335,14 @@ def train_task_cmd(
             raise SpecError(
                 f"{curriculum}: train-task runs backward curricula (type: backward), not {cur.type}"
             )
+    if resume is None:  # the request is checked before torch and the simulator are imported
+        if task is None:
+            raise SpecError("give a task spec (tasks/<name>.yaml) or --resume RUN")
+        load_task_spec(task)
+        if timesteps is None and hours is None:
+            raise SpecError("give a budget: --timesteps N or --hours H")
+    from skillchain.training.task import RunOptions, train_task
+
     options = RunOptions(
         checkpoint_minutes=checkpoint_minutes,
         eval_every=eval_every,
@@ -351,9 +360,7 @@ def train_task_cmd(
             command=_command_line(),
         )
     else:
-        if task is None:
-            raise SpecError("give a task spec (tasks/<name>.yaml) or --resume RUN")
-        load_task_spec(task)  # spec errors first, before any simulation
+        assert task is not None
         config = TaskRunConfig(
             task=str(task.resolve()),
             algo=algo,

@@ -20,7 +20,7 @@ rollouts of ``n_steps``; control steps for flat SAC); ``hours`` counts wall time
 On-policy runs checkpoint between rollouts (a partial rollout is lost on a kill, as it would be
 anyway). Low-level control steps are counted for every algorithm and reported next to the
 decisions. The algorithms and their default hyperparameters are
-:data:`~skillchain.tasks.task_policy.ALGORITHMS`.
+:data:`~skillchain.tasks.algorithms.ALGORITHMS`.
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ from skillchain.metrics import summarise
 from skillchain.report import plot_task_run, subtask_table
 from skillchain.seeding import Stream, generator, seeds
 from skillchain.specio import spec_hash
-from skillchain.tasks.task_policy import MODEL_FILE, TaskPolicy, TaskRunConfig, make_env, run_episodes
+from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
+from skillchain.tasks.task_policy import TaskPolicy, make_env, run_episodes
 from skillchain.training.run import Run
 
 BANK_FILE = "curriculum_bank.npz"

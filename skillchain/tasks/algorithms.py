@@ -1,0 +1,189 @@
+"""The algorithms ``train-task`` offers and a run's config (``config.json``): which algorithm,
+on which task, with which actors, budgets and hyperparameters.
+
+Kept apart from the envs and models so that the command line checks a request before it imports
+a simulator or a learning library.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar, Literal
+
+from pydantic import ConfigDict, Field, ValidationError
+
+from skillchain.errors import CheckpointError
+from skillchain.specio import FrozenModel
+
+Algo = Literal["maskable-ppo", "ppo", "flat-sac"]
+CONFIG_FILE = "config.json"
+MODEL_FILE = "model.zip"
+
+
+class PPOParams(FrozenModel):
+    """PPO's hyperparameters for the high level (SB3 names). A high-level episode is ~10-40
+    decisions of seconds each: small rollouts, many epochs."""
+
+    model_config = ConfigDict(allow_inf_nan=False)
+
+    n_steps: int = Field(64, ge=2)
+    batch_size: int = Field(32, ge=1)
+    n_epochs: int = Field(10, ge=1)
+    learning_rate: float = Field(3e-4, gt=0)
+    gamma: float = Field(0.99, gt=0, le=1)
+    ent_coef: float = Field(0.01, ge=0)
+    net_arch: tuple[int, ...] = (64, 64)
+
+
+class FlatSACParams(FrozenModel):
+    """SAC's hyperparameters for the flat baseline (SB3 names)."""
+
+    model_config = ConfigDict(allow_inf_nan=False)
+
+    learning_starts: int = Field(1_000, ge=0)
+    buffer_size: int = Field(300_000, ge=1)
+    batch_size: int = Field(256, ge=1)
+    gamma: float = Field(0.99, gt=0, le=1)
+    net_arch: tuple[int, ...] = (256, 256)
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """One algorithm ``train-task`` offers: what it acts in and how it is trained.
+
+    Attributes:
+        name: Its ``--algo`` name.
+        sb3_class: Imports and returns its SB3 class (imported on use: SB3 is slow to import).
+        high_level: Acts in the high-level env (one action = one subtask); else in the task's
+            low-level env (one action = one controller command).
+        masked: Reads the high-level env's action masks.
+        off_policy: Keeps a replay buffer (saved in checkpoints), and may checkpoint at any
+            step; on-policy algorithms checkpoint between rollouts.
+        params: Its hyperparameters, with the defaults ``train-task`` uses.
+        default_eval_every: Algorithm steps between validation evaluations by default.
+    """
+
+    name: Algo
+    sb3_class: Callable[[], Any]
+    high_level: bool
+    masked: bool
+    off_policy: bool
+    params: type[FrozenModel]
+    default_eval_every: int
+
+    def make(self, env: Any, hparams: FrozenModel, *, seed: int, tensorboard: Path | None) -> Any:
+        """A fresh model on ``env`` with ``hparams`` (an instance of :attr:`params`)."""
+        kwargs = hparams.model_dump()
+        kwargs["policy_kwargs"] = {"net_arch": list(kwargs.pop("net_arch"))}
+        log = str(tensorboard) if tensorboard is not None else None
+        return self.sb3_class()("MlpPolicy", env, tensorboard_log=log, seed=seed, device="cpu", **kwargs)
+
+
+def _maskable_ppo() -> Any:
+    from sb3_contrib import MaskablePPO
+
+    return MaskablePPO
+
+
+def _ppo() -> Any:
+    from stable_baselines3 import PPO
+
+    return PPO
+
+
+def _sac() -> Any:
+    from stable_baselines3 import SAC
+
+    return SAC
+
+
+ALGORITHMS: dict[str, Algorithm] = {
+    a.name: a
+    for a in (
+        Algorithm("maskable-ppo", _maskable_ppo, True, True, False, PPOParams, 100),
+        Algorithm("ppo", _ppo, True, False, False, PPOParams, 100),
+        Algorithm("flat-sac", _sac, False, False, True, FlatSACParams, 20_000),
+    )
+}
+"""The algorithms of ``train-task``, by ``--algo`` name."""
+ALGOS: tuple[str, ...] = tuple(ALGORITHMS)
+
+
+class TaskRunConfig(FrozenModel):
+    """What a ``train-task`` run trains; written to ``<run>/config.json`` at its start.
+
+    Attributes:
+        task: Path of the task spec.
+        algo: One of :data:`ALGOS`.
+        actors: Who runs the skills of a high-level action (``skills``, ``mixed``, ``oracle``).
+        seed: Training seed.
+        timesteps: Budget in the algorithm's steps (decisions for PPO, control steps for flat
+            SAC), or None for a wall-time budget only.
+        hours: Wall-time budget (across resumes), or None.
+        target_success: Stop once an evaluation's full-task success reaches this.
+        curriculum: Path of a ``curricula/*.yaml`` backward curriculum, or None.
+        hparams: Hyperparameters that differ from the algorithm's defaults
+            (:attr:`Algorithm.params`).
+    """
+
+    file_name: ClassVar[str] = CONFIG_FILE
+
+    task: str
+    algo: Algo
+    actors: str
+    seed: int
+    timesteps: int | None
+    hours: float | None
+    target_success: float | None
+    curriculum: str | None = None
+    hparams: dict[str, Any] = Field(default_factory=dict)
+
+    @property
+    def algorithm(self) -> Algorithm:
+        """The algorithm's entry in :data:`ALGORITHMS`."""
+        return ALGORITHMS[self.algo]
+
+    def hyperparameters(self) -> FrozenModel:
+        """The algorithm's hyperparameters: its defaults with :attr:`hparams` applied."""
+        return self.algorithm.params.model_validate(self.hparams)
+
+    def dump(self) -> str:
+        """``config.json``'s text."""
+        return json.dumps(self.model_dump(mode="json"), indent=2) + "\n"
+
+    def write(self, run_dir: Path) -> None:
+        """Writes ``config.json`` into ``run_dir`` (atomically)."""
+        run_dir.mkdir(parents=True, exist_ok=True)
+        tmp = run_dir / (CONFIG_FILE + ".tmp")
+        tmp.write_text(self.dump())
+        tmp.replace(run_dir / CONFIG_FILE)
+
+    @classmethod
+    def parse(cls, path: Path) -> TaskRunConfig:
+        """Reads a ``config.json``.
+
+        Raises:
+            CheckpointError: If it is unreadable.
+        """
+        try:
+            return cls.model_validate(json.loads(path.read_text()))
+        except (ValueError, ValidationError) as exc:
+            raise CheckpointError(f"{path}: unreadable run config ({str(exc).splitlines()[0]})") from None
+
+    @classmethod
+    def read(cls, run_dir: Path) -> TaskRunConfig:
+        """Reads ``<run_dir>/config.json``.
+
+        Raises:
+            CheckpointError: If the folder is not a ``train-task`` run.
+        """
+        path = run_dir / CONFIG_FILE
+        if not path.exists():
+            raise CheckpointError(
+                f"{run_dir} is not a train-task run (no {CONFIG_FILE}); start one with: "
+                "skillchain train-task TASK.yaml --algo maskable-ppo --hours 1"
+            )
+        return cls.parse(path)
