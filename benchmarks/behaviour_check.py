@@ -239,6 +239,8 @@ def record(
                 failed += 1
                 print(err, file=sys.stderr)
     (out / "code.txt").write_text(str(code.resolve()) + "\n")  # paths into it are named <CODE>
+    commit = subprocess.run(["git", "-C", str(code), "rev-parse", "HEAD"], capture_output=True, text=True)
+    (out / "commit.txt").write_text(commit.stdout)
     kept = out / "manifest.json"  # a partial recording adds its cases to the ones already there
     manifest = json.loads(kept.read_text()) if kept.exists() else {}
     manifest |= {c.name: {"args": list(c.args), "outputs": list(c.outputs)} for c in cases}
@@ -303,21 +305,56 @@ def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
 def compare(
     before: Annotated[Path, typer.Argument(help="The recording before the change.")],
     after: Annotated[Path, typer.Argument(help="The recording after it.")],
+    write: Annotated[
+        str | None, typer.Option(help="Also write benchmarks/results/<WRITE>.{json,md}.")
+    ] = None,
 ) -> None:
     """Checks that every output of ``BEFORE`` is equal in ``AFTER``, timing fields aside."""
     manifest = json.loads((before / "manifest.json").read_text())
-    differing = 0
+    rows = []
     for name, entry in manifest.items():
         for output in entry["outputs"]:
             a, b = before / name / output, after / name / output
-            if not b.exists():
-                print(f"{name}/{output}: missing after")
-                differing += 1
-                continue
-            diff = _first_difference(_load(a, before), _load(b, after))
-            print(f"{name}/{output}: {'identical' if diff is None else 'DIFFERS at ' + diff}")
-            differing += diff is not None
-    print(f"{differing} of {sum(len(e['outputs']) for e in manifest.values())} outputs differ")
+            diff = _first_difference(_load(a, before), _load(b, after)) if b.exists() else "missing after"
+            verdict = "identical" if diff is None else f"DIFFERS at {diff}"
+            print(f"{name}/{output}: {verdict}", flush=True)
+            rows.append(
+                {
+                    "case": name,
+                    "output": output,
+                    "command": entry["args"],
+                    "identical": diff is None,
+                    "difference": diff,
+                }
+            )
+    differing = sum(not r["identical"] for r in rows)
+    print(f"{differing} of {len(rows)} outputs differ")
+    if write is not None:
+        from benchmarks.common import md_table, write_results
+
+        table = md_table(
+            ["case", "output", "before = after"],
+            [
+                [r["case"], f"`{r['output']}`", "identical" if r["identical"] else r["difference"]]
+                for r in rows
+            ],
+        )
+        head = (
+            f"# Behaviour check: {len(rows) - differing} of {len(rows)} outputs identical\n\n"
+            f"`python -m benchmarks.behaviour_check compare {before} {after}` (timing fields aside; "
+            f"paths into the recordings and the checkouts named). Commands: see the JSON.\n\n"
+        )
+        commits = {
+            k: (r / "commit.txt").read_text().strip() if (r / "commit.txt").exists() else None
+            for k, r in (("before", before), ("after", after))
+        }
+        payload = {
+            "recordings": {"before": str(before), "after": str(after)},
+            "commits": commits,
+            "differing": differing,
+            "outputs": rows,
+        }
+        write_results(write, payload, head + table)
     raise typer.Exit(1 if differing else 0)
 
 
