@@ -25,8 +25,7 @@ def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
     from skillchain.paths import LIBRARY
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_task
-    from skillchain.tasks.executor import ChainExecutor
-    from skillchain.tasks.high_level import high_level_actors
+    from skillchain.tasks.executor import ChainExecutor, task_actors
 
     cache = RESULTS / f"high_level_chain_{task.stem}_{actors}.json"
     if cache.exists():
@@ -34,7 +33,7 @@ def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
         if data["episodes"] == episodes:
             return data
     spec = load_task_spec(task)
-    acts, _ = high_level_actors(spec, actors, LIBRARY)  # type: ignore[arg-type]
+    acts, _ = task_actors(spec, actors, LIBRARY)  # type: ignore[arg-type]
     ex = ChainExecutor(spec, acts)
     res = evaluate_task(ex, f"chain ({actors})", seeds(Stream.HELD_OUT, 0, episodes), progress=True)
     ex.close()

@@ -20,7 +20,7 @@ from skillchain.graph.spec import load_task_spec
 from skillchain.report import plot_subtasks
 from skillchain.seeding import Stream, seeds
 from skillchain.tasks.evaluate import evaluate_task
-from skillchain.tasks.executor import ChainExecutor, make_actors
+from skillchain.tasks.executor import ChainExecutor, task_actors
 
 
 def main() -> None:
@@ -44,7 +44,7 @@ def main() -> None:
         results += [r for r in json.loads(other.read_text())["results"] if r["task"] in args.tasks]
     for name in [] if args.merge else args.tasks:
         spec = load_task_spec(Path("tasks") / f"{name}.yaml")
-        executor = ChainExecutor(spec, make_actors(spec, args.policy))
+        executor = ChainExecutor(spec, task_actors(spec, args.policy)[0])
         start = time.perf_counter()
         res = evaluate_task(executor, args.policy, seeds(Stream.HELD_OUT, args.seed, args.episodes))
         wall = time.perf_counter() - start

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from skillchain.graph.spec import load_task_spec
-from skillchain.tasks.executor import ChainExecutor, make_actors
+from skillchain.tasks.executor import ChainExecutor, task_actors
 
 from .conftest import ROOT
 
@@ -18,7 +18,7 @@ from .conftest import ROOT
 @pytest.mark.mujoco
 def test_oracle_executor_follows_the_graph_and_retries() -> None:
     spec = load_task_spec(ROOT / "tasks" / "kitchen.yaml")
-    ex = ChainExecutor(spec, make_actors(spec, "oracle"))
+    ex = ChainExecutor(spec, task_actors(spec, "oracle")[0])
     try:
         ep = ex.run(seed=3)
     finally:

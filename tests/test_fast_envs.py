@@ -22,7 +22,7 @@ from skillchain.skills.base import SKILLS
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.rollout import rollout
 from skillchain.skills.spec import load_skill_spec
-from skillchain.tasks.executor import ChainExecutor, make_actors
+from skillchain.tasks.executor import ChainExecutor, task_actors
 from skillchain.tasks.high_level import HighLevelEnv
 from skillchain.tasks.start import TaskStart
 
@@ -203,7 +203,7 @@ def test_backward_curriculum_starts_late_and_moves_earlier(task: TaskSpec) -> No
 
 
 def test_the_oracle_chain_executor_completes_the_task(task: TaskSpec) -> None:
-    executor = ChainExecutor(task, make_actors(task, "oracle"), scene=KinematicScene(task.scene))
+    executor = ChainExecutor(task, task_actors(task, "oracle")[0], scene=KinematicScene(task.scene))
     for seed in range(5):
         episode = executor.run(seed)
         assert episode.success and episode.completed == 3
@@ -218,7 +218,7 @@ def test_the_stool_chain_runs_up_to_the_insertions() -> None:
     # The stand-in makes no furniture connections: every reach, grasp, lift and carry of the
     # stool succeeds with the oracles, and each insertion ends with its skill done but no weld.
     stool = load_task_spec(ROOT / "tasks" / "stool.yaml")
-    executor = ChainExecutor(stool, make_actors(stool, "oracle"), scene=KinematicScene(stool.scene))
+    executor = ChainExecutor(stool, task_actors(stool, "oracle")[0], scene=KinematicScene(stool.scene))
     episode = executor.run(0)
     assert {sid for sid, done in episode.done.items() if not done} == {"insert_leg0", "insert_leg1"}
     inserts = [a.outcome for a in episode.attempts if a.subtask.startswith("insert")]

@@ -15,7 +15,8 @@ import skillchain.tasks  # registers the shipped tasks
 from skillchain.errors import CheckpointError, SimulationError
 from skillchain.graph.spec import load_task_spec
 from skillchain.skills.actors import oracle_actor
-from skillchain.tasks.high_level import HighLevelEnv, high_level_actors
+from skillchain.tasks.executor import task_actors
+from skillchain.tasks.high_level import HighLevelEnv
 
 from .conftest import ROOT
 
@@ -162,13 +163,13 @@ def test_actor_kinds_fail_clearly_and_mix(tmp_path: Path) -> None:
     with pytest.raises(CheckpointError, match=r"no trained policy.*actors='mixed'"):
         HighLevelEnv(spec, actors="skills", library=tmp_path)  # raises before building a scene
     (tmp_path / "reach").symlink_to(ROOT / "skills" / "library" / "reach")
-    actors, sources = high_level_actors(spec, "mixed", tmp_path)
+    actors, sources = task_actors(spec, "mixed", tmp_path)
     assert sources == {"carry": "oracle", "grasp": "oracle", "lift": "oracle", "place": "oracle"} | {
         "reach": "policy"
     }
     assert actors["grasp"] is oracle_actor and actors["reach"] is not oracle_actor
     with pytest.raises(ValueError, match="actors must be one of"):
-        high_level_actors(spec, "nope", tmp_path)  # type: ignore[arg-type]
+        task_actors(spec, "nope", tmp_path)  # type: ignore[arg-type]
 
 
 class _CountInvalid(gym.Wrapper[np.ndarray, np.int64, np.ndarray, np.int64]):

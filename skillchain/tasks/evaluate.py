@@ -15,8 +15,8 @@ from skillchain.metrics import Attempt, TaskEpisode, TaskEvalResult, summarise
 from skillchain.paths import repo_path
 from skillchain.report import caption, outcome_colour, write_video
 from skillchain.sim.world_state import WorldState
-from skillchain.tasks.executor import ChainExecutor, make_actors
-from skillchain.tasks.task_policy import TaskPolicy, load_task_policy, make_env, run_episode
+from skillchain.tasks.executor import ChainExecutor, task_actors
+from skillchain.tasks.task_policy import TaskPolicy, load_task_policy, make_env, run_task_episode
 
 VIDEO_SIZE = (640, 480)
 """Width and height of task videos."""
@@ -120,7 +120,7 @@ def evaluate_policy(
         if video is not None and i == 0:
             episodes.append(_filmed_episode(policy, int(s), video))
         else:
-            episodes.append(run_episode(policy, env, int(s)))
+            episodes.append(run_task_episode(env, policy, int(s)))
     result = summarise(env.task.name, policy.source, episodes, env.task.dependencies)
     env.close()
     return result
@@ -144,7 +144,7 @@ def evaluate_named(
     """
     spec = load_task_spec(task)  # a bad task file fails here, whichever the policy
     if policy in ("oracle", "skills"):
-        actors = make_actors(spec, policy)  # type: ignore[arg-type]
+        actors, _ = task_actors(spec, policy)  # type: ignore[arg-type]
         executor = ChainExecutor(spec, actors)
         camera = ChainExecutor(spec, actors, render=True) if video is not None else None
         try:
@@ -168,9 +168,9 @@ def _filmed_episode(policy: TaskPolicy, seed: int, video: Path) -> TaskEpisode:
     """One episode in a separate rendering env, written to ``video``."""
     camera = make_env(policy.config, render=True)
     frames: list[np.ndarray] = []
-    episode = run_episode(
-        policy,
+    episode = run_task_episode(
         camera,
+        policy,
         seed,
         on_step=lambda _s: frames.append(camera.scene.render(*VIDEO_SIZE, camera=VIDEO_CAMERA)),
     )

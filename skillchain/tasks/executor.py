@@ -16,6 +16,7 @@ from typing import Literal
 
 import numpy as np
 
+from skillchain.errors import CheckpointError, UsageError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec
 from skillchain.metrics import Attempt, Outcome, TaskEpisode
@@ -24,22 +25,50 @@ from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor, oracle_actor
 from skillchain.skills.base import SKILLS, Skill
-from skillchain.skills.library import LIBRARY, library_actor
+from skillchain.skills.library import LIBRARY, POLICY_FILE, library_actor
 from skillchain.skills.runner import run_skill
 
-ActorKind = Literal["oracle", "skills"]
+ActorKind = Literal["oracle", "skills", "mixed"]
+"""Who runs a task's skills (see :func:`task_actors`)."""
 
 
-def make_actors(spec: TaskSpec, kind: ActorKind, library: Path | None = None) -> dict[str, Actor]:
-    """One actor per skill the task uses: its oracle, or its shipped policy.
+def task_actors(
+    spec: TaskSpec, kind: ActorKind, library: Path = LIBRARY
+) -> tuple[dict[str, Actor], dict[str, str]]:
+    """An actor per skill the task uses, and where each comes from (``"policy"``/``"oracle"``).
+
+    Args:
+        spec: The task.
+        kind: ``oracle``: every skill's scripted controller; ``skills``: the shipped policies
+            (all must exist); ``mixed``: the shipped policy where ``<library>/<skill>/policy.zip``
+            exists, the oracle otherwise.
+        library: The skill library.
 
     Raises:
-        CheckpointError: A shipped policy is missing or does not match its spec.
+        CheckpointError: For ``skills``, when a shipped policy is missing or does not match its
+            spec; for ``mixed``, when a policy exists but does not match its spec (a missing one
+            falls back to the oracle, a stale one is an error, never silently replaced).
+        UsageError: An unknown ``kind``.
     """
+    names = sorted({s.skill for s in spec.subtasks})
     if kind == "oracle":
-        return {s.skill: oracle_actor for s in spec.subtasks}
-
-    return {name: library_actor(name, library or LIBRARY) for name in {s.skill for s in spec.subtasks}}
+        return {n: oracle_actor for n in names}, dict.fromkeys(names, "oracle")
+    if kind == "skills":
+        try:
+            return {n: library_actor(n, library) for n in names}, dict.fromkeys(names, "policy")
+        except CheckpointError as exc:
+            raise CheckpointError(
+                f"{exc} (task {spec.name!r}; actors='mixed' runs the oracle where no policy is shipped)"
+            ) from exc
+    if kind != "mixed":
+        raise UsageError(f"actors must be one of 'oracle', 'skills', 'mixed'; got {kind!r}")
+    actors: dict[str, Actor] = {}
+    sources: dict[str, str] = {}
+    for n in names:
+        has_policy = (library / n / POLICY_FILE).exists()
+        actors[n] = library_actor(n, library) if has_policy else oracle_actor
+        sources[n] = "policy" if has_policy else "oracle"
+    return actors, sources
 
 
 def attempt_subtask(
@@ -64,7 +93,7 @@ class ChainExecutor:
 
     Args:
         spec: The task.
-        actors: An actor per skill name (see :func:`make_actors`).
+        actors: An actor per skill name (see :func:`task_actors`).
         render: Build an offscreen renderer (for videos).
         scene: The scene to run in (default: built from the spec; a stand-in without physics,
             tests the logic fast).

@@ -20,12 +20,12 @@ import functools
 from collections import Counter
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Literal, SupportsFloat
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 
-from skillchain.errors import CheckpointError, SimulationError, UsageError
+from skillchain.errors import SimulationError, UsageError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import Attempt, Outcome
@@ -33,51 +33,12 @@ from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.actors import Actor, oracle_actor
+from skillchain.skills.actors import Actor
 from skillchain.skills.base import SKILLS, Skill
-from skillchain.skills.library import POLICY_FILE, library_actor
 from skillchain.skills.runner import ChainStep, SkillRun, run_chain
 from skillchain.tasks.env import TASKS_DIR, task_features, task_info
-from skillchain.tasks.executor import attempt_subtask, make_actors
+from skillchain.tasks.executor import ActorKind, attempt_subtask, task_actors
 from skillchain.tasks.start import TaskStart
-
-HLActorKind = Literal["oracle", "skills", "mixed"]
-"""``oracle``: every skill's scripted controller; ``skills``: the shipped policies (all must
-exist); ``mixed``: the shipped policy where ``skills/library/<skill>/policy.zip`` exists, the
-oracle otherwise (``info["actor"]`` and :attr:`HighLevelEnv.actor_sources` say which ran)."""
-
-
-def high_level_actors(
-    spec: TaskSpec, kind: HLActorKind, library: Path
-) -> tuple[dict[str, Actor], dict[str, str]]:
-    """An actor per skill the task uses, and where each comes from (``"policy"``/``"oracle"``).
-
-    Raises:
-        CheckpointError: For ``skills``, when a shipped policy is missing or does not match its
-            spec; for ``mixed``, when a policy exists but does not match its spec (a missing one
-            falls back to the oracle, a stale one is an error, never silently replaced).
-    """
-    names = sorted({s.skill for s in spec.subtasks})
-    if kind == "oracle":
-        return {n: oracle_actor for n in names}, dict.fromkeys(names, "oracle")
-    if kind == "skills":
-        try:
-            shipped = make_actors(spec, "skills", library)
-        except CheckpointError as exc:
-            raise CheckpointError(
-                f"{exc} (task {spec.name!r}; actors='mixed' runs the oracle where no policy is shipped)"
-            ) from exc
-        return shipped, dict.fromkeys(names, "policy")
-    if kind != "mixed":
-        raise ValueError(f"actors must be one of 'oracle', 'skills', 'mixed'; got {kind!r}")
-
-    actors: dict[str, Actor] = {}
-    sources: dict[str, str] = {}
-    for n in names:
-        has_policy = (library / n / POLICY_FILE).exists()
-        actors[n] = library_actor(n, library) if has_policy else oracle_actor
-        sources[n] = "policy" if has_policy else "oracle"
-    return actors, sources
 
 
 def _point(state: WorldState, name: str) -> np.ndarray:
@@ -91,7 +52,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
 
     Args:
         task: A task spec, or the path of one.
-        actors: ``"oracle"``, ``"skills"`` or ``"mixed"`` (see :data:`HLActorKind`), or an
+        actors: ``"oracle"``, ``"skills"`` or ``"mixed"`` (see :data:`ActorKind`), or an
             actor per skill name.
         invalid_action_penalty: Reward of a masked-out action (which changes nothing).
         completion_bonus: Extra reward on the decision that completes the task.
@@ -141,7 +102,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self,
         task: TaskSpec | str | Path,
         *,
-        actors: HLActorKind | Mapping[str, Actor] = "skills",
+        actors: ActorKind | Mapping[str, Actor] = "skills",
         invalid_action_penalty: float = -0.1,
         completion_bonus: float = 1.0,
         step_cost: float = 1e-3,
@@ -157,7 +118,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         # Actors first: a missing policy fails before the scene is compiled.
         if isinstance(actors, str):
             lib = skills_dir / "library" if library is None else Path(library)
-            self.actors, self.actor_sources = high_level_actors(self.task, actors, lib)
+            self.actors, self.actor_sources = task_actors(self.task, actors, lib)
         else:
             self.actors = dict(actors)
             self.actor_sources = dict.fromkeys(self.actors, "custom")
@@ -325,7 +286,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
 
     # -- starting after a prefix -----------------------------------------------------------
 
-    def actors_of(self, kind: HLActorKind | None) -> Mapping[str, Actor]:
+    def actors_of(self, kind: ActorKind | None) -> Mapping[str, Actor]:
         """The actors of ``kind`` (None: the env's own), built once per kind. A curriculum asks
         for the actors that play its prefixes up front, so a missing policy fails at once.
 
@@ -335,10 +296,10 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         if kind is None:
             return self.actors
         if kind not in self._prefix_actors:
-            self._prefix_actors[kind] = high_level_actors(self.task, kind, self._library)[0]
+            self._prefix_actors[kind] = task_actors(self.task, kind, self._library)[0]
         return self._prefix_actors[kind]
 
-    def _play(self, prefix: tuple[str, ...], kind: HLActorKind | None, tries: int) -> tuple[TaskStart, int]:
+    def _play(self, prefix: tuple[str, ...], kind: ActorKind | None, tries: int) -> tuple[TaskStart, int]:
         """Plays ``prefix`` from fresh resets until one attempt completes it (at most ``tries``).
 
         Returns:

@@ -120,15 +120,15 @@ def ship_task_policy(run_dir: Path, dest_root: Path | None = None) -> Path:
     return dest
 
 
-def run_episode(
-    policy: TaskPolicy, env: Any, seed: int, on_step: Callable[[WorldState], None] | None = None
+def run_task_episode(
+    env: Any, policy: TaskPolicy, seed: int, on_step: Callable[[WorldState], None] | None = None
 ) -> TaskEpisode:
     """One episode of ``policy`` in ``env`` (made by :func:`make_env`), as the executors
     report theirs: completion flags, the skill runs (high level only) and control steps.
 
     Args:
+        env: The policy's env.
         policy: The policy.
-        env: Its env.
         seed: Reset seed.
         on_step: Called with every low-level state (e.g. to film the episode).
     """
@@ -156,10 +156,10 @@ def run_episode(
     )
 
 
-def run_episodes(
-    policy: TaskPolicy, env: Any, seeds: Sequence[int], progress: bool = False
+def run_task_episodes(
+    env: Any, policy: TaskPolicy, seeds: Sequence[int], progress: bool = False
 ) -> list[TaskEpisode]:
-    """:func:`run_episode` per seed."""
+    """:func:`run_task_episode` per seed."""
     from tqdm import tqdm
 
-    return [run_episode(policy, env, int(s)) for s in tqdm(seeds, desc="eval", disable=not progress)]
+    return [run_task_episode(env, policy, int(s)) for s in tqdm(seeds, desc="eval", disable=not progress)]

@@ -42,7 +42,7 @@ from skillchain.report import plot_task_run, subtask_table
 from skillchain.seeding import Stream, generator, seeds
 from skillchain.specio import spec_hash
 from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
-from skillchain.tasks.task_policy import TaskPolicy, make_env, run_episodes
+from skillchain.tasks.task_policy import TaskPolicy, make_env, run_task_episodes
 from skillchain.training.run import Run
 
 BANK_FILE = "curriculum_bank.npz"
@@ -139,7 +139,7 @@ class TaskTraining:
     def evaluate(self, model: Any, logger: Any) -> dict[str, Any]:
         """Evaluates the current policy on the validation seeds; appends the row to
         ``eval.jsonl``, logs it to tensorboard and offers the model to ``best/``."""
-        eps = run_episodes(TaskPolicy(model, self.config, "training"), self.eval_env, self.eval_seeds)
+        eps = run_task_episodes(self.eval_env, TaskPolicy(model, self.config, "training"), self.eval_seeds)
         res = summarise(Path(self.config.task).stem, self.config.algo, eps, self.eval_env.task.dependencies)
         row: dict[str, Any] = {
             "step": int(model.num_timesteps),
@@ -463,9 +463,9 @@ def final_report(
         trained: Steps the run trained for (default: ``model``'s own count).
     """
     config, folder = t.config, t.run.folder
-    eps = run_episodes(
-        TaskPolicy(model, config, str(folder / MODEL_FILE)),
+    eps = run_task_episodes(
         t.eval_env,
+        TaskPolicy(model, config, str(folder / MODEL_FILE)),
         seeds(Stream.HELD_OUT, 0, t.options.final_episodes),
         progress=t.options.progress,
     )
