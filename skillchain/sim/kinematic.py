@@ -73,6 +73,7 @@ import numpy as np
 from skillchain.errors import SimulationError
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
+from skillchain.sim.placement import draw_table_placements
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -98,7 +99,6 @@ FINGER_SPEED = 0.004
 GRAVITY = 9.81
 SUPPORT_SLACK = 0.005
 """A released object whose bottom is up to this far (m) below a surface lands on it."""
-PLACEMENT_TRIES = 200  # as Scene's
 PINCH_TOL = 1e-9
 
 TABLE_BODY = "table"
@@ -250,29 +250,16 @@ class KinematicScene:
     def _place_objects(self, rng: np.random.Generator) -> None:
         """As :meth:`Scene._place_objects`, draw for draw; objects stand resting."""
         objs = self._objects
-        placed = [(*o.pose[:2], o.horizontal_radius) for o in objs if o.fixed and o.pose]
+        placements = draw_table_placements(objs, rng)
         for i, obj in enumerate(objs):
             if obj.fixed:
                 assert obj.pose is not None  # fixed objects get a pose when built
                 x, y, yaw = obj.pose
                 self._set_pose(i, self.table_top + np.array([x, y, obj.half_height]), yaw)
                 continue
-            if obj.placement.inside is not None:
-                continue
-            p = obj.placement
-            for _ in range(PLACEMENT_TRIES):
-                x, y = rng.uniform(*p.x), rng.uniform(*p.y)
-                r = obj.horizontal_radius
-                if all(math.hypot(x - px, y - py) > r + pr + 0.005 for px, py, pr in placed):
-                    break
-            else:
-                raise SimulationError(
-                    f"could not place object {obj.name!r} without overlap in {PLACEMENT_TRIES} "
-                    "tries; widen its placement ranges"
-                )
-            placed.append((x, y, obj.horizontal_radius))
-            yaw = rng.uniform(*p.yaw)
-            self._set_pose(i, self.table_top + np.array([x, y, obj.half_height]), yaw)
+            if obj.name in placements:
+                x, y, yaw = placements[obj.name]
+                self._set_pose(i, self.table_top + np.array([x, y, obj.half_height]), yaw)
         for i, obj in enumerate(objs):
             if obj.placement.inside is not None:
                 self._place_inside(i, obj, rng)

@@ -23,11 +23,10 @@ from skillchain.sim import snapshot as snapshots
 from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
 from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_model, particle_offsets
+from skillchain.sim.placement import draw_table_placements
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
-
-_PLACEMENT_TRIES = 200
 
 
 def _controller_config(spec: SceneSpec) -> dict[str, Any]:
@@ -324,23 +323,11 @@ class Scene:
         return list(self.env.objects)
 
     def _place_objects(self, rng: np.random.Generator) -> None:
-        placed = [(*o.pose[:2], o.horizontal_radius) for o in self.env.objects if o.fixed and o.pose]
+        placements = draw_table_placements(self.env.objects, rng)
         for obj in self.env.objects:
-            if obj.fixed or obj.placement.inside is not None:
+            if obj.name not in placements:
                 continue
-            p = obj.placement
-            for _ in range(_PLACEMENT_TRIES):
-                x, y = rng.uniform(*p.x), rng.uniform(*p.y)
-                r = obj.horizontal_radius
-                if all(math.hypot(x - px, y - py) > r + pr + 0.005 for px, py, pr in placed):
-                    break
-            else:
-                raise SimulationError(
-                    f"could not place object {obj.name!r} without overlap in {_PLACEMENT_TRIES} "
-                    "tries; widen its placement ranges"
-                )
-            placed.append((x, y, obj.horizontal_radius))
-            yaw = rng.uniform(*p.yaw)
+            x, y, yaw = placements[obj.name]
             pos = self.table_top + np.array([x, y, obj.half_height + 0.001])
             quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
             self.env.sim.data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))

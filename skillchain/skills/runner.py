@@ -83,8 +83,6 @@ class ChainRun:
 
     completed: bool
     steps: int
-    done: int
-    """How many chain steps were done."""
 
 
 def run_chain(
@@ -101,7 +99,7 @@ def run_chain(
         noise: Std of Gaussian noise added to each action.
     """
     steps = 0
-    for k, step in enumerate(chain):
+    for step in chain:
         done = False
         for _ in range(step.tries):
             state = scene.state
@@ -117,8 +115,8 @@ def run_chain(
                 done = True
                 break
         if not done:
-            return ChainRun(False, steps, k)
-    return ChainRun(True, steps, len(chain))
+            return ChainRun(False, steps)
+    return ChainRun(True, steps)
 
 
 def _skill_succeeded(_state: WorldState, _skill: Skill, run: SkillRun) -> bool:

@@ -1,0 +1,48 @@
+"""Where a reset puts the objects that stand on the table: drawn from their placement ranges,
+in declaration order, without overlapping the fixed objects or those placed before them. The
+real scene and its kinematic stand-in place objects with these very draws."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from skillchain.errors import SimulationError
+from skillchain.sim.spec import ObjectSpec
+
+PLACEMENT_TRIES = 200
+"""Draws per object before its placement ranges are declared too crowded."""
+CLEARANCE = 0.005
+"""Gap (m) kept between the horizontal radii of two objects."""
+
+
+def draw_table_placements(
+    objects: Sequence[ObjectSpec], rng: np.random.Generator
+) -> dict[str, tuple[float, float, float]]:
+    """``x, y`` (table frame, m) and ``yaw`` (rad) of every object that stands on the table by
+    its placement ranges: neither fixed nor placed inside another object.
+
+    Raises:
+        SimulationError: If an object finds no free place in :data:`PLACEMENT_TRIES` draws.
+    """
+    placed = [(*o.pose[:2], o.horizontal_radius) for o in objects if o.fixed and o.pose]
+    out: dict[str, tuple[float, float, float]] = {}
+    for obj in objects:
+        if obj.fixed or obj.placement.inside is not None:
+            continue
+        p = obj.placement
+        r = obj.horizontal_radius
+        for _ in range(PLACEMENT_TRIES):
+            x, y = rng.uniform(*p.x), rng.uniform(*p.y)
+            if all(math.hypot(x - px, y - py) > r + pr + CLEARANCE for px, py, pr in placed):
+                break
+        else:
+            raise SimulationError(
+                f"could not place object {obj.name!r} without overlap in {PLACEMENT_TRIES} "
+                "tries; widen its placement ranges"
+            )
+        placed.append((x, y, r))
+        out[obj.name] = (x, y, float(rng.uniform(*p.yaw)))
+    return out
