@@ -280,7 +280,6 @@ class SceneSpec(FrozenModel):
 
     def object(self, name: str) -> ObjectSpec:
         """The object called ``name``."""
-
         reg: Registry[ObjectSpec] = Registry("object")
         for o in self.objects:
             reg.add(o.name, o)

@@ -104,7 +104,6 @@ def collect(env: Any, episodes: int, seed: int, progress: bool = True) -> tuple[
     Returns:
         The snapshots and how many predecessor runs failed on the way.
     """
-
     before = env.chain_failures
     out = []
     for s in tqdm(seeds(Stream.BANK, seed, episodes), desc="bank", disable=not progress):

@@ -29,7 +29,6 @@ from skillchain.tasks.high_level import HighLevelEnv
 
 def make_env(config: TaskRunConfig, render: bool = False) -> Any:
     """The env ``config.algo`` acts in (not yet wrapped)."""
-
     task = repo_path(config.task)  # shipped configs name the task relative to the repository
     if not config.algorithm.high_level:
         return TaskEnv(task, render=render)
@@ -67,7 +66,6 @@ def load_task_policy(path: Path) -> TaskPolicy:
     Raises:
         CheckpointError: Nothing loadable there.
     """
-
     run_dir = path.parent if path.suffix == ".zip" else path
     if run_dir.name.startswith("step_"):  # a checkpoint folder's model
         run_dir = run_dir.parent.parent

@@ -186,7 +186,6 @@ class ResetFreeTrainer:
         the training scene, putting the reset transitions in the reset policy's replay and demo
         buffers. As with the forward policy's demonstrations, the steps are not counted in the
         budget; a failed demonstrated reset is a hard reset and is counted."""
-
         assert self.spec.reset_oracle is not None  # the spec's validator requires one
         oracle = RESET_ORACLES[self.spec.reset_oracle]
         model = self.rst_model

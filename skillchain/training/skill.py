@@ -76,7 +76,6 @@ def _teacher(
     Raises:
         SpecError: The curriculum is not an ALP-GMM spec for this skill.
     """
-
     kept = run_dir / CURRICULUM_FILE
     if curriculum is None and resume and kept.exists():
         curriculum = kept
