@@ -1,8 +1,9 @@
 """Loading YAML specs into frozen pydantic models, with errors that name file, line and key.
 
-Specs are parsed once: :func:`load_spec` reads the YAML, remembers where every key and item
-stands, validates into a pydantic model, and turns any failure into one :class:`SpecError` line
-such as ``skills/reach.yaml:12:5: sac.lerning_rate: unknown key (did you mean 'learning_rate'?)``.
+Specs are parsed once: :func:`load_spec` reads the YAML (:mod:`skillchain.yamlio`: bounded, with
+duplicate keys refused), remembers where every key and item stands, validates into a pydantic
+model, and turns any failure into one :class:`SpecError` line such as
+``skills/reach.yaml:12:5: sac.lerning_rate: unknown key (did you mean 'learning_rate'?)``.
 """
 
 from __future__ import annotations
@@ -10,18 +11,16 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
-import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
-import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
 from pydantic_core import ErrorDetails, InitErrorDetails, PydanticCustomError
 
 from skillchain.errors import SpecError
+from skillchain.yamlio import Loc, read_yaml
 
-Loc = tuple[str | int, ...]
 M = TypeVar("M", bound=BaseModel)
 
 
@@ -29,56 +28,6 @@ class FrozenModel(BaseModel):
     """Base of every spec model: unknown keys are errors and parsed specs are immutable."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class _Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 booleans: only true/false, so ``on: pad`` keeps the key "on"."""
-
-
-_Loader.yaml_implicit_resolvers = {
-    ch: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
-    for ch, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:bool",
-    re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
-    list("tTfF"),
-)
-
-
-def _walk(node: yaml.Node, loc: Loc, marks: dict[Loc, tuple[int, int]]) -> None:
-    marks.setdefault(loc, (node.start_mark.line + 1, node.start_mark.column + 1))
-    if isinstance(node, yaml.MappingNode):
-        for key_node, value_node in node.value:
-            key = key_node.value
-            marks[(*loc, key)] = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
-            _walk(value_node, (*loc, key), marks)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            _walk(item, (*loc, i), marks)
-
-
-def read_yaml(path: Path) -> tuple[Any, dict[Loc, tuple[int, int]]]:
-    """Reads a YAML file and the (line, column) of every key and list item in it.
-
-    Raises:
-        SpecError: If the file is missing or is not valid YAML (naming the line).
-    """
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise SpecError(f"{path}: no such file") from None
-    try:
-        node = yaml.compose(text, Loader=_Loader)
-        data = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass: no arbitrary objects
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        raise SpecError(f"{where}: YAML syntax error: {exc.problem or exc.context}") from None
-    marks: dict[Loc, tuple[int, int]] = {}
-    if node is not None:
-        _walk(node, (), marks)
-    return data, marks
 
 
 def _where(path: Path, loc: Loc, marks: dict[Loc, tuple[int, int]]) -> str:
