@@ -13,9 +13,9 @@ import hashlib
 import json
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Annotated, Any, Self, TypeVar, get_args
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
 from pydantic_core import ErrorDetails, InitErrorDetails, PydanticCustomError
 
 from skillchain.errors import SpecError
@@ -24,10 +24,60 @@ from skillchain.yamlio import Loc, read_yaml
 M = TypeVar("M", bound=BaseModel)
 
 
-class FrozenModel(BaseModel):
-    """Base of every spec model: unknown keys are errors and parsed specs are immutable."""
+class _RangeMark:
+    """Marks a ``(low, high)`` field (see :data:`Range`)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+
+Range = Annotated[tuple[float, float], _RangeMark()]
+"""A ``[low, high]`` pair of a spec: :class:`FrozenModel` checks ``low <= high``."""
+_PAIRS = (("_low", "_high"), ("_min", "_max"))
+"""Field-name suffixes of ranges kept in two fields (``size_low``/``size_high``, ``k_min``/``k_max``);
+``low``/``high`` themselves pair too."""
+
+
+def _ordered(low: Any, high: Any) -> bool:
+    """``low <= high`` (elementwise for sequences); True where either is not a number."""
+    lows, highs = (low, high) if isinstance(low, tuple | list) else ((low,), (high,))
+    if not isinstance(highs, tuple | list) or len(lows) != len(highs):
+        return True
+    numbers = int | float
+    pairs = [
+        (a, b) for a, b in zip(lows, highs, strict=True) if isinstance(a, numbers) and isinstance(b, numbers)
+    ]
+    return all(a <= b for a, b in pairs)
+
+
+def _is_range(metadata: list[Any], annotation: Any) -> bool:
+    """Whether a field is a :data:`Range` (also inside ``Range | None``)."""
+    if any(isinstance(m, _RangeMark) for m in metadata):
+        return True
+    return any(_is_range(list(getattr(a, "__metadata__", ())), a) for a in get_args(annotation))
+
+
+class FrozenModel(BaseModel):
+    """Base of every spec model: unknown keys are errors, parsed specs are immutable, numbers
+    are finite (no ``.nan`` or ``.inf``), and every range is ordered: a :data:`Range` field, and
+    a pair of fields named ``X_low``/``X_high``, ``X_min``/``X_max`` or ``low``/``high``. A new
+    field gets these checks by its type or its name."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _ranges_ordered(self) -> Self:
+        fields = type(self).model_fields
+        for name, field in fields.items():
+            value = getattr(self, name)
+            if value is not None and _is_range(field.metadata, field.annotation) and not _ordered(*value):
+                raise LocatedError((name,), f"low must be <= high, got [{value[0]}, {value[1]}]")
+        names = [("low", "high")] + [
+            (n, n[: -len(lo)] + hi) for n in fields for lo, hi in _PAIRS if n.endswith(lo)
+        ]
+        for low, high in names:
+            if low in fields and high in fields:
+                a, b = getattr(self, low), getattr(self, high)
+                if a is not None and b is not None and not _ordered(a, b):
+                    raise LocatedError((high,), f"{low} ({a}) must be <= {high} ({b})")
+        return self
 
 
 def _where(path: Path, loc: Loc, marks: dict[Loc, tuple[int, int]]) -> str:
@@ -77,9 +127,14 @@ def format_validation_error(
     """
     err = exc.errors()[0]
     loc: Loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    problem = err.get("ctx", {}).get("error")
+    if err["type"] == "value_error" and isinstance(problem, LocatedError):
+        loc = (*loc, *problem.loc)  # the key a model validator named, relative to its model
     full = (*prefix, *loc)
     key = ".".join(str(p) for p in full) or "(top level)"
-    if err["type"] == "extra_forbidden":
+    if err["type"] == "value_error" and isinstance(problem, LocatedError):
+        msg = problem.message
+    elif err["type"] == "extra_forbidden":
         msg = f"unknown key ({unknown_key_hint(str(loc[-1]), _allowed_keys(model, loc))})"
     elif err["type"] == "missing":
         msg = "required key is missing"

@@ -148,8 +148,14 @@ _A, _B, _R = _GOOD_ALP, _GOOD_BACKWARD, _GOOD_RESET_FREE
 @pytest.mark.parametrize(
     ("base", "old", "new", "needle", "expected"),
     [
-        (_A, "    high: 0.05", "    high: 0.001", "high: 0.001", "params.0.high: high must be > low"),
-        (_A, "k_min: 2", "k_min: 12", "k_max:", "k_max: k_max must be >= k_min"),
+        (
+            _A,
+            "    high: 0.05",
+            "    high: 0.001",
+            "high: 0.001",
+            "params.0.high: low (0.005) must be <= high (0.001)",
+        ),
+        (_A, "k_min: 2", "k_min: 12", "k_max:", "k_max: k_min (12) must be <= k_max (10)"),
         (_A, "fit_rate: 250", "fit_rate: 5", "k_max:", "cannot exceed fit_rate"),
         (_A, "k_max: 10", "k_mx: 10", "k_mx:", "k_mx: unknown key (did you mean 'k_max'?)"),
         (_A, "skill.tolerance", "skill.tolerence", "name:", "has no parameter 'tolerence'"),

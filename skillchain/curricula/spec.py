@@ -147,8 +147,6 @@ class AlpGmmSpec(FrozenModel):
     def _consistent(self) -> AlpGmmSpec:
         if not self.params:
             raise LocatedError(("params",), "needs at least one task dimension")
-        if self.k_min > self.k_max:
-            raise LocatedError(("k_max",), f"k_max must be >= k_min (got {self.k_max} < {self.k_min})")
         if self.k_max > self.fit_rate:
             raise LocatedError(
                 ("k_max",), f"k_max ({self.k_max}) cannot exceed fit_rate ({self.fit_rate}), the rows fitted"

@@ -350,8 +350,8 @@ def describe_validation_error(
     """
     errors = exc.errors()
     problem = located_problem(exc)
-    if problem is not None:
-        return describe_located(problem, path, marks, TaskSpec)
+    if problem is not None:  # raised by the validator of the model at the error's loc
+        return describe_located(problem, path, marks, TaskSpec, at=_untagged(tuple(errors[0]["loc"]), data))
     details = sorted((_rewrite(e, data) for e in errors), key=lambda e: e["type"] != "extra_forbidden")
     model: type[BaseModel] = TaskSpec
     prefix: Loc = ()

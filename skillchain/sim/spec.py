@@ -8,9 +8,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from skillchain.registry import Registry
-from skillchain.specio import FrozenModel
-
-Range = tuple[float, float]
+from skillchain.specio import FrozenModel, Range
 
 
 class TableSpec(FrozenModel):

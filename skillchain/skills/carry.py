@@ -12,6 +12,7 @@ from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
+from skillchain.specio import Range
 
 
 class CarryParams(SkillParams):
@@ -49,7 +50,7 @@ class CarryParams(SkillParams):
     oracle_descends_far: bool = True
     aim_offset: tuple[float, float] | None = None
     aim_fraction: float = Field(1.0, ge=0.0, le=1.0)
-    aim_angle_deg: tuple[float, float] = (0.0, 360.0)
+    aim_angle_deg: Range = (0.0, 360.0)
 
     @model_validator(mode="after")
     def _ordered(self) -> CarryParams:

@@ -12,6 +12,7 @@ from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams
+from skillchain.specio import Range
 
 Vec3 = tuple[float, float, float]
 
@@ -44,7 +45,7 @@ class GraspParams(SkillParams):
 
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
     depth: float = Field(0.02, ge=0.0)
-    depth_range: tuple[float, float] | None = None
+    depth_range: Range | None = None
     depth_range_min_width: float | None = Field(None, gt=0.0)
     depth_tolerance: float | None = Field(None, gt=0.0)
     lift: float = Field(0.02, gt=0.0)

@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
@@ -39,12 +39,6 @@ class ReachParams(SkillParams):
     tolerance: float = Field(0.02, gt=0.0)
     max_displacement: float = Field(0.03, gt=0.0)
     oracle_gain: float = Field(1.0, gt=0.0)
-
-    @model_validator(mode="after")
-    def _ordered(self) -> ReachParams:
-        if any(lo > hi for lo, hi in zip(self.offset_low, self.offset_high, strict=True)):
-            raise ValueError("offset_low must be <= offset_high on every axis")
-        return self
 
 
 @SKILLS.register("reach")
