@@ -10,11 +10,12 @@ import json
 import shlex
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
 from rich.table import Table
+from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer 0.29 vendors click
 
 from skillchain.errors import SkillchainError, SpecError
 from skillchain.metrics import SkillEvalResult
@@ -42,9 +43,11 @@ def _main(
 @app.command("train-skill")
 def train_skill_cmd(
     skill: Annotated[str, typer.Argument(help="Skill name (skills/<name>.yaml) or a spec path.")],
-    timesteps: Annotated[int | None, typer.Option(help="Total env steps (default: the spec's).")] = None,
-    seed: Annotated[int | None, typer.Option(help="Training seed (default: the spec's).")] = None,
-    demos: Annotated[int | None, typer.Option(help="Oracle demo episodes; 0 turns them off.")] = None,
+    timesteps: Annotated[
+        int | None, typer.Option(min=1, help="Total env steps (default: the spec's).")
+    ] = None,
+    seed: Annotated[int | None, typer.Option(min=0, help="Training seed (default: the spec's).")] = None,
+    demos: Annotated[int | None, typer.Option(min=0, help="Oracle demo episodes; 0 turns them off.")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue from the last checkpoint.")] = False,
     run_dir: Annotated[
         Path | None, typer.Option(help="Run folder (default runs/skills/<skill>-s<seed>).")
@@ -136,13 +139,15 @@ def _reset_free_curriculum(spec: Any, curriculum: Path | None) -> Any:
 @app.command("eval-skill")
 def eval_skill_cmd(
     skill: Annotated[str, typer.Argument(help="Skill name or spec path.")],
-    episodes: Annotated[int, typer.Option(help="Held-out episodes.")] = 200,
+    episodes: Annotated[int, typer.Option(min=1, help="Held-out episodes.")] = 200,
     seed: Annotated[int, typer.Option(help="Seed of the held-out episode stream.")] = 0,
     policy: Annotated[str, typer.Option(help="'library', 'oracle', or a policy folder/zip.")] = "library",
     video: Annotated[Path | None, typer.Option(help="Write an mp4 of the first episodes.")] = None,
-    video_episodes: Annotated[int, typer.Option(help="Episodes in the video.")] = 3,
+    video_episodes: Annotated[int, typer.Option(min=1, help="Episodes in the video.")] = 3,
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
-    sim_timestep: Annotated[float | None, typer.Option(help="Override the scene's sim timestep.")] = None,
+    sim_timestep: Annotated[
+        float | None, typer.Option(min=1e-5, max=0.05, help="Override the scene's sim timestep (s).")
+    ] = None,
     chain_start: Annotated[
         bool, typer.Option("--chain-start", help="Start from the shipped predecessors' terminal states.")
     ] = False,
@@ -209,7 +214,7 @@ def eval_skill_cmd(
 @app.command("bank")
 def bank_cmd(
     skill: Annotated[str, typer.Argument(help="Skill whose predecessors' terminal states to collect.")],
-    episodes: Annotated[int, typer.Option(help="Number of start states.")] = 500,
+    episodes: Annotated[int, typer.Option(min=1, help="Number of start states.")] = 500,
     seed: Annotated[int, typer.Option(help="Seed of the bank's episode stream.")] = 0,
     policy: Annotated[
         str, typer.Option(help="Run predecessors by 'library' policies or 'oracle'.")
@@ -241,7 +246,7 @@ def evaluate_cmd(
         str,
         typer.Option(help="'oracle', 'skills' (the shipped library) or a train-task run folder / model.zip."),
     ] = "skills",
-    episodes: Annotated[int, typer.Option(help="Number of episodes.")] = 50,
+    episodes: Annotated[int, typer.Option(min=1, help="Number of episodes.")] = 50,
     seed: Annotated[int, typer.Option(help="Seed of the held-out episode stream.")] = 0,
     video: Annotated[Path | None, typer.Option(help="Write an mp4 of the first episode.")] = None,
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
@@ -285,10 +290,12 @@ def train_task_cmd(
     algo: Annotated[
         str, typer.Option(help="maskable-ppo, ppo (high level) or flat-sac (low level).")
     ] = "maskable-ppo",
-    hours: Annotated[float | None, typer.Option(help="Wall-time budget, counted across resumes.")] = None,
+    hours: Annotated[
+        float | None, typer.Option(min=1e-4, help="Wall-time budget, counted across resumes.")
+    ] = None,
     timesteps: Annotated[
         int | None,
-        typer.Option(help="Budget in the algorithm's steps (decisions; control steps for flat-sac)."),
+        typer.Option(min=1, help="Budget in the algorithm's steps (decisions; control steps for flat-sac)."),
     ] = None,
     actors: Annotated[
         str, typer.Option(help="Who runs a chosen skill: 'skills' (shipped policies), 'mixed', 'oracle'.")
@@ -296,16 +303,21 @@ def train_task_cmd(
     curriculum: Annotated[Path | None, typer.Option(help="A curricula/*.yaml spec.")] = None,
     seed: Annotated[int, typer.Option(help="Training seed.")] = 0,
     target_success: Annotated[
-        float | None, typer.Option(help="Stop once a validation evaluation reaches this full-task success.")
+        float | None,
+        typer.Option(
+            min=0.0, max=1.0, help="Stop once a validation evaluation reaches this full-task success."
+        ),
     ] = None,
     resume: Annotated[Path | None, typer.Option(help="Continue the run in this folder.")] = None,
     run_dir: Annotated[
         Path | None, typer.Option(help="Run folder (default runs/tasks/<task>-<algo>-s<seed>).")
     ] = None,
-    checkpoint_minutes: Annotated[float, typer.Option(help="Minutes between checkpoints.")] = 10.0,
-    eval_every: Annotated[int | None, typer.Option(help="Steps between validation evaluations.")] = None,
-    eval_episodes: Annotated[int, typer.Option(help="Episodes per validation evaluation.")] = 10,
-    final_episodes: Annotated[int, typer.Option(help="Held-out episodes of the final report.")] = 50,
+    checkpoint_minutes: Annotated[float, typer.Option(min=1e-4, help="Minutes between checkpoints.")] = 10.0,
+    eval_every: Annotated[
+        int | None, typer.Option(min=1, help="Steps between validation evaluations.")
+    ] = None,
+    eval_episodes: Annotated[int, typer.Option(min=1, help="Episodes per validation evaluation.")] = 10,
+    final_episodes: Annotated[int, typer.Option(min=1, help="Held-out episodes of the final report.")] = 50,
     hparams: Annotated[
         Path | None,
         typer.Option(help="A YAML of the algorithm's hyperparameters that differ from its defaults."),
@@ -470,13 +482,27 @@ def skills_ship_cmd(
     out.print(f"shipped {card.skill} to {ship(run_dir, card.skill)}")
 
 
+def _fail(message: str, code: int) -> NoReturn:
+    Console(stderr=True).print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    sys.exit(code)
+
+
 def main() -> None:
-    """Entry point: runs the app and turns user errors into one-line messages."""
+    """Entry point: runs the app and turns user errors (bad options included) into one-line
+    messages with exit code 2 (1 for a missing or damaged saved file)."""
     debug = "--debug" in sys.argv
     try:
-        app()
+        code = app(standalone_mode=False)
+    except NoArgsIsHelpError as exc:  # a bare command: its help, as without standalone mode
+        print(exc.ctx.get_help() if exc.ctx is not None else exc.format_message(), file=sys.stderr)
+        sys.exit(2)
+    except UsageError as exc:  # an unknown option, a bad value, a missing argument
+        command = exc.ctx.command_path if exc.ctx is not None else "skillchain"
+        _fail(f"{exc.format_message()} (see: {command} --help)", 2)
+    except typer.Abort:
+        _fail("interrupted", 130)
     except SkillchainError as exc:
         if debug:
             raise
-        Console(stderr=True).print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
-        sys.exit(exc.exit_code)
+        _fail(str(exc), exc.exit_code)
+    sys.exit(code if isinstance(code, int) else 0)

@@ -99,3 +99,30 @@ def test_card_records_are_refused_for_what_they_would_not_measure() -> None:
     assert "--record-held-out needs the library policy" in line
     line = _one_line_error(_run("eval-skill", "reach", "--record-chain-start"))
     assert "--record-chain-start needs --chain-start" in line
+
+
+@pytest.mark.parametrize(
+    ("args", "option", "message"),
+    [
+        (["eval-skill", "reach", "--episodes", "0"], "--episodes", "greater than or equal to 1"),
+        (["eval-skill", "reach", "--episodes", "-5"], "--episodes", "greater than or equal to 1"),
+        (["eval-skill", "reach", "--sim-timestep", "0"], "--sim-timestep", "greater than or equal to"),
+        (["evaluate", "tasks/stool.yaml", "--episodes", "0"], "--episodes", "greater than or equal to 1"),
+        (["bank", "place", "--episodes", "0"], "--episodes", "greater than or equal to 1"),
+        (["train-task", "tasks/stool.yaml", "--timesteps", "0"], "--timesteps", "greater than or equal to 1"),
+        (
+            ["train-task", "tasks/stool.yaml", "--hours", "1", "--target-success", "2"],
+            "--target-success",
+            "less",
+        ),
+        (["eval-skill", "reach", "--episodez", "3"], "--episodez", "Possible options: --episodes"),
+    ],
+)
+def test_options_are_checked_before_any_work(
+    tmp_path: Path, args: list[str], option: str, message: str
+) -> None:
+    res = _run(*args, cwd=tmp_path)
+    line = _one_line_error(res)
+    assert res.returncode == 2 and option in line and message in line, line
+    assert "--help" in line  # where to look
+    assert not any(tmp_path.iterdir())  # nothing written
