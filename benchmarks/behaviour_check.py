@@ -339,15 +339,16 @@ def compare(
                 for r in rows
             ],
         )
-        head = (
-            f"# Behaviour check: {len(rows) - differing} of {len(rows)} outputs identical\n\n"
-            f"`python -m benchmarks.behaviour_check compare {before} {after}` (timing fields aside; "
-            f"paths into the recordings and the checkouts named). Commands: see the JSON.\n\n"
-        )
         commits = {
             k: (r / "commit.txt").read_text().strip() if (r / "commit.txt").exists() else None
             for k, r in (("before", before), ("after", after))
         }
+        head = (
+            f"# Behaviour check: {len(rows) - differing} of {len(rows)} outputs identical\n\n"
+            f"Before: `{commits['before']}`; after: `{commits['after']}`. "
+            f"`python -m benchmarks.behaviour_check compare {before} {after}` (timing fields aside; "
+            f"paths into the recordings and the checkouts named). Commands: see the JSON.\n\n"
+        )
         payload = {
             "recordings": {"before": str(before), "after": str(after)},
             "commits": commits,
