@@ -31,6 +31,24 @@ class Checkpoint:
     state: dict[str, Any]
 
 
+def write_atomic(path: Path, data: str | bytes) -> None:
+    """Writes a file so that a reader sees the old content or the new one, never a part."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        f.write(data.encode() if isinstance(data, str) else data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def copy_atomic(src: Path, dest: Path) -> None:
+    """Copies ``src`` to ``dest`` (metadata too) through a temporary file and a rename."""
+    tmp = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
+    shutil.copy2(src, tmp)
+    os.replace(tmp, dest)
+
+
 def save(root: Path, step: int, write: Callable[[Path], None], state: dict[str, Any], keep: int = 2) -> Path:
     """Writes a checkpoint atomically and prunes old ones.
 

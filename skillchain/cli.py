@@ -173,6 +173,10 @@ def eval_skill_cmd(
     if record_held_out and (chain_start or policy != "library" or sim_timestep is not None):
         raise SpecError("--record-held-out needs the library policy in its own start distribution")
     spec, _ = resolve_skill_spec(skill)
+    if record_chain_start or record_held_out:  # before the episodes run, not after
+        from skillchain.skills.library import check_recordable
+
+        check_recordable(spec.skill, "chain_start" if record_chain_start else "held_out", episodes)
     env_spec = spec
     if sim_timestep is not None:
         scene = spec.scene.model_copy(update={"sim_timestep": sim_timestep})

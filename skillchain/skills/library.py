@@ -8,7 +8,6 @@ against the current spec, so a policy never silently runs in an env it was not t
 from __future__ import annotations
 
 import json
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -16,7 +15,9 @@ from typing import Any, Literal
 import gymnasium as gym
 from pydantic import ValidationError
 
+from skillchain.checkpoints import copy_atomic, write_atomic
 from skillchain.errors import CheckpointError
+from skillchain.metrics import SkillEvalResult
 from skillchain.paths import LIBRARY
 from skillchain.skills.actors import Actor, policy_actor
 from skillchain.skills.base import SKILLS, skill_spaces
@@ -24,6 +25,8 @@ from skillchain.skills.spec import SkillSpec, resolve_skill_spec
 from skillchain.specio import FrozenModel
 
 POLICY_FILE, CARD_FILE = "policy.zip", "card.json"
+PREVIOUS_CARD_FILE = "card.prev.json"
+"""The card a new one replaced (by a re-evaluation or a new ship), kept beside it."""
 
 
 class HeldOut(FrozenModel):
@@ -37,7 +40,7 @@ class HeldOut(FrozenModel):
     seed_stream: str = "HELD_OUT"
 
     @classmethod
-    def from_result(cls, result: Any, stream: str = "HELD_OUT") -> HeldOut:
+    def from_result(cls, result: SkillEvalResult, stream: str = "HELD_OUT") -> HeldOut:
         """From a :class:`~skillchain.metrics.SkillEvalResult`."""
         return cls(
             episodes=result.episodes,
@@ -75,9 +78,12 @@ class Card(FrozenModel):
     versions: dict[str, str]
 
     def write(self, folder: Path) -> None:
-        """Writes ``card.json`` into ``folder``."""
-        folder.mkdir(parents=True, exist_ok=True)
-        (folder / CARD_FILE).write_text(self.model_dump_json(indent=2) + "\n")
+        """Writes ``card.json`` into ``folder`` (atomically; the card it replaces, if any, is
+        kept as ``card.prev.json``)."""
+        card = folder / CARD_FILE
+        if card.exists():
+            copy_atomic(card, folder / PREVIOUS_CARD_FILE)
+        write_atomic(card, self.model_dump_json(indent=2) + "\n")
 
 
 def read_card(folder: Path) -> Card:
@@ -159,21 +165,49 @@ _RECORDED = {
 }
 
 
+def check_recordable(
+    skill: str, field: Literal["chain_start", "held_out"], episodes: int, library: Path = LIBRARY
+) -> Card:
+    """The card of the shipped ``skill``, if an evaluation of ``episodes`` may be recorded in
+    its ``field``: at least as many episodes as the card's own evaluation of that kind (for a
+    first chain-start result, as its held-out one).
+
+    Raises:
+        CheckpointError: Too few episodes, naming both counts; or no card.
+    """
+    card = read_card(library / skill)
+    recorded = getattr(card, field) or card.held_out
+    if episodes < recorded.episodes:
+        raise CheckpointError(
+            f"--record-{field.replace('_', '-')}: {episodes} episodes, but {library / skill / CARD_FILE} "
+            f"records {recorded.episodes}; evaluate at least as many (--episodes {recorded.episodes})"
+        )
+    return card
+
+
 def record_eval(
-    skill: str, result: Any, field: Literal["chain_start", "held_out"], library: Path = LIBRARY
+    skill: str,
+    result: SkillEvalResult,
+    field: Literal["chain_start", "held_out"],
+    library: Path = LIBRARY,
 ) -> Path:
-    """Writes an evaluation of the shipped ``skill`` into its card.
+    """Writes an evaluation of the shipped ``skill`` into its card (the card it replaces is kept
+    as ``card.prev.json``).
 
     Args:
         skill: The skill.
-        result: A :class:`~skillchain.metrics.SkillEvalResult` of the library policy.
+        result: An evaluation of the library policy.
         field: ``chain_start`` (started from its shipped predecessors' terminal states) or
             ``held_out`` (its own start distribution, re-measured after e.g. a fix to the
             simulator or a rebuilt start bank changed what the training-time one measured).
         library: The library folder.
+
+    Raises:
+        CheckpointError: ``result`` has fewer episodes than the card's own evaluation of that
+            kind (a card records no weaker measurement than the one it holds).
     """
     folder = library / skill
-    card = read_card(folder)
+    card = check_recordable(skill, field, result.episodes, library)
     held = HeldOut.from_result(result, _RECORDED[field])
     card.model_copy(update={field: held}).write(folder)
     return folder / CARD_FILE
@@ -185,9 +219,11 @@ def ship(run_dir: Path, name: str, library: Path = LIBRARY) -> Path:
         raise CheckpointError(f"{run_dir} holds no finished run (policy.zip + card.json); finish it first")
     dest = library / name
     dest.mkdir(parents=True, exist_ok=True)
-    for f in (POLICY_FILE, CARD_FILE, "video.mp4"):
+    if (dest / CARD_FILE).exists():
+        copy_atomic(dest / CARD_FILE, dest / PREVIOUS_CARD_FILE)
+    for f in (POLICY_FILE, "video.mp4", CARD_FILE):  # the card last: it vouches for the policy
         if (run_dir / f).exists():
-            shutil.copy2(run_dir / f, dest / f)
+            copy_atomic(run_dir / f, dest / f)
     return dest
 
 
