@@ -345,12 +345,14 @@ def train_task_cmd(
     if actors not in ("skills", "mixed", "oracle"):
         raise SpecError(f"--actors {actors!r}: choose skills, mixed or oracle")
     if curriculum is not None:
-        from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
+        from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
 
         if not isinstance(cur := load_curriculum_spec(curriculum), BackwardSpec):
             raise SpecError(
                 f"{curriculum}: train-task runs backward curricula (type: backward), not {cur.type}"
             )
+        if task is not None:  # its task and stages, before any scene or run folder exists
+            check_backward_references(cur, curriculum, load_task_spec(task))
     if resume is None:  # the request is checked before torch and the simulator are imported
         if task is None:
             raise SpecError("give a task spec (tasks/<name>.yaml) or --resume RUN")
@@ -414,7 +416,7 @@ def validate_cmd(
     ],
 ) -> None:
     """Check a task, skill or curriculum spec without simulating anything; report the first problem."""
-    from skillchain.curricula.spec import load_curriculum_spec
+    from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
     from skillchain.graph.graph import TaskGraph
     from skillchain.graph.spec import load_task_spec
     from skillchain.skills.spec import load_skill_spec
@@ -423,6 +425,10 @@ def validate_cmd(
     data, _ = read_yaml(file)
     if isinstance(data, dict) and "type" in data and "subtasks" not in data:
         cur = load_curriculum_spec(file)
+        if isinstance(cur, BackwardSpec):  # what it names must exist, as train-task will check
+            task = check_backward_references(cur, file)
+            out.print(f"{file}: ok (curriculum backward over task {task.name!r})")
+            return
         out.print(f"{file}: ok (curriculum {cur.type})")
         return
     if isinstance(data, dict) and "skill" in data:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args, get_origin
+from typing import Annotated, Any, Literal, NoReturn, get_args, get_origin
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -19,7 +19,9 @@ from pydantic_core import InitErrorDetails
 import skillchain.skills  # noqa: F401  (registers the skills)
 from skillchain.curricula.alp_gmm import ALPGMMTeacher, scale_return
 from skillchain.curricula.backward import BackwardSchedule
-from skillchain.errors import CurriculumError
+from skillchain.errors import CurriculumError, SpecError
+from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.paths import TASKS_DIR
 from skillchain.registry import Registry
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.skills.reset import RESET_ORACLES
@@ -33,6 +35,7 @@ from skillchain.specio import (
     located_problem,
     plain,
     plain_details,
+    read_yaml,
     unknown_key_hint,
 )
 
@@ -484,3 +487,45 @@ def load_curriculum_spec(path: str | Path) -> AlpGmmSpec | BackwardSpec | ResetF
         SpecError: Naming file, line and key of the first problem.
     """
     return load_spec(path, _CurriculumFile, _describe).root
+
+
+def check_backward_references(spec: BackwardSpec, path: Path, task: TaskSpec | None = None) -> TaskSpec:
+    """Checks what a backward curriculum names: its task, and its stages as subtasks of that
+    task in the task's order. With ``task`` (the one a run trains), the curriculum must be for
+    it; without, its task is the shipped ``tasks/<task>.yaml``.
+
+    Returns:
+        The task.
+
+    Raises:
+        SpecError: Naming the curriculum's file, line and key, with close matches.
+    """
+    _, marks = read_yaml(path)
+
+    def fail(loc: Loc, message: str) -> NoReturn:
+        details: list[InitErrorDetails] = [{"type": plain(message), "loc": loc, "input": {}}]
+        error = ValidationError.from_exception_data("BackwardSpec", details)
+        raise SpecError(format_validation_error(error, path, marks, BackwardSpec))
+
+    if task is None:
+        known = sorted(p.stem for p in TASKS_DIR.glob("*.yaml"))
+        if spec.task not in known:
+            tasks: Registry[None] = Registry("task")
+            for name in known:
+                tasks.add(name, None)
+            fail(("task",), f"{tasks.unknown_message(spec.task)} (in {TASKS_DIR})")
+        task = load_task_spec(TASKS_DIR / f"{spec.task}.yaml")
+    elif spec.task != task.name:
+        fail(("task",), f"the curriculum is for task {spec.task!r}, not {task.name!r}")
+    order = [s.id for s in task.subtasks]
+    ids: Registry[None] = Registry("subtask")
+    for sid in order:
+        ids.add(sid, None)
+    for i, stage in enumerate(spec.stages or ()):
+        if stage not in order:
+            fail(("stages", i), f"{ids.unknown_message(stage)} in task {task.name!r}")
+    positions = [order.index(s) for s in spec.stages or ()]
+    if positions != sorted(positions):
+        k = next(i for i in range(1, len(positions)) if positions[i] < positions[i - 1])
+        fail(("stages", k), f"stages must follow the task's order ({', '.join(order)})")
+    return task
