@@ -59,6 +59,9 @@ def train_skill_cmd(
         typer.Option(help="An ALP-GMM spec (curricula/*.yaml) choosing each episode's parameters."),
     ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+    force: Annotated[
+        bool, typer.Option("--force", help="Take over the run folder's lock left by another host.")
+    ] = False,
 ) -> None:
     """Train one skill with SAC (oracle demos, checkpoints, evaluation, card)."""
     from skillchain.skills.spec import resolve_skill_spec
@@ -82,6 +85,7 @@ def train_skill_cmd(
             resume=resume,
             progress=progress,
             command=_command_line(),
+            force=force,
         )
         last = counters.curve[-1]
         out.print(
@@ -102,6 +106,7 @@ def train_skill_cmd(
         video=video,
         curriculum=curriculum,
         command=_command_line(),
+        force=force,
     )
     out.print(res.held_out.summary())
     out.print(f"{res.env_steps} env steps in {res.wall_time_s / 60:.1f} min; run folder {res.run_dir}")
@@ -327,6 +332,9 @@ def train_task_cmd(
         typer.Option(help="A YAML of the algorithm's hyperparameters that differ from its defaults."),
     ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+    force: Annotated[
+        bool, typer.Option("--force", help="Take over the run folder's lock left by another host.")
+    ] = False,
 ) -> None:
     """Train a task-level policy overnight (checkpoints, --resume, per-subtask evaluation, report).
 
@@ -376,6 +384,7 @@ def train_task_cmd(
             options=options,
             extend={"timesteps": timesteps, "hours": hours, "target_success": target_success},
             command=_command_line(),
+            force=force,
         )
     else:
         assert task is not None
@@ -390,7 +399,7 @@ def train_task_cmd(
             curriculum=str(curriculum.resolve()) if curriculum is not None else None,
             hparams=overrides,
         )
-        res = train_task(config, run_dir, options=options, command=_command_line())
+        res = train_task(config, run_dir, options=options, command=_command_line(), force=force)
     out.print(
         f"{res.run_dir}: {res.steps:,} steps ({res.low_level_steps:,} low-level), "
         f"{res.wall_time_s / 60:.1f} min, stopped: {res.stopped_because}; "

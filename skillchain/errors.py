@@ -43,3 +43,7 @@ class CurriculumError(SkillchainError):
 class UsageError(SkillchainError, ValueError):
     """An env or function was called against its contract (``step`` before ``reset``, reset
     options of the wrong kind, an action out of range)."""
+
+
+class RunInUseError(CheckpointError):
+    """Another process writes in the run folder (its ``run.lock``)."""

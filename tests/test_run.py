@@ -5,14 +5,20 @@ every invocation is recorded (no simulator)."""
 from __future__ import annotations
 
 import json
+import os
 import re
+import subprocess
+import sys
+import time
 from pathlib import Path
 from typing import ClassVar
 
 import pytest
 
-from skillchain.errors import CheckpointError
-from skillchain.training.run import Run, read_jsonl
+from skillchain.errors import CheckpointError, RunInUseError
+from skillchain.training.run import LOCK_FILE, Run, read_jsonl
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 class _Config:
@@ -90,3 +96,51 @@ def test_resume_of_a_folder_without_a_run_names_the_command(tmp_path: Path) -> N
     expected = re.escape("holds no run (not a test run: no config.json); start one with: go")
     with pytest.raises(CheckpointError, match=expected):
         Run.resume(tmp_path, _Config, command="c", hint="go", kind="test")
+
+
+def _holder(folder: Path, ready: Path) -> subprocess.Popen[str]:
+    """A process that opens a run in ``folder`` and then waits (until it is killed)."""
+    code = (
+        "import sys, time, json; from pathlib import Path\n"
+        "from skillchain.training.run import Run\n"
+        "class C:\n"
+        "    file_name = 'config.json'\n"
+        "    def dump(self): return json.dumps({'value': 0})\n"
+        f"Run.create(Path({str(folder)!r}), C(), command='holder', hint='h')\n"
+        f"Path({str(ready)!r}).write_text('ok')\n"
+        "time.sleep(120)\n"
+    )
+    return subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, text=True)
+
+
+def test_a_second_writer_is_refused_and_a_stale_lock_is_taken_over(tmp_path: Path) -> None:
+    folder, ready = tmp_path / "run", tmp_path / "ready"
+    holder = _holder(folder, ready)
+    try:
+        deadline = time.monotonic() + 60
+        while not ready.exists():
+            assert holder.poll() is None and time.monotonic() < deadline
+            time.sleep(0.05)
+        with pytest.raises(RunInUseError, match=f"in use by PID {holder.pid}"):
+            Run.resume(folder, _Config, command="second", hint="h", kind="test")
+        with pytest.raises(RunInUseError, match=f"in use by PID {holder.pid}"):
+            Run.create(folder, _Config(1), command="second", hint="h")
+    finally:
+        holder.kill()
+        holder.wait()
+    assert json.loads((folder / LOCK_FILE).read_text())["pid"] == holder.pid  # left by a dead process
+    run, _ = Run.resume(folder, _Config, command="after", hint="h", kind="test")
+    assert json.loads((folder / LOCK_FILE).read_text())["pid"] == os.getpid()
+    assert f"# took over a stale lock of PID {holder.pid}" in run.commands()[-2]
+    run.close()
+    assert not (folder / LOCK_FILE).exists()
+
+
+def test_a_lock_from_another_host_needs_force(tmp_path: Path) -> None:
+    Run.create(tmp_path, _Config(1), command="c", hint="h").close()
+    (tmp_path / LOCK_FILE).write_text(json.dumps({"pid": 1, "host": "elsewhere", "since": "then"}))
+    with pytest.raises(RunInUseError, match=r"on host elsewhere .* add --force"):
+        Run.resume(tmp_path, _Config, command="c", hint="h", kind="test")
+    run, _ = Run.resume(tmp_path, _Config, command="c", hint="h", kind="test", force=True)
+    assert "--force" in run.commands()[-2]
+    run.close()

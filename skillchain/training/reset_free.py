@@ -492,6 +492,7 @@ def train_reset_free(
     eval_episodes: int = 10,
     progress: bool = True,
     command: str = "train_reset_free() from Python",
+    force: bool = False,
 ) -> Counters:
     """Trains (or continues) a reset-free or episodic run of ``spec``'s forward skill.
 
@@ -510,6 +511,7 @@ def train_reset_free(
         eval_episodes: Validation episodes per evaluation.
         progress: Show a progress bar over env steps.
         command: How the run was invoked (the CLI passes its command line).
+        force: Take over the run folder's lock left by another host.
 
     Returns:
         The run's counters, with its evaluation curve.
@@ -523,7 +525,9 @@ def train_reset_free(
     torch.set_num_threads(1)  # small networks: one thread is faster (measured for SAC skills)
     hint = f"skillchain train-skill {skill_spec.skill} --curriculum CURRICULUM --run-dir {run_dir}"
     if resume:
-        run, config = Run.resume(run_dir, ResetFreeRunConfig, command=command, hint=hint, kind="reset-free")
+        run, config = Run.resume(
+            run_dir, ResetFreeRunConfig, command=command, hint=hint, kind="reset-free", force=force
+        )
         seed, mode = config.seed, config.mode
         trainer = ResetFreeTrainer(skill_spec, config.spec, mode, seed, demos=0, reset_demos=0)
         run.load(lambda ckpt: trainer.load(ckpt.path, ckpt.state))
@@ -532,7 +536,7 @@ def train_reset_free(
         if spec is None:
             raise CheckpointError(f"{run_dir}: a new reset-free run needs its curriculum spec")
         config = ResetFreeRunConfig(mode=mode, seed=seed, demos=demos, spec=spec)
-        run = Run.create(run_dir, config, command=command, hint=hint)
+        run = Run.create(run_dir, config, command=command, hint=hint, force=force)
         trainer = ResetFreeTrainer(skill_spec, spec, mode, seed, demos=demos)
 
     # `select: best` (in the forward skill's train settings or the spec's forward_train) ships
@@ -589,6 +593,7 @@ def train_reset_free(
         "selected_success_rate": rate,
     }
     (run_dir / FINAL_FILE).write_text(json.dumps(final, indent=2) + "\n")
+    run.close()
     return counters
 
 

@@ -15,8 +15,12 @@ A :class:`Run` owns the folder's life cycle and the files every trainer keeps:
 
 from __future__ import annotations
 
+import atexit
+import datetime as dt
 import json
+import os
 import shutil
+import socket
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -24,9 +28,10 @@ from pathlib import Path
 from typing import Any, ClassVar, Protocol, Self, TypeVar
 
 from skillchain import checkpoints
-from skillchain.errors import CheckpointError
+from skillchain.errors import CheckpointError, RunInUseError
 
 EVAL_FILE = "eval.jsonl"
+LOCK_FILE = "run.lock"
 COMMANDS_FILE = "commands.txt"
 T = TypeVar("T")
 
@@ -72,6 +77,91 @@ def read_jsonl(path: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
+class RunLock:
+    """One writer per run folder: ``run.lock`` holds the owner's PID, host and start time.
+
+    A lock of a live process is refused; one left by a dead process on this host is taken over
+    (and said so); one from another host is refused unless ``force`` (this host cannot tell
+    whether that process still runs).
+
+    Args:
+        folder: The run folder (it must exist).
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.path = folder / LOCK_FILE
+        self.held = False
+
+    def acquire(self, force: bool = False) -> str | None:
+        """Takes the lock.
+
+        Returns:
+            A note when a stale or foreign lock was taken over, else None.
+
+        Raises:
+            RunInUseError: Another live process (or, without ``force``, another host) holds it.
+        """
+        mine = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "since": dt.datetime.now(dt.UTC).isoformat(),
+        }
+        note = None
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                note = self._judge(self._owner(), force) or note
+                self.path.unlink(missing_ok=True)
+                continue
+            with os.fdopen(fd, "w") as f:
+                json.dump(mine, f)
+            self.held = True
+            atexit.register(self.release)
+            return note
+        raise RunInUseError(f"run folder {self.path.parent} is being locked by another process; try again")
+
+    def _owner(self) -> dict[str, Any]:
+        try:
+            return dict(json.loads(self.path.read_text()))
+        except (OSError, ValueError):
+            return {}  # written half by a process killed at that moment: stale
+
+    def _judge(self, owner: dict[str, Any], force: bool) -> str | None:
+        """Why the lock at hand may be taken over (None: it is this process's own), or raises
+        why not."""
+        pid, host = owner.get("pid"), owner.get("host")
+        if pid == os.getpid() and host == socket.gethostname():
+            return None
+        where = self.path.parent
+        if host is not None and host != socket.gethostname():
+            if not force:
+                raise RunInUseError(
+                    f"run folder {where} in use by PID {pid} on host {host} (since {owner.get('since')}); "
+                    "add --force if that run is gone"
+                )
+            return f"took over the lock of PID {pid} on host {host} (--force)"
+        if isinstance(pid, int) and pid != os.getpid() and _alive(pid):
+            raise RunInUseError(f"run folder {where} in use by PID {pid} (since {owner.get('since')})")
+        return f"took over a stale lock of PID {pid} (no such process)"
+
+    def release(self) -> None:
+        """Gives the lock back (if this process still holds it)."""
+        if self.held and self._owner().get("pid") == os.getpid():
+            self.path.unlink(missing_ok=True)
+        self.held = False
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # another user's process
+    return True
+
+
 class Run:
     """A run folder (see the module docstring). Build it with :meth:`create` or :meth:`resume`.
 
@@ -87,6 +177,17 @@ class Run:
         self.hint = hint
         self.clock = WallClock()
         self.resumed_from: int | None = None
+        self.lock = RunLock(folder)
+
+    def _lock(self, force: bool) -> None:
+        note = self.lock.acquire(force)
+        if note is not None:
+            print(f"{self.folder}: {note}", file=sys.stderr)
+            self.log_command(f"# {note}")
+
+    def close(self) -> None:
+        """Releases the folder (also done when the process exits)."""
+        self.lock.release()
 
     @classmethod
     def create(
@@ -98,6 +199,7 @@ class Run:
         hint: str,
         logs: Sequence[str] = (),
         finished: Sequence[str] = (),
+        force: bool = False,
     ) -> Run:
         """A fresh run in ``folder``.
 
@@ -108,16 +210,20 @@ class Run:
             hint: The command that resumes it, for error messages.
             logs: JSON-lines logs besides ``eval.jsonl`` that a resume cuts back.
             finished: Files whose presence means the folder holds a finished run.
+            force: Take over a lock left by another host (see :class:`RunLock`).
 
         Raises:
             CheckpointError: If the folder already holds a run (checkpoints or ``finished``).
+            RunInUseError: If another process writes in it.
         """
+        folder.mkdir(parents=True, exist_ok=True)
+        run = cls(folder, logs, hint)
+        run._lock(force)  # first: a run without checkpoints yet may be writing here
         if checkpoints.candidates(folder / "checkpoints") or any((folder / f).exists() for f in finished):
+            run.close()
             raise CheckpointError(
                 f"{folder} already holds a run; continue it with --resume or pick another --run-dir"
             )
-        folder.mkdir(parents=True, exist_ok=True)
-        run = cls(folder, logs, hint)
         for name in (*run.logs, COMMANDS_FILE):  # left by a run that never checkpointed
             (folder / name).unlink(missing_ok=True)
         shutil.rmtree(folder / "best", ignore_errors=True)  # its best model too
@@ -135,6 +241,7 @@ class Run:
         hint: str,
         kind: str,
         logs: Sequence[str] = (),
+        force: bool = False,
     ) -> tuple[Run, C]:
         """An existing run in ``folder`` and its config; call :meth:`load` next.
 
@@ -145,17 +252,24 @@ class Run:
             hint: The command that starts such a run, for error messages.
             kind: What trains in such a run (``train-skill``, …), for error messages.
             logs: JSON-lines logs besides ``eval.jsonl`` that :meth:`load` cuts back.
+            force: Take over a lock left by another host (see :class:`RunLock`).
 
         Raises:
             CheckpointError: If ``folder`` holds no such run (its config is missing or unreadable).
+            RunInUseError: If another process writes in it.
         """
         path = folder / config_type.file_name
         if not path.exists():
             raise CheckpointError(
                 f"--resume: {folder} holds no run (not a {kind} run: no {path.name}); start one with: {hint}"
             )
-        config = config_type.parse(path)
         run = cls(folder, logs, hint)
+        run._lock(force)
+        try:
+            config = config_type.parse(path)
+        except CheckpointError:
+            run.close()
+            raise
         run.log_command(command)
         return run, config
 

@@ -155,6 +155,7 @@ def train_skill(
     video: bool = False,
     curriculum: Path | None = None,
     command: str = "train_skill() from Python",
+    force: bool = False,
 ) -> TrainOutcome:
     """Trains one skill with SAC and writes everything into ``run_dir``.
 
@@ -171,6 +172,7 @@ def train_skill(
         curriculum: An ALP-GMM spec (``curricula/*.yaml``) choosing each training episode's
             skill parameters; copied into the run, so ``resume`` needs no repeat of it.
         command: How the run was invoked (the CLI passes its command line), for the card.
+        force: Take over the run folder's lock left by another host.
 
     Raises:
         CheckpointError: ``resume`` without a checkpoint, or a fresh start in a used folder.
@@ -183,7 +185,13 @@ def train_skill(
     if resume:
         run_dir = run_dir or default_run_dir(spec, seed if seed is not None else spec.train.seed)
         run, config = Run.resume(
-            run_dir, SkillRunConfig, command=command, hint=hint, kind="train-skill", logs=(TEACHER_LOG,)
+            run_dir,
+            SkillRunConfig,
+            command=command,
+            hint=hint,
+            kind="train-skill",
+            logs=(TEACHER_LOG,),
+            force=force,
         )
         spec = _resolve(config.spec, timesteps, None, None)
     else:
@@ -196,6 +204,7 @@ def train_skill(
             hint=hint,
             logs=(TEACHER_LOG,),
             finished=(POLICY_FILE,),
+            force=force,
         )
     t = spec.train
 
@@ -292,4 +301,5 @@ def train_skill(
     card.write(run_dir)
     for env in (train_env, eval_env, held_out_env):
         env.close()
+    run.close()
     return TrainOutcome(run_dir, int(model.num_timesteps), train_wall, held, card, run.resumed_from)

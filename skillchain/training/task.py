@@ -345,6 +345,7 @@ def train_task(
     options: RunOptions = RunOptions(),
     extend: dict[str, Any] | None = None,
     command: str = "train_task() from Python",
+    force: bool = False,
 ) -> TaskTrainResult:
     """Trains (or resumes training) a task-level policy.
 
@@ -355,6 +356,7 @@ def train_task(
         options: Evaluation and checkpoint cadence.
         extend: With ``resume``: new budgets (``timesteps``, ``hours``, ``target_success``).
         command: How the run was invoked (the CLI passes its command line).
+        force: Take over the run folder's lock left by another host.
 
     Raises:
         SpecError: Bad budgets.
@@ -368,7 +370,13 @@ def train_task(
         if run_dir is None:
             raise SpecError("--resume needs the run folder: skillchain train-task --resume runs/tasks/<run>")
         run, config = Run.resume(
-            run_dir, TaskRunConfig, command=command, hint=hint, kind="train-task", logs=(CURRICULUM_LOG,)
+            run_dir,
+            TaskRunConfig,
+            command=command,
+            hint=hint,
+            kind="train-task",
+            logs=(CURRICULUM_LOG,),
+            force=force,
         )
         if extend:
             config = config.model_copy(update={k: v for k, v in extend.items() if v is not None})
@@ -379,7 +387,7 @@ def train_task(
         run.write_config(config)  # with the extended budgets
     else:
         run_dir = run_dir or default_run_dir(config)
-        run = Run.create(run_dir, config, command=command, hint=hint, logs=(CURRICULUM_LOG,))
+        run = Run.create(run_dir, config, command=command, hint=hint, logs=(CURRICULUM_LOG,), force=force)
     env = make_env(config)
     starts = _curriculum(config, env.task)
     counter = LowLevelCounter(env if starts is None else BackwardCurriculum(env, starts))
@@ -435,6 +443,7 @@ def train_task(
     final = final_report(t, model, stopped_because, selected, trained)
     t.eval_env.close()
     counter.close()
+    run.close()
     return TaskTrainResult(
         run_dir=run.folder,
         steps=int(model.num_timesteps),
