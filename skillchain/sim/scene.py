@@ -17,8 +17,8 @@ import mujoco
 import numpy as np
 
 from skillchain.errors import SimulationError
+from skillchain.sim import mujoco_log, robosuite_setup
 from skillchain.sim import objects as objects_lib
-from skillchain.sim import robosuite_setup
 from skillchain.sim import snapshot as snapshots
 from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
@@ -177,6 +177,7 @@ class Scene:
     """
 
     def __init__(self, spec: SceneSpec, *, render: bool = False, seed: int | None = None) -> None:
+        mujoco_log.ensure_routed()  # never MUJOCO_LOG.TXT in the current folder
         robosuite_setup.configure(spec.sim_timestep)
         cls = _scene_env_class()
         self._scratch = objects_lib.scratch_dir()  # generated MJCF of this scene's objects

@@ -8,6 +8,8 @@ A :class:`Run` owns the folder's life cycle and the files every trainer keeps:
   cleanly (older ones when it is damaged), restores the wall clock and cuts the logs back to its
   step, so a resumed run writes the rows an uninterrupted one would;
 - ``commands.txt`` records every invocation (the first and each ``--resume``);
+- ``run.lock`` keeps a second process out while the run writes; ``mujoco.log`` collects the
+  simulator's warnings;
 - ``eval.jsonl`` (the learning curve), ``tb/`` (tensorboard), ``best/`` (the best validated
   model) and ``checkpoints/step_<n>/`` (written atomically; what goes in is declared by the
   trainer as a writer and a JSON-able state).
@@ -29,9 +31,11 @@ from typing import Any, ClassVar, Protocol, Self, TypeVar
 
 from skillchain import checkpoints
 from skillchain.errors import CheckpointError, RunInUseError
+from skillchain.sim.mujoco_log import route_warnings
 
 EVAL_FILE = "eval.jsonl"
 LOCK_FILE = "run.lock"
+MUJOCO_LOG = "mujoco.log"
 COMMANDS_FILE = "commands.txt"
 T = TypeVar("T")
 
@@ -180,6 +184,7 @@ class Run:
         self.lock = RunLock(folder)
 
     def _lock(self, force: bool) -> None:
+        route_warnings(self.folder / MUJOCO_LOG)  # the simulator's warnings belong to the run
         note = self.lock.acquire(force)
         if note is not None:
             print(f"{self.folder}: {note}", file=sys.stderr)
