@@ -20,6 +20,7 @@ from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer 0.29 
 from skillchain.errors import SkillchainError, SpecError
 from skillchain.metrics import SkillEvalResult
 from skillchain.paths import SKILLS_DIR, repo_path
+from skillchain.registry import choice_hint
 
 app = typer.Typer(
     add_completion=False,
@@ -346,12 +347,12 @@ def train_task_cmd(
     from skillchain.tasks.algorithms import ALGORITHMS, TaskRunConfig
 
     if algo not in ALGORITHMS:
-        raise SpecError(f"--algo {algo!r}: choose one of {', '.join(ALGORITHMS)}")
+        raise SpecError(f"--algo {algo!r}: {choice_hint(algo, list(ALGORITHMS))}")
     overrides = {}
     if hparams is not None:  # validated now, with file:line errors, before any simulation
         overrides = load_spec(hparams, ALGORITHMS[algo].params).model_dump(mode="json", exclude_unset=True)
     if actors not in ("skills", "mixed", "oracle"):
-        raise SpecError(f"--actors {actors!r}: choose skills, mixed or oracle")
+        raise SpecError(f"--actors {actors!r}: {choice_hint(actors, ['skills', 'mixed', 'oracle'])}")
     if curriculum is not None:
         from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
 

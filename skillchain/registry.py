@@ -75,3 +75,10 @@ class Registry(Generic[T]):
 
     def __len__(self) -> int:
         return len(self._items)
+
+
+def choice_hint(value: str, choices: list[str]) -> str:
+    """``choose one of a, b, c`` with ``did you mean 'x'?`` for the closest choice, if any."""
+    close = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return f"choose one of {', '.join(choices)}{hint}"

@@ -13,6 +13,7 @@ from skillchain.errors import SpecError
 from skillchain.graph.spec import load_task_spec
 from skillchain.metrics import Attempt, TaskEpisode, TaskEvalResult, summarise
 from skillchain.paths import repo_path
+from skillchain.registry import choice_hint
 from skillchain.report import caption, outcome_colour, write_video
 from skillchain.sim.world_state import WorldState
 from skillchain.tasks.executor import ChainExecutor, task_actors
@@ -157,6 +158,7 @@ def evaluate_named(
     if not path.exists():
         raise SpecError(
             f"--policy {policy!r}: not 'oracle', 'skills' or an existing train-task run / model.zip"
+            + (f" ({choice_hint(policy, ['oracle', 'skills'])})" if "/" not in policy else "")
         )
     trained = load_task_policy(path)
     if repo_path(trained.config.task).resolve() != Path(task).resolve():
