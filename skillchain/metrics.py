@@ -56,10 +56,16 @@ class Outcome(enum.StrEnum):
     """Its initiation set refused the state."""
     INVALID = "invalid"
     """A high level chose a subtask its mask did not allow; nothing ran."""
+    SIM_UNSTABLE = "sim_unstable"
+    """The simulation diverged during the run (MuJoCo reset it)."""
 
     @classmethod
-    def of_run(cls, subtask_done: bool, skill_succeeded: bool, skill_failed: bool) -> Outcome:
+    def of_run(
+        cls, subtask_done: bool, skill_succeeded: bool, skill_failed: bool, unstable: bool = False
+    ) -> Outcome:
         """The outcome of a skill run that started (the one place attempts are classified)."""
+        if unstable:
+            return cls.SIM_UNSTABLE
         if subtask_done:
             return cls.SUCCESS
         if skill_succeeded:
@@ -237,6 +243,8 @@ class SkillEvalResult:
     predecessor_failures: int = 0
     sim_timestep: float = 0.0
     episode_success: list[bool] = field(default_factory=list)
+    sim_unstable: int = 0
+    """Episodes a diverged simulation ended (counted as failures of the skill)."""
 
     def to_json(self, path: Path) -> None:
         """Writes the result as JSON (creating parent folders)."""

@@ -61,6 +61,9 @@ def skill_table(res: SkillEvalResult) -> Any:
     if res.predecessor_failures:
         cols.append("predecessor failures")
         row.append(str(res.predecessor_failures))
+    if res.sim_unstable:
+        cols.append("unstable simulation")
+        row.append(str(res.sim_unstable))
     for col in cols:
         t.add_column(col, justify="right")
     t.add_row(*row)

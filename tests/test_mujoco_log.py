@@ -13,6 +13,8 @@ import numpy as np
 import pytest
 
 from skillchain.sim.mujoco_log import default_log, ensure_routed, route_warnings
+from skillchain.skills.env import SkillEnv
+from skillchain.skills.spec import resolve_skill_spec
 from skillchain.training.run import MUJOCO_LOG, Run
 
 pytestmark = pytest.mark.mujoco
@@ -65,3 +67,23 @@ def test_without_a_run_they_go_to_a_temporary_log() -> None:
     _unstable_step()
     assert default_log().exists() and "unstable" in default_log().read_text()
     default_log().unlink()
+
+
+def test_a_diverged_step_ends_the_episode_as_truncated(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+
+    monkeypatch.chdir(tmp_path)
+    route_warnings(tmp_path / "sim.log")
+    env = SkillEnv(resolve_skill_spec("reach")[0])
+    env.reset(seed=0)
+    _, _, terminated, truncated, info = env.step(env.oracle_action())
+    assert not info.get("sim_unstable") and not truncated
+    env.scene.env.sim.data.qvel[:] = 1e12  # the arm thrown: MuJoCo resets the simulation
+    _, _, terminated, truncated, info = env.step(env.oracle_action())
+    assert info["sim_unstable"] and truncated and not terminated and not info["is_success"]
+    assert env.state.sim_unstable and "unstable" in (tmp_path / "sim.log").read_text()
+    env.reset(seed=1)
+    assert not env.state.sim_unstable  # a reset starts sound
+    env.close()
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()

@@ -55,3 +55,7 @@ def test_skill_table_shows_predecessor_failures_only_when_there_are_some() -> No
     assert len(skill_table(res).columns) == 6
     res.predecessor_failures = 2
     assert skill_table(res).columns[-1].header == "predecessor failures"
+
+
+def test_an_unstable_run_is_its_own_outcome() -> None:
+    assert Outcome.of_run(True, True, False, unstable=True) is Outcome.SIM_UNSTABLE

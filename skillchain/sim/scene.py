@@ -131,6 +131,14 @@ def _midpoint_pose(spec: ObjectSpec) -> ObjectSpec:
     return spec.model_copy(update={"pose": (sum(p.x) / 2, sum(p.y) / 2, sum(p.yaw) / 2)})
 
 
+_UNSTABLE_WARNINGS = (
+    int(mujoco.mjtWarning.mjWARN_BADQPOS),
+    int(mujoco.mjtWarning.mjWARN_BADQVEL),
+    int(mujoco.mjtWarning.mjWARN_BADQACC),
+)
+"""MuJoCo's warnings of a diverged simulation (it resets the data and counts them)."""
+
+
 class SceneLike(Protocol):
     """What envs, executors and trainers use of a scene: :class:`Scene` (robosuite and
     MuJoCo), or a stand-in without physics for fast tests of the logic around it."""
@@ -208,6 +216,7 @@ class Scene:
         self._resets = 0
         self._bind_model()
         self._state: WorldState | None = None
+        self._unstable = False  # the last control step diverged (see :meth:`step`)
         self._pose_control = spec.controller == "OSC_POSE"
         self._no_rotation = np.zeros(3)
         self._home_yaw = self._hand_yaw_at(np.asarray(self.env.robots[0].init_qpos))
@@ -298,6 +307,7 @@ class Scene:
         if varies and (reseeded or (every and self._resets % every == 0)):
             self._rebuild(rng)
         self._resets += 1
+        self._unstable = False
         self.env.reset()
         self._place_objects(rng)
         self.env.sim.forward()
@@ -380,12 +390,21 @@ class Scene:
                 f"controller action of length {len(controller_action)}; {self.spec.controller} takes "
                 f"{self.action_dim}"
             )
+        before = self._instabilities()
         self.env.step(controller_action)
+        # MuJoCo resets a diverged simulation and counts it: the step's state is not physics.
+        self._unstable = self._instabilities() > before
         state = self._refresh()
         if self._weld_ids and self._connect(state):
             self.env.sim.forward()
             state = self._refresh()  # only when a weld was just switched on
         return state
+
+    def _instabilities(self) -> int:
+        """How often MuJoCo has found the simulation unstable since the last reset: NaN, inf or
+        huge values in qpos, qvel or qacc (``mjWARN_BADQPOS``/``BADQVEL``/``BADQACC``)."""
+        warnings = self.env.sim.data._data.warning
+        return sum(int(warnings[w].number) for w in _UNSTABLE_WARNINGS)
 
     def _hand_yaw_at(self, arm_qpos: np.ndarray) -> float:
         """The hand's yaw with the arm at ``arm_qpos`` (forward kinematics only; the sim's
@@ -456,6 +475,7 @@ class Scene:
         if snap.objects and list(snap.objects) != [o.model_dump(mode="json") for o in self.env.objects]:
             self._rebuild_with([ObjectSpec.model_validate(o) for o in snap.objects])
         snapshots.restore(self.env, snap)
+        self._unstable = False
         return self._refresh()
 
     # -- reading ---------------------------------------------------------------------------
@@ -488,6 +508,7 @@ class Scene:
             sites=dict(zip(self._site_names, data.site_xpos[self._site_ids], strict=True))
             if self._site_ids
             else {},
+            sim_unstable=self._unstable,
             connections=frozenset(
                 frozenset((c.part, c.to))
                 for c, weld in zip(self.spec.connections, self._weld_ids, strict=True)

@@ -53,6 +53,8 @@ class WorldState:
         particles: Positions ``(n, 3)`` of every particle group, by group name.
         sites: World positions of named points of objects (``"cabinet/handle"``, ``"top/socket0"``).
         connections: Pairs of parts welded together (furniture connections made so far).
+        sim_unstable: The control step that led here diverged (MuJoCo reset the simulation):
+            the state is not the physics' and the episode should end.
     """
 
     step: int
@@ -69,6 +71,7 @@ class WorldState:
     particles: dict[str, np.ndarray] = field(default_factory=dict)
     sites: dict[str, np.ndarray] = field(default_factory=dict)
     connections: frozenset[frozenset[str]] = field(default_factory=frozenset)
+    sim_unstable: bool = False
 
     def upright(self, obj: str, max_tilt_deg: float) -> bool:
         """Whether object ``obj``'s own z axis is within ``max_tilt_deg`` of vertical."""

@@ -140,6 +140,10 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         terminated = success or "failure" in terms
         truncated = not terminated and self._steps >= skill.max_steps
         info: dict[str, Any] = {"is_success": success, "reward_terms": terms}
+        if state.sim_unstable:  # MuJoCo reset a diverged simulation: nothing after it is physics
+            success = terminated = False
+            truncated = True
+            info.update(is_success=False, sim_unstable=True)
         return self._observe(state), float(reward), terminated, truncated, info
 
     def render(self) -> np.ndarray | None:

@@ -74,6 +74,7 @@ def run_episodes(
         predecessor_failures=env.chain_failures - chain_failures_before,
         sim_timestep=env.skill_spec.scene.sim_timestep,
         episode_success=outcomes,
+        sim_unstable=sum(e.sim_unstable for e in episodes),
     )
 
 

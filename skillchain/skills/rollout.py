@@ -33,6 +33,7 @@ class EnvEpisode:
     failed: bool
     steps: int
     episode_return: float
+    sim_unstable: bool = False
 
 
 def rollout(
@@ -72,4 +73,4 @@ def rollout(
             frames.append(env.scene.render())
         obs = next_obs
     success = bool(info.get("is_success"))
-    return EnvEpisode(success, terminated and not success, n, ret)
+    return EnvEpisode(success, terminated and not success, n, ret, bool(info.get("sim_unstable")))

@@ -22,6 +22,8 @@ class SkillRun:
     success: bool
     failed: bool
     steps: int
+    unstable: bool = False
+    """The simulation diverged (MuJoCo reset it) and ended the run."""
 
 
 def run_skill(
@@ -50,6 +52,8 @@ def run_skill(
         state = scene.step(skill.to_controller(action))
         if on_step is not None:
             on_step(state)
+        if state.sim_unstable:  # a diverged simulation ends the run as a failure
+            return SkillRun(state, False, True, n, unstable=True)
         if skill.succeeded(state):
             return SkillRun(state, True, False, n)
         if skill.failed(state):

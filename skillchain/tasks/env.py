@@ -116,6 +116,8 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         state = self.scene.step(np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0))
         self._steps += 1
+        if state.sim_unstable:  # MuJoCo reset a diverged simulation: the episode ends here
+            return self._features(state), self.step_cost, False, True, {**self._info(), "sim_unstable": True}
         newly = [sid for sid, skill in self._bound.items() if self.graph.succeeded(sid, state, skill)]
         self._done.update(newly)
         for sid in newly:

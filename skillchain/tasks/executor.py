@@ -84,8 +84,8 @@ def attempt_subtask(
     subtask's own success predicate (the executor's and the high level's one way to run a
     subtask)."""
     run = run_skill(scene, skill, actor, rng, on_step=on_step)
-    ok = graph.succeeded(sid, run.state, skill)
-    return Attempt(sid, ok, Outcome.of_run(ok, run.success, run.failed), run.steps)
+    ok = not run.unstable and graph.succeeded(sid, run.state, skill)
+    return Attempt(sid, ok, Outcome.of_run(ok, run.success, run.failed, run.unstable), run.steps)
 
 
 class ChainExecutor:
