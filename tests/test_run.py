@@ -144,3 +144,9 @@ def test_a_lock_from_another_host_needs_force(tmp_path: Path) -> None:
     run, _ = Run.resume(tmp_path, _Config, command="c", hint="h", kind="test", force=True)
     assert "--force" in run.commands()[-2]
     run.close()
+
+
+def test_a_file_given_as_the_run_folder_is_one_clear_error(tmp_path: Path) -> None:
+    (tmp_path / "f").write_text("not a folder")
+    with pytest.raises(CheckpointError, match="is a file, not a folder"):
+        Run.create(tmp_path / "f", _Config(1), command="c", hint="h")

@@ -221,6 +221,8 @@ class Run:
             CheckpointError: If the folder already holds a run (checkpoints or ``finished``).
             RunInUseError: If another process writes in it.
         """
+        if folder.exists() and not folder.is_dir():
+            raise CheckpointError(f"--run-dir {folder}: is a file, not a folder; pick another --run-dir")
         folder.mkdir(parents=True, exist_ok=True)
         run = cls(folder, logs, hint)
         run._lock(force)  # first: a run without checkpoints yet may be writing here
