@@ -72,6 +72,7 @@ def test_wrong_curriculum_kind_is_a_spec_error(tiny_reach_spec: Path, tmp_path: 
         train_skill(
             spec, tiny_reach_spec, tmp_path / "r", curriculum=root / "curricula" / "backward_stool.yaml"
         )
+    assert not (tmp_path / "r").exists()  # refused before the run folder is made
 
 
 def test_logged_task_mean_is_in_raw_units(tmp_path: Path) -> None:

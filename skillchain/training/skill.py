@@ -68,17 +68,13 @@ CURRICULUM_FILE = "curriculum.yaml"
 TEACHER_LOG = "curriculum.jsonl"
 
 
-def _teacher(
-    spec: SkillSpec, run_dir: Path, curriculum: Path | None, resume: bool
-) -> TeacherCurriculum | None:
-    """The run's ALP-GMM teacher (its spec is kept in the run folder for resumes), or None.
+def _teacher(spec: SkillSpec, curriculum: Path | None) -> TeacherCurriculum | None:
+    """The run's ALP-GMM teacher from ``curriculum`` (None without one). Reads only: a fresh
+    run checks its curriculum before its folder is made.
 
     Raises:
         SpecError: The curriculum is not an ALP-GMM spec for this skill.
     """
-    kept = run_dir / CURRICULUM_FILE
-    if curriculum is None and resume and kept.exists():
-        curriculum = kept
     if curriculum is None:
         return None
     cur = load_curriculum_spec(curriculum)
@@ -87,14 +83,11 @@ def _teacher(
     if spec.train.her is not None:
         raise SpecError(f"{curriculum}: a parameter curriculum cannot be combined with HER (train.her)")
     try:
-        teacher = TeacherCurriculum(
+        return TeacherCurriculum(
             cur, spec.skill, spec.params, seeding.generator(Stream.CURRICULUM, spec.train.seed)
         )
     except CurriculumError as exc:
         raise SpecError(f"{curriculum}: {exc}") from None
-    if curriculum != kept:
-        kept.write_text(Path(curriculum).read_text())
-    return teacher
 
 
 class SkillRunConfig:
@@ -194,8 +187,11 @@ def train_skill(
             force=force,
         )
         spec = _resolve(config.spec, timesteps, None, None)
+        kept = run_dir / CURRICULUM_FILE  # the run's own copy, unless another is given
+        teacher = _teacher(spec, curriculum or (kept if kept.exists() else None))
     else:
         spec = _resolve(spec, timesteps, seed, demos)
+        teacher = _teacher(spec, curriculum)  # checked before the run folder exists
         run_dir = run_dir or default_run_dir(spec, spec.train.seed)
         run = Run.create(
             run_dir,
@@ -208,7 +204,8 @@ def train_skill(
         )
     t = spec.train
 
-    teacher = _teacher(spec, run_dir, curriculum, resume)
+    if curriculum is not None and curriculum.resolve() != (run_dir / CURRICULUM_FILE).resolve():
+        (run_dir / CURRICULUM_FILE).write_text(curriculum.read_text())  # so --resume needs no repeat
     skill_env: gym.Env[Any, Any] = SkillEnv(spec)
     if teacher is not None:
         skill_env = ParamCurriculum(skill_env, teacher)  # draws each episode's parameters
