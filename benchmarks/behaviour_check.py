@@ -280,13 +280,16 @@ def _load(path: Path, root: Path) -> list[Any]:
     return [_strip(r, names) for r in rows]
 
 
-def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
-    """Where ``a`` and ``b`` first differ (a JSON path), or None when they are equal."""
+def _first_difference(a: Any, b: Any, where: str = "", new: frozenset[str] = frozenset()) -> str | None:
+    """Where ``a`` and ``b`` first differ (a JSON path), or None when they are equal; keys in
+    ``new`` may stand in ``b`` alone (a change adds them on purpose)."""
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
+            if k not in a and k in new:
+                continue
             if k not in a or k not in b:
                 return f"{where}.{k}: only in {'after' if k not in a else 'before'}"
-            d = _first_difference(a[k], b[k], f"{where}.{k}")
+            d = _first_difference(a[k], b[k], f"{where}.{k}", new)
             if d:
                 return d
         return None
@@ -294,7 +297,7 @@ def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
         if len(a) != len(b):
             return f"{where}: {len(a)} items before, {len(b)} after"
         for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            d = _first_difference(x, y, f"{where}[{i}]")
+            d = _first_difference(x, y, f"{where}[{i}]", new)
             if d:
                 return d
         return None
@@ -308,6 +311,9 @@ def compare(
     write: Annotated[
         str | None, typer.Option(help="Also write benchmarks/results/<WRITE>.{json,md}.")
     ] = None,
+    new_key: Annotated[
+        list[str] | None, typer.Option(help="A key the change adds on purpose (may be repeated).")
+    ] = None,
 ) -> None:
     """Checks that every output of ``BEFORE`` is equal in ``AFTER``, timing fields aside."""
     manifest = json.loads((before / "manifest.json").read_text())
@@ -315,7 +321,12 @@ def compare(
     for name, entry in manifest.items():
         for output in entry["outputs"]:
             a, b = before / name / output, after / name / output
-            diff = _first_difference(_load(a, before), _load(b, after)) if b.exists() else "missing after"
+            added = frozenset(new_key or ())
+            diff = (
+                _first_difference(_load(a, before), _load(b, after), new=added)
+                if b.exists()
+                else "missing after"
+            )
             verdict = "identical" if diff is None else f"DIFFERS at {diff}"
             print(f"{name}/{output}: {verdict}", flush=True)
             rows.append(
@@ -346,12 +357,18 @@ def compare(
         head = (
             f"# Behaviour check: {len(rows) - differing} of {len(rows)} outputs identical\n\n"
             f"Before: `{commits['before']}`; after: `{commits['after']}`. "
-            f"`python -m benchmarks.behaviour_check compare {before} {after}` (timing fields aside; "
+            + (
+                f"Keys the change adds on purpose: {', '.join(f'`{k}`' for k in new_key)}. "
+                if new_key
+                else ""
+            )
+            + f"`python -m benchmarks.behaviour_check compare {before} {after}` (timing fields aside; "
             f"paths into the recordings and the checkouts named). Commands: see the JSON.\n\n"
         )
         payload = {
             "recordings": {"before": str(before), "after": str(after)},
             "commits": commits,
+            "new_keys": sorted(new_key or []),
             "differing": differing,
             "outputs": rows,
         }
