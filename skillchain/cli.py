@@ -179,6 +179,11 @@ def eval_skill_cmd(
     if record_held_out and (chain_start or policy != "library" or sim_timestep is not None):
         raise SpecError("--record-held-out needs the library policy in its own start distribution")
     spec, _ = resolve_skill_spec(skill)
+    names_a_kind = "/" not in policy and not policy.endswith(".zip") and not Path(policy).exists()
+    if names_a_kind and policy not in ("library", "oracle"):
+        raise SpecError(
+            f"--policy {policy!r}: no such policy folder; {choice_hint(policy, ['library', 'oracle'])}"
+        )
     if record_chain_start or record_held_out:  # before the episodes run, not after
         from skillchain.skills.library import check_recordable
 
@@ -238,6 +243,8 @@ def bank_cmd(
     from skillchain.skills.evaluate import chain_start_env
     from skillchain.skills.spec import resolve_skill_spec
 
+    if policy not in ("library", "oracle"):
+        raise SpecError(f"--policy {policy!r}: {choice_hint(policy, ['library', 'oracle'])}")
     spec, _ = resolve_skill_spec(skill)
     spec = spec.model_copy(update={"start": spec.start.model_copy(update={"bank": None, "type": "chain"})})
     env = chain_start_env(spec) if policy == "library" else SkillEnv(spec)

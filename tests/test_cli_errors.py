@@ -126,3 +126,24 @@ def test_options_are_checked_before_any_work(
     assert res.returncode == 2 and option in line and message in line, line
     assert "--help" in line  # where to look
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["eval-skill", "reach", "--policy", "oracel"], "did you mean 'oracle'?"),
+        (["bank", "place", "--policy", "libary"], "did you mean 'library'?"),
+        (
+            ["train-task", "tasks/stool.yaml", "--timesteps", "64", "--algo", "masked-ppo"],
+            "did you mean 'maskable-ppo'?",
+        ),
+        (
+            ["train-task", "tasks/stool.yaml", "--timesteps", "64", "--actors", "skill"],
+            "did you mean 'skills'?",
+        ),
+        (["evaluate", "tasks/stool.yaml", "--policy", "oracel"], "did you mean 'oracle'?"),
+    ],
+)
+def test_closed_choices_suggest_the_close_one(args: list[str], message: str) -> None:
+    line = _one_line_error(_run(*args))
+    assert message in line, line
