@@ -245,3 +245,8 @@ def make_state(
         sites={k: np.array(v, dtype=float) for k, v in (sites or {}).items()},
         connections=frozenset(connections),
     )
+
+
+def line_of(path: Path, needle: str) -> int:
+    """The number of the first line of ``path`` that holds ``needle`` (for located errors)."""
+    return next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if needle in ln)

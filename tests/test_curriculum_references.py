@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from .conftest import line_of
+
 ROOT = Path(__file__).resolve().parents[1]
 STOOL = (ROOT / "curricula" / "backward_stool.yaml").read_text()
 
@@ -18,10 +20,6 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "skillchain", *args], cwd=cwd, capture_output=True, text=True
     )
-
-
-def _line(path: Path, needle: str) -> int:
-    return next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if needle in ln)
 
 
 @pytest.mark.parametrize(
@@ -48,7 +46,7 @@ def test_validate_and_train_task_name_the_bad_reference(
     assert old in STOOL
     spec = tmp_path / "bw.yaml"
     spec.write_text(STOOL.replace(old, new, 1))
-    where = f"{spec}:{_line(spec, needle)}:"
+    where = f"{spec}:{line_of(spec, needle)}:"
     res = _cli("validate", str(spec), cwd=tmp_path)
     assert res.returncode == 2 and where in res.stderr and message in res.stderr, res.stderr
     run = tmp_path / "run"

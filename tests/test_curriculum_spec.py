@@ -21,7 +21,7 @@ from skillchain.errors import CheckpointError, CurriculumError, SpecError
 from skillchain.skills.base import SKILLS
 from skillchain.skills.spec import load_skill_spec
 
-from .conftest import ROOT
+from .conftest import ROOT, line_of
 
 CURRICULA = ROOT / "curricula"
 
@@ -30,10 +30,6 @@ def _write(tmp_path: Path, text: str) -> Path:
     p = tmp_path / "curriculum.yaml"
     p.write_text(text)
     return p
-
-
-def _line_of(path: Path, needle: str) -> int:
-    return next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if needle in ln)
 
 
 def _subtask_ids(task: str) -> list[str]:
@@ -187,7 +183,7 @@ def test_bad_spec_names_file_line_and_problem(
     with pytest.raises(SpecError) as exc:
         load_curriculum_spec(p)
     msg = str(exc.value)
-    assert msg.startswith(f"{p}:{_line_of(p, needle)}:"), msg
+    assert msg.startswith(f"{p}:{line_of(p, needle)}:"), msg
     assert expected in msg, msg
 
 

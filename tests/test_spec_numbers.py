@@ -15,6 +15,8 @@ from skillchain.graph.spec import load_task_spec
 from skillchain.skills.spec import load_skill_spec
 from skillchain.specio import FrozenModel, Range
 
+from .conftest import line_of
+
 ROOT = Path(__file__).resolve().parents[1]
 KITCHEN = (ROOT / "tasks" / "kitchen.yaml").read_text()
 
@@ -24,10 +26,6 @@ def _task(tmp_path: Path, old: str, new: str) -> Path:
     path = tmp_path / "kitchen.yaml"
     path.write_text(KITCHEN.replace(old, new, 1))
     return path
-
-
-def _line(path: Path, needle: str) -> int:
-    return next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if needle in ln)
 
 
 @pytest.mark.parametrize(
@@ -48,14 +46,14 @@ def test_task_numbers(tmp_path: Path, old: str, new: str, needle: str, message: 
     with pytest.raises(SpecError) as exc:
         load_task_spec(path)
     line = str(exc.value)
-    assert line.startswith(f"{path}:{_line(path, needle)}:"), line
+    assert line.startswith(f"{path}:{line_of(path, needle)}:"), line
     assert message in line, line
 
 
 def test_a_non_finite_learning_rate_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "reach.yaml"
     path.write_text((ROOT / "skills" / "reach.yaml").read_text().replace("gamma: 0.95", "gamma: .nan", 1))
-    with pytest.raises(SpecError, match=rf"{path}:{_line(path, '.nan')}:\d+: train.sac.gamma: .*finite"):
+    with pytest.raises(SpecError, match=rf"{path}:{line_of(path, '.nan')}:\d+: train.sac.gamma: .*finite"):
         load_skill_spec(path)
 
 
