@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
 import subprocess
@@ -10,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from skillchain.cli import main
+
 from .conftest import ROOT
 
 CLI = [sys.executable, "-m", "skillchain"]
@@ -17,6 +20,18 @@ CLI = [sys.executable, "-m", "skillchain"]
 
 def _run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
     return subprocess.run([*CLI, *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def _main(monkeypatch: pytest.MonkeyPatch, *args: str) -> subprocess.CompletedProcess[str]:
+    """The CLI's entry point run in this process (for errors raised before any work: fast)."""
+    err, out = io.StringIO(), io.StringIO()
+    monkeypatch.setattr(sys, "argv", ["skillchain", *args])
+    monkeypatch.setattr(sys, "stderr", err)
+    monkeypatch.setattr(sys, "stdout", out)
+    with pytest.raises(SystemExit) as exc:
+        main()
+    code = exc.value.code if isinstance(exc.value.code, int) else 1
+    return subprocess.CompletedProcess(["skillchain", *args], code, out.getvalue(), err.getvalue())
 
 
 def _one_line_error(res: subprocess.CompletedProcess[str]) -> str:
@@ -119,9 +134,10 @@ def test_card_records_are_refused_for_what_they_would_not_measure() -> None:
     ],
 )
 def test_options_are_checked_before_any_work(
-    tmp_path: Path, args: list[str], option: str, message: str
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, args: list[str], option: str, message: str
 ) -> None:
-    res = _run(*args, cwd=tmp_path)
+    monkeypatch.chdir(tmp_path)
+    res = _main(monkeypatch, *args)
     line = _one_line_error(res)
     assert res.returncode == 2 and option in line and message in line, line
     assert "--help" in line  # where to look
@@ -144,6 +160,8 @@ def test_options_are_checked_before_any_work(
         (["evaluate", "tasks/stool.yaml", "--policy", "oracel"], "did you mean 'oracle'?"),
     ],
 )
-def test_closed_choices_suggest_the_close_one(args: list[str], message: str) -> None:
-    line = _one_line_error(_run(*args))
+def test_closed_choices_suggest_the_close_one(
+    monkeypatch: pytest.MonkeyPatch, args: list[str], message: str
+) -> None:
+    line = _one_line_error(_main(monkeypatch, *args))
     assert message in line, line

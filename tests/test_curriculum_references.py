@@ -10,6 +10,10 @@ from pathlib import Path
 
 import pytest
 
+from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
+from skillchain.errors import SpecError
+from skillchain.graph.spec import load_task_spec
+
 from .conftest import line_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -40,31 +44,36 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
         ),
     ],
 )
-def test_validate_and_train_task_name_the_bad_reference(
+def test_a_bad_reference_names_its_line(
     tmp_path: Path, old: str, new: str, needle: str, message: str
 ) -> None:
     assert old in STOOL
     spec = tmp_path / "bw.yaml"
     spec.write_text(STOOL.replace(old, new, 1))
-    where = f"{spec}:{line_of(spec, needle)}:"
+    cur = load_curriculum_spec(spec)
+    assert isinstance(cur, BackwardSpec)
+    with pytest.raises(SpecError) as exc:
+        check_backward_references(cur, spec)
+    assert str(exc.value).startswith(f"{spec}:{line_of(spec, needle)}:") and message in str(exc.value)
+
+
+def test_validate_and_train_task_refuse_it_before_anything_is_written(tmp_path: Path) -> None:
+    spec = tmp_path / "bw.yaml"
+    spec.write_text(STOOL.replace("task: stool", "task: stol", 1))
+    where = f"{spec}:{line_of(spec, 'task: stol')}:"
     res = _cli("validate", str(spec), cwd=tmp_path)
-    assert res.returncode == 2 and where in res.stderr and message in res.stderr, res.stderr
+    assert res.returncode == 2 and where in res.stderr, res.stderr
     run = tmp_path / "run"
     args = ("train-task", str(ROOT / "tasks" / "stool.yaml"), "--curriculum", str(spec), "--timesteps", "64")
     res = _cli(*args, "--run-dir", str(run), cwd=tmp_path)
-    assert res.returncode == 2 and where in res.stderr and len(res.stderr.strip().splitlines()) == 1, (
-        res.stderr
-    )
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert "is for task 'stol', not 'stool'" in res.stderr and where in res.stderr
     assert not run.exists()  # no run folder, no config.json left behind
 
 
 def test_train_task_refuses_a_curriculum_of_another_task(tmp_path: Path) -> None:
-    args = (
-        "train-task",
-        str(ROOT / "tasks" / "kitchen.yaml"),
-        "--curriculum",
-        "curricula/backward_stool.yaml",
-    )
-    res = _cli(*args, "--timesteps", "64", "--run-dir", str(tmp_path / "run"), cwd=ROOT)
-    assert res.returncode == 2 and "is for task 'stool', not 'kitchen'" in res.stderr
-    assert not (tmp_path / "run").exists()
+    task = load_task_spec(ROOT / "tasks" / "kitchen.yaml")
+    cur = load_curriculum_spec(ROOT / "curricula" / "backward_stool.yaml")
+    assert isinstance(cur, BackwardSpec)
+    with pytest.raises(SpecError, match="is for task 'stool', not 'kitchen'"):
+        check_backward_references(cur, ROOT / "curricula" / "backward_stool.yaml", task)

@@ -74,7 +74,7 @@ def test_a_file_past_the_size_limit_is_refused_before_it_is_parsed(tmp_path: Pat
     path = _file(tmp_path, "k: v\n" * (MAX_BYTES // 5 + 1))
     with pytest.raises(SpecError, match=f"a spec file has at most {MAX_BYTES:,}"):
         read_yaml(path)
-    read_yaml(_file(tmp_path, "\n".join(f"k{i}: v" for i in range(MAX_BYTES // 20)), "ok.yaml"))
+    read_yaml(_file(tmp_path, "k: v\n#" + "x" * (MAX_BYTES - 7) + "\n", "ok.yaml"))  # exactly at the limit
 
 
 @pytest.mark.parametrize(
