@@ -139,8 +139,10 @@ def format_validation_error(
     elif err["type"] == "missing":
         msg = "required key is missing"
     else:
-        msg = err["msg"]
-        if "input" in err and not isinstance(err["input"], dict | list):
+        # A validator's message as written (pydantic's "Value error, " adds nothing).
+        msg = str(problem) if err["type"] == "value_error" and problem is not None else err["msg"]
+        shown = "input" in err and not isinstance(err["input"], dict | list)
+        if shown and repr(err["input"]) not in msg:  # our validators often quote it already
             msg += f" (got {err['input']!r})"
     more = len(exc.errors()) - 1
     tail = f" [+{more} more error{'s' if more > 1 else ''}]" if more else ""

@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal, NoReturn, get_args, get_origin
 
 import numpy as np
 from numpy.typing import ArrayLike
-from pydantic import BaseModel, Field, RootModel, ValidationError, field_validator, model_validator
+from pydantic import Field, RootModel, ValidationError, field_validator, model_validator
 from pydantic_core import InitErrorDetails
 
 import skillchain.skills  # noqa: F401  (registers the skills)
@@ -32,9 +32,7 @@ from skillchain.specio import (
     LocatedError,
     format_validation_error,
     load_spec,
-    located_problem,
     plain,
-    plain_details,
     read_yaml,
     unknown_key_hint,
 )
@@ -436,27 +434,6 @@ class _CurriculumFile(RootModel[CurriculumSpec]):
     """A whole curriculum file."""
 
 
-def _one_line(
-    exc: ValidationError, path: Path, marks: dict[Loc, tuple[int, int]], model: type[BaseModel]
-) -> str:
-    """The first error in plain words, a :class:`~skillchain.specio.LocatedError` moved to the
-    key it names."""
-    errors = exc.errors()
-    first = errors[0]
-    problem = located_problem(exc)
-    if problem is not None:
-        loc: Loc = (*first["loc"], *problem.loc)
-        details: list[InitErrorDetails] = [{"type": plain(problem.message), "loc": loc, "input": {}}]
-    elif first["type"] == "value_error":
-        details = [plain_details(first, tuple(first["loc"]))]
-    else:
-        return format_validation_error(exc, path, marks, model)
-    details += [{"type": plain(e["msg"]), "loc": tuple(e["loc"]), "input": {}} for e in errors[1:]]
-    return format_validation_error(
-        ValidationError.from_exception_data(model.__name__, details), path, marks, model
-    )
-
-
 def _describe(exc: ValidationError, data: Any, path: Path, marks: dict[Loc, tuple[int, int]]) -> str:
     """Words a failed validation of a curriculum file as ``file:line:col: key: message``."""
     kind = data.get("type") if isinstance(data, dict) else None
@@ -476,7 +453,7 @@ def _describe(exc: ValidationError, data: Any, path: Path, marks: dict[Loc, tupl
     try:  # validate against the one model the file names, so locations carry no union tag
         model.model_validate(data)
     except ValidationError as inner:
-        return _one_line(inner, path, marks, model)
+        return format_validation_error(inner, path, marks, model)
     return format_validation_error(exc, path, marks, model)  # not reached: the union agrees
 
 

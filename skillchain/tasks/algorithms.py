@@ -15,6 +15,7 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import ConfigDict, Field, ValidationError
 
+from skillchain.checkpoints import write_atomic
 from skillchain.errors import CheckpointError
 from skillchain.specio import FrozenModel
 
@@ -156,10 +157,7 @@ class TaskRunConfig(FrozenModel):
 
     def write(self, run_dir: Path) -> None:
         """Writes ``config.json`` into ``run_dir`` (atomically)."""
-        run_dir.mkdir(parents=True, exist_ok=True)
-        tmp = run_dir / (CONFIG_FILE + ".tmp")
-        tmp.write_text(self.dump())
-        tmp.replace(run_dir / CONFIG_FILE)
+        write_atomic(run_dir / CONFIG_FILE, self.dump())
 
     @classmethod
     def parse(cls, path: Path) -> TaskRunConfig:

@@ -299,9 +299,7 @@ class Run:
 
     def write_config(self, config: RunConfig) -> None:
         """Writes (or, on a resume with new budgets, rewrites) the run's config atomically."""
-        tmp = self.folder / (config.file_name + ".tmp")
-        tmp.write_text(config.dump())
-        tmp.replace(self.folder / config.file_name)
+        checkpoints.write_atomic(self.folder / config.file_name, config.dump())
 
     def log_command(self, command: str) -> None:
         """Appends one invocation to ``commands.txt``."""
