@@ -245,12 +245,13 @@ def load_spec(path: str | Path, model: type[M], describe: Describe | None = None
         raise SpecError(format_validation_error(exc, path, marks, model)) from None
 
 
-def spec_hash(model: BaseModel, exclude: set[str] | None = None) -> str:
+def spec_hash(model: BaseModel, exclude: set[str] | dict[str, Any] | None = None) -> str:
     """A stable short hash of a spec's non-default content (canonical JSON), for cards.
 
     Args:
         model: The spec.
-        exclude: Top-level fields to leave out.
+        exclude: Fields to leave out, as pydantic's ``model_dump`` takes them (a set of
+            top-level names, or a nested mapping).
     """
     data = model.model_dump(mode="json", exclude_defaults=True, exclude=exclude)
     blob = json.dumps(data, sort_keys=True, separators=(",", ":"))

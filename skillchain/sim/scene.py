@@ -22,6 +22,7 @@ from skillchain.sim import objects as objects_lib
 from skillchain.sim import snapshot as snapshots
 from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
+from skillchain.sim.fast_control import FastControl
 from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_model, particle_offsets
 from skillchain.sim.placement import draw_table_placements
 from skillchain.sim.snapshot import Snapshot
@@ -290,6 +291,8 @@ class Scene:
             object_body=dict(self._object_body),
         )
         self._arm_joint_index = {name: i for i, name in enumerate(self._arm_joints)}
+        # A rebuild makes a new MjData and new robosuite controllers: bind the fast path anew.
+        self._control = FastControl(self.env) if self.spec.controller_impl == "fast" else None
 
     # -- episode control -------------------------------------------------------------------
 
@@ -391,7 +394,10 @@ class Scene:
                 f"{self.action_dim}"
             )
         before = self._instabilities()
-        self.env.step(controller_action)
+        if self._control is not None:
+            self._control.step(controller_action)
+        else:
+            self.env.step(controller_action)
         # MuJoCo resets a diverged simulation and counts it: the step's state is not physics.
         self._unstable = self._instabilities() > before
         state = self._refresh()

@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from skillchain.registry import Registry
-from skillchain.specio import FrozenModel, Range
+from skillchain.specio import FrozenModel, Range, spec_hash
 
 
 class TableSpec(FrozenModel):
@@ -215,6 +215,10 @@ class ConnectionSpec(FrozenModel):
     min_cos: float = Field(0.99, gt=0.0, le=1.0)
 
 
+HASH_EXCLUDE = {"controller_impl"}
+"""Scene fields that do not change what a scene is, left out of its hash."""
+
+
 class SceneSpec(FrozenModel):
     """A whole scene: one robot at a table with objects."""
 
@@ -226,6 +230,12 @@ class SceneSpec(FrozenModel):
     pointing straight down and towards the robot's home yaw: robosuite's OSC otherwise lets the
     hand's orientation drift (10-50° of tilt after a few skills, and the yaw winds the wrist
     towards its limits), and a held object leans with it."""
+    controller_impl: Literal["fast", "robosuite"] = "fast"
+    """Who computes the arm's and gripper's control on each physics substep: ``fast``, our own
+    compiled operational-space controller (:mod:`skillchain.sim.fast_control`), or
+    ``robosuite``'s. The same control law, gains and limits (torques agree to rounding), so it
+    is not part of a scene's hash; ``fast`` steps several times faster. It supports every
+    ``robot`` and ``controller`` this spec accepts."""
     control_freq: Annotated[float, Field(gt=0.0)] = 20.0
     sim_timestep: Annotated[float, Field(gt=0.0, le=0.01)] = 0.002
     robot_init_noise: Annotated[float, Field(ge=0.0)] = 0.0
@@ -235,6 +245,11 @@ class SceneSpec(FrozenModel):
     objects: tuple[ObjectSpec, ...] = ()
     particles: tuple[ParticlesSpec, ...] = ()
     connections: tuple[ConnectionSpec, ...] = ()
+
+    def content_hash(self) -> str:
+        """Hash of what the scene is (start-state banks are tied to it); which implementation
+        steps the controller is left out, since both give the same physics."""
+        return spec_hash(self, exclude=HASH_EXCLUDE)
 
     @model_validator(mode="after")
     def _check(self) -> SceneSpec:

@@ -10,7 +10,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 from skillchain.errors import SkillchainError, SpecError
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
-from skillchain.sim.spec import SceneSpec
+from skillchain.sim.spec import HASH_EXCLUDE, SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.specio import FrozenModel, format_validation_error, read_yaml, spec_hash
 
@@ -160,7 +160,7 @@ class SkillSpec(FrozenModel):
 
     def scene_hash(self) -> str:
         """Hash of the scene alone (start-state banks are tied to it)."""
-        return spec_hash(self.scene)
+        return self.scene.content_hash()
 
     def env_hash(self) -> str:
         """Hash of everything that defines the skill's env (not the training recipe).
@@ -168,7 +168,7 @@ class SkillSpec(FrozenModel):
         A trained policy stays valid while this hash is unchanged. Fields left at their
         defaults are not hashed, so adding an optional field to the schema keeps old policies.
         """
-        return spec_hash(self, exclude={"train"})
+        return spec_hash(self, exclude={"train": True, "scene": HASH_EXCLUDE})
 
 
 def load_skill_spec(path: str | Path) -> SkillSpec:

@@ -40,7 +40,6 @@ from skillchain.graph.spec import TaskSpec
 from skillchain.metrics import summarise
 from skillchain.report import plot_task_run, subtask_table
 from skillchain.seeding import Stream, generator, seeds
-from skillchain.specio import spec_hash
 from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
 from skillchain.tasks.task_policy import TaskPolicy, make_env, run_task_episodes
 from skillchain.training.run import Run
@@ -181,7 +180,7 @@ class TaskTraining:
             if config.algorithm.off_policy:
                 model.save_replay_buffer(folder / "replay_buffer.pkl")
             if self.starts is not None:
-                self.starts.save_banks(folder / BANK_FILE, spec_hash(scene))
+                self.starts.save_banks(folder / BANK_FILE, scene.content_hash())
 
         state = {
             "env_rng": self.counter.unwrapped.get_rng_state(),  # type: ignore[attr-defined]
@@ -407,7 +406,7 @@ def train_task(
         counter.episodes = int(ckpt.state["episodes"])
         if starts is not None:
             starts.load_state_dict(ckpt.state["curriculum"])
-            starts.load_banks(ckpt.path / BANK_FILE, spec_hash(env.task.scene))
+            starts.load_banks(ckpt.path / BANK_FILE, env.task.scene.content_hash())
         run.say_resumed()
     else:
         model = algorithm.make(
