@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import shlex
 import sys
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any, NoReturn
 
@@ -21,6 +22,14 @@ from skillchain.errors import SkillchainError, SpecError
 from skillchain.metrics import SkillEvalResult
 from skillchain.paths import SKILLS_DIR, repo_path
 from skillchain.registry import choice_hint
+
+
+class ControllerChoice(StrEnum):
+    """``--controller-impl``: who computes the arm's control (``SceneSpec.controller_impl``)."""
+
+    fast = "fast"
+    robosuite = "robosuite"
+
 
 app = typer.Typer(
     add_completion=False,
@@ -154,6 +163,9 @@ def eval_skill_cmd(
     sim_timestep: Annotated[
         float | None, typer.Option(min=1e-5, max=0.05, help="Override the scene's sim timestep (s).")
     ] = None,
+    controller_impl: Annotated[
+        ControllerChoice | None, typer.Option(help="Override the scene's controller_impl.")
+    ] = None,
     chain_start: Annotated[
         bool, typer.Option("--chain-start", help="Start from the shipped predecessors' terminal states.")
     ] = False,
@@ -188,10 +200,12 @@ def eval_skill_cmd(
         from skillchain.skills.library import check_recordable
 
         check_recordable(spec.skill, "chain_start" if record_chain_start else "held_out", episodes)
-    env_spec = spec
+    from skillchain.sim.spec import with_controller_impl
+
+    env_spec = with_controller_impl(spec, controller_impl.value if controller_impl else None)
     if sim_timestep is not None:
-        scene = spec.scene.model_copy(update={"sim_timestep": sim_timestep})
-        env_spec = spec.model_copy(update={"scene": scene})
+        scene = env_spec.scene.model_copy(update={"sim_timestep": sim_timestep})
+        env_spec = env_spec.model_copy(update={"scene": scene})
     env = chain_start_env(env_spec) if chain_start else SkillEnv(env_spec)
     act: Actor
     if policy == "oracle":
@@ -269,6 +283,9 @@ def evaluate_cmd(
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
     markdown: Annotated[Path | None, typer.Option(help="Write the per-subtask table as markdown.")] = None,
     plot: Annotated[Path | None, typer.Option(help="Write a per-subtask bar chart (PNG).")] = None,
+    controller_impl: Annotated[
+        ControllerChoice | None, typer.Option(help="Override the task scene's controller_impl.")
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Run a task (oracles, learned skills or a trained high level); print success per subtask.
@@ -279,7 +296,14 @@ def evaluate_cmd(
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_named
 
-    res = evaluate_named(task, policy, seeds(Stream.HELD_OUT, seed, episodes), video=video, progress=progress)
+    res = evaluate_named(
+        task,
+        policy,
+        seeds(Stream.HELD_OUT, seed, episodes),
+        video=video,
+        progress=progress,
+        controller_impl=controller_impl.value if controller_impl else None,
+    )
     out.print(subtask_console_table(res, seed))
     out.print(
         f"mean subtasks completed {res.mean_completed:.2f} of {len(res.subtask_success)}; "
@@ -372,7 +396,7 @@ def train_task_cmd(
     if resume is None:  # the request is checked before torch and the simulator are imported
         if task is None:
             raise SpecError("give a task spec (tasks/<name>.yaml) or --resume RUN")
-        load_task_spec(task)
+        task_spec = load_task_spec(task)
         if timesteps is None and hours is None:
             raise SpecError("give a budget: --timesteps N or --hours H")
     from skillchain.training.task import RunOptions, train_task
@@ -406,6 +430,7 @@ def train_task_cmd(
             target_success=target_success,
             curriculum=str(curriculum.resolve()) if curriculum is not None else None,
             hparams=overrides,
+            controller_impl=task_spec.scene.controller_impl,
         )
         res = train_task(config, run_dir, options=options, command=_command_line(), force=force)
     out.print(

@@ -137,6 +137,7 @@ class TaskEvalResult:
         mean_steps: Mean control steps per episode.
         seeds: The episodes' reset seeds.
         per_episode: Completion flags and attempts of every episode.
+        controller_impl: Who computed the arm's control (``fast`` or ``robosuite``).
     """
 
     task: str
@@ -151,6 +152,7 @@ class TaskEvalResult:
     subtasks: list[dict[str, Any]] = field(default_factory=list)
     seeds: list[int] = field(default_factory=list)
     per_episode: list[dict[str, Any]] = field(default_factory=list)
+    controller_impl: str = ""
 
     def write_json(self, path: Path) -> None:
         """Writes the result (with every episode) as JSON."""
@@ -242,6 +244,8 @@ class SkillEvalResult:
     failures: int = 0
     predecessor_failures: int = 0
     sim_timestep: float = 0.0
+    controller_impl: str = ""
+    """Who computed the arm's control (``fast`` or ``robosuite``; see ``SceneSpec``)."""
     episode_success: list[bool] = field(default_factory=list)
     sim_unstable: int = 0
     """Episodes a diverged simulation ended (counted as failures of the skill)."""

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, TypeVar
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import BaseModel, Field, model_validator
 
 from skillchain.registry import Registry
 from skillchain.specio import FrozenModel, Range, spec_hash
@@ -215,6 +215,9 @@ class ConnectionSpec(FrozenModel):
     min_cos: float = Field(0.99, gt=0.0, le=1.0)
 
 
+ControllerImpl = Literal["fast", "robosuite"]
+"""The implementations of the arm's controller (``SceneSpec.controller_impl``)."""
+
 HASH_EXCLUDE = {"controller_impl"}
 """Scene fields that do not change what a scene is, left out of its hash."""
 
@@ -230,7 +233,7 @@ class SceneSpec(FrozenModel):
     pointing straight down and towards the robot's home yaw: robosuite's OSC otherwise lets the
     hand's orientation drift (10-50° of tilt after a few skills, and the yaw winds the wrist
     towards its limits), and a held object leans with it."""
-    controller_impl: Literal["fast", "robosuite"] = "fast"
+    controller_impl: ControllerImpl = "fast"
     """Who computes the arm's and gripper's control on each physics substep: ``fast``, our own
     compiled operational-space controller (:mod:`skillchain.sim.fast_control`), or
     ``robosuite``'s. The same control law, gains and limits (torques agree to rounding), so it
@@ -297,3 +300,15 @@ class SceneSpec(FrozenModel):
         for o in self.objects:
             reg.add(o.name, o)
         return reg.get(name)
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def with_controller_impl(spec: M, impl: ControllerImpl | None) -> M:
+    """``spec`` (a skill or task spec: a model with a ``scene``) with its scene's
+    ``controller_impl`` set (None: as it is)."""
+    if impl is None:
+        return spec
+    scene: SceneSpec = spec.scene  # type: ignore[attr-defined]
+    return spec.model_copy(update={"scene": scene.model_copy(update={"controller_impl": impl})})

@@ -73,6 +73,7 @@ def run_episodes(
         failures=sum(e.failed for e in episodes),
         predecessor_failures=env.chain_failures - chain_failures_before,
         sim_timestep=env.skill_spec.scene.sim_timestep,
+        controller_impl=env.skill_spec.scene.controller_impl,
         episode_success=outcomes,
         sim_unstable=sum(e.sim_unstable for e in episodes),
     )

@@ -71,6 +71,7 @@ class Card(FrozenModel):
     chain_start: HeldOut | None = None
     sim_timestep: float
     control_freq: float
+    controller_impl: str = "robosuite"  # cards from before the fast controller were trained under robosuite's
     command: str
     run_dir: str | None = None
     selected_step: int | None = None  # with train.select: best, the step of the shipped model

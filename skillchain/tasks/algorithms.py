@@ -128,6 +128,8 @@ class TaskRunConfig(FrozenModel):
         curriculum: Path of a ``curricula/*.yaml`` backward curriculum, or None.
         hparams: Hyperparameters that differ from the algorithm's defaults
             (:attr:`Algorithm.params`).
+        controller_impl: Who computed the arm's control when the run was created (runs from
+            before the fast controller: robosuite's).
     """
 
     file_name: ClassVar[str] = CONFIG_FILE
@@ -141,6 +143,7 @@ class TaskRunConfig(FrozenModel):
     target_success: float | None
     curriculum: str | None = None
     hparams: dict[str, Any] = Field(default_factory=dict)
+    controller_impl: str = "robosuite"
 
     @property
     def algorithm(self) -> Algorithm:

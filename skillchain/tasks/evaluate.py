@@ -3,6 +3,7 @@ level, over held-out episodes, summarised per subtask and per full chain."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from skillchain.metrics import Attempt, TaskEpisode, TaskEvalResult, summarise
 from skillchain.paths import repo_path
 from skillchain.registry import choice_hint
 from skillchain.report import caption, outcome_colour, write_video
+from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.sim.world_state import WorldState
 from skillchain.tasks.executor import ChainExecutor, task_actors
 from skillchain.tasks.task_policy import TaskPolicy, load_task_policy, make_env, run_task_episode
@@ -97,7 +99,8 @@ def evaluate_task(
             episodes.append(executor.run(int(s)))
     if video is not None:
         write_video(video, frames, fps=executor.spec.scene.control_freq)
-    return summarise(executor.spec.name, policy, episodes, executor.spec.dependencies)
+    result = summarise(executor.spec.name, policy, episodes, executor.spec.dependencies)
+    return dataclasses.replace(result, controller_impl=executor.spec.scene.controller_impl)
 
 
 def evaluate_policy(
@@ -106,6 +109,7 @@ def evaluate_policy(
     *,
     video: Path | None = None,
     progress: bool = True,
+    controller_impl: ControllerImpl | None = None,
 ) -> TaskEvalResult:
     """Runs a trained task policy (``train-task``) for one episode per seed and summarises.
 
@@ -114,15 +118,17 @@ def evaluate_policy(
         seeds: Reset seeds, one per episode.
         video: Where to write an mp4 of the first episode (run in a separate rendering env).
         progress: Show a progress bar.
+        controller_impl: Override the task scene's ``controller_impl``.
     """
-    env = make_env(policy.config)
+    env = make_env(policy.config, controller_impl=controller_impl)
     episodes = []
     for i, s in enumerate(tqdm(seeds, desc=f"eval {env.task.name}", disable=not progress)):
         if video is not None and i == 0:
-            episodes.append(_filmed_episode(policy, int(s), video))
+            episodes.append(_filmed_episode(policy, int(s), video, controller_impl))
         else:
             episodes.append(run_task_episode(env, policy, int(s)))
     result = summarise(env.task.name, policy.source, episodes, env.task.dependencies)
+    result = dataclasses.replace(result, controller_impl=env.task.scene.controller_impl)
     env.close()
     return result
 
@@ -134,16 +140,18 @@ def evaluate_named(
     *,
     video: Path | None = None,
     progress: bool = True,
+    controller_impl: ControllerImpl | None = None,
 ) -> TaskEvalResult:
     """``skillchain evaluate``'s policies by name: ``oracle`` or ``skills`` (the chain executor
     with the oracles or the shipped library) or a trained high level (a ``train-task`` run
-    folder, a shipped ``tasks/policies/...`` folder or a model.zip).
+    folder, a shipped ``tasks/policies/...`` folder or a model.zip). ``controller_impl``
+    overrides the task scene's.
 
     Raises:
         SpecError: The task file is invalid, ``policy`` is none of these, or it was trained on
             another task.
     """
-    spec = load_task_spec(task)  # a bad task file fails here, whichever the policy
+    spec = with_controller_impl(load_task_spec(task), controller_impl)  # a bad file fails here
     if policy in ("oracle", "skills"):
         actors, _ = task_actors(spec, policy)  # type: ignore[arg-type]
         executor = ChainExecutor(spec, actors)
@@ -163,12 +171,14 @@ def evaluate_named(
     trained = load_task_policy(path)
     if repo_path(trained.config.task).resolve() != Path(task).resolve():
         raise SpecError(f"{policy} was trained on {trained.config.task}, not {task}")
-    return evaluate_policy(trained, seeds, video=video, progress=progress)
+    return evaluate_policy(trained, seeds, video=video, progress=progress, controller_impl=controller_impl)
 
 
-def _filmed_episode(policy: TaskPolicy, seed: int, video: Path) -> TaskEpisode:
+def _filmed_episode(
+    policy: TaskPolicy, seed: int, video: Path, controller_impl: ControllerImpl | None
+) -> TaskEpisode:
     """One episode in a separate rendering env, written to ``video``."""
-    camera = make_env(policy.config, render=True)
+    camera = make_env(policy.config, render=True, controller_impl=controller_impl)
     frames: list[np.ndarray] = []
     episode = run_task_episode(
         camera,

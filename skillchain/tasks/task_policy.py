@@ -19,17 +19,28 @@ import numpy as np
 
 from skillchain import checkpoints
 from skillchain.errors import CheckpointError
+from skillchain.graph.spec import load_task_spec
 from skillchain.metrics import TaskEpisode
 from skillchain.paths import REPO, TASKS_DIR, repo_path
+from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.sim.world_state import WorldState
 from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
 from skillchain.tasks.env import TaskEnv
 from skillchain.tasks.high_level import HighLevelEnv
 
 
-def make_env(config: TaskRunConfig, render: bool = False) -> Any:
-    """The env ``config.algo`` acts in (not yet wrapped)."""
-    task = repo_path(config.task)  # shipped configs name the task relative to the repository
+def make_env(
+    config: TaskRunConfig, render: bool = False, controller_impl: ControllerImpl | None = None
+) -> Any:
+    """The env ``config.algo`` acts in (not yet wrapped).
+
+    Args:
+        config: The run's config.
+        render: Build an offscreen renderer.
+        controller_impl: Override the task scene's ``controller_impl``.
+    """
+    path = repo_path(config.task)  # shipped configs name the task relative to the repository
+    task = with_controller_impl(load_task_spec(path), controller_impl) if controller_impl else path
     if not config.algorithm.high_level:
         return TaskEnv(task, render=render)
 

@@ -288,6 +288,7 @@ def train_skill(
         held_out=HeldOut.from_result(held),
         chain_start=chain_start,
         sim_timestep=spec.scene.sim_timestep,
+        controller_impl=spec.scene.controller_impl,
         control_freq=spec.scene.control_freq,
         command=" ; ".join(run.commands()),
         run_dir=str(run_dir),
