@@ -1,8 +1,25 @@
-"""Env steps/s: stock robosuite vs our scene vs SkillEnv, at sim timesteps 0.002 s and 0.005 s.
+"""Env steps/s: stock robosuite vs our env with robosuite's controller vs our env with ``fast``.
 
-Also measures whether reach still succeeds at the coarser timestep (oracle, and the shipped
-policy if there is one). Run: ``.venv/bin/python -m benchmarks.sim_throughput``.
-Writes ``benchmarks/results/sim_throughput.{json,md}``.
+For each scene (reach's skill scene, the kitchen's and table_assembly's task scenes) and sim
+timestep (0.002 s, 0.005 s), in one process and in interleaved rounds:
+
+- ``stock``: the scene's robosuite env stepped directly (``env.step``, robosuite's controller);
+- ``env_robosuite``: our env (``SkillEnv`` for reach, the flat ``TaskEnv`` for the tasks) with
+  ``controller_impl: robosuite``: controller, WorldState, observation and reward;
+- ``env_fast``: the same env with ``controller_impl: fast``.
+
+All three replay identical trajectories: each episode starts from one snapshot, our env with
+robosuite's controller runs random actions and the controller vectors it hands robosuite are
+replayed into ``stock``; the fast env replays the same actions. Which runs first rotates per
+episode. Resets are not timed here but separately (soft reset, snapshot restore).
+
+A separate instrumented pass splits a step into physics (``mj_step1`` + ``mj_step2``), the
+controller and ours (WorldState, observation, reward), per implementation. High-level
+decisions/s on ``table_assembly`` (the shipped skills, random valid choices) are measured
+under both implementations.
+
+Run: ``.venv/bin/python -m benchmarks.sim_throughput``. Writes
+``benchmarks/results/sim_throughput.{json,md}``.
 """
 
 from __future__ import annotations
@@ -10,133 +27,224 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from benchmarks.common import md_table, write_results
-from skillchain.seeding import Stream, seeds
-from skillchain.sim import robosuite_setup
-from skillchain.sim.scene import _controller_config
-from skillchain.skills.actors import oracle_actor, policy_actor
+from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import run_episodes
-from skillchain.skills.library import LIBRARY, load_policy
 from skillchain.skills.spec import SkillSpec, load_skill_spec
+from skillchain.tasks.env import TaskEnv
+from skillchain.tasks.high_level import HighLevelEnv
 
-SPEC = Path("skills/reach.yaml")
+SCENES = ("reach", "kitchen", "table_assembly")
+TIMESTEPS = (0.002, 0.005)
+IMPLS: tuple[ControllerImpl, ...] = ("robosuite", "fast")
 
 
-def _with_timestep(spec: SkillSpec, ts: float) -> SkillSpec:
+def _spec(name: str, ts: float, impl: ControllerImpl) -> SkillSpec | TaskSpec:
+    spec: SkillSpec | TaskSpec = (
+        load_skill_spec(Path("skills/reach.yaml"))
+        if name == "reach"
+        else load_task_spec(Path(f"tasks/{name}.yaml"))
+    )
+    spec = with_controller_impl(spec, impl)
     return spec.model_copy(update={"scene": spec.scene.model_copy(update={"sim_timestep": ts})})
 
 
-def _lift_rate(lift: Any, n: int, episode: int, rng: np.random.Generator) -> float:
-    """Steps/s of stock robosuite Lift (random actions, a reset every ``episode`` steps, untimed)."""
-    busy = 0.0
-    for i, a in enumerate(rng.uniform(-1, 1, (n, 4))):
-        if i % episode == 0:
-            lift.reset()
-        t = time.perf_counter()
-        lift.step(a)
-        busy += time.perf_counter() - t
-    return n / busy
+def _env(name: str, ts: float, impl: ControllerImpl) -> Any:
+    spec = _spec(name, ts, impl)
+    return SkillEnv(spec) if isinstance(spec, SkillSpec) else TaskEnv(spec)
 
 
-def _raw_steps(env: SkillEnv, snap: Any, actions: np.ndarray) -> list[float]:
-    """Per-step times of the robosuite env's own step, from ``snap`` with ``actions``."""
-    env.scene.restore(snap)
+def _episode_len(env: Any) -> int:
+    return int(env.skill_spec.max_steps) if isinstance(env, SkillEnv) else 60
+
+
+def _start(env: Any, seed: int) -> Any:
+    env.reset(seed=seed)
+    return env.scene.snapshot()
+
+
+def _restart(env: Any, snap: Any) -> None:
+    """Starts ``env``'s episode from ``snap`` (the skill env binds its skill there)."""
+    if isinstance(env, SkillEnv):
+        env.reset(options={"snapshot": snap})
+    else:
+        env.reset()
+        env.scene.restore(snap)
+
+
+def _timed_env_steps(
+    env: Any, snap: Any, actions: np.ndarray, capture: list[np.ndarray] | None
+) -> list[float]:
+    """Per-step times of ``env.step`` from ``snap`` (until the episode ends); ``capture``
+    collects the controller vectors handed to robosuite (robosuite implementation only)."""
+    _restart(env, snap)
+    raw = env.scene.env
+    original = raw.step
+    if capture is not None:
+
+        def recording(vector: np.ndarray) -> Any:
+            capture.append(np.array(vector))
+            return original(vector)
+
+        raw.step = recording
     times = []
-    for a in actions:
-        ctrl = np.concatenate([a, [-1.0]])
+    try:
+        for a in actions:
+            t = time.perf_counter()
+            _, _, term, trunc, _ = env.step(a)
+            times.append(time.perf_counter() - t)
+            if term or trunc:
+                break
+    finally:
+        if capture is not None:
+            del raw.step  # back to the class's method
+    return times
+
+
+def _timed_stock_steps(env: Any, snap: Any, vectors: list[np.ndarray]) -> list[float]:
+    env.scene.restore(snap)
+    raw, times = env.scene.env, []
+    for v in vectors:
         t = time.perf_counter()
-        env.scene.env.step(ctrl)
+        raw.step(v)
         times.append(time.perf_counter() - t)
     return times
 
 
-def _our_steps(env: SkillEnv, snap: Any, actions: np.ndarray) -> tuple[float, int]:
-    """Time and count of SkillEnv steps from ``snap`` with ``actions`` (until it terminates)."""
-    env.reset(options={"snapshot": snap})
-    busy, steps = 0.0, 0
-    for a in actions:
-        t = time.perf_counter()
-        _, _, term, trunc, _ = env.step(a)
-        busy += time.perf_counter() - t
-        steps += 1
-        if term or trunc:
-            break
-    return busy, steps
-
-
-def _paired_rates(env: SkillEnv, n: int, rng: np.random.Generator) -> tuple[float, float]:
-    """Steps/s of SkillEnv.step and of the same robosuite env stepped directly, on identical
-    trajectories: each episode starts from the same snapshot and replays the same actions, so
-    the physics work is equal and the difference is our overhead. Which of the two runs first
-    alternates per episode, so cache warmth favours neither. Resets are not timed."""
-    busy_ours = busy_raw = 0.0
-    done = episode = 0
-    while done < n:
-        env.reset(seed=int(rng.integers(1 << 30)))
-        snap = env.scene.snapshot()
-        actions = rng.uniform(-1, 1, (env.skill_spec.max_steps, 3)).astype(np.float32)
-        if episode % 2:
-            raw = _raw_steps(env, snap, actions)
-            ours, steps = _our_steps(env, snap, actions)
-        else:
-            ours, steps = _our_steps(env, snap, actions)
-            raw = _raw_steps(env, snap, actions)
-        busy_ours += ours
-        busy_raw += sum(raw[:steps])  # the same steps of the same trajectory
-        done += steps
-        episode += 1
-    return done / busy_ours, done / busy_raw
-
-
-def throughput(spec: SkillSpec, ts: float, steps: int, rounds: int) -> dict[str, float]:
-    """Median steps/s over interleaved rounds for the three ways of stepping the same sim."""
-    import robosuite as suite
-
-    s = _with_timestep(spec, ts)
-    robosuite_setup.configure(ts)
-    lift = suite.make(
-        "Lift",
-        robots="Panda",
-        controller_configs=_controller_config(s.scene),
-        has_renderer=False,
-        has_offscreen_renderer=False,
-        use_camera_obs=False,
-        ignore_done=True,
-        hard_reset=False,
-        control_freq=s.scene.control_freq,
-        horizon=10**9,
-    )
-    env = SkillEnv(s)
-    rng = np.random.default_rng(0)
-    res: dict[str, list[float]] = {"robosuite_lift": [], "robosuite_scene": [], "skill_env": []}
-    for _ in range(rounds):  # interleaved so drift in machine load hits all three alike
-        res["robosuite_lift"].append(_lift_rate(lift, steps, s.max_steps, rng))
-        ours, raw = _paired_rates(env, steps, rng)
-        res["skill_env"].append(ours)
-        res["robosuite_scene"].append(raw)
-    lift.close()
-    env.close()
+def throughput(name: str, ts: float, steps: int, rounds: int, seed: int) -> dict[str, float]:
+    """Median steps/s over interleaved rounds of stock robosuite and our env (both impls)."""
+    slow, fast = _env(name, ts, "robosuite"), _env(name, ts, "fast")
+    rng = np.random.default_rng(seed)
+    dim = slow.action_space.shape[0]
+    res: dict[str, list[float]] = {"stock": [], "env_robosuite": [], "env_fast": []}
+    episode = 0
+    for _ in range(rounds):
+        busy = dict.fromkeys(res, 0.0)
+        done = 0
+        while done < steps:
+            snap = _start(slow, int(rng.integers(1 << 30)))
+            actions = rng.uniform(-1, 1, (_episode_len(slow), dim)).astype(np.float32)
+            vectors: list[np.ndarray] = []
+            runs: list[tuple[str, Callable[[], list[float]]]] = [
+                ("env_robosuite", lambda: _timed_env_steps(slow, snap, actions, vectors)),
+                ("stock", lambda: _timed_stock_steps(slow, snap, vectors)),
+                ("env_fast", lambda: _timed_env_steps(fast, snap, actions, None)),
+            ]
+            k = episode % 3  # rotate who runs first; stock always after the run it replays
+            order = runs if k == 0 else [runs[2], runs[0], runs[1]] if k == 1 else [runs[0], runs[2], runs[1]]
+            times = {key: run() for key, run in order}
+            n = min(len(t) for t in times.values())  # the same steps of the same trajectory
+            for key, t in times.items():
+                busy[key] += sum(t[:n])
+            done += n
+            episode += 1
+        for key in res:
+            res[key].append(done / busy[key])
+    slow.close()
+    fast.close()
     return {k: statistics.median(v) for k, v in res.items()}
 
 
-def success(spec: SkillSpec, ts: float, episodes: int) -> dict[str, Any]:
-    """Reach success (oracle and shipped policy) at sim timestep ``ts``."""
-    env = SkillEnv(_with_timestep(spec, ts))
-    ep_seeds = seeds(Stream.HELD_OUT, 0, episodes)
-    out: dict[str, Any] = {
-        "oracle": run_episodes(env, oracle_actor, ep_seeds, name="oracle", seed=0).success_rate
-    }
-    if (LIBRARY / "reach" / "policy.zip").exists():
-        model, _ = load_policy(LIBRARY / "reach", spec, env)
-        out["policy"] = run_episodes(env, policy_actor(model), ep_seeds, name="policy", seed=0).success_rate
+@contextmanager
+def _timers(env: Any) -> Iterator[dict[str, float]]:
+    """Accumulates seconds spent in MuJoCo's step halves, in the controller step (robosuite's
+    ``env.step`` or ours) and in the env's step as a whole."""
+    acc = {"physics": 0.0, "control_step": 0.0}
+    step1, step2 = mujoco.mj_step1, mujoco.mj_step2
+    scene = env.scene
+
+    def timed(fn: Any, key: str) -> Any:
+        def wrapper(*args: Any) -> Any:
+            t = time.perf_counter()
+            out = fn(*args)
+            acc[key] += time.perf_counter() - t
+            return out
+
+        return wrapper
+
+    mujoco.mj_step1, mujoco.mj_step2 = timed(step1, "physics"), timed(step2, "physics")  # type: ignore[assignment]
+    target = scene._control if scene._control is not None else scene.env
+    target.step = timed(target.step, "control_step")
+    try:
+        yield acc
+    finally:
+        mujoco.mj_step1, mujoco.mj_step2 = step1, step2  # type: ignore[assignment]
+        del target.step
+
+
+def profile(name: str, ts: float, impl: ControllerImpl, steps: int, seed: int) -> dict[str, float]:
+    """Shares of a step: physics, controller (control step minus physics), ours (the rest)."""
+    env = _env(name, ts, impl)
+    rng = np.random.default_rng(seed)
+    dim = env.action_space.shape[0]
+    total = physics = control = 0.0
+    done = 0
+    with _timers(env) as acc:
+        while done < steps:
+            env.reset(seed=int(rng.integers(1 << 30)))
+            for a in rng.uniform(-1, 1, (_episode_len(env), dim)).astype(np.float32):
+                p0, c0 = acc["physics"], acc["control_step"]  # steps only, not the reset
+                t = time.perf_counter()
+                _, _, term, trunc, _ = env.step(a)
+                total += time.perf_counter() - t
+                physics += acc["physics"] - p0
+                control += acc["control_step"] - c0
+                done += 1
+                if term or trunc:
+                    break
     env.close()
-    return out
+    return {
+        "physics": physics / total,
+        "controller": (control - physics) / total,
+        "ours": (total - control) / total,
+        "steps_per_s": done / total,
+    }
+
+
+def reset_times(name: str, ts: float, impl: ControllerImpl, n: int, seed: int) -> dict[str, float]:
+    """Milliseconds per soft reset (the env's unseeded reset) and per snapshot restore."""
+    env = _env(name, ts, impl)
+    env.reset(seed=seed)
+    snap = env.scene.snapshot()
+    t = time.perf_counter()
+    for _ in range(n):
+        env.reset()
+    soft = (time.perf_counter() - t) / n
+    t = time.perf_counter()
+    for _ in range(n):
+        env.scene.restore(snap)
+    restore = (time.perf_counter() - t) / n
+    env.close()
+    return {"soft_reset_ms": 1e3 * soft, "restore_ms": 1e3 * restore}
+
+
+def decisions(impl: ControllerImpl, n: int, seed: int) -> dict[str, float]:
+    """High-level decisions/s on table_assembly: the shipped skills, uniformly random valid
+    choices, ``n`` decisions (episodes restart when they end)."""
+    spec = with_controller_impl(load_task_spec(Path("tasks/table_assembly.yaml")), impl)
+    env = HighLevelEnv(spec, actors="skills")
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    busy, low = 0.0, 0
+    for _ in range(n):
+        valid = np.flatnonzero(env.action_masks())
+        t = time.perf_counter()
+        _, _, term, trunc, info = env.step(int(rng.choice(valid)))
+        busy += time.perf_counter() - t
+        low += int(info.get("low_level_steps", 0))
+        if term or trunc:
+            env.reset(seed=int(rng.integers(1 << 30)))
+    env.close()
+    return {"decisions_per_s": n / busy, "low_level_steps": low, "decisions": n}
 
 
 def main() -> None:
@@ -144,55 +252,92 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--steps", type=int, default=1000, help="steps per round")
     ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--episodes", type=int, default=100, help="episodes per success measurement")
+    ap.add_argument("--profile-steps", type=int, default=600)
+    ap.add_argument("--decisions", type=int, default=40, help="high-level decisions per implementation")
+    ap.add_argument("--scenes", nargs="*", default=list(SCENES))
+    ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    spec = load_skill_spec(SPEC)
-    rows, payload = (
-        [],
-        {
-            "steps_per_round": args.steps,
-            "rounds": args.rounds,
-            "episodes": args.episodes,
-            "seed_stream": "HELD_OUT seed 0",
-            "timesteps": {},
-        },
-    )
-    for ts in (0.002, 0.005):
-        r = throughput(spec, ts, args.steps, args.rounds)
-        ok = success(spec, ts, args.episodes)
-        overhead = 1 - r["skill_env"] / r["robosuite_scene"]
-        payload["timesteps"][str(ts)] = {**r, "skill_env_overhead": overhead, "reach_success": ok}
-        rows.append(
-            [
-                f"{ts:g} s",
-                f"{r['robosuite_lift']:.0f}",
-                f"{r['robosuite_scene']:.0f}",
-                f"{r['skill_env']:.0f}",
-                f"{overhead:+.1%}",
-                f"{ok['oracle']:.0%}",
-                f"{ok['policy']:.0%}" if "policy" in ok else "n/a",
-            ]
-        )
-        print(rows[-1], flush=True)
+    payload: dict[str, Any] = {
+        "steps_per_round": args.steps,
+        "rounds": args.rounds,
+        "seed": args.seed,
+        "actions": "uniform random in [-1, 1]",
+        "scenes": {},
+    }
+    rows, split_rows = [], []
+    for name in args.scenes:
+        payload["scenes"][name] = {}
+        for ts in TIMESTEPS:
+            r = throughput(name, ts, args.steps, args.rounds, args.seed)
+            prof = {impl: profile(name, ts, impl, args.profile_steps, args.seed) for impl in IMPLS}
+            resets = {impl: reset_times(name, ts, impl, 20, args.seed) for impl in IMPLS}
+            speedup = r["env_fast"] / r["stock"]
+            payload["scenes"][name][str(ts)] = {**r, "speedup": speedup, "profile": prof, "reset": resets}
+            rows.append(
+                [
+                    name,
+                    f"{ts:g} s",
+                    f"{r['stock']:.0f}",
+                    f"{r['env_robosuite']:.0f}",
+                    f"{r['env_fast']:.0f}",
+                    f"**{speedup:.2f}×**",
+                    f"{resets['robosuite']['soft_reset_ms']:.1f} / {resets['fast']['soft_reset_ms']:.1f}",
+                    f"{resets['robosuite']['restore_ms']:.2f} / {resets['fast']['restore_ms']:.2f}",
+                ]
+            )
+            for impl in IMPLS:
+                p = prof[impl]
+                split_rows.append(
+                    [
+                        name,
+                        f"{ts:g} s",
+                        impl,
+                        f"{p['physics']:.0%}",
+                        f"{p['controller']:.0%}",
+                        f"{p['ours']:.0%}",
+                    ]
+                )
+            print(rows[-1], flush=True)
+    if "reach" in payload["scenes"]:
+        payload["speedup"] = {str(ts): payload["scenes"]["reach"][str(ts)]["speedup"] for ts in TIMESTEPS}
+    hl = {impl: decisions(impl, args.decisions, args.seed) for impl in IMPLS} if args.decisions else {}
+    payload["high_level_table_assembly"] = hl
     table = "## Simulation throughput (env steps/s, one process, random actions)\n\n" + md_table(
         [
+            "scene",
             "sim timestep",
-            "robosuite Lift",
-            "robosuite (our scene)",
-            "SkillEnv",
-            "SkillEnv overhead",
-            f"reach oracle ({args.episodes} ep)",
-            f"reach policy ({args.episodes} ep)",
+            "stock robosuite",
+            "our env, robosuite controller",
+            "our env, fast",
+            "fast vs stock",
+            "soft reset ms (robosuite / fast)",
+            "restore ms (robosuite / fast)",
         ],
         rows,
     )
     table += (
-        f"\nMedian of {args.rounds} interleaved rounds of {args.steps} steps; Panda, OSC_POSITION, "
-        "20 Hz, random actions, resets untimed. Overhead: SkillEnv.step vs the same robosuite env's "
-        "step on identical trajectories (same start snapshot, same actions, which runs first alternating), "
-        "so it is the cost of our "
-        "WorldState, reward, observation and bookkeeping. Lift: stock robosuite, for scale.\n"
+        f"\nMedian of {args.rounds} interleaved rounds of {args.steps} steps each, Panda, 20 Hz, uniformly "
+        "random actions, identical trajectories (one start snapshot per episode; robosuite is handed the "
+        "very controller vectors our env gave it; which runs first rotates). Our env: `SkillEnv` (reach) "
+        "or the flat `TaskEnv` (kitchen, table_assembly), i.e. controller plus WorldState, observation "
+        "and reward.\n\n### Where a step's time goes\n\n"
+        + md_table(["scene", "sim timestep", "controller_impl", "physics", "controller", "ours"], split_rows)
+        + "\nPhysics: `mj_step1` + `mj_step2`; controller: the rest of the control step (robosuite's "
+        "`env.step`, or ours); ours: WorldState, observation, reward and bookkeeping. From a separate, "
+        f"instrumented pass of {args.profile_steps} steps per row.\n"
     )
+    if hl:
+        table += (
+            "\n### High-level decisions on table_assembly (shipped skills, random valid choices)\n\n"
+            + md_table(
+                ["controller_impl", "decisions/s", "decisions", "low-level steps"],
+                [
+                    [k, f"{v['decisions_per_s']:.2f}", v["decisions"], v["low_level_steps"]]
+                    for k, v in hl.items()
+                ],
+            )
+        )
+        table += f"\nfast vs robosuite: {hl['fast']['decisions_per_s'] / hl['robosuite']['decisions_per_s']:.2f}×\n"
     write_results("sim_throughput", payload, table)
 
 

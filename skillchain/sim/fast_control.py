@@ -8,7 +8,7 @@ rebuilding the full mass matrix and recomputing action limits each time: about 7
 - once per control step: the goal (from the hand's pose after the first substep's
   ``mj_step1``, as robosuite's "achieved" goal mode does), the gripper's command and the
   controller's frame, which is fixed for a fixed-base arm;
-- on every substep: the hand's Jacobian (``mj_jacSite``), the arm's block of the mass matrix
+- on every substep: the hand's Jacobian (from the hinge axes), the arm's block of the mass matrix
   read straight from MuJoCo's sparse ``qM``, and one compiled kernel for the rest.
 
 The arithmetic follows robosuite's line by line (the same inverses, pseudo-inverses and the
@@ -154,8 +154,9 @@ def osc_torques(
 def _substep(
     qm: np.ndarray,
     mass_idx: np.ndarray,
-    jacp: np.ndarray,
-    jacr: np.ndarray,
+    xaxis: np.ndarray,
+    xanchor: np.ndarray,
+    joints: np.ndarray,
     dofs: np.ndarray,
     qpos_idx: np.ndarray,
     qpos: np.ndarray,
@@ -170,23 +171,32 @@ def _substep(
 ) -> np.ndarray:
     """:func:`osc_torques` with its inputs gathered from MuJoCo's arrays, in one compiled call.
 
+    The hand's Jacobian is built from the arm's hinge axes and anchors (``xaxis``,
+    ``xanchor``): column ``j`` is ``axis_j × (site − anchor_j)`` for position and ``axis_j``
+    for rotation, what ``mj_jacSite`` returns for hinge joints (to 1e-16 here).
+
     Args:
         goal: The goal position (3) then orientation matrix (9), world frame.
-        site: Index of the hand's site; the other arguments are MuJoCo's arrays, the index
-            arrays of the arm's dofs and qpos, and :func:`osc_torques`'s constants.
+        site: Index of the hand's site; the other arguments are MuJoCo's arrays, the arm's
+            joint, dof and qpos indexes, and :func:`osc_torques`'s constants.
     """
     n = dofs.shape[0]
     mass = np.empty((n, n))
     jac = np.empty((6, n))
     vel = np.zeros(6)
     joint_pos, joint_vel, bias = np.empty(n), np.empty(n), np.empty(n)
+    p = site_xpos[site]
     for a in range(n):
         d = dofs[a]
         for b in range(n):
             mass[a, b] = qm[mass_idx[a, b]]
+        axis, anchor = xaxis[joints[a]], xanchor[joints[a]]
+        r0, r1, r2 = p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2]
+        jac[0, a] = axis[1] * r2 - axis[2] * r1
+        jac[1, a] = axis[2] * r0 - axis[0] * r2
+        jac[2, a] = axis[0] * r1 - axis[1] * r0
         for r in range(3):
-            jac[r, a] = jacp[r, d]
-            jac[3 + r, a] = jacr[r, d]
+            jac[3 + r, a] = axis[r]
         joint_pos[a] = qpos[qpos_idx[a]]
         joint_vel[a] = qvel[d]
         bias[a] = qfrc_bias[d]
@@ -197,7 +207,7 @@ def _substep(
         mass,
         jac,
         vel,
-        goal[0:3] - site_xpos[site],
+        goal[0:3] - p,
         goal[3:12].copy().reshape(3, 3),
         site_xmat[site].copy().reshape(3, 3),
         gains,
@@ -206,6 +216,24 @@ def _substep(
         posture,
         bias,
     )
+
+
+@numba.njit(cache=True)
+def _apply(
+    args: tuple[Any, ...],
+    goal: np.ndarray,
+    gains: np.ndarray,
+    posture: np.ndarray,
+    ctrl: np.ndarray,
+    actuators: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+) -> None:
+    """One substep's control: :func:`_substep`'s torques, clipped to the actuators' range,
+    written into ``ctrl``."""
+    torques = _substep(*args, goal, gains, posture)  # type: ignore[call-arg]
+    for a in range(actuators.shape[0]):
+        ctrl[actuators[a]] = min(max(torques[a], low[a]), high[a])
 
 
 def _mass_block_index(model: Any, dofs: np.ndarray) -> np.ndarray:
@@ -252,6 +280,15 @@ class FastControl:
             )
         if arm.input_type != "delta" or arm.input_ref_frame != "base" or not arm.lite_physics:
             raise SimulationError("controller_impl fast supports delta OSC actions in the base frame")
+        grip = robot.composite_controller.part_controllers["right_gripper"]
+        symmetric = [
+            np.allclose(c.input_max, -c.input_min) and np.allclose(c.output_max, -c.output_min)
+            for c in (arm, grip)
+        ]
+        if not all(symmetric) or grip.interpolator is not None or not grip.use_action_scaling:
+            raise SimulationError(
+                "controller_impl fast supports symmetric action ranges, no gripper interpolator"
+            )
         self._env = env
         self._robot = robot
         sim = env.sim
@@ -260,10 +297,11 @@ class FastControl:
         self._dofs = np.asarray(arm.qvel_index, dtype=np.int64)
         self._qpos_idx = np.asarray(arm.qpos_index, dtype=np.int64)
         self._mass_idx = _mass_block_index(self._model, self._dofs)
+        self._joints = np.asarray(self._model.dof_jntid[self._dofs], dtype=np.int64)
+        if np.any(self._model.jnt_type[self._joints] != mujoco.mjtJoint.mjJNT_HINGE):
+            raise SimulationError("controller_impl fast supports arms of hinge joints")
         self._site = int(sim.model.site_name2id(arm.ref_name))
         self._center = int(sim.model.site_name2id(f"{arm.naming_prefix}{arm.part_name}_center"))
-        nv = self._model.nv
-        self._jacp, self._jacr = np.zeros((3, nv)), np.zeros((3, nv))
         self._arm_act = np.asarray(robot._ref_actuators_indexes_dict["right"], dtype=np.int64)
         self._grip_act = np.asarray(robot._ref_actuators_indexes_dict["right_gripper"], dtype=np.int64)
         ctrlrange = self._model.actuator_ctrlrange
@@ -275,6 +313,17 @@ class FastControl:
         self._gains = np.concatenate([np.asarray(arm.kp, dtype=float), np.asarray(arm.kd, dtype=float)])
         self._rotate = bool(arm.use_ori)
         self._action_dim = 6 if self._rotate else 3
+        # robosuite's action scaling, ``(clip(a) - mid_in) * scale + mid_out``, with the
+        # symmetric ranges it is built with here (checked above).
+        self._in_lo, self._in_hi = (
+            np.asarray(arm.input_min, dtype=float),
+            np.asarray(arm.input_max, dtype=float),
+        )
+        self._out_scale = np.abs(arm.output_max - arm.output_min) / np.abs(arm.input_max - arm.input_min)
+        grip_ctrl = robot.composite_controller.part_controllers["right_gripper"]
+        self._grip_bias = 0.5 * (grip_ctrl.actuator_max + grip_ctrl.actuator_min)
+        self._grip_weight = 0.5 * (grip_ctrl.actuator_max - grip_ctrl.actuator_min)
+        self._finger_step = np.array([-1.0, 1.0]) * robot.gripper["right"].speed
         # MjData's arrays are views into memory that lives as long as the data; fetching them
         # once saves a binding lookup each per substep.
         data = self._data
@@ -282,8 +331,9 @@ class FastControl:
         self._static = (
             data.qM,
             self._mass_idx,
-            self._jacp,
-            self._jacr,
+            data.xaxis,
+            data.xanchor,
+            self._joints,
             self._dofs,
             self._qpos_idx,
             data.qpos,
@@ -308,33 +358,39 @@ class FastControl:
         return np.array(data.site_xpos[self._center]), np.array(data.site_xmat[self._center].reshape(3, 3))
 
     def _set_goal(self, action: np.ndarray, ref_pos: np.ndarray, ref_ori: np.ndarray) -> None:
-        """robosuite's ``OSC.set_goal`` in "achieved" mode, from the hand's pose; the goal is
-        kept on robosuite's controller so that snapshots hold it."""
-        import robosuite.utils.transform_utils as T
-
+        """robosuite's ``OSC.set_goal`` in "achieved" mode, from the hand's pose: the goal is
+        the hand's pose in the controller's frame, moved by the scaled action. The same
+        products of 4×4 poses as robosuite's, so the goal is bit for bit its. It is kept on
+        robosuite's controller, so snapshots hold it."""
         arm = self._arm
-        scaled = arm.scale_action(action[: self._action_dim])
-        origin_inv = T.pose_inv(T.make_pose(arm.origin_pos, arm.origin_ori))
-        world = np.eye(4)
-        world[:3, 3] = ref_pos
-        arm.goal_pos = T.mat2pose(T.pose_in_A_to_pose_in_B(world, origin_inv))[0] + scaled[0:3]
-        rotation = scaled[3:6] if self._rotate else np.zeros(3)
-        eef_in_origin = T.pose_in_A_to_pose_in_B(T.make_pose(ref_pos, ref_ori), origin_inv)[:3, :3]
-        arm.goal_ori = np.dot(T.quat2mat(T.axisangle2quat(rotation)), eef_in_origin)
+        scaled = np.clip(action[: self._action_dim], self._in_lo, self._in_hi) * self._out_scale
+        origin_inv = np.zeros((4, 4))  # transform_utils.pose_inv(make_pose(origin))
+        origin_inv[:3, :3] = arm.origin_ori.T
+        origin_inv[:3, 3] = -origin_inv[:3, :3].dot(arm.origin_pos)
+        origin_inv[3, 3] = 1.0
+        eef = np.zeros((4, 4))
+        eef[:3, :3], eef[:3, 3], eef[3, 3] = ref_ori, ref_pos, 1.0
+        hand = np.eye(4)
+        hand[:3, 3] = ref_pos
+        arm.goal_pos = origin_inv.dot(hand)[:3, 3] + scaled[0:3]
+        eef_in_origin = origin_inv.dot(eef)[:3, :3]
+        if self._rotate:
+            import robosuite.utils.transform_utils as T
+
+            arm.goal_ori = np.dot(T.quat2mat(T.axisangle2quat(scaled[3:6])), eef_in_origin)
+        else:  # robosuite multiplies by the identity, which changes no bit
+            arm.goal_ori = eef_in_origin
 
     def _gripper_command(self, action: np.ndarray) -> np.ndarray:
         """robosuite's Panda gripper: the finger command moves ``speed`` per step towards the
-        action's sign, then maps onto the actuators' range."""
+        action's sign (robosuite's gripper object keeps it), then maps onto the actuators'
+        range."""
         gripper = self._robot.gripper["right"]
-        ctrl = self._robot.composite_controller.part_controllers["right_gripper"]
-        gripper.current_action = np.clip(
-            gripper.current_action + np.array([-1.0, 1.0]) * gripper.speed * np.sign(action), -1.0, 1.0
+        command = np.clip(gripper.current_action + self._finger_step * np.sign(action), -1.0, 1.0)
+        gripper.current_action = command
+        return np.asarray(
+            np.clip(self._grip_bias + self._grip_weight * command, self._grip_lo, self._grip_hi)
         )
-        command = ctrl.scale_action(gripper.current_action)
-        ctrl.goal_qvel = command
-        bias = 0.5 * (ctrl.actuator_max + ctrl.actuator_min)
-        weight = 0.5 * (ctrl.actuator_max - ctrl.actuator_min)
-        return np.asarray(np.clip(bias + weight * command, self._grip_lo, self._grip_hi))
 
     # -- every substep ---------------------------------------------------------------------
 
@@ -347,7 +403,6 @@ class FastControl:
         """
         if posture is None:
             posture = np.asarray(self._arm.initial_joint, dtype=float)
-        mujoco.mj_jacSite(self._model, self._data, self._jacp, self._jacr, self._site)
         return _substep(*self._static, goal, self._gains, posture)
 
     def _cached_torques(self, goal: np.ndarray) -> np.ndarray:
@@ -403,15 +458,17 @@ class FastControl:
         ctrl = data.ctrl
         ctrl[self._grip_act] = self._gripper_command(action[self._action_dim :])
         arm_act, lo, hi = self._arm_act, self._arm_lo, self._arm_hi
-        torques = self._cached_torques(goal) if cached else None
         posture = np.asarray(arm.initial_joint, dtype=float)
+        first = self._cached_torques(goal) if cached else None
+        static, gains = self._static, self._gains
         for i in range(self._substeps):
             if i:
                 mujoco.mj_step1(model, data)
-            if torques is None:
-                torques = self.arm_torques(goal, posture)
-            ctrl[arm_act] = np.minimum(np.maximum(torques, lo), hi)
-            torques = None
+            if first is None:
+                _apply(static, goal, gains, posture, ctrl, arm_act, lo, hi)
+            else:
+                ctrl[arm_act] = np.minimum(np.maximum(first, lo), hi)
+                first = None
             mujoco.mj_step2(model, data)
         arm.new_update = True
         self._env.timestep += 1
