@@ -291,6 +291,7 @@ class Scene:
             object_body=dict(self._object_body),
         )
         self._arm_joint_index = {name: i for i, name in enumerate(self._arm_joints)}
+        self._warning_counts = sim.data._data.warning.number  # a view: MuJoCo counts into it
         # A rebuild makes a new MjData and new robosuite controllers: bind the fast path anew.
         self._control = FastControl(self.env) if self.spec.controller_impl == "fast" else None
 
@@ -409,8 +410,10 @@ class Scene:
     def _instabilities(self) -> int:
         """How often MuJoCo has found the simulation unstable since the last reset: NaN, inf or
         huge values in qpos, qvel or qacc (``mjWARN_BADQPOS``/``BADQVEL``/``BADQACC``)."""
-        warnings = self.env.sim.data._data.warning
-        return sum(int(warnings[w].number) for w in _UNSTABLE_WARNINGS)
+        counts = self._warning_counts
+        return int(
+            counts[_UNSTABLE_WARNINGS[0]] + counts[_UNSTABLE_WARNINGS[1]] + counts[_UNSTABLE_WARNINGS[2]]
+        )
 
     def _hand_yaw_at(self, arm_qpos: np.ndarray) -> float:
         """The hand's yaw with the arm at ``arm_qpos`` (forward kinematics only; the sim's
