@@ -135,9 +135,9 @@ def throughput(name: str, ts: float, steps: int, rounds: int, seed: int) -> dict
             actions = rng.uniform(-1, 1, (_episode_len(slow), dim)).astype(np.float32)
             vectors: list[np.ndarray] = []
             runs: list[tuple[str, Callable[[], list[float]]]] = [
-                ("env_robosuite", lambda: _timed_env_steps(slow, snap, actions, vectors)),
-                ("stock", lambda: _timed_stock_steps(slow, snap, vectors)),
-                ("env_fast", lambda: _timed_env_steps(fast, snap, actions, None)),
+                ("env_robosuite", lambda s=snap, a=actions, v=vectors: _timed_env_steps(slow, s, a, v)),
+                ("stock", lambda s=snap, v=vectors: _timed_stock_steps(slow, s, v)),
+                ("env_fast", lambda s=snap, a=actions: _timed_env_steps(fast, s, a, None)),
             ]
             k = episode % 3  # rotate who runs first; stock always after the run it replays
             order = runs if k == 0 else [runs[2], runs[0], runs[1]] if k == 1 else [runs[0], runs[2], runs[1]]
@@ -337,7 +337,9 @@ def main() -> None:
                 ],
             )
         )
-        table += f"\nfast vs robosuite: {hl['fast']['decisions_per_s'] / hl['robosuite']['decisions_per_s']:.2f}×\n"
+        ratio = hl["fast"]["decisions_per_s"] / hl["robosuite"]["decisions_per_s"]
+        payload["high_level_speedup"] = ratio
+        table += f"\nfast vs robosuite: {ratio:.2f}×\n"
     write_results("sim_throughput", payload, table)
 
 
