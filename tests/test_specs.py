@@ -12,7 +12,7 @@ from skillchain.graph.spec import load_task_spec
 from skillchain.skills.grasp import GraspParams
 from skillchain.skills.spec import load_skill_spec, resolve_skill_spec
 
-from .conftest import ROOT
+from .conftest import ROOT, line_of
 
 REACH = ROOT / "skills" / "reach.yaml"
 
@@ -153,3 +153,36 @@ def test_grasp_trains_the_depth_each_task_asks_for(task: str) -> None:
         else:
             narrow = f"{sub.id}: {width:.3f} m wide, asked for depth {asked.depth}"
             assert asked.depth == pytest.approx(trained.depth), narrow
+
+
+def test_controller_impl_is_chosen_in_the_scene_and_left_out_of_hashes(tmp_path: Path) -> None:
+    fast = load_skill_spec(REACH)
+    assert fast.scene.controller_impl == "fast"  # the default
+    slow = load_skill_spec(
+        _mutated(tmp_path, "sim_timestep: 0.005", "sim_timestep: 0.005\n  controller_impl: robosuite")
+    )
+    assert slow.scene.controller_impl == "robosuite"
+    # One control law: shipped policies and start banks hold under either implementation.
+    assert slow.env_hash() == fast.env_hash() and slow.scene_hash() == fast.scene_hash()
+    task = load_task_spec(ROOT / "tasks" / "kitchen.yaml")
+    other = task.scene.model_copy(update={"controller_impl": "robosuite"})
+    assert other.content_hash() == task.scene.content_hash()
+
+
+@pytest.mark.parametrize(
+    ("line", "names"),
+    [
+        ("controller_impl: turbo", ["'fast'", "'robosuite'"]),
+        ("controller: IK_POSE", ["'OSC_POSITION'", "'OSC_POSE'"]),  # what fast (and the spec) supports
+        ("robot: Sawyer", ["'Panda'"]),
+    ],
+)
+def test_unsupported_controller_or_robot_names_what_is_supported(
+    tmp_path: Path, line: str, names: list[str]
+) -> None:
+    p = _mutated(tmp_path, "sim_timestep: 0.005", f"sim_timestep: 0.005\n  {line}")
+    with pytest.raises(SpecError) as err:
+        load_skill_spec(p)
+    message = str(err.value)
+    assert len(message.splitlines()) == 1 and f"{p}:{line_of(p, line)}" in message
+    assert all(n in message for n in names), message
