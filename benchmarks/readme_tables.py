@@ -22,6 +22,9 @@ PAGE = REPO / "docs" / "results.md"
 COMMAND = "python -m benchmarks.readme_tables"
 SECTIONS: tuple[tuple[str, str], ...] = (
     ("sim_throughput", "python -m benchmarks.sim_throughput"),
+    ("controller_equivalence", "python -m benchmarks.controller_equivalence"),
+    ("fast_control_success", "python -m benchmarks.fast_control_success"),
+    ("train_speed", "python -m benchmarks.train_speed"),
     ("reach_learning_curve", "python -m benchmarks.reach_learning_curve"),
     ("skill_curves", "python -m benchmarks.skill_curves"),
     ("oracles", "python -m benchmarks.oracles"),

@@ -236,6 +236,11 @@ def _apply(
         ctrl[actuators[a]] = min(max(torques[a], low[a]), high[a])
 
 
+def _clip(x: np.ndarray, low: np.ndarray | float, high: np.ndarray | float) -> np.ndarray:
+    """``np.clip`` without its dispatch overhead (the same values: no arithmetic is done)."""
+    return np.minimum(np.maximum(x, low), high)
+
+
 def _mass_block_index(model: Any, dofs: np.ndarray) -> np.ndarray:
     """Indexes into MuJoCo's sparse ``qM`` of the dense block ``M[dofs][:, dofs]``.
 
@@ -363,7 +368,7 @@ class FastControl:
         products of 4×4 poses as robosuite's, so the goal is bit for bit its. It is kept on
         robosuite's controller, so snapshots hold it."""
         arm = self._arm
-        scaled = np.clip(action[: self._action_dim], self._in_lo, self._in_hi) * self._out_scale
+        scaled = _clip(action[: self._action_dim], self._in_lo, self._in_hi) * self._out_scale
         origin_inv = np.zeros((4, 4))  # transform_utils.pose_inv(make_pose(origin))
         origin_inv[:3, :3] = arm.origin_ori.T
         origin_inv[:3, 3] = -origin_inv[:3, :3].dot(arm.origin_pos)
@@ -386,11 +391,9 @@ class FastControl:
         action's sign (robosuite's gripper object keeps it), then maps onto the actuators'
         range."""
         gripper = self._robot.gripper["right"]
-        command = np.clip(gripper.current_action + self._finger_step * np.sign(action), -1.0, 1.0)
+        command = _clip(gripper.current_action + self._finger_step * np.sign(action), -1.0, 1.0)
         gripper.current_action = command
-        return np.asarray(
-            np.clip(self._grip_bias + self._grip_weight * command, self._grip_lo, self._grip_hi)
-        )
+        return np.asarray(_clip(self._grip_bias + self._grip_weight * command, self._grip_lo, self._grip_hi))
 
     # -- every substep ---------------------------------------------------------------------
 
