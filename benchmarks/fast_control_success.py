@@ -28,7 +28,6 @@ from skillchain.skills.evaluate import chain_start_env, run_episodes
 from skillchain.skills.library import LIBRARY, load_policy, read_card
 from skillchain.skills.spec import SkillSpec, load_skill_spec
 from skillchain.tasks.evaluate import evaluate_task
-from skillchain.tasks.executor import ChainExecutor, task_actors
 
 SKILLS = ("reach", "grasp", "lift", "carry", "place", "open", "pour")
 TASKS = ("kitchen", "table_assembly", "stool", "drawer_to_table")
@@ -69,11 +68,9 @@ def _task_row(task: str, policy: Literal["oracle", "skills"], episodes: int) -> 
     spec = spec.model_copy(update={"scene": spec.scene.model_copy(update={"controller_impl": "fast"})})
     table = json.loads((RESULTS / f"task_chains_{policy}.json").read_text())
     before = next(r for r in table["results"] if r["task"] == task)
-    executor = ChainExecutor(spec, task_actors(spec, policy)[0])
     start = time.perf_counter()
-    res = evaluate_task(executor, policy, seeds(Stream.HELD_OUT, 0, episodes), progress=False)
+    res = evaluate_task(spec, policy, seeds(Stream.HELD_OUT, 0, episodes), progress=False)
     wall = time.perf_counter() - start
-    executor.close()
     lo, hi = before["chain_ci95"]
     return {
         "row": f"{task}/{policy}",

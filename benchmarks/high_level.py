@@ -22,10 +22,8 @@ from skillchain.tasks.algorithms import TaskRunConfig
 def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
     """The first-available chain executor's full-task success on the held-out seeds."""
     from skillchain.graph.spec import load_task_spec
-    from skillchain.paths import LIBRARY
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_task
-    from skillchain.tasks.executor import ChainExecutor, task_actors
 
     cache = RESULTS / f"high_level_chain_{task.stem}_{actors}.json"
     if cache.exists():
@@ -33,10 +31,7 @@ def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
         if data["episodes"] == episodes:
             return data
     spec = load_task_spec(task)
-    acts, _ = task_actors(spec, actors, LIBRARY)  # type: ignore[arg-type]
-    ex = ChainExecutor(spec, acts)
-    res = evaluate_task(ex, f"chain ({actors})", seeds(Stream.HELD_OUT, 0, episodes), progress=True)
-    ex.close()
+    res = evaluate_task(spec, actors, seeds(Stream.HELD_OUT, 0, episodes), progress=True)  # type: ignore[arg-type]
     data = {"episodes": res.episodes, "full_success": res.chain_success, "mean_completed": res.mean_completed}
     cache.parent.mkdir(parents=True, exist_ok=True)
     cache.write_text(json.dumps(data) + "\n")

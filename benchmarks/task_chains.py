@@ -17,10 +17,10 @@ from pathlib import Path
 
 from benchmarks.common import RESULTS, md_table, write_results
 from skillchain.graph.spec import load_task_spec
+from skillchain.parallel import Parallel
 from skillchain.report import plot_subtasks
 from skillchain.seeding import Stream, seeds
 from skillchain.tasks.evaluate import evaluate_task
-from skillchain.tasks.executor import ChainExecutor, task_actors
 
 
 def main() -> None:
@@ -29,6 +29,7 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--policy", choices=["oracle", "skills"], default="oracle")
+    ap.add_argument("--workers", type=int, default=1, help="parallel workers (Ray when > 1)")
     ap.add_argument("--tasks", nargs="*", default=["kitchen", "table_assembly", "stool", "drawer_to_table"])
     ap.add_argument(
         "--merge",
@@ -44,11 +45,14 @@ def main() -> None:
         results += [r for r in json.loads(other.read_text())["results"] if r["task"] in args.tasks]
     for name in [] if args.merge else args.tasks:
         spec = load_task_spec(Path("tasks") / f"{name}.yaml")
-        executor = ChainExecutor(spec, task_actors(spec, args.policy)[0])
         start = time.perf_counter()
-        res = evaluate_task(executor, args.policy, seeds(Stream.HELD_OUT, args.seed, args.episodes))
+        res = evaluate_task(
+            spec,
+            args.policy,
+            seeds(Stream.HELD_OUT, args.seed, args.episodes),
+            parallel=Parallel(args.workers),
+        )
         wall = time.perf_counter() - start
-        executor.close()
         plot_subtasks([res], RESULTS / f"task_{name}_{args.policy}.png")
         out = asdict(res)
         out.pop("per_episode")

@@ -6,6 +6,7 @@ shows the traceback instead.
 
 from __future__ import annotations
 
+import functools
 import json
 import shlex
 import sys
@@ -29,6 +30,22 @@ class ControllerChoice(StrEnum):
 
     fast = "fast"
     robosuite = "robosuite"
+
+
+WorkersOption = Annotated[
+    int, typer.Option(min=1, help="Parallel workers (Ray, one CPU each); 1 runs in this process.")
+]
+AddressOption = Annotated[
+    str | None,
+    typer.Option(help="Ray cluster to run the workers on (host:port or 'auto'; default RAY_ADDRESS)."),
+]
+
+
+def _parallel(workers: int, address: str | None, log_dir: Path | None = None) -> Any:
+    """The :class:`~skillchain.parallel.Parallel` of ``--workers`` and ``--address``."""
+    from skillchain.parallel import Parallel
+
+    return Parallel(workers, address, log_dir)
 
 
 app = typer.Typer(
@@ -175,14 +192,14 @@ def eval_skill_cmd(
     record_held_out: Annotated[
         bool, typer.Option("--record-held-out", help="Write the held-out result into the card.")
     ] = False,
+    workers: WorkersOption = 1,
+    address: AddressOption = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
     from skillchain.seeding import Stream, seeds
-    from skillchain.skills.actors import Actor, oracle_actor, policy_actor
     from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import chain_start_env, run_episodes
-    from skillchain.skills.library import LIBRARY, load_policy
+    from skillchain.skills.evaluate import SkillWorker, chain_start_env, run_episodes, skill_actor
     from skillchain.skills.spec import resolve_skill_spec
 
     # Checked before the episodes run: a card records only what it claims.
@@ -206,15 +223,9 @@ def eval_skill_cmd(
     if sim_timestep is not None:
         scene = env_spec.scene.model_copy(update={"sim_timestep": sim_timestep})
         env_spec = env_spec.model_copy(update={"scene": scene})
+    parallel = _parallel(workers, address)  # bad --workers / --address fail before any scene
     env = chain_start_env(env_spec) if chain_start else SkillEnv(env_spec)
-    act: Actor
-    if policy == "oracle":
-        act, name = oracle_actor, "oracle"
-    else:
-        folder = LIBRARY / spec.skill if policy == "library" else Path(policy)
-        folder = folder.parent if folder.suffix == ".zip" else folder
-        model, _card = load_policy(folder, spec, env)
-        act, name = policy_actor(model), str(folder)
+    act, name = skill_actor(env_spec, policy, env)
     res = run_episodes(
         env,
         act,
@@ -224,6 +235,8 @@ def eval_skill_cmd(
         video=video,
         video_episodes=video_episodes,
         progress=progress,
+        parallel=parallel,
+        factory=functools.partial(SkillWorker, env_spec, policy, chain_start),
     )
     env.close()
     _print_eval_table(res)
@@ -249,21 +262,19 @@ def bank_cmd(
         str, typer.Option(help="Run predecessors by 'library' policies or 'oracle'.")
     ] = "library",
     out_path: Annotated[Path | None, typer.Option("--out", help="Default skills/banks/<skill>.npz.")] = None,
+    workers: WorkersOption = 1,
+    address: AddressOption = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Collect a start-state bank: terminal states of SKILL's preceding chain, as snapshots."""
     from skillchain.skills.bank import StartBank, collect
-    from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import chain_start_env
     from skillchain.skills.spec import resolve_skill_spec
 
     if policy not in ("library", "oracle"):
         raise SpecError(f"--policy {policy!r}: {choice_hint(policy, ['library', 'oracle'])}")
     spec, _ = resolve_skill_spec(skill)
     spec = spec.model_copy(update={"start": spec.start.model_copy(update={"bank": None, "type": "chain"})})
-    env = chain_start_env(spec) if policy == "library" else SkillEnv(spec)
-    snaps, failed = collect(env, episodes, seed, progress)
-    env.close()
+    snaps, failed = collect(spec, policy, episodes, seed, progress, _parallel(workers, address))
     chain = " → ".join(c.skill for c in spec.start.chain)
     path = out_path or SKILLS_DIR / "banks" / f"{spec.skill}.npz"
     StartBank(tuple(snaps), spec.scene_hash(), f"{chain} by {policy}, seed {seed}").save(path)
@@ -286,6 +297,8 @@ def evaluate_cmd(
     controller_impl: Annotated[
         ControllerChoice | None, typer.Option(help="Override the task scene's controller_impl.")
     ] = None,
+    workers: WorkersOption = 1,
+    address: AddressOption = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Run a task (oracles, learned skills or a trained high level); print success per subtask.
@@ -303,6 +316,7 @@ def evaluate_cmd(
         video=video,
         progress=progress,
         controller_impl=controller_impl.value if controller_impl else None,
+        parallel=_parallel(workers, address),
     )
     out.print(subtask_console_table(res, seed))
     out.print(

@@ -153,6 +153,8 @@ class TaskEvalResult:
     seeds: list[int] = field(default_factory=list)
     per_episode: list[dict[str, Any]] = field(default_factory=list)
     controller_impl: str = ""
+    retries: list[dict[str, Any]] = field(default_factory=list)
+    """Episodes whose worker died and that ran again on another (``seed``, ``error``)."""
 
     def write_json(self, path: Path) -> None:
         """Writes the result (with every episode) as JSON."""
@@ -246,6 +248,8 @@ class SkillEvalResult:
     sim_timestep: float = 0.0
     controller_impl: str = ""
     """Who computed the arm's control (``fast`` or ``robosuite``; see ``SceneSpec``)."""
+    retries: list[dict[str, Any]] = field(default_factory=list)
+    """Episodes whose worker died and that ran again on another (``seed``, ``error``)."""
     episode_success: list[bool] = field(default_factory=list)
     sim_unstable: int = 0
     """Episodes a diverged simulation ended (counted as failures of the skill)."""

@@ -20,8 +20,8 @@ pytestmark = pytest.mark.mujoco
 
 def test_bank_roundtrip_and_bank_start(tmp_path: Path) -> None:
     spec = load_skill_spec(ROOT / "skills" / "grasp.yaml")
+    snaps, failed = collect(spec, "oracle", 3, seed=0, progress=False)
     env = SkillEnv(spec)
-    snaps, failed = collect(env, 3, seed=0, progress=False)
     assert len(snaps) == 3 and failed >= 0
     path = tmp_path / "grasp.npz"
     StartBank(tuple(snaps), spec.scene_hash(), "test").save(path)
@@ -48,9 +48,7 @@ def test_bank_roundtrip_and_bank_start(tmp_path: Path) -> None:
 def test_bank_from_another_scene_is_refused(tmp_path: Path) -> None:
     spec = load_skill_spec(ROOT / "skills" / "grasp.yaml")
     path = tmp_path / "b.npz"
-    env = SkillEnv(spec)
-    snaps, _ = collect(env, 1, seed=0, progress=False)
-    env.close()
+    snaps, _ = collect(spec, "oracle", 1, seed=0, progress=False)
     StartBank(tuple(snaps), "0000", "test").save(path)
     with pytest.raises(CheckpointError, match="another scene"):
         StartBank.load(path, spec.scene_hash())

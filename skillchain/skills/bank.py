@@ -7,15 +7,16 @@ step counters, and the controllers' array attributes as JSON.
 
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 from skillchain.errors import CheckpointError
+from skillchain.parallel import SERIAL, Parallel, map_seeds
 from skillchain.seeding import Stream, seeds
 from skillchain.sim.snapshot import Snapshot
 
@@ -96,17 +97,46 @@ class StartBank:
         return cls(snaps, meta["scene_hash"], meta["source"])
 
 
-def collect(env: Any, episodes: int, seed: int, progress: bool = True) -> tuple[list[Snapshot], int]:
-    """Start states of ``env`` (a SkillEnv whose chain runs the predecessors), as snapshots.
+class BankWorker:
+    """Collects start states by seed: one per parallel worker, its env and policies built once.
 
-    Each reset runs the preceding chain; the state it ends in is snapshotted.
+    Args:
+        spec: The skill spec whose preceding chain runs (its start without a bank).
+        policy: ``library`` (the shipped predecessors) or ``oracle``.
+    """
+
+    def __init__(self, spec: Any, policy: str) -> None:
+        # Imported here: the skill env itself reads banks.
+        from skillchain.skills.env import SkillEnv
+        from skillchain.skills.evaluate import chain_start_env
+
+        self.env = chain_start_env(spec) if policy == "library" else SkillEnv(spec)
+
+    def run(self, seed: int) -> tuple[Snapshot, int]:
+        """The start state of the episode ``seed``, and the predecessor runs that failed first."""
+        before = self.env.chain_failures
+        self.env.reset(seed=seed)
+        return self.env.scene.snapshot(), self.env.chain_failures - before
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def collect(
+    spec: Any, policy: str, episodes: int, seed: int, progress: bool = True, parallel: Parallel = SERIAL
+) -> tuple[list[Snapshot], int]:
+    """Start states of ``spec``'s skill: the terminal states of its preceding chain, run by the
+    ``policy`` (``library`` or ``oracle``) predecessors, as snapshots, one per seed of the bank
+    stream.
 
     Returns:
         The snapshots and how many predecessor runs failed on the way.
     """
-    before = env.chain_failures
-    out = []
-    for s in tqdm(seeds(Stream.BANK, seed, episodes), desc="bank", disable=not progress):
-        env.reset(seed=s)
-        out.append(env.scene.snapshot())
-    return out, env.chain_failures - before
+    mapped = map_seeds(
+        functools.partial(BankWorker, spec, policy),
+        seeds(Stream.BANK, seed, episodes),
+        parallel,
+        desc="bank",
+        progress=progress,
+    )
+    return [snap for snap, _ in mapped.results], sum(failed for _, failed in mapped.results)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -10,11 +12,12 @@ from tqdm import tqdm
 
 from skillchain.errors import SpecError
 from skillchain.metrics import SkillEvalResult, wilson_interval
+from skillchain.parallel import SERIAL, EpisodeWorker, Mapped, Parallel, map_seeds
 from skillchain.report import write_video
-from skillchain.skills.actors import Actor
+from skillchain.skills.actors import Actor, oracle_actor, policy_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.library import library_actor
-from skillchain.skills.rollout import rollout
+from skillchain.skills.library import LIBRARY, library_actor, load_policy
+from skillchain.skills.rollout import EnvEpisode, rollout
 from skillchain.skills.spec import SkillSpec
 
 
@@ -28,6 +31,8 @@ def run_episodes(
     video: Path | None = None,
     video_episodes: int = 1,
     progress: bool = False,
+    parallel: Parallel = SERIAL,
+    factory: Callable[[], EpisodeWorker[SkillEpisode]] | None = None,
 ) -> SkillEvalResult:
     """Runs one episode per seed and collects success statistics.
 
@@ -40,25 +45,39 @@ def run_episodes(
         video: Where to write an mp4 of the first ``video_episodes`` episodes.
         video_episodes: How many episodes the video shows.
         progress: Show a progress bar.
+        parallel: Where the episodes that are not filmed run (default: here, in ``env``).
+        factory: Builds a worker that runs them elsewhere, as ``env`` and ``actor`` would (a
+            :class:`SkillWorker`); needed unless ``parallel`` is serial.
     """
     frames: list[np.ndarray] = []
-    episodes = []
-    chain_failures_before = env.chain_failures
+    episodes: list[SkillEpisode] = []
     # The filmed episodes run in an env of their own with a renderer: a renderer lives through
     # every model rebuild of its env, so the other episodes must not carry one.
     filmed = min(video_episodes, len(seeds)) if video is not None else 0
-    camera_env = env.with_renderer() if filmed else None
-    for i, s in enumerate(tqdm(seeds, desc=f"eval {env.skill_spec.skill}", disable=not progress)):
-        if camera_env is not None and i < filmed:
-            episodes.append(rollout(camera_env, actor, s, frames=frames))
-        else:
-            episodes.append(rollout(env, actor, s))
-    if camera_env is not None:
-        env.chain_failures += camera_env.chain_failures
-        camera_env.close()
-    if video is not None:
-        write_video(video, frames, fps=env.skill_spec.scene.control_freq)
-    outcomes = [e.success for e in episodes]
+    if filmed:
+        camera = SkillWorker.around(env.with_renderer(), actor)
+        episodes += [camera.run(int(s), frames) for s in seeds[:filmed]]
+        camera.close()
+        write_video(video, frames, fps=env.skill_spec.scene.control_freq)  # type: ignore[arg-type]
+    rest = seeds[filmed:]
+    if parallel.serial:
+        worker = SkillWorker.around(env, actor)
+        mapped = Mapped(
+            [
+                worker.run(int(s))
+                for s in tqdm(rest, desc=f"eval {env.skill_spec.skill}", disable=not progress)
+            ]
+        )
+    else:
+        if factory is None:
+            raise ValueError("run_episodes on parallel workers needs a factory of SkillWorker")
+        mapped = map_seeds(factory, rest, parallel, desc=f"eval {env.skill_spec.skill}", progress=progress)
+    # The env counts its own chain failures; those of the camera's and the workers' envs join.
+    env.chain_failures += sum(e.chain_failures for e in episodes)
+    if not parallel.serial:
+        env.chain_failures += sum(e.chain_failures for e in mapped.results)
+    episodes += mapped.results
+    outcomes = [e.episode.success for e in episodes]
     k = sum(outcomes)
     return SkillEvalResult(
         skill=env.skill_spec.skill,
@@ -67,16 +86,72 @@ def run_episodes(
         successes=k,
         success_rate=k / max(1, len(outcomes)),
         ci95=wilson_interval(k, len(outcomes)),
-        mean_length=float(np.mean([e.steps for e in episodes])) if episodes else 0.0,
-        mean_return=float(np.mean([e.episode_return for e in episodes])) if episodes else 0.0,
+        mean_length=float(np.mean([e.episode.steps for e in episodes])) if episodes else 0.0,
+        mean_return=float(np.mean([e.episode.episode_return for e in episodes])) if episodes else 0.0,
         seed=seed,
-        failures=sum(e.failed for e in episodes),
-        predecessor_failures=env.chain_failures - chain_failures_before,
+        failures=sum(e.episode.failed for e in episodes),
+        predecessor_failures=sum(e.chain_failures for e in episodes),
         sim_timestep=env.skill_spec.scene.sim_timestep,
         controller_impl=env.skill_spec.scene.controller_impl,
         episode_success=outcomes,
-        sim_unstable=sum(e.sim_unstable for e in episodes),
+        sim_unstable=sum(e.episode.sim_unstable for e in episodes),
+        retries=[dataclasses.asdict(r) for r in mapped.retries],
     )
+
+
+@dataclass
+class SkillEpisode:
+    """One evaluation episode, and how many predecessor chains failed before it started."""
+
+    episode: EnvEpisode
+    chain_failures: int
+
+
+class SkillWorker:
+    """Runs a skill's evaluation episodes by seed: one per parallel worker, its env and policy
+    built once.
+
+    Args:
+        spec: The skill spec (as evaluated: overrides applied).
+        policy: ``oracle``, ``library`` or a policy folder.
+        chain_start: Start from the shipped predecessors' terminal states.
+    """
+
+    def __init__(self, spec: SkillSpec, policy: str, chain_start: bool = False) -> None:
+        self.env = chain_start_env(spec) if chain_start else SkillEnv(spec)
+        self.actor, self.name = skill_actor(spec, policy, self.env)
+
+    @classmethod
+    def around(cls, env: SkillEnv, actor: Actor) -> SkillWorker:
+        """A worker of an env and actor that exist already (the serial path)."""
+        worker = cls.__new__(cls)
+        worker.env, worker.actor, worker.name = env, actor, ""
+        return worker
+
+    def run(self, seed: int, frames: list[np.ndarray] | None = None) -> SkillEpisode:
+        """One episode from ``seed`` (filmed into ``frames`` if given)."""
+        before = self.env.chain_failures
+        episode = rollout(self.env, self.actor, seed, frames=frames)
+        return SkillEpisode(episode, self.env.chain_failures - before)
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def skill_actor(spec: SkillSpec, policy: str, env: SkillEnv) -> tuple[Actor, str]:
+    """The actor ``eval-skill --policy`` names, and its name for the report.
+
+    Args:
+        spec: The skill spec.
+        policy: ``oracle``, ``library`` (the shipped policy) or a policy folder / zip.
+        env: The env it will act in (its spaces are checked against the policy's).
+    """
+    if policy == "oracle":
+        return oracle_actor, "oracle"
+    folder = LIBRARY / spec.skill if policy == "library" else Path(policy)
+    folder = folder.parent if folder.suffix == ".zip" else folder
+    model, _card = load_policy(folder, spec, env)
+    return policy_actor(model), str(folder)
 
 
 def chain_start_env(spec: SkillSpec, *, render: bool = False) -> SkillEnv:

@@ -4,21 +4,22 @@ level, over held-out episodes, summarised per subtask and per full chain."""
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from skillchain.errors import SpecError
-from skillchain.graph.spec import load_task_spec
+from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import Attempt, TaskEpisode, TaskEvalResult, summarise
+from skillchain.parallel import SERIAL, EpisodeWorker, Mapped, Parallel, Retry, map_seeds
 from skillchain.paths import repo_path
 from skillchain.registry import choice_hint
 from skillchain.report import caption, outcome_colour, write_video
 from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.sim.world_state import WorldState
-from skillchain.tasks.executor import ChainExecutor, task_actors
+from skillchain.tasks.executor import ActorKind, ChainExecutor, task_actors
 from skillchain.tasks.task_policy import TaskPolicy, load_task_policy, make_env, run_task_episode
 
 VIDEO_SIZE = (640, 480)
@@ -66,71 +67,152 @@ class Film:
             self.step(self.executor.scene.state)
 
 
+class ChainWorker:
+    """Runs a task's chain executor by seed: one per parallel worker (see
+    :mod:`skillchain.parallel`), its scene and policies built once.
+
+    Args:
+        spec: The task.
+        actors: ``oracle``, ``skills`` or ``mixed`` (see :func:`task_actors`).
+    """
+
+    def __init__(self, spec: TaskSpec, actors: ActorKind) -> None:
+        self.executor = ChainExecutor(spec, task_actors(spec, actors)[0])
+
+    def run(self, seed: int) -> TaskEpisode:
+        return self.executor.run(seed)
+
+    def close(self) -> None:
+        self.executor.close()
+
+
+class PolicyWorker:
+    """Runs a trained high level (or flat policy) by seed, one per parallel worker.
+
+    Args:
+        path: The run folder, shipped folder or model.zip.
+        controller_impl: Override the task scene's ``controller_impl``.
+    """
+
+    def __init__(self, path: Path, controller_impl: ControllerImpl | None = None) -> None:
+        self.policy = load_task_policy(path)
+        self.env = make_env(self.policy.config, controller_impl=controller_impl)
+
+    def run(self, seed: int) -> TaskEpisode:
+        return run_task_episode(self.env, self.policy, seed)
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def _episodes(
+    factory: Callable[[], EpisodeWorker[TaskEpisode]],
+    seeds: Sequence[int],
+    filmed: Callable[[int], TaskEpisode] | None,
+    film_first: int,
+    parallel: Parallel,
+    desc: str,
+    progress: bool,
+) -> tuple[list[TaskEpisode], list[Retry]]:
+    """The episodes of ``seeds``: the first ``film_first`` by ``filmed`` (here, with a
+    renderer), the others by workers from ``factory``; in seed order."""
+    shown = [filmed(int(s)) for s in seeds[:film_first]] if filmed is not None else []
+    rest = seeds[len(shown) :]
+    mapped = map_seeds(factory, rest, parallel, desc=desc, progress=progress) if rest else Mapped([])
+    return shown + mapped.results, mapped.retries
+
+
+def _result(spec: TaskSpec, policy: str, episodes: list[TaskEpisode], retries: list[Retry]) -> TaskEvalResult:
+    result = summarise(spec.name, policy, episodes, spec.dependencies)
+    return dataclasses.replace(
+        result,
+        controller_impl=spec.scene.controller_impl,
+        retries=[dataclasses.asdict(r) for r in retries],
+    )
+
+
 def evaluate_task(
-    executor: ChainExecutor,
-    policy: str,
+    spec: TaskSpec,
+    actors: ActorKind,
     seeds: Sequence[int],
     *,
-    camera: ChainExecutor | None = None,
     video: Path | None = None,
     video_episodes: int = 1,
     progress: bool = True,
+    parallel: Parallel = SERIAL,
 ) -> TaskEvalResult:
-    """Runs one episode per seed with ``executor`` and summarises them.
+    """Runs the chain executor with ``actors`` for one episode per seed and summarises.
 
     Args:
-        executor: Runs the episodes (without a renderer: every episode rebuilds the model, and a
-            renderer would live through each rebuild).
-        camera: The same task built with ``render=True``; runs the filmed episodes.
-        policy: Name of the policy for the report.
+        spec: The task.
+        actors: ``oracle``, ``skills`` (the shipped library) or ``mixed``; also the report's
+            policy name.
         seeds: Reset seeds, one per episode.
         video: Where to write an mp4 of the first ``video_episodes`` episodes (640×480, captioned
-            with the running subtask and each attempt's outcome).
+            with the running subtask and each attempt's outcome). They run in an executor of
+            their own with a renderer, in this process (a renderer would live through every
+            model rebuild of the others).
         video_episodes: How many episodes the video shows.
         progress: Show a progress bar.
+        parallel: Workers to run the episodes on (default: this process).
     """
     frames: list[np.ndarray] = []
-    episodes = []
-    for i, s in enumerate(tqdm(seeds, desc=f"eval {executor.spec.name}", disable=not progress)):
-        if video is not None and camera is not None and i < video_episodes:
-            film = Film(camera, frames)
-            episodes.append(camera.run(int(s), on_step=film.step, on_subtask=film.subtask))
-        else:
-            episodes.append(executor.run(int(s)))
+    camera = ChainExecutor(spec, task_actors(spec, actors)[0], render=True) if video is not None else None
+
+    def filmed(seed: int) -> TaskEpisode:
+        assert camera is not None
+        film = Film(camera, frames)
+        return camera.run(seed, on_step=film.step, on_subtask=film.subtask)
+
+    try:
+        episodes, retries = _episodes(
+            functools.partial(ChainWorker, spec, actors),
+            seeds,
+            filmed if camera is not None else None,
+            min(video_episodes, len(seeds)) if camera is not None else 0,
+            parallel,
+            f"eval {spec.name}",
+            progress,
+        )
+    finally:
+        if camera is not None:
+            camera.close()
     if video is not None:
-        write_video(video, frames, fps=executor.spec.scene.control_freq)
-    result = summarise(executor.spec.name, policy, episodes, executor.spec.dependencies)
-    return dataclasses.replace(result, controller_impl=executor.spec.scene.controller_impl)
+        write_video(video, frames, fps=spec.scene.control_freq)
+    return _result(spec, actors, episodes, retries)
 
 
 def evaluate_policy(
-    policy: TaskPolicy,
+    path: Path,
     seeds: Sequence[int],
     *,
     video: Path | None = None,
     progress: bool = True,
     controller_impl: ControllerImpl | None = None,
+    parallel: Parallel = SERIAL,
 ) -> TaskEvalResult:
     """Runs a trained task policy (``train-task``) for one episode per seed and summarises.
 
     Args:
-        policy: The loaded policy (:func:`~skillchain.tasks.task_policy.load_task_policy`).
+        path: The policy: a run folder, a shipped ``tasks/policies/...`` folder or a model.zip.
         seeds: Reset seeds, one per episode.
         video: Where to write an mp4 of the first episode (run in a separate rendering env).
         progress: Show a progress bar.
         controller_impl: Override the task scene's ``controller_impl``.
+        parallel: Workers to run the episodes on (default: this process).
     """
-    env = make_env(policy.config, controller_impl=controller_impl)
-    episodes = []
-    for i, s in enumerate(tqdm(seeds, desc=f"eval {env.task.name}", disable=not progress)):
-        if video is not None and i == 0:
-            episodes.append(_filmed_episode(policy, int(s), video, controller_impl))
-        else:
-            episodes.append(run_task_episode(env, policy, int(s)))
-    result = summarise(env.task.name, policy.source, episodes, env.task.dependencies)
-    result = dataclasses.replace(result, controller_impl=env.task.scene.controller_impl)
-    env.close()
-    return result
+    policy = load_task_policy(path)
+    spec = with_controller_impl(load_task_spec(repo_path(policy.config.task)), controller_impl)
+    episodes, retries = _episodes(
+        functools.partial(PolicyWorker, path, controller_impl),
+        seeds,
+        (lambda s: _filmed_episode(policy, s, video, controller_impl)) if video is not None else None,
+        1 if video is not None else 0,
+        parallel,
+        f"eval {spec.name}",
+        progress,
+    )
+    return _result(spec, policy.source, episodes, retries)
 
 
 def evaluate_named(
@@ -141,11 +223,12 @@ def evaluate_named(
     video: Path | None = None,
     progress: bool = True,
     controller_impl: ControllerImpl | None = None,
+    parallel: Parallel = SERIAL,
 ) -> TaskEvalResult:
     """``skillchain evaluate``'s policies by name: ``oracle`` or ``skills`` (the chain executor
     with the oracles or the shipped library) or a trained high level (a ``train-task`` run
     folder, a shipped ``tasks/policies/...`` folder or a model.zip). ``controller_impl``
-    overrides the task scene's.
+    overrides the task scene's; ``parallel`` says where the episodes run.
 
     Raises:
         SpecError: The task file is invalid, ``policy`` is none of these, or it was trained on
@@ -153,15 +236,8 @@ def evaluate_named(
     """
     spec = with_controller_impl(load_task_spec(task), controller_impl)  # a bad file fails here
     if policy in ("oracle", "skills"):
-        actors, _ = task_actors(spec, policy)  # type: ignore[arg-type]
-        executor = ChainExecutor(spec, actors)
-        camera = ChainExecutor(spec, actors, render=True) if video is not None else None
-        try:
-            return evaluate_task(executor, policy, seeds, camera=camera, video=video, progress=progress)
-        finally:
-            for ex in (executor, camera):
-                if ex is not None:
-                    ex.close()
+        task_actors(spec, policy)  # type: ignore[arg-type]  # a missing policy fails before any scene
+        return evaluate_task(spec, policy, seeds, video=video, progress=progress, parallel=parallel)  # type: ignore[arg-type]
     path = Path(policy)
     if not path.exists():
         raise SpecError(
@@ -171,7 +247,9 @@ def evaluate_named(
     trained = load_task_policy(path)
     if repo_path(trained.config.task).resolve() != Path(task).resolve():
         raise SpecError(f"{policy} was trained on {trained.config.task}, not {task}")
-    return evaluate_policy(trained, seeds, video=video, progress=progress, controller_impl=controller_impl)
+    return evaluate_policy(
+        path, seeds, video=video, progress=progress, controller_impl=controller_impl, parallel=parallel
+    )
 
 
 def _filmed_episode(

@@ -1,0 +1,319 @@
+"""Episodes in parallel on Ray: one laptop's cores or a cluster, the same results as serial.
+
+``--workers 1`` (the default everywhere) runs in this process without Ray, exactly as before.
+With more, :func:`map_seeds` starts Ray (embedded on this machine with ``num_cpus`` = the
+workers and no dashboard, or joined to a cluster at ``--address`` / ``RAY_ADDRESS``), builds one
+worker per CPU (each builds its scene and loads its policies once) and hands each worker
+seeds from the same list the serial path would walk. The results come back in seed order, so a
+summary over them is the serial one. A worker that dies mid-episode is replaced and its
+episode retried once on the new one; the retry is reported, never a silently short result.
+
+Ray's session directory goes under a short temporary path: AF_UNIX socket paths are limited to
+about 107 bytes, and a run folder's path can be longer. Its logs are linked from the run's
+folder when there is one.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Generic, Protocol, TypeVar
+
+from tqdm import tqdm
+
+from skillchain.errors import SkillchainError, UsageError
+
+R = TypeVar("R")
+
+CONNECT_TIMEOUT_S = 10.0
+"""How long a cluster address may take to answer before ``--address`` is refused."""
+
+
+class ParallelError(SkillchainError):
+    """A parallel run could not start, or lost an episode twice."""
+
+
+class EpisodeWorker(Protocol[R]):  # type: ignore[misc]
+    """Runs episodes by seed; built once per worker (its scene and policies live as long)."""
+
+    def run(self, seed: int) -> R:
+        """One episode from ``seed``; its result must not depend on earlier episodes."""
+        ...
+
+    def close(self) -> None:
+        """Frees the worker's scene."""
+        ...
+
+
+@dataclass(frozen=True)
+class Parallel:
+    """Where episodes run: ``workers`` processes, on this machine or a Ray cluster.
+
+    Attributes:
+        workers: Worker processes; 1 runs in this process, without Ray.
+        address: A Ray cluster to join (``host:port``, ``ray://…`` or ``auto``); None: the
+            ``RAY_ADDRESS`` environment variable, else an embedded local Ray.
+        log_dir: A folder to link Ray's logs from (``ray_logs``), e.g. the run folder.
+    """
+
+    workers: int = 1
+    address: str | None = None
+    log_dir: Path | None = None
+
+    def __post_init__(self) -> None:
+        if self.workers < 1:
+            raise UsageError(f"--workers {self.workers}: give at least 1 (1 runs in this process)")
+        if self.workers > 1 and self.cluster_address() is None and self.workers > (os.cpu_count() or 1):
+            raise UsageError(
+                f"--workers {self.workers}: this machine has {os.cpu_count()} CPUs; use at most that "
+                "many, or join a cluster with --address (or RAY_ADDRESS)"
+            )
+
+    def cluster_address(self) -> str | None:
+        """The cluster to join, if any (``address``, else ``RAY_ADDRESS``)."""
+        return self.address or os.environ.get("RAY_ADDRESS") or None
+
+    @property
+    def serial(self) -> bool:
+        """Runs in this process (one worker, no cluster)."""
+        return self.workers == 1 and self.address is None
+
+
+SERIAL = Parallel()
+"""One worker, in this process: the default of every function that takes a :class:`Parallel`."""
+
+
+@dataclass
+class Retry:
+    """An episode that lost its worker and ran again on another."""
+
+    seed: int
+    error: str
+
+
+@dataclass
+class Mapped(Generic[R]):
+    """Results in seed order, and the episodes that had to be retried."""
+
+    results: list[R]
+    retries: list[Retry] = field(default_factory=list)
+
+
+def _check_reachable(address: str) -> None:
+    """Fails within :data:`CONNECT_TIMEOUT_S` if ``host:port`` does not accept a connection
+    (Ray itself would retry for minutes)."""
+    if address == "auto" or address.startswith("ray://"):
+        host_port = address.removeprefix("ray://")
+        if address == "auto":
+            return
+    else:
+        host_port = address
+    host, _, port = host_port.rpartition(":")
+    try:
+        with socket.create_connection((host or "127.0.0.1", int(port)), timeout=CONNECT_TIMEOUT_S):
+            pass
+    except (OSError, ValueError) as exc:
+        raise ParallelError(f"--address {address}: no Ray cluster answers there ({exc})") from None
+
+
+@contextmanager
+def ray_session(parallel: Parallel) -> Iterator[None]:
+    """Ray, started for ``parallel`` (embedded) or joined (a cluster), shut down after.
+
+    Raises:
+        ParallelError: The cluster at the address does not answer.
+    """
+    import ray
+
+    address = parallel.cluster_address()
+    quiet: dict[str, Any] = {"log_to_driver": False, "logging_level": "ERROR", "include_dashboard": False}
+    if address is not None:
+        _check_reachable(address)
+        try:
+            ctx = ray.init(address=address, **quiet)
+        except (ConnectionError, RuntimeError, TimeoutError) as exc:
+            raise ParallelError(f"--address {address}: could not join the Ray cluster ({exc})") from None
+    else:
+        # Short, so that Ray's AF_UNIX socket paths stay under the 107-byte limit.
+        temp = tempfile.mkdtemp(prefix="ray", dir="/tmp" if Path("/tmp").is_dir() else None)
+        ctx = ray.init(num_cpus=parallel.workers, _temp_dir=temp, **quiet)
+    try:
+        session = getattr(ctx, "address_info", {}).get("session_dir")
+        if parallel.log_dir is not None and session:
+            _link_logs(parallel.log_dir, Path(session) / "logs")
+        yield
+    finally:
+        ray.shutdown()
+
+
+def _link_logs(folder: Path, logs: Path) -> None:
+    """Links Ray's log folder from ``folder`` as ``ray_logs`` (replacing an older link)."""
+    link = folder / "ray_logs"
+    folder.mkdir(parents=True, exist_ok=True)
+    if link.is_symlink():
+        link.unlink()
+    if not link.exists():
+        link.symlink_to(logs, target_is_directory=True)
+
+
+def _actor_class() -> Any:
+    """The Ray actor that holds one worker (defined on first use: importing Ray is slow)."""
+    import ray
+
+    @ray.remote(num_cpus=1, max_restarts=0)
+    class EpisodeActor:
+        def __init__(self, factory: Callable[[], EpisodeWorker[Any]]) -> None:
+            _pin_threads()
+            self.worker = factory()
+
+        def run(self, seed: int) -> Any:
+            return self.worker.run(seed)
+
+        def where(self) -> tuple[str, int]:
+            return ray.get_runtime_context().get_node_id(), os.getpid()
+
+    return EpisodeActor
+
+
+def _pin_threads() -> None:
+    """One torch thread in every path: Ray's workers get ``OMP_NUM_THREADS=1``, and a policy's
+    numbers must not depend on where its episode ran."""
+    try:
+        import torch
+    except ImportError:  # pragma: no cover - torch is a dependency
+        return
+    torch.set_num_threads(1)
+
+
+def map_seeds(
+    factory: Callable[[], EpisodeWorker[R]],
+    seeds: Sequence[int],
+    parallel: Parallel,
+    *,
+    desc: str = "episodes",
+    progress: bool = True,
+    on_result: Callable[[int, R], None] | None = None,
+) -> Mapped[R]:
+    """Runs ``factory().run(seed)`` for every seed, serially or on Ray workers.
+
+    Args:
+        factory: Builds a worker (picklable: a top-level function or ``functools.partial``).
+        seeds: Episode seeds, in the order of the results.
+        parallel: How many workers, and where.
+        desc: The progress bar's label.
+        progress: Show one progress bar (with ETA) in this process.
+        on_result: Called with each seed's index and result as it arrives.
+
+    Raises:
+        ParallelError: An episode lost its worker twice.
+    """
+    if parallel.serial:
+        _pin_threads()
+        worker = factory()
+        results = []
+        try:
+            for i, s in enumerate(tqdm(seeds, desc=desc, disable=not progress)):
+                results.append(worker.run(int(s)))
+                if on_result is not None:
+                    on_result(i, results[-1])
+        finally:
+            worker.close()
+        return Mapped(results)
+    with ray_session(parallel):
+        return _map_on_ray(factory, seeds, parallel.workers, desc, progress, on_result)
+
+
+def _map_on_ray(
+    factory: Callable[[], EpisodeWorker[R]],
+    seeds: Sequence[int],
+    workers: int,
+    desc: str,
+    progress: bool,
+    on_result: Callable[[int, R], None] | None,
+) -> Mapped[R]:
+    import ray
+    from ray.exceptions import RayActorError
+
+    actor_cls = _actor_class()
+    blob = ray.put(factory)
+    actors = [actor_cls.remote(blob) for _ in range(min(workers, len(seeds)))]
+    results: dict[int, R] = {}
+    retries: list[Retry] = []
+    tried: set[int] = set()
+    todo = list(range(len(seeds)))[::-1]
+    running: dict[Any, tuple[int, Any]] = {}
+
+    def submit(actor: Any) -> None:
+        if todo:
+            i = todo.pop()
+            running[actor.run.remote(int(seeds[i]))] = (i, actor)
+
+    for actor in actors:
+        submit(actor)
+    bar = tqdm(total=len(seeds), desc=desc, disable=not progress)
+    try:
+        while running:
+            done, _ = ray.wait(list(running), num_returns=1)
+            i, actor = running.pop(done[0])
+            try:
+                results[i] = ray.get(done[0])
+            except RayActorError as exc:
+                if i in tried:
+                    raise ParallelError(f"episode seed {seeds[i]} lost its worker twice: {exc}") from None
+                tried.add(i)
+                retries.append(Retry(int(seeds[i]), str(exc).splitlines()[0]))
+                actor = actor_cls.remote(blob)  # a fresh worker for the retry and what follows
+                todo.append(i)
+                submit(actor)
+                continue
+            bar.update(1)
+            if on_result is not None:
+                on_result(i, results[i])
+            submit(actor)
+    finally:
+        bar.close()
+    return Mapped([results[i] for i in range(len(seeds))], retries)
+
+
+def placement(parallel: Parallel) -> list[tuple[str, int]]:
+    """Where each of ``parallel.workers`` workers runs (node id, pid): a check of the cluster.
+
+    Starts and stops Ray; the workers build nothing.
+    """
+    import ray
+
+    with ray_session(parallel):
+        actors = [_actor_class().remote(_NoWorker) for _ in range(parallel.workers)]
+        out: list[tuple[str, int]] = ray.get([a.where.remote() for a in actors])
+        return out
+
+
+class _NoWorker:
+    """A worker that runs nothing (for :func:`placement`)."""
+
+    def run(self, seed: int) -> int:
+        return seed
+
+    def close(self) -> None:
+        pass
+
+
+def overhead(parallel: Parallel, tasks: int = 200) -> dict[str, float]:
+    """Ray's start-up time and time per task at zero work, for the scaling benchmark."""
+    import ray
+
+    start = time.perf_counter()
+    with ray_session(parallel):
+        actors = [_actor_class().remote(_NoWorker) for _ in range(parallel.workers)]
+        ray.get([a.where.remote() for a in actors])
+        up = time.perf_counter() - start
+        t = time.perf_counter()
+        ray.get([actors[k % len(actors)].run.remote(k) for k in range(tasks)])
+        per_task = (time.perf_counter() - t) / tasks
+    return {"startup_s": up, "per_task_ms": 1e3 * per_task, "tasks": tasks}
