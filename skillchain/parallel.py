@@ -142,7 +142,16 @@ def ray_session(parallel: Parallel) -> Iterator[None]:
     else:
         # Short, so that Ray's AF_UNIX socket paths stay under the 107-byte limit.
         temp = tempfile.mkdtemp(prefix="ray", dir="/tmp" if Path("/tmp").is_dir() else None)
-        ctx = ray.init(num_cpus=parallel.workers, _temp_dir=temp, **quiet)
+        # Ray starts its workers at niceness 15: behind any other busy process (a test on the
+        # other core) they crawl, 20-50x slower here. Ours are the work, not a background job.
+        # address "local": a new instance, even if a `ray start` cluster runs on this machine.
+        ctx = ray.init(
+            address="local",
+            num_cpus=parallel.workers,
+            _temp_dir=temp,
+            _system_config={"worker_niceness": 0},
+            **quiet,
+        )
     try:
         session = getattr(ctx, "address_info", {}).get("session_dir")
         if parallel.log_dir is not None and session:
