@@ -337,6 +337,43 @@ def evaluate_cmd(
             out.print(f"wrote {path}")
 
 
+@app.command("sweep")
+def sweep_cmd(
+    path: Annotated[Path, typer.Argument(help="A sweep file (see docs/training.md#sweeps).")],
+    workers: WorkersOption = 1,
+    address: AddressOption = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar over runs.")] = True,
+) -> None:
+    """Run a grid of runs (command × overrides × seeds): finished runs are skipped, unfinished
+    ones resume from their checkpoints; prints each grid point's metric over the seeds."""
+    from skillchain.sweep import check_sweep, load_sweep, run_sweep
+
+    spec = load_sweep(path)
+    check_sweep(spec, path)
+    folder = Path(spec.root) / spec.name
+    summary = run_sweep(spec, parallel=_parallel(workers, address, folder), progress=progress)
+    table = Table(title=f"{spec.name} — {spec.command}, {spec.metric or 'no metric'} over seeds {spec.seeds}")
+    for col in ("grid point", "finished", "per seed", "mean", "95% CI"):
+        table.add_column(col)
+    for row in summary["grid"]:
+        values = ", ".join("—" if v is None else f"{v:.3g}" for v in row["values"].values())
+        ci = row["ci95"]
+        table.add_row(
+            ", ".join(f"{k}={v}" for k, v in row["point"].items()) or "(base)",
+            f"{row['finished']}/{len(spec.seeds)}",
+            values,
+            "—" if row["mean"] is None else f"{row['mean']:.3g}",
+            "—" if ci is None else f"{ci[0]:.3g}–{ci[1]:.3g}",
+        )
+    out.print(table)
+    out.print(f"wrote {folder / 'sweep.json'}")
+    if summary["failed"]:
+        raise SkillchainError(
+            f"{len(summary['failed'])} run(s) failed: {', '.join(summary['failed'])}; see <run>/sweep.log "
+            "in " + str(folder) + ", fix, and rerun the sweep (finished runs are skipped)"
+        )
+
+
 @app.command("train-task")
 def train_task_cmd(
     task: Annotated[
