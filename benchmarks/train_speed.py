@@ -41,7 +41,7 @@ CONDITIONS: dict[str, dict[str, Any]] = {
     "fast_half_updates": {"controller_impl": "fast", "train_freq": 2, "gradient_steps": 1},
     "fast_quarter_updates": {"controller_impl": "fast", "train_freq": 4, "gradient_steps": 1},
 }
-PLAN = {"reach": list(CONDITIONS), "lift": ["robosuite", "fast", "fast_half_updates"]}
+PLAN = {"reach": ["robosuite", "fast", "fast_half_updates"], "lift": ["robosuite", "fast"]}
 
 
 def _variant(spec: SkillSpec, condition: dict[str, Any]) -> SkillSpec:
