@@ -28,7 +28,9 @@ import numpy as np
 from skillchain.errors import SimulationError
 
 SUPPORTED_ROBOTS = ("Panda",)
-"""Robots whose arm and gripper :class:`FastControl` drives (a fixed base, one arm)."""
+"""Robots whose arm and gripper :class:`FastControl` drives: one arm of hinge joints on a fixed
+base (its mount neither moves nor turns, so the controller's frame is read once per step and
+robosuite's base-velocity terms are zero)."""
 SUPPORTED_CONTROLLERS = ("OSC_POSITION", "OSC_POSE")
 """Arm controller types :class:`FastControl` implements."""
 
@@ -290,9 +292,15 @@ class FastControl:
             np.allclose(c.input_max, -c.input_min) and np.allclose(c.output_max, -c.output_min)
             for c in (arm, grip)
         ]
-        if not all(symmetric) or grip.interpolator is not None or not grip.use_action_scaling:
+        grip_identity = np.allclose(grip.output_max, grip.input_max)  # its scaling maps ±1 to ±1
+        if (
+            not all(symmetric)
+            or not grip_identity
+            or grip.interpolator is not None
+            or not grip.use_action_scaling
+        ):
             raise SimulationError(
-                "controller_impl fast supports symmetric action ranges, no gripper interpolator"
+                "controller_impl fast supports symmetric action ranges, an unscaled gripper, no interpolator"
             )
         self._env = env
         self._robot = robot
