@@ -158,7 +158,7 @@ def throughput(name: str, ts: float, steps: int, rounds: int, seed: int) -> dict
 def _timers(env: Any) -> Iterator[dict[str, float]]:
     """Accumulates seconds spent in MuJoCo's step halves, in the controller step (robosuite's
     ``env.step`` or ours) and in the env's step as a whole."""
-    acc = {"physics": 0.0, "control_step": 0.0}
+    acc = {"physics": 0.0, "control_step": 0.0, "world_state": 0.0}
     step1, step2 = mujoco.mj_step1, mujoco.mj_step2
     scene = env.scene
 
@@ -174,11 +174,13 @@ def _timers(env: Any) -> Iterator[dict[str, float]]:
     mujoco.mj_step1, mujoco.mj_step2 = timed(step1, "physics"), timed(step2, "physics")  # type: ignore[assignment]
     target = scene._control if scene._control is not None else scene.env
     target.step = timed(target.step, "control_step")
+    scene._refresh = timed(scene._refresh, "world_state")
     try:
         yield acc
     finally:
         mujoco.mj_step1, mujoco.mj_step2 = step1, step2  # type: ignore[assignment]
         del target.step
+        del scene._refresh
 
 
 def profile(name: str, ts: float, impl: ControllerImpl, steps: int, seed: int) -> dict[str, float]:
@@ -186,18 +188,19 @@ def profile(name: str, ts: float, impl: ControllerImpl, steps: int, seed: int) -
     env = _env(name, ts, impl)
     rng = np.random.default_rng(seed)
     dim = env.action_space.shape[0]
-    total = physics = control = 0.0
+    total = physics = control = world = 0.0
     done = 0
     with _timers(env) as acc:
         while done < steps:
             env.reset(seed=int(rng.integers(1 << 30)))
             for a in rng.uniform(-1, 1, (_episode_len(env), dim)).astype(np.float32):
-                p0, c0 = acc["physics"], acc["control_step"]  # steps only, not the reset
+                p0, c0, w0 = acc["physics"], acc["control_step"], acc["world_state"]  # steps, not resets
                 t = time.perf_counter()
                 _, _, term, trunc, _ = env.step(a)
                 total += time.perf_counter() - t
                 physics += acc["physics"] - p0
                 control += acc["control_step"] - c0
+                world += acc["world_state"] - w0
                 done += 1
                 if term or trunc:
                     break
@@ -206,6 +209,8 @@ def profile(name: str, ts: float, impl: ControllerImpl, steps: int, seed: int) -
         "physics": physics / total,
         "controller": (control - physics) / total,
         "ours": (total - control) / total,
+        "world_state": world / total,
+        "observation_reward_rest": (total - control - world) / total,
         "steps_per_s": done / total,
     }
 
@@ -295,6 +300,8 @@ def main() -> None:
                         f"{p['physics']:.0%}",
                         f"{p['controller']:.0%}",
                         f"{p['ours']:.0%}",
+                        f"{p['world_state']:.0%}",
+                        f"{p['observation_reward_rest']:.0%}",
                     ]
                 )
             print(rows[-1], flush=True)
@@ -321,7 +328,19 @@ def main() -> None:
         "very controller vectors our env gave it; which runs first rotates). Our env: `SkillEnv` (reach) "
         "or the flat `TaskEnv` (kitchen, table_assembly), i.e. controller plus WorldState, observation "
         "and reward.\n\n### Where a step's time goes\n\n"
-        + md_table(["scene", "sim timestep", "controller_impl", "physics", "controller", "ours"], split_rows)
+        + md_table(
+            [
+                "scene",
+                "sim timestep",
+                "controller_impl",
+                "physics",
+                "controller",
+                "ours",
+                "of which WorldState",
+                "of which observation, reward, rest",
+            ],
+            split_rows,
+        )
         + "\nPhysics: `mj_step1` + `mj_step2`; controller: the rest of the control step (robosuite's "
         "`env.step`, or ours); ours: WorldState, observation, reward and bookkeeping. From a separate, "
         f"instrumented pass of {args.profile_steps} steps per row.\n"
