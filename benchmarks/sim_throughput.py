@@ -59,8 +59,14 @@ def _spec(name: str, ts: float, impl: ControllerImpl) -> SkillSpec | TaskSpec:
 
 
 def _env(name: str, ts: float, impl: ControllerImpl) -> Any:
+    """The scene's env, warmed up: a few untimed steps (the fast kernel compiles, or loads
+    from numba's cache, on its first call)."""
     spec = _spec(name, ts, impl)
-    return SkillEnv(spec) if isinstance(spec, SkillSpec) else TaskEnv(spec)
+    env = SkillEnv(spec) if isinstance(spec, SkillSpec) else TaskEnv(spec)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(env.action_space.sample() * 0)
+    return env
 
 
 def _episode_len(env: Any) -> int:
