@@ -245,6 +245,8 @@ def decisions(impl: ControllerImpl, n: int, seed: int) -> dict[str, float]:
     env = HighLevelEnv(spec, actors="skills")
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
+    env.step(int(np.flatnonzero(env.action_masks())[0]))  # untimed: compiles the fast kernel
+    env.reset(seed=seed)
     busy, low = 0.0, 0
     for _ in range(n):
         valid = np.flatnonzero(env.action_masks())
