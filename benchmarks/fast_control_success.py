@@ -13,6 +13,7 @@ Writes ``benchmarks/results/fast_control_success.{json,md}``.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import time
 from pathlib import Path
@@ -24,7 +25,8 @@ from skillchain.metrics import wilson_interval
 from skillchain.seeding import Stream, seeds
 from skillchain.skills.actors import policy_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import chain_start_env, run_episodes
+from skillchain.parallel import Parallel
+from skillchain.skills.evaluate import SkillWorker, chain_start_env, run_episodes
 from skillchain.skills.library import LIBRARY, load_policy, read_card
 from skillchain.skills.spec import SkillSpec, load_skill_spec
 from skillchain.tasks.evaluate import evaluate_task
@@ -38,7 +40,7 @@ def _fast(spec: SkillSpec) -> SkillSpec:
     return spec.model_copy(update={"scene": spec.scene.model_copy(update={"controller_impl": "fast"})})
 
 
-def _skill_row(skill: str, kind: str, episodes: int) -> dict[str, Any]:
+def _skill_row(skill: str, kind: str, episodes: int, parallel: Parallel) -> dict[str, Any]:
     spec = _fast(load_skill_spec(Path("skills") / f"{skill}.yaml"))
     card = read_card(LIBRARY / skill)
     before = card.held_out if kind == "held_out" else card.chain_start
@@ -46,7 +48,16 @@ def _skill_row(skill: str, kind: str, episodes: int) -> dict[str, Any]:
     env = chain_start_env(spec) if kind == "chain_start" else SkillEnv(spec)
     model, _ = load_policy(LIBRARY / skill, spec, env)
     start = time.perf_counter()
-    res = run_episodes(env, policy_actor(model), seeds(Stream.HELD_OUT, 0, episodes), name="library", seed=0)
+    factory = functools.partial(SkillWorker, spec, "library", kind == "chain_start")
+    res = run_episodes(
+        env,
+        policy_actor(model),
+        seeds(Stream.HELD_OUT, 0, episodes),
+        name="library",
+        seed=0,
+        parallel=parallel,
+        factory=factory,
+    )
     wall = time.perf_counter() - start
     env.close()
     lo, hi = before.ci95
@@ -63,13 +74,15 @@ def _skill_row(skill: str, kind: str, episodes: int) -> dict[str, Any]:
     }
 
 
-def _task_row(task: str, policy: Literal["oracle", "skills"], episodes: int) -> dict[str, Any]:
+def _task_row(
+    task: str, policy: Literal["oracle", "skills"], episodes: int, parallel: Parallel
+) -> dict[str, Any]:
     spec = load_task_spec(Path("tasks") / f"{task}.yaml")
     spec = spec.model_copy(update={"scene": spec.scene.model_copy(update={"controller_impl": "fast"})})
     table = json.loads((RESULTS / f"task_chains_{policy}.json").read_text())
     before = next(r for r in table["results"] if r["task"] == task)
     start = time.perf_counter()
-    res = evaluate_task(spec, policy, seeds(Stream.HELD_OUT, 0, episodes), progress=False)
+    res = evaluate_task(spec, policy, seeds(Stream.HELD_OUT, 0, episodes), progress=False, parallel=parallel)
     wall = time.perf_counter() - start
     lo, hi = before["chain_ci95"]
     return {
@@ -124,7 +137,9 @@ def main() -> None:
     ap.add_argument("--task-episodes", type=int, default=100)
     ap.add_argument("--only", nargs="*", default=None, help="skills or tasks to run (default: all)")
     ap.add_argument("--fresh", action="store_true", help="forget rows measured before")
+    ap.add_argument("--workers", type=int, default=1, help="parallel workers per row (Ray when > 1)")
     args = ap.parse_args()
+    parallel = Parallel(args.workers)
     path = RESULTS / f"{NAME}.json"
     rows: list[dict[str, Any]] = (
         [] if args.fresh or not path.exists() else json.loads(path.read_text())["rows"]
@@ -132,15 +147,22 @@ def main() -> None:
     plan: list[tuple[str, Any]] = []
     for skill in SKILLS:
         card = read_card(LIBRARY / skill)
-        plan.append((f"{skill}/held_out", lambda s=skill: _skill_row(s, "held_out", args.skill_episodes)))
+        plan.append(
+            (f"{skill}/held_out", lambda s=skill: _skill_row(s, "held_out", args.skill_episodes, parallel))
+        )
         if card.chain_start is not None:
             plan.append(
-                (f"{skill}/chain_start", lambda s=skill: _skill_row(s, "chain_start", args.skill_episodes))
+                (
+                    f"{skill}/chain_start",
+                    lambda s=skill: _skill_row(s, "chain_start", args.skill_episodes, parallel),
+                )
             )
     policies: tuple[Literal["oracle", "skills"], ...] = ("oracle", "skills")
     for task in TASKS:
         for policy in policies:
-            plan.append((f"{task}/{policy}", lambda t=task, p=policy: _task_row(t, p, args.task_episodes)))
+            plan.append(
+                (f"{task}/{policy}", lambda t=task, p=policy: _task_row(t, p, args.task_episodes, parallel))
+            )
     done = {r["row"] for r in rows}
     for name, run in plan:
         if name in done or (args.only is not None and name.split("/")[0] not in args.only):
