@@ -22,10 +22,10 @@ from typing import Any, Literal
 from benchmarks.common import RESULTS, md_table, write_results
 from skillchain.graph.spec import load_task_spec
 from skillchain.metrics import wilson_interval
+from skillchain.parallel import Parallel
 from skillchain.seeding import Stream, seeds
 from skillchain.skills.actors import policy_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.parallel import Parallel
 from skillchain.skills.evaluate import SkillWorker, chain_start_env, run_episodes
 from skillchain.skills.library import LIBRARY, load_policy, read_card
 from skillchain.skills.spec import SkillSpec, load_skill_spec
