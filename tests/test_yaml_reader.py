@@ -33,6 +33,10 @@ def _file(tmp_path: Path, text: str | bytes, name: str = "spec.yaml") -> Path:
     return path
 
 
+ADDED_SINCE = (("controller_impl", "fast"),)
+"""Scene fields added after ``shipped_specs.json`` was recorded, with their defaults."""
+
+
 def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
     # Recorded with the loaders of 7504f4d (PyYAML's compose + load), before this reader.
     recorded = json.loads((ROOT / "tests" / "data" / "shipped_specs.json").read_text())
@@ -41,7 +45,11 @@ def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
     for name, want in recorded.items():
         folder, _ = name.split("/")
         model = LOADERS[folder](ROOT / name)
-        assert model.model_dump(mode="json") == want["dump"], name
+        dump = model.model_dump(mode="json")
+        for key, default in ADDED_SINCE:  # fields added after the recording, at their defaults
+            if key not in want["dump"].get("scene", {}) and dump.get("scene", {}).get(key) == default:
+                del dump["scene"][key]
+        assert dump == want["dump"], name
         assert spec_hash(model) == want["hash"], name
 
 
