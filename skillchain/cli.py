@@ -394,6 +394,10 @@ def train_task_cmd(
     ] = "skills",
     curriculum: Annotated[Path | None, typer.Option(help="A curricula/*.yaml spec.")] = None,
     seed: Annotated[int, typer.Option(help="Training seed.")] = 0,
+    n_envs: Annotated[
+        int,
+        typer.Option(min=1, help="Training envs, one process each (ppo, maskable-ppo; n_steps is per env)."),
+    ] = 1,
     target_success: Annotated[
         float | None,
         typer.Option(
@@ -450,6 +454,11 @@ def train_task_cmd(
         task_spec = load_task_spec(task)
         if timesteps is None and hours is None:
             raise SpecError("give a budget: --timesteps N or --hours H")
+        if n_envs > 1 and (curriculum is not None or algo == "flat-sac"):
+            raise SpecError(
+                f"--n-envs {n_envs}: for ppo and maskable-ppo without --curriculum (the backward "
+                "curriculum and flat-sac run one env); use --n-envs 1"
+            )
     from skillchain.training.task import RunOptions, train_task
 
     options = RunOptions(
@@ -482,6 +491,7 @@ def train_task_cmd(
             curriculum=str(curriculum.resolve()) if curriculum is not None else None,
             hparams=overrides,
             controller_impl=task_spec.scene.controller_impl,
+            n_envs=n_envs,
         )
         res = train_task(config, run_dir, options=options, command=_command_line(), force=force)
     out.print(

@@ -185,3 +185,52 @@ def test_backward_curriculum_moves_checkpoints_and_resumes(tmp_path: Path) -> No
     after = checkpoints.candidates(run / "checkpoints")[0].state["curriculum"]
     assert after["events"][: len(saved["events"])] == saved["events"]  # history kept across the resume
     assert after["schedule"]["stage"] <= saved["schedule"]["stage"]
+
+
+@pytest.mark.mujoco
+@pytest.mark.timeout(900)
+def test_two_envs_train_kill_resume_and_reproduce(tmp_path: Path) -> None:
+    run, again = tmp_path / "run", tmp_path / "again"
+    args = [*_train_args(run, 256), "--n-envs", "2"]
+    proc = subprocess.Popen(_cli(*args), cwd=REPO, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 600
+    while not [c for c in checkpoints.candidates(run / "checkpoints") if c.step > 0]:
+        assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)  # its env processes lose their pipes and exit
+    proc.wait()
+    state = checkpoints.candidates(run / "checkpoints")[0].state
+    assert len(state["per_env"]) == 2 and state["low_level_steps"] > 0
+    res = subprocess.run(
+        _cli("train-task", "--resume", str(run), "--no-progress"), cwd=REPO, capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    assert (
+        checkpoints.candidates(run / "checkpoints")[0].state["step"] == 256 and (run / "final.json").exists()
+    )
+    assert json.loads((run / "config.json").read_text())["n_envs"] == 2
+    # Two envs and one seed are reproducible: an uninterrupted run reaches the same first rollout.
+    res = subprocess.run(
+        _cli(*[a if a != str(run) else str(again) for a in _train_args(run, 128)], "--n-envs", "2"),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stderr
+    first = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines()]
+    second = [json.loads(ln) for ln in (again / "eval.jsonl").read_text().splitlines()]
+    keep = ("step", "low_level_steps", "full_success", "subtasks")
+    assert [{k: r[k] for k in keep} for r in second] == [
+        {k: r[k] for k in keep} for r in first[: len(second)]
+    ]
+
+
+def test_two_envs_are_refused_where_they_do_not_fit() -> None:
+    res = subprocess.run(
+        _cli(*_train_args(Path("/tmp/never"), 64, algo="flat-sac"), "--n-envs", "2"),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode != 0 and len(res.stderr.strip().splitlines()) == 1 and "--n-envs 2" in res.stderr

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
-from pydantic import ConfigDict, Field, ValidationError
+from pydantic import ConfigDict, Field, ValidationError, model_validator
 
 from skillchain.checkpoints import write_atomic
 from skillchain.errors import CheckpointError
@@ -130,6 +130,8 @@ class TaskRunConfig(FrozenModel):
             (:attr:`Algorithm.params`).
         controller_impl: Who computed the arm's control when the run was created (runs from
             before the fast controller: robosuite's).
+        n_envs: Training envs, each in its own process (SB3's ``SubprocVecEnv``); PPO's
+            ``n_steps`` is per env, so a rollout is ``n_envs × n_steps`` decisions.
     """
 
     file_name: ClassVar[str] = CONFIG_FILE
@@ -144,6 +146,17 @@ class TaskRunConfig(FrozenModel):
     curriculum: str | None = None
     hparams: dict[str, Any] = Field(default_factory=dict)
     controller_impl: str = "robosuite"
+    n_envs: int = Field(1, ge=1)
+
+    @model_validator(mode="after")
+    def _check_n_envs(self) -> TaskRunConfig:
+        if self.n_envs > 1 and self.curriculum is not None:
+            raise ValueError("--n-envs > 1 with --curriculum: the backward curriculum runs in one env")
+        if self.n_envs > 1 and self.algorithm.off_policy:
+            raise ValueError(
+                f"--n-envs > 1 is for the on-policy algorithms (ppo, maskable-ppo), not {self.algo}"
+            )
+        return self
 
     @property
     def algorithm(self) -> Algorithm:

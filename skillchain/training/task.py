@@ -25,6 +25,8 @@ decisions. The algorithms and their default hyperparameters are
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,9 +37,10 @@ from tqdm import tqdm
 
 from skillchain.curricula.backward_starts import BackwardCurriculum, BackwardStarts
 from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
-from skillchain.errors import SpecError
-from skillchain.graph.spec import TaskSpec
+from skillchain.errors import CheckpointError, SpecError
+from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import summarise
+from skillchain.paths import repo_path
 from skillchain.report import plot_task_run, subtask_table
 from skillchain.seeding import Stream, generator, seeds
 from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
@@ -99,6 +102,62 @@ class LowLevelCounter(gym.Wrapper[Any, Any, Any, Any]):
         self.episodes += int(terminated or truncated)
         return obs, reward, terminated, truncated, info
 
+    def counter_state(self) -> dict[str, Any]:
+        """What a checkpoint keeps of it: the counts and the env's RNG."""
+        rng = self.unwrapped.get_rng_state()  # type: ignore[attr-defined]
+        return {"env_rng": rng, "low_level_steps": self.low_level_steps, "episodes": self.episodes}
+
+    def load_counter_state(self, state: dict[str, Any]) -> None:
+        """Restores :meth:`counter_state`."""
+        self.unwrapped.set_rng_state(state["env_rng"])  # type: ignore[attr-defined]
+        self.low_level_steps, self.episodes = int(state["low_level_steps"]), int(state["episodes"])
+
+
+def _counted_env(config: TaskRunConfig) -> LowLevelCounter:
+    """One training env of a vectorised run, built in its own process."""
+    import torch as th
+
+    th.set_num_threads(1)  # the skills' policies: one thread per env process
+    return LowLevelCounter(make_env(config))
+
+
+class VecCounters:
+    """The counters of ``--n-envs`` training envs, each in its own process (SB3's
+    ``SubprocVecEnv`` of :class:`LowLevelCounter` envs), summed.
+
+    Args:
+        venv: The vectorised env.
+    """
+
+    def __init__(self, venv: Any) -> None:
+        self.venv = venv
+
+    @property
+    def low_level_steps(self) -> int:
+        return int(sum(self.venv.get_attr("low_level_steps")))
+
+    @property
+    def episodes(self) -> int:
+        return int(sum(self.venv.get_attr("episodes")))
+
+    def counter_state(self) -> dict[str, Any]:
+        """Each env's counts and RNG, and their sums (as a single env's checkpoint has them)."""
+        per_env = self.venv.env_method("counter_state")
+        return {"per_env": per_env, "low_level_steps": self.low_level_steps, "episodes": self.episodes}
+
+    def load_counter_state(self, state: dict[str, Any]) -> None:
+        """Restores :meth:`counter_state` env by env."""
+        per_env = state.get("per_env")
+        if per_env is None or len(per_env) != self.venv.num_envs:
+            raise CheckpointError(
+                f"this checkpoint was written with another --n-envs than {self.venv.num_envs}"
+            )
+        for i, s in enumerate(per_env):
+            self.venv.env_method("load_counter_state", s, indices=[i])
+
+    def close(self) -> None:
+        self.venv.close()
+
 
 def default_run_dir(config: TaskRunConfig) -> Path:
     """``runs/tasks/<task>-<algo>-s<seed>``."""
@@ -113,8 +172,9 @@ class TaskTraining:
         run: The run folder.
         config: What is trained.
         options: Evaluation and checkpoint cadence.
-        counter: The training env's counters.
+        counter: The training envs' counters (one env's, or the sum over ``--n-envs``).
         starts: The backward curriculum, or None.
+        task: The task trained.
     """
 
     def __init__(
@@ -122,11 +182,12 @@ class TaskTraining:
         run: Run,
         config: TaskRunConfig,
         options: RunOptions,
-        counter: LowLevelCounter,
+        counter: LowLevelCounter | VecCounters,
         starts: BackwardStarts | None,
+        task: TaskSpec,
     ) -> None:
         self.run, self.config, self.options = run, config, options
-        self.counter, self.starts = counter, starts
+        self.counter, self.starts, self.task = counter, starts, task
         self.eval_every = options.eval_every or config.algorithm.default_eval_every
         self.eval_env = make_env(config)
         self.eval_seeds = seeds(Stream.VALIDATION, config.seed, options.eval_episodes)
@@ -173,7 +234,7 @@ class TaskTraining:
         """Writes a checkpoint of the model, its buffer, the curriculum and every counter."""
         import torch as th
 
-        config, scene = self.config, self.counter.unwrapped.task.scene  # type: ignore[attr-defined]
+        config, scene = self.config, self.task.scene
 
         def write(folder: Path) -> None:
             model.save(folder / MODEL_FILE)
@@ -183,10 +244,8 @@ class TaskTraining:
                 self.starts.save_banks(folder / BANK_FILE, scene.content_hash())
 
         state = {
-            "env_rng": self.counter.unwrapped.get_rng_state(),  # type: ignore[attr-defined]
+            **self.counter.counter_state(),
             "torch_rng": th.get_rng_state().tolist(),
-            "low_level_steps": self.counter.low_level_steps,
-            "episodes": self.counter.episodes,
             "curriculum": self.starts.state_dict() if self.starts is not None else None,
         }
         self.last_checkpoint = self.run.clock.total()
@@ -219,7 +278,7 @@ class ProgressBar(BaseCallback):
         if self.by_time:
             self.bar.update(max(0, round(self.t.run.clock.total()) - self.bar.n))
         else:
-            self.bar.update(1)
+            self.bar.update(self.training_env.num_envs)
         steps, low = int(self.model.num_timesteps), self.t.counter.low_level_steps
         self.bar.set_postfix(steps=steps, low_level=low, success=self.t.last_success, refresh=False)
         return True
@@ -263,7 +322,10 @@ class PeriodicTaskEval(BaseCallback):
 
     def _on_step(self) -> bool:
         t = self.t
-        if t.stopped_because is not None or self.model.num_timesteps % t.eval_every:
+        # With --n-envs K the step count moves by K: evaluate on crossing a multiple.
+        steps = int(self.model.num_timesteps)
+        crossed = steps // t.eval_every > (steps - self.training_env.num_envs) // t.eval_every
+        if t.stopped_because is not None or not crossed:
             return t.stopped_because is None
         row = t.evaluate(self.model, self.logger)
         target = t.config.target_success
@@ -387,32 +449,42 @@ def train_task(
     else:
         run_dir = run_dir or default_run_dir(config)
         run = Run.create(run_dir, config, command=command, hint=hint, logs=(CURRICULUM_LOG,), force=force)
-    env = make_env(config)
-    starts = _curriculum(config, env.task)
-    counter = LowLevelCounter(env if starts is None else BackwardCurriculum(env, starts))
+    counter: LowLevelCounter | VecCounters
+    if config.n_envs > 1:
+        from stable_baselines3.common.vec_env import SubprocVecEnv
+
+        env_fns: list[Callable[[], gym.Env[Any, Any]]] = [
+            functools.partial(_counted_env, config) for _ in range(config.n_envs)
+        ]
+        train_env: Any = SubprocVecEnv(env_fns, start_method="forkserver")
+        counter, starts = VecCounters(train_env), None
+        task = load_task_spec(repo_path(config.task))
+    else:
+        env = make_env(config)
+        starts = _curriculum(config, env.task)
+        counter = LowLevelCounter(env if starts is None else BackwardCurriculum(env, starts))
+        train_env, task = counter, env.task
     algorithm = config.algorithm
     if resume:
 
         def load(ckpt: Any) -> Any:
-            model = algorithm.sb3_class().load(ckpt.path / MODEL_FILE, env=counter, device="cpu")
+            model = algorithm.sb3_class().load(ckpt.path / MODEL_FILE, env=train_env, device="cpu")
             if algorithm.off_policy:
                 model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
             return model
 
         model, ckpt = run.load(load)
-        counter.unwrapped.set_rng_state(ckpt.state["env_rng"])  # type: ignore[attr-defined]
+        counter.load_counter_state(ckpt.state)
         th.set_rng_state(th.tensor(ckpt.state["torch_rng"], dtype=th.uint8))
-        counter.low_level_steps = int(ckpt.state["low_level_steps"])
-        counter.episodes = int(ckpt.state["episodes"])
         if starts is not None:
             starts.load_state_dict(ckpt.state["curriculum"])
-            starts.load_banks(ckpt.path / BANK_FILE, env.task.scene.content_hash())
+            starts.load_banks(ckpt.path / BANK_FILE, task.scene.content_hash())
         run.say_resumed()
     else:
         model = algorithm.make(
-            counter, config.hyperparameters(), seed=config.seed, tensorboard=run.tensorboard_dir
+            train_env, config.hyperparameters(), seed=config.seed, tensorboard=run.tensorboard_dir
         )
-    t = TaskTraining(run, config, options, counter, starts)
+    t = TaskTraining(run, config, options, counter, starts, task)
     t.best = run.best_model(model) if options.keep_best else None
     start = int(model.num_timesteps)
     total = config.timesteps if config.timesteps is not None else 10**12  # wall time decides
@@ -441,12 +513,13 @@ def train_task(
     model.save(run.folder / MODEL_FILE)
     final = final_report(t, model, stopped_because, selected, trained)
     t.eval_env.close()
+    low_level_steps = counter.low_level_steps  # before the envs (and their processes) close
     counter.close()
     run.close()
     return TaskTrainResult(
         run_dir=run.folder,
         steps=int(model.num_timesteps),
-        low_level_steps=counter.low_level_steps,
+        low_level_steps=low_level_steps,
         wall_time_s=run.clock.total(),
         resumed_from=run.resumed_from,
         stopped_because=stopped_because,
