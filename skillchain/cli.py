@@ -45,7 +45,7 @@ def _parallel(workers: int, address: str | None, log_dir: Path | None = None) ->
     """The :class:`~skillchain.parallel.Parallel` of ``--workers`` and ``--address``."""
     from skillchain.parallel import Parallel
 
-    return Parallel(workers, address, log_dir)
+    return Parallel(workers, address, log_dir).check()
 
 
 app = typer.Typer(

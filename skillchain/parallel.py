@@ -79,6 +79,13 @@ class Parallel:
         """The cluster to join, if any (``address``, else ``RAY_ADDRESS``)."""
         return self.address or os.environ.get("RAY_ADDRESS") or None
 
+    def check(self) -> Parallel:
+        """Fails now, before any scene is built, if the cluster to join does not answer."""
+        address = self.cluster_address()
+        if not self.serial and address is not None:
+            _check_reachable(address)
+        return self
+
     @property
     def serial(self) -> bool:
         """Runs in this process (one worker, no cluster)."""
