@@ -40,6 +40,12 @@ def _fast(spec: SkillSpec) -> SkillSpec:
     return spec.model_copy(update={"scene": spec.scene.model_copy(update={"controller_impl": "fast"})})
 
 
+def _within(rate: float, ci: tuple[float, float] | list[float]) -> bool:
+    """``rate`` inside the interval (its ends computed in floating point: 200/200 has an upper
+    end a hair under 1)."""
+    return ci[0] - 1e-9 <= rate <= ci[1] + 1e-9
+
+
 def _skill_row(skill: str, kind: str, episodes: int, parallel: Parallel) -> dict[str, Any]:
     spec = _fast(load_skill_spec(Path("skills") / f"{skill}.yaml"))
     card = read_card(LIBRARY / skill)
@@ -68,7 +74,7 @@ def _skill_row(skill: str, kind: str, episodes: int, parallel: Parallel) -> dict
         "robosuite_ci95": [lo, hi],
         "fast": res.success_rate,
         "fast_ci95": list(wilson_interval(round(res.success_rate * episodes), episodes)),
-        "within": lo <= res.success_rate <= hi,
+        "within": _within(res.success_rate, (lo, hi)),
         "sim_unstable": res.sim_unstable,
         "wall_time_s": round(wall, 1),
     }
@@ -93,7 +99,7 @@ def _task_row(
         "robosuite_wall_time_s": before.get("wall_time_s"),
         "fast": res.chain_success,
         "fast_ci95": list(res.chain_ci95),
-        "within": lo <= res.chain_success <= hi,
+        "within": _within(res.chain_success, (lo, hi)),
         "mean_completed": res.mean_completed,
         "wall_time_s": round(wall, 1),
     }
@@ -109,7 +115,7 @@ def _table(rows: list[dict[str, Any]]) -> str:
             r["episodes"],
             f"{r['robosuite']:.3f} {ci(r['robosuite_ci95'])}",
             f"{r['fast']:.3f} {ci(r['fast_ci95'])}",
-            "yes" if r["within"] else "**no**",
+            "yes" if _within(r["fast"], r["robosuite_ci95"]) else "**no**",
             r["wall_time_s"],
             r.get("robosuite_wall_time_s") or "",
         ]
@@ -126,7 +132,9 @@ def _table(rows: list[dict[str, Any]]) -> str:
     ]
     return (
         "# Success under controller_impl: fast\n\n"
-        "Held-out stream, seed 0 (the cards' and tables' own episodes).\n\n" + md_table(header, body)
+        "Held-out stream, seed 0 (the cards' and tables' own episodes). Wall times: this run's, and "
+        "the robosuite table's own (measured on another day, under another load: a rough ratio).\n\n"
+        + md_table(header, body)
     )
 
 
@@ -138,6 +146,7 @@ def main() -> None:
     ap.add_argument("--only", nargs="*", default=None, help="skills or tasks to run (default: all)")
     ap.add_argument("--fresh", action="store_true", help="forget rows measured before")
     ap.add_argument("--workers", type=int, default=1, help="parallel workers per row (Ray when > 1)")
+    ap.add_argument("--table-only", action="store_true", help="rewrite the table from the JSON, run nothing")
     args = ap.parse_args()
     parallel = Parallel(args.workers)
     path = RESULTS / f"{NAME}.json"
@@ -163,6 +172,11 @@ def main() -> None:
             plan.append(
                 (f"{task}/{policy}", lambda t=task, p=policy: _task_row(t, p, args.task_episodes, parallel))
             )
+    if args.table_only:
+        for r in rows:
+            r["within"] = _within(r["fast"], r["robosuite_ci95"])
+        write_results(NAME, {"seed": 0, "stream": "HELD_OUT", "rows": rows}, _table(rows))
+        return
     done = {r["row"] for r in rows}
     for name, run in plan:
         if name in done or (args.only is not None and name.split("/")[0] not in args.only):
