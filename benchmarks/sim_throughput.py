@@ -37,6 +37,7 @@ import numpy as np
 
 from benchmarks.common import md_table, write_results
 from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.sim.fast_control import FastControl
 from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.spec import SkillSpec, load_skill_spec
@@ -178,14 +179,20 @@ def _timers(env: Any) -> Iterator[dict[str, float]]:
         return wrapper
 
     mujoco.mj_step1, mujoco.mj_step2 = timed(step1, "physics"), timed(step2, "physics")  # type: ignore[assignment]
-    target = scene._control if scene._control is not None else scene.env
-    target.step = timed(target.step, "control_step")
+    # The fast controller is rebuilt with the model (a scene whose objects vary rebuilds on
+    # every seeded reset): time its class's step; robosuite's env object lives on.
+    fast_step = FastControl.step
+    FastControl.step = timed(fast_step, "control_step")  # type: ignore[method-assign]
+    if scene._control is None:
+        scene.env.step = timed(scene.env.step, "control_step")
     scene._refresh = timed(scene._refresh, "world_state")
     try:
         yield acc
     finally:
         mujoco.mj_step1, mujoco.mj_step2 = step1, step2  # type: ignore[assignment]
-        del target.step
+        FastControl.step = fast_step  # type: ignore[method-assign]
+        if scene._control is None:
+            del scene.env.step
         del scene._refresh
 
 
