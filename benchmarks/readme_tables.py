@@ -25,6 +25,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("controller_equivalence", "python -m benchmarks.controller_equivalence"),
     ("fast_control_success", "python -m benchmarks.fast_control_success"),
     ("train_speed", "python -m benchmarks.train_speed"),
+    ("scaling", "python -m benchmarks.scaling"),
     ("reach_learning_curve", "python -m benchmarks.reach_learning_curve"),
     ("skill_curves", "python -m benchmarks.skill_curves"),
     ("oracles", "python -m benchmarks.oracles"),
