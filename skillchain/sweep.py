@@ -208,6 +208,12 @@ def run_sweep(
 
     runs = plan(spec, base)
     todo = [r for r in runs if not r.finished]
+    widest = max((r.cpus for r in todo), default=1)
+    if not parallel.serial and parallel.cluster_address() is None and widest > parallel.workers:
+        raise SpecError(
+            f"a run of {spec.name} asks for {widest} CPUs (n_envs) but --workers {parallel.workers} gives "
+            f"Ray {parallel.workers}; use --workers {widest} or more"
+        )
     failed: list[str] = []
     cwd = str(base.resolve())
     for r in todo:
