@@ -8,16 +8,18 @@ other skills' earlier results are kept.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 from dataclasses import asdict
 from pathlib import Path
 
 from benchmarks.common import RESULTS, md_table, write_results
+from skillchain.parallel import Parallel
 from skillchain.seeding import Stream, seeds
 from skillchain.skills import SKILLS
 from skillchain.skills.actors import oracle_actor
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.evaluate import run_episodes
+from skillchain.skills.evaluate import SkillWorker, run_episodes
 from skillchain.skills.spec import load_skill_spec
 
 
@@ -28,7 +30,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--skills", nargs="*", help="only these skills (default: every registered skill)")
     ap.add_argument("--table-only", action="store_true", help="rewrite the table from the JSON, run nothing")
+    ap.add_argument("--workers", type=int, default=1, help="parallel workers (Ray when > 1)")
     args = ap.parse_args()
+    parallel = Parallel(args.workers)
     names = [] if args.table_only else (args.skills or SKILLS.names())
     earlier = RESULTS / "oracles.json"
     kept: dict[str, dict[str, object]] = {}
@@ -36,7 +40,8 @@ def main() -> None:
         kept = {r["skill"]: r for r in json.loads(earlier.read_text())["results"]}
     fresh: dict[str, dict[str, object]] = {}
     for name in names:
-        env = SkillEnv(load_skill_spec(Path("skills") / f"{name}.yaml"))
+        spec = load_skill_spec(Path("skills") / f"{name}.yaml")
+        env = SkillEnv(spec)
         res = run_episodes(
             env,
             oracle_actor,
@@ -44,6 +49,8 @@ def main() -> None:
             name="oracle",
             seed=args.seed,
             progress=True,
+            parallel=parallel,
+            factory=functools.partial(SkillWorker, spec, "oracle", False),
         )
         env.close()
         fresh[name] = {k: v for k, v in asdict(res).items() if k != "episode_success"}

@@ -21,16 +21,22 @@ from skillchain.metrics import wilson_interval
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _evaluate(task: str, policy: str, episodes: int, path: Path) -> dict[str, Any]:
+def _evaluate(task: str, policy: str, episodes: int, path: Path, workers: int = 1) -> dict[str, Any]:
     """``skillchain evaluate tasks/<task>.yaml --policy POLICY --episodes N --json PATH``."""
     if path.exists():
         data: dict[str, Any] = json.loads(path.read_text())
         if data["episodes"] == episodes:
             return data
+    from skillchain.parallel import Parallel
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_named
 
-    res = evaluate_named(ROOT / "tasks" / f"{task}.yaml", policy, seeds(Stream.HELD_OUT, 0, episodes))
+    res = evaluate_named(
+        ROOT / "tasks" / f"{task}.yaml",
+        policy,
+        seeds(Stream.HELD_OUT, 0, episodes),
+        parallel=Parallel(workers),
+    )
     res.write_json(path)
     return json.loads(path.read_text())
 
@@ -57,12 +63,13 @@ def main() -> None:
     ap.add_argument("--tasks", nargs="+", default=["kitchen", "table_assembly"])
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--cache", type=Path, default=ROOT / "runs" / "eval")
+    ap.add_argument("--workers", type=int, default=1, help="parallel workers (Ray when > 1)")
     args = ap.parse_args()
     results, rows = [], []
     for task in args.tasks:
         shipped = f"tasks/policies/{task}-maskable-ppo"
-        chain = _evaluate(task, "skills", args.episodes, args.cache / f"{task}_chain.json")
-        hl = _evaluate(task, str(ROOT / shipped), args.episodes, args.cache / f"{task}_hl.json")
+        chain = _evaluate(task, "skills", args.episodes, args.cache / f"{task}_chain.json", args.workers)
+        hl = _evaluate(task, str(ROOT / shipped), args.episodes, args.cache / f"{task}_hl.json", args.workers)
         if chain["seeds"] != hl["seeds"]:
             raise SystemExit(f"{task}: the two evaluations ran different episodes")
         done_c = [all(e["done"].values()) for e in chain["per_episode"]]
