@@ -24,20 +24,17 @@ from skillchain.graph.spec import load_task_spec
 from skillchain.metrics import wilson_interval
 from skillchain.parallel import Parallel
 from skillchain.seeding import Stream, seeds
+from skillchain.sim.spec import with_controller_impl
 from skillchain.skills.actors import policy_actor
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.evaluate import SkillWorker, chain_start_env, run_episodes
 from skillchain.skills.library import LIBRARY, load_policy, read_card
-from skillchain.skills.spec import SkillSpec, load_skill_spec
+from skillchain.skills.spec import load_skill_spec
 from skillchain.tasks.evaluate import evaluate_task
 
 SKILLS = ("reach", "grasp", "lift", "carry", "place", "open", "pour")
 TASKS = ("kitchen", "table_assembly", "stool", "drawer_to_table")
 NAME = "fast_control_success"
-
-
-def _fast(spec: SkillSpec) -> SkillSpec:
-    return spec.model_copy(update={"scene": spec.scene.model_copy(update={"controller_impl": "fast"})})
 
 
 def _within(rate: float, ci: tuple[float, float] | list[float]) -> bool:
@@ -47,14 +44,14 @@ def _within(rate: float, ci: tuple[float, float] | list[float]) -> bool:
 
 
 def _skill_row(skill: str, kind: str, episodes: int, parallel: Parallel) -> dict[str, Any]:
-    spec = _fast(load_skill_spec(Path("skills") / f"{skill}.yaml"))
+    spec = with_controller_impl(load_skill_spec(Path("skills") / f"{skill}.yaml"), "fast")
     card = read_card(LIBRARY / skill)
     before = card.held_out if kind == "held_out" else card.chain_start
     assert before is not None
     env = chain_start_env(spec) if kind == "chain_start" else SkillEnv(spec)
     model, _ = load_policy(LIBRARY / skill, spec, env)
     start = time.perf_counter()
-    factory = functools.partial(SkillWorker, spec, "library", kind == "chain_start")
+    factory = functools.partial(SkillWorker.build, spec, "library", kind == "chain_start")
     res = run_episodes(
         env,
         policy_actor(model),
@@ -83,8 +80,7 @@ def _skill_row(skill: str, kind: str, episodes: int, parallel: Parallel) -> dict
 def _task_row(
     task: str, policy: Literal["oracle", "skills"], episodes: int, parallel: Parallel
 ) -> dict[str, Any]:
-    spec = load_task_spec(Path("tasks") / f"{task}.yaml")
-    spec = spec.model_copy(update={"scene": spec.scene.model_copy(update={"controller_impl": "fast"})})
+    spec = with_controller_impl(load_task_spec(Path("tasks") / f"{task}.yaml"), "fast")
     table = json.loads((RESULTS / f"task_chains_{policy}.json").read_text())
     before = next(r for r in table["results"] if r["task"] == task)
     start = time.perf_counter()

@@ -50,7 +50,7 @@ def main() -> None:
             seed=args.seed,
             progress=True,
             parallel=parallel,
-            factory=functools.partial(SkillWorker, spec, "oracle", False),
+            factory=functools.partial(SkillWorker.build, spec, "oracle", False),
         )
         env.close()
         fresh[name] = {k: v for k, v in asdict(res).items() if k != "episode_success"}

@@ -41,8 +41,8 @@ PROJECTED = (16, 64)
 
 def _factory(kind: str, name: str) -> Any:
     if kind == "evaluate":
-        return functools.partial(ChainWorker, load_task_spec(Path(f"tasks/{name}.yaml")), "skills")
-    return functools.partial(SkillWorker, load_skill_spec(Path(f"skills/{name}.yaml")), "library", True)
+        return functools.partial(ChainWorker.build, load_task_spec(Path(f"tasks/{name}.yaml")), "skills")
+    return functools.partial(SkillWorker.build, load_skill_spec(Path(f"skills/{name}.yaml")), "library", True)
 
 
 def measure(kind: str, name: str, episodes: int, workers: int) -> dict[str, Any]:

@@ -236,7 +236,7 @@ def eval_skill_cmd(
         video_episodes=video_episodes,
         progress=progress,
         parallel=parallel,
-        factory=functools.partial(SkillWorker, env_spec, policy, chain_start),
+        factory=functools.partial(SkillWorker.build, env_spec, policy, chain_start),
     )
     env.close()
     _print_eval_table(res)

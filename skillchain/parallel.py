@@ -115,13 +115,9 @@ class Mapped(Generic[R]):
 def _check_reachable(address: str) -> None:
     """Fails within :data:`CONNECT_TIMEOUT_S` if ``host:port`` does not accept a connection
     (Ray itself would retry for minutes)."""
-    if address == "auto" or address.startswith("ray://"):
-        host_port = address.removeprefix("ray://")
-        if address == "auto":
-            return
-    else:
-        host_port = address
-    host, _, port = host_port.rpartition(":")
+    if address == "auto":  # Ray finds the cluster itself
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
     try:
         with socket.create_connection((host or "127.0.0.1", int(port)), timeout=CONNECT_TIMEOUT_S):
             pass

@@ -46,7 +46,7 @@ def test_skill_evaluation_across_two_nodes_equals_serial() -> None:
     def evaluate(parallel: Parallel) -> dict[str, object]:
         env = SkillEnv(spec)
         actor, name = skill_actor(spec, "oracle", env)
-        factory = functools.partial(SkillWorker, spec, "oracle", False)
+        factory = functools.partial(SkillWorker.build, spec, "oracle", False)
         res = run_episodes(env, actor, eps, name=name, seed=0, parallel=parallel, factory=factory)
         env.close()
         return dataclasses.asdict(res)

@@ -340,7 +340,6 @@ class FastControl:
         # MjData's arrays are views into memory that lives as long as the data; fetching them
         # once saves a binding lookup each per substep.
         data = self._data
-        self._bias = data.qfrc_bias
         self._static = (
             data.qM,
             self._mass_idx,
@@ -431,7 +430,7 @@ class FastControl:
             np.asarray(arm.joint_pos, dtype=float),
             np.asarray(arm.joint_vel, dtype=float),
             np.asarray(arm.initial_joint, dtype=float),
-            np.array(self._bias[self._dofs]),
+            np.array(self._data.qfrc_bias[self._dofs]),
         )
 
     def goal(self) -> np.ndarray:
@@ -470,16 +469,14 @@ class FastControl:
         ctrl[self._grip_act] = self._gripper_command(action[self._action_dim :])
         arm_act, lo, hi = self._arm_act, self._arm_lo, self._arm_hi
         posture = np.asarray(arm.initial_joint, dtype=float)
-        first = self._cached_torques(goal) if cached else None
         static, gains = self._static, self._gains
         for i in range(self._substeps):
             if i:
                 mujoco.mj_step1(model, data)
-            if first is None:
-                _apply(static, goal, gains, posture, ctrl, arm_act, lo, hi)
+            if i == 0 and cached:
+                ctrl[arm_act] = _clip(self._cached_torques(goal), lo, hi)
             else:
-                ctrl[arm_act] = np.minimum(np.maximum(first, lo), hi)
-                first = None
+                _apply(static, goal, gains, posture, ctrl, arm_act, lo, hi)
             mujoco.mj_step2(model, data)
         arm.new_update = True
         self._env.timestep += 1

@@ -46,37 +46,33 @@ def run_episodes(
         video_episodes: How many episodes the video shows.
         progress: Show a progress bar.
         parallel: Where the episodes that are not filmed run (default: here, in ``env``).
-        factory: Builds a worker that runs them elsewhere, as ``env`` and ``actor`` would (a
-            :class:`SkillWorker`); needed unless ``parallel`` is serial.
+        factory: Builds a worker that runs them elsewhere, as ``env`` and ``actor`` would (e.g.
+            ``functools.partial(SkillWorker.build, spec, policy)``); needed unless ``parallel``
+            is serial.
     """
     frames: list[np.ndarray] = []
-    episodes: list[SkillEpisode] = []
     # The filmed episodes run in an env of their own with a renderer: a renderer lives through
     # every model rebuild of its env, so the other episodes must not carry one.
     filmed = min(video_episodes, len(seeds)) if video is not None else 0
+    shown: list[SkillEpisode] = []
     if filmed:
-        camera = SkillWorker.around(env.with_renderer(), actor)
-        episodes += [camera.run(int(s), frames) for s in seeds[:filmed]]
+        camera = SkillWorker(env.with_renderer(), actor)
+        shown = [camera.run(int(s), frames) for s in seeds[:filmed]]
         camera.close()
         write_video(video, frames, fps=env.skill_spec.scene.control_freq)  # type: ignore[arg-type]
     rest = seeds[filmed:]
     if parallel.serial:
-        worker = SkillWorker.around(env, actor)
-        mapped = Mapped(
-            [
-                worker.run(int(s))
-                for s in tqdm(rest, desc=f"eval {env.skill_spec.skill}", disable=not progress)
-            ]
-        )
+        worker = SkillWorker(env, actor)
+        desc = f"eval {env.skill_spec.skill}"
+        mapped = Mapped([worker.run(int(s)) for s in tqdm(rest, desc=desc, disable=not progress)])
+    elif factory is None:
+        raise ValueError("run_episodes on parallel workers needs a factory of SkillWorker")
     else:
-        if factory is None:
-            raise ValueError("run_episodes on parallel workers needs a factory of SkillWorker")
         mapped = map_seeds(factory, rest, parallel, desc=f"eval {env.skill_spec.skill}", progress=progress)
-    # The env counts its own chain failures; those of the camera's and the workers' envs join.
-    env.chain_failures += sum(e.chain_failures for e in episodes)
-    if not parallel.serial:
-        env.chain_failures += sum(e.chain_failures for e in mapped.results)
-    episodes += mapped.results
+    # ``env`` counted the chain failures of the episodes it ran; the others' join it.
+    elsewhere = shown + ([] if parallel.serial else mapped.results)
+    env.chain_failures += sum(e.chain_failures for e in elsewhere)
+    episodes = shown + mapped.results
     outcomes = [e.episode.success for e in episodes]
     k = sum(outcomes)
     return SkillEvalResult(
@@ -108,25 +104,27 @@ class SkillEpisode:
 
 
 class SkillWorker:
-    """Runs a skill's evaluation episodes by seed: one per parallel worker, its env and policy
-    built once.
+    """Runs a skill's evaluation episodes by seed in ``env`` with ``actor``.
 
     Args:
-        spec: The skill spec (as evaluated: overrides applied).
-        policy: ``oracle``, ``library`` or a policy folder.
-        chain_start: Start from the shipped predecessors' terminal states.
+        env: The skill env.
+        actor: Acts in every episode.
     """
 
-    def __init__(self, spec: SkillSpec, policy: str, chain_start: bool = False) -> None:
-        self.env = chain_start_env(spec) if chain_start else SkillEnv(spec)
-        self.actor, self.name = skill_actor(spec, policy, self.env)
+    def __init__(self, env: SkillEnv, actor: Actor) -> None:
+        self.env, self.actor = env, actor
 
     @classmethod
-    def around(cls, env: SkillEnv, actor: Actor) -> SkillWorker:
-        """A worker of an env and actor that exist already (the serial path)."""
-        worker = cls.__new__(cls)
-        worker.env, worker.actor, worker.name = env, actor, ""
-        return worker
+    def build(cls, spec: SkillSpec, policy: str, chain_start: bool = False) -> SkillWorker:
+        """A worker with its own env and policy (one per parallel worker, built once).
+
+        Args:
+            spec: The skill spec (as evaluated: overrides applied).
+            policy: ``oracle``, ``library`` or a policy folder.
+            chain_start: Start from the shipped predecessors' terminal states.
+        """
+        env = chain_start_env(spec) if chain_start else SkillEnv(spec)
+        return cls(env, skill_actor(spec, policy, env)[0])
 
     def run(self, seed: int, frames: list[np.ndarray] | None = None) -> SkillEpisode:
         """One episode from ``seed`` (filmed into ``frames`` if given)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +19,7 @@ from skillchain.registry import choice_hint
 from skillchain.report import caption, outcome_colour, write_video
 from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import Actor
 from skillchain.tasks.executor import ActorKind, ChainExecutor, task_actors
 from skillchain.tasks.task_policy import TaskPolicy, load_task_policy, make_env, run_task_episode
 
@@ -68,16 +69,20 @@ class Film:
 
 
 class ChainWorker:
-    """Runs a task's chain executor by seed: one per parallel worker (see
-    :mod:`skillchain.parallel`), its scene and policies built once.
+    """Runs a task's chain executor by seed.
 
     Args:
         spec: The task.
-        actors: ``oracle``, ``skills`` or ``mixed`` (see :func:`task_actors`).
+        actors: An actor per skill (see :func:`task_actors`).
     """
 
-    def __init__(self, spec: TaskSpec, actors: ActorKind) -> None:
-        self.executor = ChainExecutor(spec, task_actors(spec, actors)[0])
+    def __init__(self, spec: TaskSpec, actors: Mapping[str, Actor]) -> None:
+        self.executor = ChainExecutor(spec, actors)
+
+    @classmethod
+    def build(cls, spec: TaskSpec, kind: ActorKind) -> ChainWorker:
+        """A worker that loads its own ``kind`` of actors (one per parallel worker, built once)."""
+        return cls(spec, task_actors(spec, kind)[0])
 
     def run(self, seed: int) -> TaskEpisode:
         return self.executor.run(seed)
@@ -87,16 +92,21 @@ class ChainWorker:
 
 
 class PolicyWorker:
-    """Runs a trained high level (or flat policy) by seed, one per parallel worker.
+    """Runs a trained high level (or flat policy) by seed, in an env of its own.
 
     Args:
-        path: The run folder, shipped folder or model.zip.
+        policy: The loaded policy.
         controller_impl: Override the task scene's ``controller_impl``.
     """
 
-    def __init__(self, path: Path, controller_impl: ControllerImpl | None = None) -> None:
-        self.policy = load_task_policy(path)
-        self.env = make_env(self.policy.config, controller_impl=controller_impl)
+    def __init__(self, policy: TaskPolicy, controller_impl: ControllerImpl | None = None) -> None:
+        self.policy = policy
+        self.env = make_env(policy.config, controller_impl=controller_impl)
+
+    @classmethod
+    def build(cls, path: Path, controller_impl: ControllerImpl | None = None) -> PolicyWorker:
+        """A worker that loads the policy at ``path`` itself (one per parallel worker)."""
+        return cls(load_task_policy(path), controller_impl)
 
     def run(self, seed: int) -> TaskEpisode:
         return run_task_episode(self.env, self.policy, seed)
@@ -157,7 +167,8 @@ def evaluate_task(
         parallel: Workers to run the episodes on (default: this process).
     """
     frames: list[np.ndarray] = []
-    camera = ChainExecutor(spec, task_actors(spec, actors)[0], render=True) if video is not None else None
+    loaded = task_actors(spec, actors)[0]  # a missing policy fails here, before any scene
+    camera = ChainExecutor(spec, loaded, render=True) if video is not None else None
 
     def filmed(seed: int) -> TaskEpisode:
         assert camera is not None
@@ -165,8 +176,14 @@ def evaluate_task(
         return camera.run(seed, on_step=film.step, on_subtask=film.subtask)
 
     try:
+        # Serially the loaded actors serve; each parallel worker loads its own.
+        factory = (
+            functools.partial(ChainWorker, spec, loaded)
+            if parallel.serial
+            else functools.partial(ChainWorker.build, spec, actors)
+        )
         episodes, retries = _episodes(
-            functools.partial(ChainWorker, spec, actors),
+            factory,
             seeds,
             filmed if camera is not None else None,
             min(video_episodes, len(seeds)) if camera is not None else 0,
@@ -190,6 +207,7 @@ def evaluate_policy(
     progress: bool = True,
     controller_impl: ControllerImpl | None = None,
     parallel: Parallel = SERIAL,
+    task: Path | None = None,
 ) -> TaskEvalResult:
     """Runs a trained task policy (``train-task``) for one episode per seed and summarises.
 
@@ -200,11 +218,22 @@ def evaluate_policy(
         progress: Show a progress bar.
         controller_impl: Override the task scene's ``controller_impl``.
         parallel: Workers to run the episodes on (default: this process).
+        task: The task file it must have been trained on, if any.
+
+    Raises:
+        SpecError: It was trained on another task than ``task``.
     """
     policy = load_task_policy(path)
+    if task is not None and repo_path(policy.config.task).resolve() != Path(task).resolve():
+        raise SpecError(f"{path} was trained on {policy.config.task}, not {task}")
     spec = with_controller_impl(load_task_spec(repo_path(policy.config.task)), controller_impl)
+    factory = (
+        functools.partial(PolicyWorker, policy, controller_impl)
+        if parallel.serial
+        else functools.partial(PolicyWorker.build, path, controller_impl)
+    )
     episodes, retries = _episodes(
-        functools.partial(PolicyWorker, path, controller_impl),
+        factory,
         seeds,
         (lambda s: _filmed_episode(policy, s, video, controller_impl)) if video is not None else None,
         1 if video is not None else 0,
@@ -236,7 +265,6 @@ def evaluate_named(
     """
     spec = with_controller_impl(load_task_spec(task), controller_impl)  # a bad file fails here
     if policy in ("oracle", "skills"):
-        task_actors(spec, policy)  # type: ignore[arg-type]  # a missing policy fails before any scene
         return evaluate_task(spec, policy, seeds, video=video, progress=progress, parallel=parallel)  # type: ignore[arg-type]
     path = Path(policy)
     if not path.exists():
@@ -244,11 +272,14 @@ def evaluate_named(
             f"--policy {policy!r}: not 'oracle', 'skills' or an existing train-task run / model.zip"
             + (f" ({choice_hint(policy, ['oracle', 'skills'])})" if "/" not in policy else "")
         )
-    trained = load_task_policy(path)
-    if repo_path(trained.config.task).resolve() != Path(task).resolve():
-        raise SpecError(f"{policy} was trained on {trained.config.task}, not {task}")
     return evaluate_policy(
-        path, seeds, video=video, progress=progress, controller_impl=controller_impl, parallel=parallel
+        path,
+        seeds,
+        video=video,
+        progress=progress,
+        controller_impl=controller_impl,
+        parallel=parallel,
+        task=task,
     )
 
 
