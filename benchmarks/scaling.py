@@ -8,7 +8,8 @@ Measured in one run, on an otherwise idle machine:
   the same held-out seeds (and checked to give the same result);
 - the steady state (episodes/min once every worker has finished its first episode: start-up,
   scene building and policy loading excluded) and the wall time of the whole evaluation
-  (start-up included);
+  (start-up included). With 2 workers on this machine one is the calling process (it starts at
+  once) and one is Ray's (up after Ray's start-up and its own build);
 - Ray's start-up time and time per task at zero work.
 
 The projection to 16 and 64 cores uses the measured per-episode cost and overhead:
@@ -48,17 +49,27 @@ def _factory(kind: str, name: str) -> Any:
 def measure(kind: str, name: str, episodes: int, workers: int) -> dict[str, Any]:
     """One evaluation's wall time, steady-state rate and results."""
     stamps: list[float] = []
+    arrival_order: list[int] = []
+
+    def arrived(i: int) -> None:
+        arrival_order.append(i)
+        stamps.append(time.perf_counter())
+
     start = time.perf_counter()
     mapped = map_seeds(
         _factory(kind, name),
         seeds(Stream.HELD_OUT, 0, episodes),
         Parallel(workers),
         desc=f"{name} ×{workers}",
-        on_result=lambda _i, _r: stamps.append(time.perf_counter()),
+        on_result=lambda i, _r: arrived(i),
     )
     wall = time.perf_counter() - start
-    # Steady state: from the moment every worker has finished one episode.
-    warm = stamps[workers - 1] if len(stamps) > workers else stamps[0]
+    # Steady state: from the moment every worker has finished one episode (the driver's own
+    # share starts seconds before Ray's workers are up). Stamps are in arrival order.
+    firsts: dict[str, float] = {}
+    for k, t in zip(arrival_order, stamps, strict=True):
+        firsts.setdefault(mapped.ran_on[k] if mapped.ran_on else "here", t)
+    warm = max(firsts.values())
     steady_n = len([t for t in stamps if t > warm])
     steady = 60 * steady_n / max(1e-9, stamps[-1] - warm)
     results = [dataclasses.asdict(r) if dataclasses.is_dataclass(r) else r for r in mapped.results]  # type: ignore[arg-type]
@@ -71,6 +82,8 @@ def measure(kind: str, name: str, episodes: int, workers: int) -> dict[str, Any]
         "episodes_per_min_wall": 60 * episodes / wall,
         "episodes_per_min_steady": steady,
         "first_episode_s": stamps[0] - start,
+        "workers_up_s": {w: t - start for w, t in firsts.items()},
+        "episodes_per_worker": {w: mapped.ran_on.count(w) for w in firsts} if mapped.ran_on else {},
         "retries": len(mapped.retries),
         "_results": results,
     }
@@ -116,6 +129,8 @@ def main() -> None:
                 f"**{s_steady:.2f}×**",
                 f"{one['wall_s']:.0f} / {two['wall_s']:.0f}",
                 f"**{s_wall:.2f}×**",
+                ", ".join(f"{w} {t:.1f}" for w, t in two["workers_up_s"].items()),
+                ", ".join(f"{w} {n}" for w, n in two["episodes_per_worker"].items()),
                 "yes" if one["same_as_serial"] else "**no**",
             ]
         )
@@ -127,6 +142,8 @@ def main() -> None:
             "steady speed-up",
             f"wall s, {args.episodes} episodes (1 / 2)",
             "wall speed-up",
+            "2 workers: first result, s",
+            "episodes per worker",
             "same result",
         ],
         body,

@@ -75,6 +75,14 @@ def train_skill_cmd(
     ] = None,
     seed: Annotated[int | None, typer.Option(min=0, help="Training seed (default: the spec's).")] = None,
     demos: Annotated[int | None, typer.Option(min=0, help="Oracle demo episodes; 0 turns them off.")] = None,
+    n_envs: Annotated[
+        int | None,
+        typer.Option(
+            min=1,
+            help="Envs collecting in parallel (subprocesses; default: the spec's train.n_envs). "
+            "train_freq/gradient_steps then count steps of all of them (docs/training.md).",
+        ),
+    ] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue from the last checkpoint.")] = False,
     run_dir: Annotated[
         Path | None, typer.Option(help="Run folder (default runs/skills/<skill>-s<seed>).")
@@ -101,6 +109,10 @@ def train_skill_cmd(
     from skillchain.training.skill import train_skill
 
     if reset_free is not None or (resume and run_dir is not None and is_reset_free_run(run_dir)):
+        if (n_envs or 1) > 1:
+            raise SpecError(
+                f"--n-envs {n_envs}: a reset-free run has one env (it never resets); use --n-envs 1"
+            )
         rf_dir = run_dir or repo_path(f"runs/skills/{spec.skill}-reset-free-s{seed or 0}")
         counters = train_reset_free(
             spec,
@@ -128,6 +140,7 @@ def train_skill_cmd(
         timesteps=timesteps,
         seed=seed,
         demos=demos,
+        n_envs=n_envs,
         resume=resume,
         progress=progress,
         video=video,

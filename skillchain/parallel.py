@@ -1,12 +1,19 @@
 """Episodes in parallel on Ray: one laptop's cores or a cluster, the same results as serial.
 
 ``--workers 1`` (the default everywhere) runs in this process without Ray, exactly as before.
-With more, :func:`map_seeds` starts Ray (embedded on this machine with ``num_cpus`` = the
-workers and no dashboard, or joined to a cluster at ``--address`` / ``RAY_ADDRESS``), builds one
-worker per CPU (each builds its scene and loads its policies once) and hands each worker
-seeds from the same list the serial path would walk. The results come back in seed order, so a
-summary over them is the serial one. A worker that dies mid-episode is replaced and its
-episode retried once on the new one; the retry is reported, never a silently short result.
+With more, :func:`map_seeds` starts Ray (embedded on this machine, or joined to a cluster at
+``--address`` / ``RAY_ADDRESS``), builds one worker per CPU (each builds its scene and loads its
+policies once) and hands each worker seeds from the same list the serial path would walk. The
+results come back in seed order, so a summary over them is the serial one. A Ray worker that
+dies mid-episode is replaced and its episode retried once on the new one; the retry is
+reported, never a silently short result.
+
+On this machine (embedded Ray) the driver is one of the workers: it runs episodes from the
+first second, in a thread, while Ray starts the others (``num_cpus`` = workers − 1, no
+dashboard). Ray's start-up (processes, imports, each worker's build: some 8-10 s here) is then
+hidden behind useful work instead of added to the wall time. The driver's own episodes are as
+exposed to a crash of its process as a serial run's. Joined to a cluster, every worker is a
+Ray worker: the driver's machine may have no CPU to spare.
 
 Ray's session directory goes under a short temporary path: AF_UNIX socket paths are limited to
 about 107 bytes, and a run folder's path can be longer. Its logs are linked from the run's
@@ -18,6 +25,7 @@ from __future__ import annotations
 import os
 import socket
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -106,10 +114,12 @@ class Retry:
 
 @dataclass
 class Mapped(Generic[R]):
-    """Results in seed order, and the episodes that had to be retried."""
+    """Results in seed order, the episodes that had to be retried, and where each ran
+    (``"here"``: this process; ``"ray-<k>"``: the k-th Ray worker started)."""
 
     results: list[R]
     retries: list[Retry] = field(default_factory=list)
+    ran_on: list[str] = field(default_factory=list)
 
 
 def _check_reachable(address: str) -> None:
@@ -126,8 +136,12 @@ def _check_reachable(address: str) -> None:
 
 
 @contextmanager
-def ray_session(parallel: Parallel) -> Iterator[None]:
+def ray_session(parallel: Parallel, num_cpus: int | None = None) -> Iterator[None]:
     """Ray, started for ``parallel`` (embedded) or joined (a cluster), shut down after.
+
+    Args:
+        parallel: The workers, and where.
+        num_cpus: CPUs of an embedded Ray (default ``parallel.workers``).
 
     Raises:
         ParallelError: The cluster at the address does not answer.
@@ -150,7 +164,7 @@ def ray_session(parallel: Parallel) -> Iterator[None]:
         # address "local": a new instance, even if a `ray start` cluster runs on this machine.
         ctx = ray.init(
             address="local",
-            num_cpus=parallel.workers,
+            num_cpus=parallel.workers if num_cpus is None else num_cpus,
             _temp_dir=temp,
             _system_config={"worker_niceness": 0},
             **quiet,
@@ -208,6 +222,7 @@ def map_seeds(
     seeds: Sequence[int],
     parallel: Parallel,
     *,
+    local: Callable[[], EpisodeWorker[R]] | None = None,
     desc: str = "episodes",
     progress: bool = True,
     on_result: Callable[[int, R], None] | None = None,
@@ -215,82 +230,161 @@ def map_seeds(
     """Runs ``factory().run(seed)`` for every seed, serially or on Ray workers.
 
     Args:
-        factory: Builds a worker (picklable: a top-level function or ``functools.partial``).
+        factory: Builds a worker in another process (picklable: a top-level function or
+            ``functools.partial``).
         seeds: Episode seeds, in the order of the results.
         parallel: How many workers, and where.
+        local: Builds the worker that runs in this process (serially, or as the driver's share
+            of an embedded parallel run), e.g. from policies already loaded here; default
+            ``factory``.
         desc: The progress bar's label.
         progress: Show one progress bar (with ETA) in this process.
-        on_result: Called with each seed's index and result as it arrives.
+        on_result: Called with each seed's index and result as it arrives (one at a time).
 
     Raises:
-        ParallelError: An episode lost its worker twice.
+        ParallelError: An episode lost its Ray worker twice.
     """
-    if parallel.serial:
-        _pin_threads()
-        worker = factory()
-        results = []
+    _pin_threads()
+    jobs = _Jobs(seeds, desc, progress, on_result)
+    try:
+        if parallel.serial:
+            jobs.run_here(local or factory)
+        elif parallel.cluster_address() is not None:
+            with ray_session(parallel):
+                _run_on_ray(jobs, factory, parallel.workers)
+        else:
+            here = threading.Thread(target=jobs.run_here, args=(local or factory,), daemon=True)
+            here.start()  # the driver's share starts now; Ray's workers join when they are up
+            try:
+                with ray_session(parallel, num_cpus=parallel.workers - 1):
+                    _run_on_ray(jobs, factory, parallel.workers - 1)
+            except BaseException as exc:  # e.g. Ctrl-C: the driver's worker stops after its episode
+                jobs.fail(exc)
+                raise
+            finally:
+                here.join()
+        return jobs.mapped()
+    finally:
+        jobs.close()
+
+
+class _Jobs(Generic[R]):
+    """The seeds still to run and the results so far, shared by the driver's worker thread and
+    the Ray dispatch loop (a lock guards both, the bar and ``on_result``)."""
+
+    def __init__(
+        self,
+        seeds: Sequence[int],
+        desc: str,
+        progress: bool,
+        on_result: Callable[[int, R], None] | None,
+    ) -> None:
+        self.seeds = [int(s) for s in seeds]
+        self.todo = list(range(len(self.seeds)))[::-1]  # popped from the end: seed order
+        self.results: dict[int, R] = {}
+        self.ran_on: dict[int, str] = {}
+        self.retries: list[Retry] = []
+        self.on_result = on_result
+        self.lock = threading.RLock()  # on_result may read the results
+        self.error: BaseException | None = None
+        self.bar = tqdm(total=len(self.seeds), desc=desc, disable=not progress)
+
+    def take(self) -> int | None:
+        """The next episode's index, or None when none is left (or the run failed)."""
+        with self.lock:
+            return self.todo.pop() if self.todo and self.error is None else None
+
+    def give_back(self, i: int) -> None:
+        """Puts an episode back, to run next."""
+        with self.lock:
+            self.todo.append(i)
+
+    def pending(self) -> bool:
+        """Some episode has neither a result nor failed the run."""
+        with self.lock:
+            return self.error is None and len(self.results) < len(self.seeds)
+
+    def deliver(self, i: int, result: R, worker: str) -> None:
+        """Records an episode's result (and the worker it ran on), moves the bar, calls
+        ``on_result``."""
+        with self.lock:
+            self.results[i] = result
+            self.ran_on[i] = worker
+            self.bar.update(1)
+            if self.on_result is not None:
+                self.on_result(i, result)
+
+    def fail(self, error: BaseException) -> None:
+        """Stops the run: nothing more is taken, and ``error`` is raised in the driver."""
+        with self.lock:
+            if self.error is None:
+                self.error = error
+
+    def run_here(self, build: Callable[[], EpisodeWorker[R]]) -> None:
+        """Runs episodes in this process until none is left."""
         try:
-            for i, s in enumerate(tqdm(seeds, desc=desc, disable=not progress)):
-                results.append(worker.run(int(s)))
-                if on_result is not None:
-                    on_result(i, results[-1])
-        finally:
-            worker.close()
-        return Mapped(results)
-    with ray_session(parallel):
-        return _map_on_ray(factory, seeds, parallel.workers, desc, progress, on_result)
+            worker = build()
+            try:
+                while (i := self.take()) is not None:
+                    self.deliver(i, worker.run(self.seeds[i]), "here")
+            finally:
+                worker.close()
+        except BaseException as exc:  # raised again in the driver's main thread
+            self.fail(exc)
+
+    def mapped(self) -> Mapped[R]:
+        """The results in seed order (raises the run's error, if any)."""
+        if self.error is not None:
+            raise self.error
+        order = range(len(self.seeds))
+        return Mapped([self.results[i] for i in order], self.retries, [self.ran_on[i] for i in order])
+
+    def close(self) -> None:
+        self.bar.close()
 
 
-def _map_on_ray(
-    factory: Callable[[], EpisodeWorker[R]],
-    seeds: Sequence[int],
-    workers: int,
-    desc: str,
-    progress: bool,
-    on_result: Callable[[int, R], None] | None,
-) -> Mapped[R]:
+def _run_on_ray(jobs: _Jobs[R], factory: Callable[[], EpisodeWorker[R]], workers: int) -> None:
+    """Feeds ``workers`` Ray workers from ``jobs`` until every episode has a result."""
     import ray
     from ray.exceptions import RayActorError
 
     actor_cls = _actor_class()
     blob = ray.put(factory)
-    actors = [actor_cls.remote(blob) for _ in range(min(workers, len(seeds)))]
-    results: dict[int, R] = {}
-    retries: list[Retry] = []
-    tried: set[int] = set()
-    todo = list(range(len(seeds)))[::-1]
     running: dict[Any, tuple[int, Any]] = {}
+    tried: set[int] = set()
+    names: dict[Any, str] = {}
 
-    def submit(actor: Any) -> None:
-        if todo:
-            i = todo.pop()
-            running[actor.run.remote(int(seeds[i]))] = (i, actor)
+    def submit(actor: Any | None) -> None:
+        i = jobs.take()
+        if i is not None:  # a new worker only for an episode (the driver may have run them all)
+            if actor is None:
+                actor = actor_cls.remote(blob)
+                names[actor] = f"ray-{len(names)}"
+            running[actor.run.remote(jobs.seeds[i])] = (i, actor)
 
-    for actor in actors:
+    for _ in range(workers):
+        submit(None)
+    while running and jobs.pending():
+        done, _ = ray.wait(list(running), num_returns=1, timeout=1.0)
+        if not done:
+            continue  # a second to notice a failed driver worker
+        i, actor = running.pop(done[0])
+        try:
+            result = ray.get(done[0])
+        except RayActorError as exc:
+            if i in tried:
+                jobs.fail(ParallelError(f"episode seed {jobs.seeds[i]} lost its worker twice: {exc}"))
+                return
+            tried.add(i)
+            jobs.retries.append(Retry(jobs.seeds[i], str(exc).splitlines()[0]))
+            jobs.give_back(i)
+            submit(None)  # a fresh worker for the retry and what follows
+            continue
+        except BaseException as exc:  # the episode raised: as serially, the run fails
+            jobs.fail(exc)
+            return
+        jobs.deliver(i, result, names[actor])
         submit(actor)
-    bar = tqdm(total=len(seeds), desc=desc, disable=not progress)
-    try:
-        while running:
-            done, _ = ray.wait(list(running), num_returns=1)
-            i, actor = running.pop(done[0])
-            try:
-                results[i] = ray.get(done[0])
-            except RayActorError as exc:
-                if i in tried:
-                    raise ParallelError(f"episode seed {seeds[i]} lost its worker twice: {exc}") from None
-                tried.add(i)
-                retries.append(Retry(int(seeds[i]), str(exc).splitlines()[0]))
-                actor = actor_cls.remote(blob)  # a fresh worker for the retry and what follows
-                todo.append(i)
-                submit(actor)
-                continue
-            bar.update(1)
-            if on_result is not None:
-                on_result(i, results[i])
-            submit(actor)
-    finally:
-        bar.close()
-    return Mapped([results[i] for i in range(len(seeds))], retries)
 
 
 def placement(parallel: Parallel) -> list[tuple[str, int]]:

@@ -16,15 +16,25 @@ from skillchain.parallel import Parallel, ParallelError, _check_reachable, map_s
 
 
 class Squares:
-    """A worker without a simulator: an episode's result is its seed squared."""
+    """A worker without a simulator: an episode's result is its seed squared.
 
-    def __init__(self, crash_once: Path | None = None) -> None:
-        self.crash_once = crash_once
+    Args:
+        crash_once: The first episode run outside the process ``driver`` kills its process,
+            once (this file says it happened, and which seed).
+        driver: The test's process id.
+        driver_delay: Seconds each episode takes in the test's process (the driver's share
+            of an embedded run), so that Ray's worker gets episodes too.
+    """
+
+    def __init__(self, crash_once: Path | None = None, driver: int = -1, driver_delay: float = 0.0) -> None:
+        self.crash_once, self.driver, self.driver_delay = crash_once, driver, driver_delay
         self.closed = False
 
     def run(self, seed: int) -> int:
-        if self.crash_once is not None and seed == 3 and not self.crash_once.exists():
-            self.crash_once.write_text("crashed")
+        if os.getpid() == self.driver:
+            time.sleep(self.driver_delay)
+        elif self.crash_once is not None and not self.crash_once.exists():
+            self.crash_once.write_text(str(seed))
             os._exit(1)  # the worker process dies mid-episode
         return seed * seed
 
@@ -65,8 +75,29 @@ def no_ray_address(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
 def test_workers_give_the_serial_results_and_retry_a_crashed_episode(
     tmp_path: Path, no_ray_address: None
 ) -> None:
-    seeds = list(range(8))
-    factory = functools.partial(Squares, tmp_path / "crashed")
-    mapped = map_seeds(factory, seeds, Parallel(2), progress=False)
+    seeds = list(range(60))
+    crashed = tmp_path / "crashed"
+    factory = functools.partial(Squares, crashed, os.getpid(), 0.5)
+    arrived: list[int] = []
+    mapped = map_seeds(factory, seeds, Parallel(2), progress=False, on_result=lambda i, _r: arrived.append(i))
     assert mapped.results == [s * s for s in seeds]  # in seed order, none missing
-    assert [r.seed for r in mapped.retries] == [3]  # its worker died; it ran again elsewhere
+    assert sorted(arrived) == list(range(len(seeds)))  # each reported once
+    # The Ray worker died in its first episode; that episode ran again (on a fresh worker or in
+    # the driver) and the retry is reported.
+    assert [r.seed for r in mapped.retries] == [int(crashed.read_text())]
+
+
+class Failing:
+    """A worker whose every episode raises (a bug, not a crash)."""
+
+    def run(self, seed: int) -> int:
+        raise ValueError(f"episode {seed} failed")
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.mark.timeout(300)
+def test_an_episode_that_raises_in_the_driver_fails_the_parallel_run(no_ray_address: None) -> None:
+    with pytest.raises(ValueError, match="episode 0 failed"):
+        map_seeds(Failing, [0, 1, 2], Parallel(2), progress=False)

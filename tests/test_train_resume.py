@@ -58,3 +58,39 @@ def test_fresh_start_in_used_folder_refuses(tiny_reach_spec: Path, tmp_path: Pat
     proc = _train(tiny_reach_spec, run)
     out = proc.communicate(timeout=120)[0]
     assert proc.returncode != 0 and "--resume" in out and "Traceback" not in out
+
+
+@pytest.mark.mujoco
+@pytest.mark.timeout(900)
+def test_two_envs_train_kill_resume_and_reproduce(tiny_reach_spec: Path, tmp_path: Path) -> None:
+    run, again = tmp_path / "run", tmp_path / "again"
+    proc = _train(tiny_reach_spec, run, "--n-envs", "2")
+    deadline = time.monotonic() + 600
+    ckpts = run / "checkpoints"
+    while not list(ckpts.glob("step_0000000200/state.json")):
+        assert proc.poll() is None, proc.communicate()[0]
+        assert time.monotonic() < deadline, "no checkpoint within 600 s"
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)  # its env processes lose their pipes and exit
+    proc.wait()
+    state = json.loads((ckpts / "step_0000000200" / "state.json").read_text())
+    assert len(state["env_rng"]) == 2  # one generator per env
+    refused = _train(tiny_reach_spec, run, "--resume", "--n-envs", "1").communicate(timeout=120)[0]
+    assert "resume without --n-envs" in refused and "Traceback" not in refused
+    resumed = _train(tiny_reach_spec, run, "--resume")
+    output = resumed.communicate(timeout=600)[0]
+    assert resumed.returncode == 0, output
+    card = json.loads((run / "card.json").read_text())
+    assert card["env_steps"] == 400 and card["n_envs"] == 2
+    assert len(list(run.glob("monitor_*.monitor.csv"))) == 2
+    # Two envs and one seed are reproducible: an uninterrupted run gives the same curve up to
+    # the checkpoint the first one resumed from.
+    fresh = _train(tiny_reach_spec, again, "--n-envs", "2", "--timesteps", "200")
+    output = fresh.communicate(timeout=600)[0]
+    assert fresh.returncode == 0, output
+    first = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines()]
+    second = [json.loads(ln) for ln in (again / "eval.jsonl").read_text().splitlines()]
+    keep = ("step", "success_rate", "mean_length", "mean_return")
+    assert [{k: r[k] for k in keep} for r in second] == [
+        {k: r[k] for k in keep} for r in first[: len(second)]
+    ]

@@ -33,8 +33,8 @@ def _file(tmp_path: Path, text: str | bytes, name: str = "spec.yaml") -> Path:
     return path
 
 
-ADDED_SINCE = (("controller_impl", "fast"),)
-"""Scene fields added after ``shipped_specs.json`` was recorded, with their defaults."""
+ADDED_SINCE = (("scene", "controller_impl", "fast"), ("train", "n_envs", 1))
+"""Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults."""
 
 
 def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
@@ -46,9 +46,9 @@ def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
         folder, _ = name.split("/")
         model = LOADERS[folder](ROOT / name)
         dump = model.model_dump(mode="json")
-        for key, default in ADDED_SINCE:  # fields added after the recording, at their defaults
-            if key not in want["dump"].get("scene", {}) and dump.get("scene", {}).get(key) == default:
-                del dump["scene"][key]
+        for section, key, default in ADDED_SINCE:  # fields added after the recording, at their defaults
+            if key not in want["dump"].get(section, {}) and dump.get(section, {}).get(key) == default:
+                del dump[section][key]
         assert dump == want["dump"], name
         assert spec_hash(model) == want["hash"], name
 

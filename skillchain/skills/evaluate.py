@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from skillchain.errors import SpecError
 from skillchain.metrics import SkillEvalResult, wilson_interval
-from skillchain.parallel import SERIAL, EpisodeWorker, Mapped, Parallel, map_seeds
+from skillchain.parallel import SERIAL, EpisodeWorker, Parallel, map_seeds
 from skillchain.report import write_video
 from skillchain.skills.actors import Actor, oracle_actor, policy_actor
 from skillchain.skills.env import SkillEnv
@@ -61,17 +61,15 @@ def run_episodes(
         camera.close()
         write_video(video, frames, fps=env.skill_spec.scene.control_freq)  # type: ignore[arg-type]
     rest = seeds[filmed:]
-    if parallel.serial:
-        worker = SkillWorker(env, actor)
-        desc = f"eval {env.skill_spec.skill}"
-        mapped = Mapped([worker.run(int(s)) for s in tqdm(rest, desc=desc, disable=not progress)])
-    elif factory is None:
+    if factory is None and not parallel.serial:
         raise ValueError("run_episodes on parallel workers needs a factory of SkillWorker")
-    else:
-        mapped = map_seeds(factory, rest, parallel, desc=f"eval {env.skill_spec.skill}", progress=progress)
-    # ``env`` counted the chain failures of the episodes it ran; the others' join it.
-    elsewhere = shown + ([] if parallel.serial else mapped.results)
-    env.chain_failures += sum(e.chain_failures for e in elsewhere)
+    before = env.chain_failures
+    here = functools.partial(SkillWorker, env, actor, owned=False)  # serially, or the driver's share
+    mapped = map_seeds(
+        factory or here, rest, parallel, local=here, desc=f"eval {env.skill_spec.skill}", progress=progress
+    )
+    # Every episode counts the chain failures before it, wherever it ran.
+    env.chain_failures = before + sum(e.chain_failures for e in (*shown, *mapped.results))
     episodes = shown + mapped.results
     outcomes = [e.episode.success for e in episodes]
     k = sum(outcomes)
@@ -109,10 +107,11 @@ class SkillWorker:
     Args:
         env: The skill env.
         actor: Acts in every episode.
+        owned: :meth:`close` closes ``env`` (False: the caller's env, left open).
     """
 
-    def __init__(self, env: SkillEnv, actor: Actor) -> None:
-        self.env, self.actor = env, actor
+    def __init__(self, env: SkillEnv, actor: Actor, owned: bool = True) -> None:
+        self.env, self.actor, self.owned = env, actor, owned
 
     @classmethod
     def build(cls, spec: SkillSpec, policy: str, chain_start: bool = False) -> SkillWorker:
@@ -133,7 +132,8 @@ class SkillWorker:
         return SkillEpisode(episode, self.env.chain_failures - before)
 
     def close(self) -> None:
-        self.env.close()
+        if self.owned:
+            self.env.close()
 
 
 def skill_actor(spec: SkillSpec, policy: str, env: SkillEnv) -> tuple[Actor, str]:

@@ -72,6 +72,7 @@ class Card(FrozenModel):
     sim_timestep: float
     control_freq: float
     controller_impl: str = "robosuite"  # cards from before the fast controller were trained under robosuite's
+    n_envs: int = 1  # envs that collected in parallel
     command: str
     run_dir: str | None = None
     selected_step: int | None = None  # with train.select: best, the step of the shipped model

@@ -46,10 +46,18 @@ class TrainSpec(FrozenModel):
             raise ValueError("bc_weight > 0 needs demos > 0 and no her (DemoSAC keeps flat demos)")
         if self.dagger_rounds > 0 and self.bc_weight == 0:
             raise ValueError("dagger_rounds > 0 needs bc_weight > 0 (DemoSAC keeps the oracle's labels)")
+        if self.n_envs > 1 and self.her is not None:
+            raise ValueError("n_envs > 1 cannot be combined with her (HER relabels one env's episodes)")
         return self
 
     timesteps: int = Field(30_000, gt=0)
     seed: int = 0
+    n_envs: int = Field(
+        1,
+        ge=1,
+        description="envs collecting in parallel (SubprocVecEnv); sac.train_freq and "
+        "sac.gradient_steps count vector steps of n_envs transitions each",
+    )
     demos: int = Field(30, ge=0, description="oracle demonstration episodes put in the replay buffer")
     demo_noise: float = Field(0.3, ge=0.0, description="std of Gaussian noise on demo actions")
     bc_steps: int = Field(0, ge=0, description="BC actor + TD critic warm-start steps on the demos")

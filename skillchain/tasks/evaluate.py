@@ -117,6 +117,7 @@ class PolicyWorker:
 
 def _episodes(
     factory: Callable[[], EpisodeWorker[TaskEpisode]],
+    local: Callable[[], EpisodeWorker[TaskEpisode]],
     seeds: Sequence[int],
     filmed: Callable[[int], TaskEpisode] | None,
     film_first: int,
@@ -125,10 +126,13 @@ def _episodes(
     progress: bool,
 ) -> tuple[list[TaskEpisode], list[Retry]]:
     """The episodes of ``seeds``: the first ``film_first`` by ``filmed`` (here, with a
-    renderer), the others by workers from ``factory``; in seed order."""
+    renderer), the others by workers from ``factory`` (``local`` in this process); in seed
+    order."""
     shown = [filmed(int(s)) for s in seeds[:film_first]] if filmed is not None else []
     rest = seeds[len(shown) :]
-    mapped = map_seeds(factory, rest, parallel, desc=desc, progress=progress) if rest else Mapped([])
+    mapped = (
+        map_seeds(factory, rest, parallel, local=local, desc=desc, progress=progress) if rest else Mapped([])
+    )
     return shown + mapped.results, mapped.retries
 
 
@@ -176,14 +180,10 @@ def evaluate_task(
         return camera.run(seed, on_step=film.step, on_subtask=film.subtask)
 
     try:
-        # Serially the loaded actors serve; each parallel worker loads its own.
-        factory = (
-            functools.partial(ChainWorker, spec, loaded)
-            if parallel.serial
-            else functools.partial(ChainWorker.build, spec, actors)
-        )
+        # In this process the loaded actors serve; each other worker loads its own.
         episodes, retries = _episodes(
-            factory,
+            functools.partial(ChainWorker.build, spec, actors),
+            functools.partial(ChainWorker, spec, loaded),
             seeds,
             filmed if camera is not None else None,
             min(video_episodes, len(seeds)) if camera is not None else 0,
@@ -227,13 +227,9 @@ def evaluate_policy(
     if task is not None and repo_path(policy.config.task).resolve() != Path(task).resolve():
         raise SpecError(f"{path} was trained on {policy.config.task}, not {task}")
     spec = with_controller_impl(load_task_spec(repo_path(policy.config.task)), controller_impl)
-    factory = (
-        functools.partial(PolicyWorker, policy, controller_impl)
-        if parallel.serial
-        else functools.partial(PolicyWorker.build, path, controller_impl)
-    )
     episodes, retries = _episodes(
-        factory,
+        functools.partial(PolicyWorker.build, path, controller_impl),
+        functools.partial(PolicyWorker, policy, controller_impl),
         seeds,
         (lambda s: _filmed_episode(policy, s, video, controller_impl)) if video is not None else None,
         1 if video is not None else 0,

@@ -17,7 +17,8 @@ from skillchain.training.run import Run
 
 
 class PeriodicEval(BaseCallback):
-    """Evaluates the deterministic policy every ``every`` steps on fixed validation seeds.
+    """Evaluates the deterministic policy every ``every`` steps on fixed validation seeds
+    (when the step count crosses a multiple of ``every``: with K envs it moves K at a time).
 
     Appends ``{"step", "success_rate", …}`` lines to ``eval.jsonl`` and logs ``eval/*``.
     """
@@ -36,6 +37,7 @@ class PeriodicEval(BaseCallback):
         self.on_result = on_result
         self.last_step = -1
         self.last_rate: float | None = None
+        self.due = 0
 
     def evaluate(self) -> dict[str, Any]:
         """Runs the evaluation now and records it."""
@@ -61,24 +63,32 @@ class PeriodicEval(BaseCallback):
         return row
 
     def _on_training_start(self) -> None:
+        self.due = self.model.num_timesteps // self.every
         if self.model.num_timesteps == 0:
             self.evaluate()  # the learning curve's first point
 
     def _on_step(self) -> bool:
-        if self.model.num_timesteps % self.every == 0 and self.model.num_timesteps != self.last_step:
+        if self.model.num_timesteps // self.every > self.due:
+            self.due = self.model.num_timesteps // self.every
             self.evaluate()
         return True
 
 
 class AtomicCheckpoint(BaseCallback):
-    """Calls ``save(step)`` every ``every`` steps (the save itself is atomic)."""
+    """Calls ``save(step)`` whenever the step count crosses a multiple of ``every`` (the save
+    itself is atomic)."""
 
     def __init__(self, every: int, save: Callable[[int], None]) -> None:
         super().__init__()
         self.every, self.save = every, save
+        self.due = 0
+
+    def _on_training_start(self) -> None:
+        self.due = self.model.num_timesteps // self.every
 
     def _on_step(self) -> bool:
-        if self.model.num_timesteps % self.every == 0:
+        if self.model.num_timesteps // self.every > self.due:
+            self.due = self.model.num_timesteps // self.every
             self.save(int(self.model.num_timesteps))
         return True
 
@@ -100,7 +110,7 @@ class Progress(BaseCallback):
         self.evaluator = evaluator
 
     def _on_step(self) -> bool:
-        self.bar.update(1)
+        self.bar.update(self.training_env.num_envs)  # a step of every env
         if self.evaluator.last_rate is not None:
             self.bar.set_postfix(success=f"{self.evaluator.last_rate:.0%}", refresh=False)
         return True

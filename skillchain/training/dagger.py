@@ -23,7 +23,7 @@ from skillchain.skills.base import Skill
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.rollout import Transition, rollout
 from skillchain.training.demo_sac import DemoSAC
-from skillchain.training.demos import add_transition
+from skillchain.training.demos import BufferWriter
 from skillchain.training.pretrain import pretrain_from_demos
 
 
@@ -52,13 +52,17 @@ def dagger_round(model: DemoSAC, env: SkillEnv, episodes: int, rng: np.random.Ge
         label = skill.oracle(state).astype(np.float32)  # in the state the policy acts in
         return policy(skill, state)
 
+    executed, labelled = BufferWriter(model.replay_buffer), BufferWriter(labels)
+
     def record(step: Transition) -> None:
         nonlocal gap
-        add_transition(model.replay_buffer, step)
-        add_transition(labels, step, label)
+        executed.add(step)
+        labelled.add(step, label)
         gap += float(np.linalg.norm(step.action - label))
 
     runs = [rollout(env, act, int(rng.integers(2**31)), on_step=record) for _ in range(episodes)]
+    executed.flush()
+    labelled.flush()
     transitions = sum(r.steps for r in runs)
     return {
         "episodes": float(episodes),

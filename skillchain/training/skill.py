@@ -10,13 +10,16 @@ per-episode log), with ALP-GMM ``curriculum.yaml`` and ``curriculum.jsonl``, and
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import yaml
+from pydantic import ValidationError
 
 from skillchain import seeding
 from skillchain.curricula.skill_teacher import ParamCurriculum, TeacherCurriculum
@@ -52,7 +55,9 @@ def default_run_dir(spec: SkillSpec, seed: int) -> Path:
     return Path("runs") / "skills" / f"{spec.skill}-s{seed}"
 
 
-def _resolve(spec: SkillSpec, timesteps: int | None, seed: int | None, demos: int | None) -> SkillSpec:
+def _resolve(
+    spec: SkillSpec, timesteps: int | None, seed: int | None, demos: int | None, n_envs: int | None = None
+) -> SkillSpec:
     updates: dict[str, Any] = {}
     if timesteps is not None:
         updates["timesteps"] = timesteps
@@ -60,8 +65,59 @@ def _resolve(spec: SkillSpec, timesteps: int | None, seed: int | None, demos: in
         updates["seed"] = seed
     if demos is not None:
         updates["demos"] = demos
-    train = TrainSpec.model_validate({**spec.train.model_dump(), **updates})
+    if n_envs is not None:
+        updates["n_envs"] = n_envs
+    try:
+        train = TrainSpec.model_validate({**spec.train.model_dump(), **updates})
+    except ValidationError as exc:  # e.g. --n-envs 2 with HER
+        raise SpecError(f"{spec.skill}: train: {exc.errors()[0]['msg']}") from None
     return spec.model_copy(update={"train": train})
+
+
+def _monitored_env(spec: SkillSpec, monitor: str) -> gym.Env[Any, Any]:
+    """One training env with SB3's per-episode log (top level: a subprocess builds it)."""
+    from stable_baselines3.common.monitor import Monitor
+
+    return Monitor(SkillEnv(spec), filename=monitor)
+
+
+def _train_env(spec: SkillSpec, run_dir: Path, teacher: TeacherCurriculum | None) -> Any:
+    """The training env: one in this process, or ``train.n_envs`` in subprocesses."""
+    from stable_baselines3.common.monitor import Monitor
+
+    k = spec.train.n_envs
+    if k == 1:
+        skill_env: gym.Env[Any, Any] = SkillEnv(spec)
+        if teacher is not None:
+            skill_env = ParamCurriculum(skill_env, teacher)  # draws each episode's parameters
+        return Monitor(skill_env, filename=str(run_dir / "monitor"))
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    fns: list[Callable[[], gym.Env[Any, Any]]] = [
+        functools.partial(_monitored_env, spec, str(run_dir / f"monitor_{i}")) for i in range(k)
+    ]
+    # forkserver: a fork of a process that has run torch can deadlock in its thread pools.
+    return SubprocVecEnv(fns, start_method="forkserver")
+
+
+def _env_rng(env: Any) -> Any:
+    """The training env's generator state (one per env when vectorised)."""
+    if hasattr(env, "env_method"):
+        return env.env_method("get_rng_state")
+    return env.unwrapped.get_rng_state()
+
+
+def _set_env_rng(env: Any, state: Any) -> None:
+    """Restores :func:`_env_rng`."""
+    if hasattr(env, "env_method"):
+        if not isinstance(state, list) or len(state) != env.num_envs:
+            raise CheckpointError(
+                f"the checkpoint holds generators for another number of envs than {env.num_envs}"
+            )
+        for i, s in enumerate(state):
+            env.env_method("set_rng_state", s, indices=[i])
+    else:
+        env.unwrapped.set_rng_state(state)
 
 
 CURRICULUM_FILE = "curriculum.yaml"
@@ -82,6 +138,11 @@ def _teacher(spec: SkillSpec, curriculum: Path | None) -> TeacherCurriculum | No
         raise SpecError(f"{curriculum}: train-skill runs ALP-GMM curricula (type: alp_gmm), not {cur.type}")
     if spec.train.her is not None:
         raise SpecError(f"{curriculum}: a parameter curriculum cannot be combined with HER (train.her)")
+    if spec.train.n_envs > 1:
+        raise SpecError(
+            f"{curriculum}: a parameter curriculum runs one env (its teacher sees every episode); "
+            f"use --n-envs 1, not {spec.train.n_envs}"
+        )
     try:
         return TeacherCurriculum(
             cur, spec.skill, spec.params, seeding.generator(Stream.CURRICULUM, spec.train.seed)
@@ -143,6 +204,7 @@ def train_skill(
     timesteps: int | None = None,
     seed: int | None = None,
     demos: int | None = None,
+    n_envs: int | None = None,
     resume: bool = False,
     progress: bool = True,
     video: bool = False,
@@ -159,6 +221,9 @@ def train_skill(
         timesteps: Total env steps (overrides the spec); with ``resume`` it may extend a run.
         seed: Training seed (overrides the spec).
         demos: Oracle demonstration episodes (overrides the spec; 0 turns them off).
+        n_envs: Envs collecting in parallel, in subprocesses (overrides ``train.n_envs``). The
+            spec's ``sac.train_freq`` and ``sac.gradient_steps`` then count vector steps, each
+            of ``n_envs`` transitions: with the defaults (1 and 1), one update per vector step.
         resume: Continue from the newest complete checkpoint in ``run_dir``.
         progress: Show a progress bar.
         video: Also render one held-out episode into ``video.mp4``.
@@ -169,9 +234,9 @@ def train_skill(
 
     Raises:
         CheckpointError: ``resume`` without a checkpoint, or a fresh start in a used folder.
+        SpecError: ``n_envs`` does not fit the spec (HER, a curriculum) or the run resumed.
     """
     import torch
-    from stable_baselines3.common.monitor import Monitor
 
     torch.set_num_threads(1)  # faster than 2 threads for these small networks (measured)
     hint = f"skillchain train-skill {spec.skill} --run-dir RUN"
@@ -186,11 +251,16 @@ def train_skill(
             logs=(TEACHER_LOG,),
             force=force,
         )
+        if n_envs is not None and n_envs != config.spec.train.n_envs:
+            raise SpecError(
+                f"--n-envs {n_envs}: {run_dir} was trained with {config.spec.train.n_envs} envs, and its "
+                "replay buffer holds rows of that many; resume without --n-envs"
+            )
         spec = _resolve(config.spec, timesteps, None, None)
         kept = run_dir / CURRICULUM_FILE  # the run's own copy, unless another is given
         teacher = _teacher(spec, curriculum or (kept if kept.exists() else None))
     else:
-        spec = _resolve(spec, timesteps, seed, demos)
+        spec = _resolve(spec, timesteps, seed, demos, n_envs)
         teacher = _teacher(spec, curriculum)  # checked before the run folder exists
         run_dir = run_dir or default_run_dir(spec, spec.train.seed)
         run = Run.create(
@@ -206,14 +276,11 @@ def train_skill(
 
     if curriculum is not None and curriculum.resolve() != (run_dir / CURRICULUM_FILE).resolve():
         (run_dir / CURRICULUM_FILE).write_text(curriculum.read_text())  # so --resume needs no repeat
-    skill_env: gym.Env[Any, Any] = SkillEnv(spec)
-    if teacher is not None:
-        skill_env = ParamCurriculum(skill_env, teacher)  # draws each episode's parameters
-    train_env = Monitor(skill_env, filename=str(run_dir / "monitor"))
+    train_env = _train_env(spec, run_dir, teacher)
     eval_env = SkillEnv(spec)
     if resume:
         model, ckpt = run.load(lambda c: load_sac(spec, c.path, train_env))
-        train_env.unwrapped.set_rng_state(ckpt.state["env_rng"])  # type: ignore[attr-defined]
+        _set_env_rng(train_env, ckpt.state["env_rng"])
         if teacher is not None:
             teacher.load_state_dict(ckpt.state["curriculum"])
         demo_stats = ckpt.state["demos"]
@@ -224,7 +291,7 @@ def train_skill(
 
     def save(step: int) -> None:
         state = {
-            "env_rng": train_env.unwrapped.get_rng_state(),  # type: ignore[attr-defined]
+            "env_rng": _env_rng(train_env),
             "demos": demo_stats,
             "env_hash": spec.env_hash(),
             "curriculum": teacher.state_dict() if teacher is not None else None,
@@ -289,6 +356,7 @@ def train_skill(
         chain_start=chain_start,
         sim_timestep=spec.scene.sim_timestep,
         controller_impl=spec.scene.controller_impl,
+        n_envs=t.n_envs,
         control_freq=spec.scene.control_freq,
         command=" ; ".join(run.commands()),
         run_dir=str(run_dir),
