@@ -1,9 +1,11 @@
 """ALP-GMM vs uniform task sampling on a reach parameter, at the same env-step budget.
 
 Run: ``.venv/bin/python -m benchmarks.alp_gmm_reach [--experiment {tolerance,height}]
-[--seeds 0 1 2] [--timesteps 15000]``. Each (condition, seed) is a ``train_skill`` run of reach
-with ``--curriculum`` (ALP-GMM, or the same spec with ``random_fraction: 1.0``: uniform sampling)
-in ``runs/bench/<experiment>/``, resumed if interrupted. Final success is measured on held-out
+[--seeds 0 1 2] [--timesteps 15000] [--workers 2]``. Each (condition, seed) is a ``train-skill``
+run of reach with ``--curriculum`` (ALP-GMM, or the same spec with ``random_fraction: 1.0``:
+uniform sampling), run as a ``skillchain sweep`` (``--workers`` at a time, on Ray) in
+``runs/bench/alp_gmm[_<experiment>]/curriculum=<condition>-s<seed>``: a finished run is skipped,
+an interrupted one resumes. Final success is measured on held-out
 episodes over a fixed grid spanning the task space, next to the oracle's on the same grid.
 
 Experiments: ``tolerance`` (the success radius, 3-30 mm; every value learnable) writes
@@ -22,15 +24,14 @@ from typing import Any
 
 import yaml
 
-from benchmarks.common import RESULTS, md_table, write_results
-from skillchain import checkpoints
+from benchmarks.common import RESULTS, md_table, repo_relative, sweep, write_results
 from skillchain.seeding import Stream, seeds
 from skillchain.skills.actors import Actor, oracle_actor, policy_actor
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.evaluate import run_episodes
 from skillchain.skills.library import load_policy
 from skillchain.skills.spec import load_skill_spec
-from skillchain.training.skill import train_skill
+from skillchain.sweep import interval
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -149,6 +150,8 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=40, help="held-out episodes per grid value")
     ap.add_argument("--out", type=Path, help="run folders (default runs/bench/alp_gmm[_<experiment>])")
     ap.add_argument("--table-only", action="store_true", help="rewrite the table from the JSON, run nothing")
+    ap.add_argument("--workers", type=int, default=1, help="training runs at a time (Ray)")
+    ap.add_argument("--address", help="a Ray cluster to run them on")
     args = ap.parse_args()
     exp = EXPERIMENTS[args.experiment]
     if args.table_only:
@@ -159,21 +162,23 @@ def main() -> None:
     suffix = "" if exp.name == "tolerance" else f"_{exp.name}"
     out = args.out or ROOT / "runs" / "bench" / f"alp_gmm{suffix}"
     spec_path = _spec_file(out, args.timesteps)
+    files = {c: _curriculum_file(exp, out, c == "uniform") for c in ("alp_gmm", "uniform")}
+    runs = sweep(
+        out.name,
+        "train-skill",
+        {"skill": repo_relative(spec_path)},
+        {"curriculum": [repo_relative(f) for f in files.values()]},
+        args.seeds,
+        root=out.parent,
+        workers=args.workers,
+        address=args.address,
+    )
     results: list[dict[str, Any]] = []
     for seed in args.seeds:
-        for cond in ("alp_gmm", "uniform"):
-            run = out / f"{cond}-s{seed}"
-            if not (run / "card.json").exists():
-                resume = bool(checkpoints.candidates(run / "checkpoints"))
-                train_skill(
-                    load_skill_spec(spec_path),
-                    spec_path,
-                    run,
-                    seed=seed,
-                    resume=resume,
-                    curriculum=None if resume else _curriculum_file(exp, out, cond == "uniform"),
-                    progress=False,
-                )
+        for cond, file in files.items():
+            run = next(
+                r.folder for r in runs if r.seed == seed and r.point["curriculum"] == repo_relative(file)
+            )
             grid = _grid_success(exp, run, spec_path, args.episodes, _policy(run, spec_path))
             card = json.loads((run / "card.json").read_text())
             results.append(
@@ -189,6 +194,8 @@ def main() -> None:
             )
             print(cond, seed, results[-1]["mean_success"], grid, flush=True)
     oracle = _grid_success(exp, out, spec_path, args.episodes, None)
+    earlier = RESULTS / f"{exp.results}.json"
+    previous = _previous(json.loads(earlier.read_text())) if earlier.exists() else None
     data = {
         "experiment": exp.name,
         "dimension": exp.dimension,
@@ -198,6 +205,8 @@ def main() -> None:
         "demos": load_skill_spec(spec_path).train.demos,
         "oracle_grid_success": oracle,
         "results": results,
+        "how": f"skillchain sweep, --workers {args.workers}",
+        "previous": previous,
     }
     _write(exp, data, args.episodes, data["demos"])
 
@@ -269,7 +278,48 @@ def _write(exp: Experiment, data: dict[str, Any], episodes: int, demos: int) -> 
             "\nThe oracle row is the scripted controller on the same episodes: where it fails, the "
             "target is out of the arm's reach.\n"
         )
+    table += _against_previous(data)
     write_results(exp.results, data, table)
+
+
+def _previous(old: dict[str, Any]) -> dict[str, Any] | None:
+    """What of the last results file this run is compared with (None if it is this run's own
+    earlier write: the same run folders)."""
+    if old.get("previous") and old.get("how", "").startswith("skillchain sweep"):
+        return dict(old["previous"])  # a rewrite of the sweep's results keeps its reference
+    how = old.get("how", "one process, runs one after another (before sweeps)")
+    return {"date": old.get("date", "?"), "how": how, "results": old["results"]}
+
+
+def _against_previous(data: dict[str, Any]) -> str:
+    """A table of each condition's mean now against the run this one repeats (``previous``):
+    its mean and 95% Student-t interval over seeds."""
+    prev = data.get("previous")
+    if not prev:
+        return ""
+    rows = []
+    for cond in ("alp_gmm", "uniform"):
+        old = [r["mean_success"] for r in prev["results"] if r["condition"] == cond]
+        new = [r["mean_success"] for r in data["results"] if r["condition"] == cond]
+        (m_old, ci_old), (m_new, ci_new) = interval(old), interval(new)
+        if m_old is None or m_new is None or ci_old is None or ci_new is None:
+            continue
+        inside = ci_old[0] <= m_new <= ci_old[1] and ci_new[0] <= m_old <= ci_new[1]
+        rows.append(
+            [
+                cond,
+                f"{m_old:.1%} [{ci_old[0]:.1%}, {ci_old[1]:.1%}]",
+                f"{m_new:.1%} [{ci_new[0]:.1%}, {ci_new[1]:.1%}]",
+                "yes" if inside else "**no**",
+            ]
+        )
+    return (
+        f"\n### Reproduced: this run against the previous one ({prev['date']}, {prev['how']})\n\n"
+        + md_table(
+            ["teacher", "previous mean [95% CI over seeds]", "now", "each mean inside the other's interval"],
+            rows,
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -1,8 +1,10 @@
 """Backward curriculum vs none: low-level steps until the high level reaches a success level.
 
-Run: ``.venv/bin/python -m benchmarks.backward_curriculum [--seeds 0 1 2] [--timesteps 1920]``.
-Each (condition, seed) is one ``train-task --algo maskable-ppo --actors oracle`` run in
-``runs/bench/backward/<condition>-s<seed>`` (resumed if interrupted, skipped if finished); the
+Run: ``.venv/bin/python -m benchmarks.backward_curriculum [--seeds 0 1 2] [--timesteps 1920]
+[--workers 2]``. Each (condition, seed) is one ``train-task --algo maskable-ppo --actors oracle``
+run, all of them a ``skillchain sweep`` (``--workers`` at a time, on Ray) in
+``runs/bench/backward/curriculum=<none|curriculum>-s<seed>`` (resumed if interrupted, skipped
+if finished); the
 high level picks subtasks, the skills' oracles run them, so the comparison isolates what the
 curriculum does to the high level's learning. Steps to the level count the learner's own
 control steps and, separately, the fast-forward steps spent building curriculum starts.
@@ -16,30 +18,9 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, md_table, plot_task_curves, write_results
-from skillchain.tasks.algorithms import TaskRunConfig
-from skillchain.training.task import RunOptions, train_task
+from benchmarks.common import RESULTS, md_table, plot_task_curves, repo_relative, sweep, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _run(task: Path, curriculum: Path | None, seed: int, timesteps: int, out: Path, opts: RunOptions) -> Path:
-    run_dir = out / f"{'backward' if curriculum else 'none'}-s{seed}"
-    if (run_dir / "final.json").exists():
-        return run_dir
-    config = TaskRunConfig(
-        task=str(task),
-        algo="maskable-ppo",
-        actors="oracle",
-        seed=seed,
-        timesteps=timesteps,
-        hours=None,
-        target_success=None,
-        curriculum=str(curriculum) if curriculum else None,
-    )
-    resume = (run_dir / "checkpoints").exists() and any((run_dir / "checkpoints").glob("step_*"))
-    train_task(None if resume else config, run_dir, resume=resume, options=opts)
-    return run_dir
 
 
 def _steps_to(rows: list[dict[str, Any]], level: float) -> tuple[int | None, int | None]:
@@ -108,18 +89,33 @@ def main() -> None:
     ap.add_argument("--eval-episodes", type=int, default=20, help="validation episodes per evaluation")
     ap.add_argument("--final-episodes", type=int, default=50, help="held-out episodes per final policy")
     ap.add_argument("--note", default="", help="a caveat about these runs, printed under the table")
+    ap.add_argument("--workers", type=int, default=1, help="training runs at a time (Ray)")
+    ap.add_argument("--address", help="a Ray cluster to run them on")
     args = ap.parse_args()
-    opts = RunOptions(
-        checkpoint_minutes=5.0,
-        eval_every=256,
-        eval_episodes=args.eval_episodes,
-        final_episodes=args.final_episodes,
-        progress=False,
+    rel = {c: repo_relative(c) if c else None for c in (None, args.curriculum)}
+    runs = sweep(
+        args.out.name,
+        "train-task",
+        {
+            "task": repo_relative(args.task),
+            "algo": "maskable-ppo",
+            "actors": "oracle",
+            "timesteps": args.timesteps,
+            "checkpoint_minutes": 5.0,
+            "eval_every": 256,
+            "eval_episodes": args.eval_episodes,
+            "final_episodes": args.final_episodes,
+        },
+        {"curriculum": list(rel.values())},
+        args.seeds,
+        root=args.out.parent,
+        workers=args.workers,
+        address=args.address,
     )
     results = []
     for seed in args.seeds:
         for cur in (None, args.curriculum):
-            run_dir = _run(args.task.resolve(), cur, seed, args.timesteps, args.out, opts)
+            run_dir = next(r.folder for r in runs if r.seed == seed and r.point["curriculum"] == rel[cur])
             rows = [json.loads(ln) for ln in (run_dir / "eval.jsonl").read_text().splitlines() if ln]
             final = json.loads((run_dir / "final.json").read_text())
             learner, ff = _steps_to(rows, args.level)

@@ -62,3 +62,59 @@ def plot_task_curves(
         xlabel="low-level control steps (learner)",
         ylabel="validation full-task success",
     )
+
+
+def repo_relative(path: Path) -> str:
+    """``path`` relative to the repository if it is inside it (sweeps run there), else absolute."""
+    base = Path(__file__).resolve().parents[1]
+    full = path.resolve()
+    return str(full.relative_to(base)) if full.is_relative_to(base) else str(full)
+
+
+def sweep(
+    name: str,
+    command: str,
+    args: dict[str, Any],
+    grid: dict[str, list[Any]],
+    seeds: list[int],
+    *,
+    root: Path,
+    workers: int = 1,
+    address: str | None = None,
+) -> list[Any]:
+    """Runs a benchmark's conditions as a ``skillchain sweep`` (resumable; on Ray with
+    ``workers`` > 1) and returns its runs (``skillchain.sweep.SweepRun``), grid point by grid
+    point, seed by seed.
+
+    Args:
+        name: The sweep's name: its runs go to ``root/name/<point>-s<seed>``.
+        command: ``train-skill``, ``train-task``, ``eval-skill`` or ``evaluate``.
+        args: Options every run shares (CLI names; paths relative to the repository).
+        grid: Overrides, their product; ``None`` leaves an option out.
+        seeds: The seeds of every grid point.
+        root: Where the sweep's folder goes (under the repository).
+        workers: Runs at a time (Ray tasks of one CPU, or ``n_envs``).
+        address: A Ray cluster to join.
+
+    Raises:
+        SystemExit: A run failed (its ``sweep.log`` is named).
+    """
+    from skillchain.parallel import Parallel
+    from skillchain.sweep import SweepSpec, plan, run_sweep
+
+    base = Path(__file__).resolve().parents[1]
+    spec = SweepSpec.model_validate(
+        {
+            "name": name,
+            "root": repo_relative(root),
+            "command": command,
+            "args": args,
+            "grid": grid,
+            "seeds": seeds,
+        }
+    )
+    summary = run_sweep(spec, parallel=Parallel(workers, address).check(), base=base)
+    if summary["failed"]:
+        logs = ", ".join(str(base / spec.root / name / f / "sweep.log") for f in summary["failed"])
+        raise SystemExit(f"{len(summary['failed'])} run(s) of {name} failed; see {logs}")
+    return plan(spec, base)

@@ -2,10 +2,11 @@
 
 Run: ``.venv/bin/python -m benchmarks.reset_free [--seeds 0 1 2] [--steps 20000]``. Each
 (mode, seed) trains for the same env-step budget (both policies' steps count) and evaluates the
-forward policy every ``--eval-every`` steps on validation episodes from the skill's own start
-distribution (deployed success). Each run is a ``train_reset_free`` run folder in
-``runs/bench/reset_free/<mode>-s<seed>`` (checkpointed, resumed if interrupted, skipped if
-finished). Writes ``benchmarks/results/reset_free.{json,md,png}``.
+forward policy every 2,500 steps on 10 validation episodes from the skill's own start
+distribution (deployed success). Each run is a ``train-skill open --curriculum SPEC
+[--episodic]`` run folder, all of them a ``skillchain sweep`` (``--workers`` at a time, on Ray)
+in ``runs/bench/reset_free/episodic=<True|False>-s<seed>`` (checkpointed, resumed if
+interrupted, skipped if finished). Writes ``benchmarks/results/reset_free.{json,md,png}``.
 """
 
 from __future__ import annotations
@@ -15,13 +16,14 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, md_table, write_results
-from skillchain import checkpoints
+from benchmarks.common import RESULTS, md_table, repo_relative, sweep, write_results
 from skillchain.curricula.spec import ResetFreeSpec, load_curriculum_spec
 from skillchain.skills.spec import SkillSpec, load_skill_spec
-from skillchain.training.reset_free import train_reset_free
 
 ROOT = Path(__file__).resolve().parents[1]
+EVAL_EPISODES = 10
+"""Validation episodes of a reset-free run's evaluations (every 2,500 env steps; the defaults of
+``train_reset_free``, which ``train-skill`` runs)."""
 
 
 def main() -> None:
@@ -29,8 +31,6 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--steps", type=int, default=20_000)
-    ap.add_argument("--eval-every", type=int, default=2_500)
-    ap.add_argument("--eval-episodes", type=int, default=10)
     ap.add_argument("--demos", type=int, default=30)
     modes = ["reset_free", "episodic"]
     ap.add_argument("--modes", nargs="+", default=modes, choices=modes, help="run only these")
@@ -40,29 +40,32 @@ def main() -> None:
     ap.add_argument(
         "--held-out", type=int, default=100, help="held-out episodes for each final forward policy (0: none)"
     )
+    ap.add_argument("--workers", type=int, default=1, help="training runs at a time (Ray)")
+    ap.add_argument("--address", help="a Ray cluster to run them on")
     args = ap.parse_args()
     spec = load_curriculum_spec(args.spec)
     assert isinstance(spec, ResetFreeSpec)
     skill = load_skill_spec(ROOT / "skills" / f"{spec.forward_skill}.yaml")
-    args.out.mkdir(parents=True, exist_ok=True)
+    runs = sweep(
+        args.out.name,
+        "train-skill",
+        {
+            "skill": spec.forward_skill,
+            "curriculum": repo_relative(args.spec),
+            "timesteps": args.steps,
+            "demos": args.demos,
+        },
+        {"episodic": [mode == "episodic" for mode in args.modes]},
+        args.seeds,
+        root=args.out.parent,
+        workers=args.workers,
+        address=args.address,
+    )
     results: list[dict[str, Any]] = []
     for seed in args.seeds:
         for mode in args.modes:
-            run = args.out / f"{mode}-s{seed}"
-            if not (run / "final.json").exists():
-                train_reset_free(
-                    skill,
-                    spec,
-                    run,
-                    steps=args.steps,
-                    mode=mode,  # type: ignore[arg-type]
-                    seed=seed,
-                    demos=args.demos,
-                    resume=bool(checkpoints.candidates(run / "checkpoints")),
-                    eval_every=args.eval_every,
-                    eval_episodes=args.eval_episodes,
-                    progress=False,
-                )
+            episodic = mode == "episodic"
+            run = next(r.folder for r in runs if r.seed == seed and r.point["episodic"] == episodic)
             curve = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines() if x]
             # Runs made before q_min was discounted (final.json without it) used the undiscounted one.
             final = json.loads((run / "final.json").read_text())
@@ -157,7 +160,7 @@ def main() -> None:
         )
     table += (
         f"\n{args.steps:,} env steps per run (forward + reset), {args.demos} oracle demos of the "
-        f"forward skill; deployed success on {args.eval_episodes} validation episodes during the run "
+        f"forward skill; deployed success on {EVAL_EPISODES} validation episodes during the run "
         f"(the curves), and of the final forward policy on {args.held_out} held-out episodes (the "
         "means compared). "
         f"Spec: `{args.spec.resolve().relative_to(ROOT)}`.\n"

@@ -1,7 +1,10 @@
 """Learning curves of all shipped skills in one plot, from their training runs' ``eval.jsonl``.
 
 Run: ``.venv/bin/python -m benchmarks.skill_curves [RUN_DIR ...]`` (default: the run folder named
-in each library card). Writes ``benchmarks/results/skill_curves.{json,md,png}``.
+in each library card), or ``--train [--seeds 0 1] [--workers 2]``: train every library skill
+from its spec again, as a ``skillchain sweep`` (``runs/bench/skill_curves/skill=<name>-s<seed>``,
+resumable, ``--workers`` runs at a time on Ray), and plot those runs. Writes
+``benchmarks/results/skill_curves.{json,md,png}``.
 """
 
 from __future__ import annotations
@@ -11,16 +14,17 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import RESULTS, md_table, plot_success_curves, write_results
+from benchmarks.common import RESULTS, md_table, plot_success_curves, sweep, write_results
 from skillchain.skills.library import LIBRARY, list_cards
 
 EARLIER = RESULTS / "skill_curves.json"
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def _load(run: Path) -> dict[str, Any]:
+def _load(run: Path, shipped_card: bool = True) -> dict[str, Any]:
     card = json.loads((run / "card.json").read_text())
     shipped = LIBRARY / card["skill"] / "card.json"
-    if shipped.exists():  # the library card also holds results recorded after shipping
+    if shipped_card and shipped.exists():  # the library card also holds results recorded after shipping
         card = json.loads(shipped.read_text())
     curve = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines() if ln]
     return {"skill": card["skill"], "run": str(run), "curve": curve, "card": card}
@@ -41,8 +45,31 @@ def main() -> None:
     """Collects the curves and writes the plot, the data and a table."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("runs", type=Path, nargs="*")
+    ap.add_argument("--train", action="store_true", help="train every library skill again (a sweep)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0], help="with --train")
+    ap.add_argument("--workers", type=int, default=1, help="with --train: runs at a time (Ray)")
+    ap.add_argument("--address", help="with --train: a Ray cluster to run them on")
+    ap.add_argument(
+        "--out", type=Path, default=Path(__file__).resolve().parents[1] / "runs" / "bench" / "skill_curves"
+    )
     args = ap.parse_args()
-    if args.runs:
+    if args.train:
+        skills = [card.skill for card in list_cards()]
+        runs = sweep(
+            args.out.name,
+            "train-skill",
+            {},
+            {"skill": skills},
+            args.seeds,
+            root=args.out.parent,
+            workers=args.workers,
+            address=args.address,
+        )
+        data = [_load(r.folder, shipped_card=False) for r in runs]
+        if len(args.seeds) > 1:
+            for d, r in zip(data, runs, strict=True):
+                d["skill"] = f"{d['skill']} s{r.seed}"
+    elif args.runs:
         data = [_load(r) for r in args.runs]
     else:
         kept = {r["skill"]: r for r in json.loads(EARLIER.read_text())["runs"]} if EARLIER.exists() else {}

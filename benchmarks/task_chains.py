@@ -1,10 +1,10 @@
 """Per-subtask and full-chain success of every shipped task, run by the oracle executor (and
 by the learned skills with ``--policy skills``).
 
-Run: ``.venv/bin/python -m benchmarks.task_chains [--episodes 20] [--policy oracle]``.
-Writes ``benchmarks/results/task_chains_<policy>.{json,md}`` and one bar chart per task. To use
-both cores, run halves of ``--tasks`` in two worktrees, then here ``--tasks A B --merge
-OTHER/benchmarks/results/task_chains_<policy>.json`` per half.
+Run: ``.venv/bin/python -m benchmarks.task_chains [--episodes 20] [--policy oracle]
+[--workers 2]`` (``--workers``: each task's episodes on that many workers, with Ray).
+Writes ``benchmarks/results/task_chains_<policy>.{json,md}`` and one bar chart per task.
+``--merge`` joins in a results file written elsewhere (e.g. on another machine).
 """
 
 from __future__ import annotations

@@ -93,6 +93,14 @@ def train_skill_cmd(
         Path | None,
         typer.Option(help="An ALP-GMM spec (curricula/*.yaml) choosing each episode's parameters."),
     ] = None,
+    episodic: Annotated[
+        bool,
+        typer.Option(
+            "--episodic",
+            help="With a reset_free --curriculum: train its forward policy with resets instead "
+            "(the baseline it is compared with).",
+        ),
+    ] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
     force: Annotated[
         bool, typer.Option("--force", help="Take over the run folder's lock left by another host.")
@@ -108,6 +116,8 @@ def train_skill_cmd(
     from skillchain.training.reset_free import is_reset_free_run, train_reset_free
     from skillchain.training.skill import train_skill
 
+    if episodic and reset_free is None:
+        raise SpecError("--episodic: give a reset_free --curriculum (its forward policy is what trains)")
     if reset_free is not None or (resume and run_dir is not None and is_reset_free_run(run_dir)):
         if (n_envs or 1) > 1:
             raise SpecError(
@@ -119,6 +129,7 @@ def train_skill_cmd(
             None if resume else reset_free,
             rf_dir,
             steps=timesteps or spec.train.timesteps,
+            mode="episodic" if episodic else "reset_free",
             seed=seed if seed is not None else spec.train.seed,
             demos=demos if demos is not None else spec.train.demos,
             resume=resume,
@@ -128,7 +139,8 @@ def train_skill_cmd(
         )
         last = counters.curve[-1]
         out.print(
-            f"reset-free {spec.skill}: forward success {last['success_rate']:.0%} after "
+            f"{'episodic' if episodic else 'reset-free'} {spec.skill}: forward success "
+            f"{last['success_rate']:.0%} after "
             f"{counters.env_steps} env steps, {counters.hard_resets} hard resets, "
             f"{counters.aborts} early aborts; run folder {rf_dir}"
         )

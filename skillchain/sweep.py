@@ -11,6 +11,9 @@ overrides (their product) and the seeds::
     seeds: [0, 1, 2]
     metric: held_out.success_rate  # a dotted path into each run's result JSON
 
+A grid value ``null`` leaves its option out (e.g. ``curriculum: [null, curricula/x.yaml]``: a run
+without a curriculum and one with it).
+
 Each run is an ordinary run folder, ``<root>/<name>/<point>-s<seed>``, and runs the command's
 own CLI in a subprocess (a Ray task with one CPU, or ``--n-envs`` CPUs). A finished run is
 skipped; an unfinished one resumes from its own checkpoint (``--resume``), so a killed sweep,
@@ -51,17 +54,20 @@ POSITIONAL: dict[str, str] = {
     "evaluate": "task",
 }
 """Each command's positional argument, given in ``args`` by this name."""
-RESULT: dict[str, str] = {
-    "train-skill": "card.json",
-    "train-task": "final.json",
-    "eval-skill": "result.json",
-    "evaluate": "result.json",
+RESULT: dict[str, tuple[str, ...]] = {
+    "train-skill": ("card.json", "final.json"),  # final.json: a reset-free run
+    "train-task": ("final.json",),
+    "eval-skill": ("result.json",),
+    "evaluate": ("result.json",),
 }
-"""The file a finished run of each command leaves in its folder (also what ``metric`` reads)."""
+"""The files a finished run of each command leaves in its folder, one of them (also what
+``metric`` reads)."""
 OWN_OPTIONS = {"seed", "run-dir", "resume", "json"}
 """Options the sweep sets itself."""
 
 Scalar = str | int | float | bool
+Value = Scalar | None
+"""A grid value; None leaves the option out."""
 
 
 class SweepSpec(FrozenModel):
@@ -71,14 +77,16 @@ class SweepSpec(FrozenModel):
     root: str = "runs/sweeps"
     command: Command
     args: dict[str, Scalar] = Field(default_factory=dict)
-    grid: dict[str, list[Scalar]] = Field(default_factory=dict)
+    grid: dict[str, list[Value]] = Field(default_factory=dict)
     seeds: Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)] = [0]
     metric: str | None = None
 
     @model_validator(mode="after")
     def _check(self) -> SweepSpec:
-        if POSITIONAL[self.command] not in self.args:
-            raise ValueError(f"args: {self.command} needs {POSITIONAL[self.command]!r}")
+        if POSITIONAL[self.command] not in {**self.args, **self.grid}:
+            raise ValueError(f"args: {self.command} needs {POSITIONAL[self.command]!r} (in args or grid)")
+        if None in self.grid.get(POSITIONAL[self.command], []):
+            raise ValueError(f"grid: {POSITIONAL[self.command]!r} cannot be left out (null)")
         for key in [*self.args, *self.grid]:
             if key.replace("_", "-") in OWN_OPTIONS:
                 raise ValueError(f"{key!r}: the sweep sets {sorted(OWN_OPTIONS)} itself")
@@ -91,7 +99,7 @@ class SweepSpec(FrozenModel):
             raise ValueError("seeds: each seed once")
         return self
 
-    def points(self) -> list[dict[str, Scalar]]:
+    def points(self) -> list[dict[str, Value]]:
         """The grid's points (its product), in file order."""
         keys = list(self.grid)
         return [dict(zip(keys, values, strict=True)) for values in itertools.product(*self.grid.values())]
@@ -102,27 +110,41 @@ def load_sweep(path: Path) -> SweepSpec:
     return load_spec(path, SweepSpec)
 
 
-def point_name(point: dict[str, Scalar]) -> str:
-    """A grid point as a folder name (``base`` without overrides)."""
+def point_name(point: dict[str, Value]) -> str:
+    """A grid point as a folder name (``base`` without overrides; a file's path by its name
+    without the suffix, a left-out option as ``none``)."""
     if not point:
         return "base"
-    return ",".join(f"{k}={v}" for k, v in point.items()).replace("/", "_")
+
+    def short(v: Value) -> str:
+        if v is None:
+            return "none"
+        if isinstance(v, str) and ("/" in v or v.endswith((".yaml", ".yml"))):
+            return Path(v).stem
+        return str(v)
+
+    return ",".join(f"{k}={short(v)}" for k, v in point.items())
 
 
 @dataclass(frozen=True)
 class SweepRun:
     """One run of a sweep: a grid point and a seed, and its folder."""
 
-    point: dict[str, Scalar]
+    point: dict[str, Value]
     seed: int
     folder: Path
     command: Command
-    options: dict[str, Scalar]
+    options: dict[str, Value]
+
+    @property
+    def result(self) -> Path | None:
+        """The result file it left, if it ran to its end."""
+        return next((self.folder / f for f in RESULT[self.command] if (self.folder / f).exists()), None)
 
     @property
     def finished(self) -> bool:
         """Its result file exists (the command ran to its end)."""
-        return (self.folder / RESULT[self.command]).exists()
+        return self.result is not None
 
     @property
     def started(self) -> bool:
@@ -133,7 +155,7 @@ class SweepRun:
     @property
     def cpus(self) -> int:
         """CPUs it asks Ray for: ``n_envs`` if it has one, else 1."""
-        return int(self.options.get("n_envs", 1))
+        return int(self.options.get("n_envs") or 1)
 
     def argv(self) -> list[str]:
         """The ``skillchain`` command line that runs (or resumes) it."""
@@ -144,6 +166,8 @@ class SweepRun:
         argv: list[str] = [self.command, positional]
         for key, value in opts.items():
             flag = "--" + key.replace("_", "-")
+            if value is None:
+                continue
             if isinstance(value, bool):
                 argv += [flag] if value else [f"--no-{key.replace('_', '-')}"]
             else:
@@ -152,13 +176,15 @@ class SweepRun:
         if self.command.startswith("train-"):
             argv += ["--run-dir", str(self.folder)] + (["--resume"] if self.started else [])
         else:
-            argv += ["--json", str(self.folder / RESULT[self.command])]
+            argv += ["--json", str(self.folder / RESULT[self.command][0])]
         return argv
 
     def metric(self, path: str) -> float | None:
         """The value at the dotted ``path`` of its result file (None if it has none)."""
+        if self.result is None:
+            return None
         try:
-            value: Any = json.loads((self.folder / RESULT[self.command]).read_text())
+            value: Any = json.loads(self.result.read_text())
             for part in path.split("."):
                 value = value[part]
             return float(value)

@@ -107,3 +107,25 @@ metric: success_rate
     before = [p.read_text() for p in logs]
     again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and [p.read_text() for p in logs] == before  # nothing ran again
+
+
+def test_a_null_grid_value_leaves_its_option_out_and_paths_name_folders_by_stem(tmp_path: Path) -> None:
+    text = SWEEP.replace("  demos: [0, 5]", "  curriculum: [null, curricula/backward_kitchen.yaml]")
+    runs = plan(load_sweep(_file(tmp_path, text)))
+    assert [r.folder.name for r in runs[::2]] == ["curriculum=none-s0", "curriculum=backward_kitchen-s0"]
+    assert "--curriculum" not in runs[0].argv()
+    argv = runs[2].argv()
+    assert argv[argv.index("--curriculum") + 1] == "curricula/backward_kitchen.yaml"
+
+
+def test_the_positional_may_be_a_grid_axis_and_a_reset_free_run_finishes_with_final_json(
+    tmp_path: Path,
+) -> None:
+    text = SWEEP.replace("  skill: reach\n", "").replace("  demos: [0, 5]", "  skill: [reach, lift]")
+    runs = plan(load_sweep(_file(tmp_path, text)))
+    assert [r.argv()[:2] for r in runs[::2]] == [["train-skill", "reach"], ["train-skill", "lift"]]
+    runs[0].folder.mkdir(parents=True)
+    (runs[0].folder / "final.json").write_text(json.dumps({"held_out": {"success_rate": 0.75}}))
+    assert runs[0].finished and runs[0].metric("held_out.success_rate") == 0.75
+    with pytest.raises(SpecError, match="cannot be left out"):
+        load_sweep(_file(tmp_path, text.replace("[reach, lift]", "[reach, null]")))
