@@ -26,6 +26,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("fast_control_success", "python -m benchmarks.fast_control_success"),
     ("train_speed", "python -m benchmarks.train_speed"),
     ("scaling", "python -m benchmarks.scaling"),
+    ("vector_training", "python -m benchmarks.vector_training"),
     ("reach_learning_curve", "python -m benchmarks.reach_learning_curve"),
     ("skill_curves", "python -m benchmarks.skill_curves"),
     ("oracles", "python -m benchmarks.oracles"),
@@ -34,7 +35,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("high_level", "python -m benchmarks.high_level RUN [RUN ...]"),
     ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
     ("backward_curriculum", "python -m benchmarks.backward_curriculum"),
-    ("alp_gmm_reach", "python -m benchmarks.alp_gmm_reach"),
+    ("alp_gmm_reach", "python -m benchmarks.alp_gmm_reach --workers 2"),
     ("alp_gmm_reach_height", "python -m benchmarks.alp_gmm_reach --experiment height"),
     ("reset_free", "python -m benchmarks.reset_free"),
 )

@@ -99,12 +99,15 @@ class TaskEpisode:
         done: Completion flag per subtask, in declaration order.
         attempts: Every skill run, in order.
         steps: Control steps of the whole episode.
+        goal_met: Whether the task's goal predicate held at the end (None: the task has none,
+            and success is every subtask done).
     """
 
     seed: int
     done: dict[str, bool]
     attempts: list[Attempt] = field(default_factory=list)
     steps: int = 0
+    goal_met: bool | None = None
 
     @property
     def completed(self) -> int:
@@ -113,8 +116,9 @@ class TaskEpisode:
 
     @property
     def success(self) -> bool:
-        """Whether every subtask was completed."""
-        return all(self.done.values())
+        """Whether the goal predicate held at the end, or (without one) every subtask was
+        completed."""
+        return self.goal_met if self.goal_met is not None else all(self.done.values())
 
 
 @dataclass
@@ -223,11 +227,17 @@ def summarise(
         full_success_rate=chains / max(1, n),
         subtasks=subtask_rows(episodes, after),
         seeds=[e.seed for e in episodes],
-        per_episode=[
-            {"seed": e.seed, "done": e.done, "steps": e.steps, "attempts": [asdict(a) for a in e.attempts]}
-            for e in episodes
-        ],
+        per_episode=[_episode_record(e) for e in episodes],
     )
+
+
+def _episode_record(e: TaskEpisode) -> dict[str, Any]:
+    """One episode in an evaluation's JSON (``goal_met`` only for a task with a goal predicate)."""
+    out: dict[str, Any] = {"seed": e.seed, "done": e.done, "steps": e.steps}
+    out["attempts"] = [asdict(a) for a in e.attempts]
+    if e.goal_met is not None:
+        out["goal_met"] = e.goal_met
+    return out
 
 
 @dataclass

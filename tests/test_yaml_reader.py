@@ -33,8 +33,14 @@ def _file(tmp_path: Path, text: str | bytes, name: str = "spec.yaml") -> Path:
     return path
 
 
-ADDED_SINCE = (("scene", "controller_impl", "fast"), ("train", "n_envs", 1))
-"""Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults."""
+ADDED_SINCE = (
+    ("scene", "controller_impl", "fast"),
+    ("train", "n_envs", 1),
+    ("subtasks", "requires", None),
+    ("subtasks", "persistent", False),
+)
+"""Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults
+(a section that is a list: the key of each of its items)."""
 
 
 def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
@@ -47,8 +53,12 @@ def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
         model = LOADERS[folder](ROOT / name)
         dump = model.model_dump(mode="json")
         for section, key, default in ADDED_SINCE:  # fields added after the recording, at their defaults
-            if key not in want["dump"].get(section, {}) and dump.get(section, {}).get(key) == default:
-                del dump[section][key]
+            items = dump.get(section, {})
+            recorded = want["dump"].get(section, {})
+            pairs = zip(items, recorded, strict=True) if isinstance(items, list) else [(items, recorded)]
+            for mine, theirs in pairs:
+                if key not in theirs and mine.get(key, object()) == default:
+                    del mine[key]
         assert dump == want["dump"], name
         assert spec_hash(model) == want["hash"], name
 

@@ -3,6 +3,17 @@
 Subtasks form a DAG through their ``after`` lists (a :class:`TaskSpec` is checked to be
 acyclic when it is validated). Every ordering the graph gives is stable: among subtasks that
 are equally ready, declaration order wins, so runs are reproducible.
+
+Done-ness. A subtask is done once an attempt at it succeeded, and stays done, unless it is
+``persistent``: then it is done exactly while its success predicate holds *now*, checked after
+every reset and every attempt (:meth:`TaskGraph.refresh`), whoever made it hold. So a leg
+knocked out of its socket, or a box that fell out of the drawer, makes its subtask available
+again (within the subtask's tries, one budget per episode). Transient subtasks (``reach``,
+``grasp``, ``lift``, ``carry``: their predicates turn false by design once the next skill lets
+go) are not re-checked; when a persistent subtask comes undone, the done transient subtasks on
+the same object (the first object each binds) come undone with it, so the chain that made it
+can run again. A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
+is complete while it holds.
 """
 
 from __future__ import annotations
@@ -10,11 +21,12 @@ from __future__ import annotations
 from collections.abc import Set
 from pathlib import Path
 
+from skillchain.graph.predicates import PredicateBase
 from skillchain.graph.spec import SubtaskSpec, TaskSpec
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import Skill
+from skillchain.skills.base import SKILLS, Skill
 
 
 class TaskGraph:
@@ -36,6 +48,9 @@ class TaskGraph:
         for s in spec.subtasks:
             self._subtasks.add(s.id, s)
         self._max_steps = {s.id: s.resolved_max_steps(skills_dir) for s in spec.subtasks}
+        self.goal_predicate: PredicateBase | None = spec.goal_predicate
+        self.persistent: tuple[str, ...] = tuple(s.id for s in spec.subtasks if s.persistent)
+        self._object = {s.id: _primary_object(s) for s in spec.subtasks}
         self.order: tuple[str, ...] = self._topological_order()
         self.depth: int = self._depth()
 
@@ -79,10 +94,49 @@ class TaskGraph:
             sid for sid in self.ids if sid not in done and all(d in done for d in self.subtask(sid).after)
         ]
 
-    def is_complete(self, done: Set[str]) -> bool:
-        """Whether every goal subtask is done."""
+    def is_complete(self, done: Set[str], state: WorldState | None = None) -> bool:
+        """Whether the task is done: every goal subtask is, or the goal predicate holds in
+        ``state`` (which a goal predicate needs).
+
+        Raises:
+            ValueError: A goal predicate and no ``state``.
+        """
         self._check(done)
+        if self.goal_predicate is not None:
+            if state is None:
+                raise ValueError(
+                    f"task {self.spec.name!r} has a goal predicate: its completion needs a state"
+                )
+            return self.goal_predicate.evaluate(state)
         return self.goal <= done
+
+    def refresh(self, done: Set[str], state: WorldState) -> tuple[set[str], list[str]]:
+        """Done-ness after ``state`` changed (see the module's docstring): every persistent
+        subtask is done iff its success holds now, and one that came undone takes the done
+        transient subtasks on its object with it.
+
+        Returns:
+            The new done set and the ids that came undone, in declaration order.
+        """
+        out = set(done)
+        undone: set[str] = set()
+        for sid in self.persistent:
+            pred = self.subtask(sid).success
+            assert pred is not None  # a persistent subtask has one (checked by the spec)
+            if pred.evaluate(state):
+                out.add(sid)
+            elif sid in out:
+                out.discard(sid)
+                undone.add(sid)
+                obj = self._object[sid]
+                undone.update(t for t in out if t not in self.persistent and self._object[t] == obj)
+        out -= undone
+        return out, [sid for sid in self.ids if sid in undone]
+
+    def requirements_hold(self, sid: str, state: WorldState) -> bool:
+        """Whether subtask ``sid``'s ``requires`` holds in ``state`` (True without one)."""
+        pred = self.subtask(sid).requires
+        return pred is None or pred.evaluate(state)
 
     def flags(self, done: Set[str]) -> dict[str, bool]:
         """Completion flag of every subtask, in declaration order."""
@@ -109,3 +163,10 @@ class TaskGraph:
         bound ``skill``'s own :meth:`~skillchain.skills.base.Skill.succeeded`."""
         pred = self.subtask(sid).success
         return pred.evaluate(state) if pred is not None else skill.succeeded(state)
+
+
+def _primary_object(sub: SubtaskSpec) -> str:
+    """The object a subtask acts on: the object (or a site's object) bound to its skill's first
+    role."""
+    role = SKILLS.get(sub.skill).roles[0]
+    return sub.bind[role].split("/", 1)[0]

@@ -75,6 +75,15 @@ class PredicateBase(FrozenModel, ABC):
         for f in self._particle_fields:
             yield Reference((f,), "particles", getattr(self, f))
 
+    def leaves(self) -> Iterator[PredicateBase]:
+        """The leaf predicates it is made of (itself, for a leaf)."""
+        yield self
+
+    def achievable_by(self, made_true: frozenset[PredicateBase]) -> bool:
+        """Whether subtasks whose success predicates have the leaves ``made_true`` can make
+        it hold (a leaf: it is one of them; ``not``: assumed so, it cannot be told)."""
+        return self in made_true
+
     def objects(self) -> set[str]:
         """Names of the scene objects the predicate reads (an articulation's joint
         ``cabinet/drawer`` counts as its object ``cabinet``; particle groups are not objects)."""
@@ -227,6 +236,13 @@ class AllOf(PredicateBase):
             for ref in p.references():
                 yield Reference(("of", i, *ref.loc), ref.kind, ref.name)
 
+    def leaves(self) -> Iterator[PredicateBase]:
+        for p in self.of:
+            yield from p.leaves()
+
+    def achievable_by(self, made_true: frozenset[PredicateBase]) -> bool:
+        return all(p.achievable_by(made_true) for p in self.of)
+
 
 class AnyOf(PredicateBase):
     """At least one predicate in ``of`` holds."""
@@ -242,6 +258,13 @@ class AnyOf(PredicateBase):
             for ref in p.references():
                 yield Reference(("of", i, *ref.loc), ref.kind, ref.name)
 
+    def leaves(self) -> Iterator[PredicateBase]:
+        for p in self.of:
+            yield from p.leaves()
+
+    def achievable_by(self, made_true: frozenset[PredicateBase]) -> bool:
+        return any(p.achievable_by(made_true) for p in self.of)
+
 
 class Not(PredicateBase):
     """The predicate ``of`` does not hold."""
@@ -255,6 +278,12 @@ class Not(PredicateBase):
     def references(self) -> Iterator[Reference]:
         for ref in self.of.references():
             yield Reference(("of", *ref.loc), ref.kind, ref.name)
+
+    def leaves(self) -> Iterator[PredicateBase]:
+        yield from self.of.leaves()
+
+    def achievable_by(self, made_true: frozenset[PredicateBase]) -> bool:
+        return True
 
 
 Predicate = Annotated[
@@ -278,6 +307,10 @@ PREDICATE_TYPES: tuple[str, ...] = tuple(
     m.model_fields["type"].default for m in get_args(get_args(Predicate)[0])
 )
 """The ``type`` of every predicate (for messages)."""
+
+TRANSIENT_TYPES: tuple[str, ...] = ("in_gripper", "near", "lifted")
+"""Predicates that turn false by design once the next skill moves on (the hand lets go, or
+leaves): a subtask marked ``persistent`` may not test them."""
 
 for _model in (AllOf, AnyOf, Not):
     _model.model_rebuild()

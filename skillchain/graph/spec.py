@@ -2,22 +2,26 @@
 
 A task binds skills of the library to the objects of one scene. Each subtask names the subtasks
 it must run ``after``; together they form a DAG, so independent subtasks (four table legs) may
-run in any order. :func:`load_task_spec` checks everything a task can get wrong without running
-it and reports the first problem as one line ``file:line:col: key: message``.
+run in any order. A goal-only task gives no ``after`` at all: its ``goal`` (subtask ids, or a
+predicate over the scene) says what must hold, ``requires`` states a subtask's physical
+precondition, and ``persistent`` subtasks are done only while their success holds (see
+:mod:`skillchain.graph.graph` for how done-ness works). :func:`load_task_spec` checks
+everything a task can get wrong without running it and reports the first problem as one line
+``file:line:col: key: message``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any, get_args
+from typing import Annotated, Any, get_args
 
 from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
 from pydantic_core import InitErrorDetails
 
 import skillchain.skills  # noqa: F401  (registers the skills)
 from skillchain.errors import SkillchainError
-from skillchain.graph.predicates import PREDICATE_TYPES, Predicate, Reference
+from skillchain.graph.predicates import PREDICATE_TYPES, TRANSIENT_TYPES, Predicate, PredicateBase, Reference
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
 from skillchain.sim.objects import DRAWER_JOINT
@@ -71,7 +75,13 @@ class SubtaskSpec(FrozenModel):
         max_steps: Step budget; ``None``: the skill spec's ``max_steps`` (:func:`default_max_steps`).
         success: When the subtask is done; ``None``: the bound skill's own ``succeeded()``.
         after: Ids of the subtasks that must be done before this one may start.
-        retries: How often the subtask may be tried again after it fails or times out.
+        retries: How often the subtask may be tried again after it fails or times out (one
+            budget per episode: a persistent subtask that comes undone and is redone spends it).
+        requires: A physical precondition on the subtask's own objects (a drawer open before
+            reaching into it), checked on the state with the skill's initiation set.
+        persistent: Done only while ``success`` holds now (a lasting effect: ``connected``,
+            ``on``, ``inside``, ``joint_above``, ``particles_in``, ``upright``); when it stops
+            holding the subtask, and the done transient subtasks on its object, may run again.
     """
 
     id: str = Field(pattern=ID_PATTERN)
@@ -84,6 +94,8 @@ class SubtaskSpec(FrozenModel):
     success: Predicate | None = Field(None, description="default: the skill's own success test")
     after: tuple[str, ...] = ()
     retries: int = Field(2, ge=0)
+    requires: Predicate | None = Field(None, description="a physical precondition, checked with can_start")
+    persistent: bool = Field(False, description="done only while success holds (a lasting effect)")
 
     @field_validator("skill")
     @classmethod
@@ -109,14 +121,17 @@ class TaskSpec(FrozenModel):
         description: What the task is, for people.
         scene: The scene every subtask runs in.
         subtasks: The subtasks, in declaration order (the tie-break of every ordering).
-        goal: Ids of the subtasks that must all be done for the task to be done (default: all).
+        goal: Ids of the subtasks that must all be done for the task to be done (default: all),
+            or a predicate over the scene that must hold (``any_of`` for a choice).
     """
 
     name: str = Field(pattern=ID_PATTERN)
     description: str = ""
     scene: SceneSpec
     subtasks: tuple[SubtaskSpec, ...] = Field(min_length=1)
-    goal: tuple[str, ...] | None = Field(None, min_length=1, description="default: every subtask")
+    goal: Annotated[tuple[str, ...], Field(min_length=1)] | Predicate | None = Field(
+        None, description="subtask ids, or a predicate; default: every subtask"
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> TaskSpec:
@@ -127,8 +142,16 @@ class TaskSpec(FrozenModel):
 
     @property
     def goal_ids(self) -> tuple[str, ...]:
-        """The subtasks that must be done (``goal``, or every subtask)."""
+        """The subtasks that must be done (``goal``'s ids, or every subtask; none for a goal
+        predicate)."""
+        if isinstance(self.goal, PredicateBase):
+            return ()
         return self.goal if self.goal is not None else tuple(s.id for s in self.subtasks)
+
+    @property
+    def goal_predicate(self) -> PredicateBase | None:
+        """The goal, when it is a predicate over the scene."""
+        return self.goal if isinstance(self.goal, PredicateBase) else None
 
     @property
     def dependencies(self) -> dict[str, tuple[str, ...]]:
@@ -238,6 +261,42 @@ def _cycle(subtasks: tuple[SubtaskSpec, ...]) -> tuple[list[str], Loc] | None:
     return None
 
 
+def _persistent_problems(i: int, sub: SubtaskSpec) -> Iterator[LocatedError]:
+    """A persistent subtask needs a success predicate, of lasting effects only."""
+    if sub.success is None:
+        yield LocatedError(
+            ("subtasks", i, "persistent"),
+            "a persistent subtask is done while its success holds: give it a success predicate",
+        )
+        return
+    types = {str(getattr(leaf, "type", "")) for leaf in sub.success.leaves()}
+    transient = sorted(types & set(TRANSIENT_TYPES))
+    if transient:
+        yield LocatedError(
+            ("subtasks", i, "success"),
+            f"a persistent subtask's success must last, but {', '.join(transient)} turns false once the "
+            "next skill lets go or moves on; test where the object ends up (on, inside, connected) or "
+            "drop persistent",
+        )
+
+
+def _goal_problems(spec: TaskSpec, goal: PredicateBase) -> Iterator[LocatedError]:
+    """The goal predicate names what the scene has, and some subtasks can make it hold."""
+    for ref in goal.references():
+        if (problem := _reference_problem(ref, spec.scene)) is not None:
+            yield LocatedError(("goal", *ref.loc), problem)
+            return
+    made_true = frozenset(leaf for s in spec.subtasks if s.success is not None for leaf in s.success.leaves())
+    if not goal.achievable_by(made_true):
+        missing = [leaf for leaf in goal.leaves() if leaf not in made_true]
+        shown = missing[0].model_dump(mode="json") if missing else {}
+        yield LocatedError(
+            ("goal",),
+            f"no subtask can make this goal true: no subtask's success has {shown}; give a subtask that "
+            "success predicate (the same type and names)",
+        )
+
+
 def task_problems(spec: TaskSpec) -> Iterator[LocatedError]:
     """Every inconsistency of a parsed task, in a fixed order: duplicate ids, then per subtask
     its bindings, params, success predicate and ``after``, then ``goal``, then cycles."""
@@ -260,10 +319,19 @@ def task_problems(spec: TaskSpec) -> Iterator[LocatedError]:
             for ref in s.success.references():
                 if (problem := _reference_problem(ref, spec.scene)) is not None:
                     yield LocatedError(("subtasks", i, "success", *ref.loc), problem)
+        if s.requires is not None:
+            for ref in s.requires.references():
+                if (problem := _reference_problem(ref, spec.scene)) is not None:
+                    yield LocatedError(("subtasks", i, "requires", *ref.loc), problem)
+        if s.persistent:
+            yield from _persistent_problems(i, s)
         for k, dep in enumerate(s.after):
             if dep not in ids:
                 yield LocatedError(("subtasks", i, "after", k), ids.unknown_message(dep))
-    for k, gid in enumerate(spec.goal or ()):
+    goal = spec.goal_predicate
+    if goal is not None:
+        yield from _goal_problems(spec, goal)
+    for k, gid in enumerate(spec.goal_ids if spec.goal is not None else ()):
         if gid not in ids:
             yield LocatedError(("goal", k), ids.unknown_message(gid))
     found = _cycle(spec.subtasks)

@@ -42,11 +42,19 @@ def task_features(
     return np.clip(np.concatenate(parts), -10.0, 10.0).astype(np.float32)
 
 
-def task_info(graph: TaskGraph, done: Set[str]) -> dict[str, Any]:
+def task_info(graph: TaskGraph, done: Set[str], state: WorldState | None = None) -> dict[str, Any]:
     """The progress part of a task env's ``info``: ``subtasks`` (completion flag per subtask
-    id, in declaration order), ``completed`` (their count) and ``is_success`` (all done)."""
+    id, in declaration order), ``completed`` (their count) and ``is_success`` (all done; with a
+    goal predicate: it holds in ``state``, and ``goal_met`` says so too)."""
     flags = graph.flags(done)
-    return {"subtasks": flags, "completed": sum(flags.values()), "is_success": all(flags.values())}
+    info: dict[str, Any] = {
+        "subtasks": flags,
+        "completed": sum(flags.values()),
+        "is_success": all(flags.values()),
+    }
+    if graph.goal_predicate is not None and state is not None:
+        info["is_success"] = info["goal_met"] = graph.is_complete(done, state)
+    return info
 
 
 class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
@@ -59,7 +67,9 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
         render: Build an offscreen renderer.
 
     ``info`` carries ``subtasks`` (completion flag per subtask id), ``completed`` (their count)
-    and ``is_success`` (all done).
+    and ``is_success`` (all done, or the goal predicate holds). Reward per step: +1 per subtask
+    done, −1 per persistent subtask undone (and the transients it takes along), the bonus on
+    completion, plus ``step_cost``.
     """
 
     metadata = {"render_modes": ["rgb_array"]}
@@ -107,26 +117,39 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         state = self.scene.reset(self._rng, reseeded=seed is not None)
-        self._done = set()
+        self._done, _ = self.graph.refresh(set(), state)
         self._bound = {}
         self._steps = 0
         self._bind_available(state)
-        return self._features(state), self._info()
+        return self._features(state), self._info(state)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         state = self.scene.step(np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0))
         self._steps += 1
         if state.sim_unstable:  # MuJoCo reset a diverged simulation: the episode ends here
-            return self._features(state), self.step_cost, False, True, {**self._info(), "sim_unstable": True}
-        newly = [sid for sid, skill in self._bound.items() if self.graph.succeeded(sid, state, skill)]
-        self._done.update(newly)
-        for sid in newly:
-            del self._bound[sid]
+            return (
+                self._features(state),
+                self.step_cost,
+                False,
+                True,
+                {**self._info(state), "sim_unstable": True},
+            )
+        before = set(self._done)
+        self._done.update(
+            sid for sid, skill in self._bound.items() if self.graph.succeeded(sid, state, skill)
+        )
+        self._done, undone = self.graph.refresh(self._done, state)
+        # Done ones leave the bound set; undone ones are bound again, with fresh parameters.
+        self._bound = {
+            sid: b for sid, b in self._bound.items() if sid not in self._done and sid not in undone
+        }
         self._bind_available(state)
-        complete = self.graph.is_complete(self._done)
-        reward = len(newly) + (self.completion_bonus if complete and newly else 0.0) + self.step_cost
+        complete = self.graph.is_complete(self._done, state)
+        # +1 per subtask done, -1 per subtask undone: knocking a part off and redoing it earns nothing.
+        gained, lost = len(self._done - before), len(before - self._done)
+        reward = gained - lost + (self.completion_bonus if complete and gained else 0.0) + self.step_cost
         truncated = not complete and self._steps >= self.horizon
-        return self._features(state), reward, complete, truncated, self._info()
+        return self._features(state), reward, complete, truncated, self._info(state)
 
     def _bind_available(self, state: WorldState) -> None:
         """Binds the skills of subtasks that just became available (their default success test
@@ -138,8 +161,8 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
                     sub.bind, self._params[sid], self.graph.max_steps(sid), state, self._rng
                 )
 
-    def _info(self) -> dict[str, Any]:
-        return task_info(self.graph, self._done)
+    def _info(self, state: WorldState | None = None) -> dict[str, Any]:
+        return task_info(self.graph, self._done, state)
 
     def render(self) -> np.ndarray | None:
         return self.scene.render() if self.render_mode else None

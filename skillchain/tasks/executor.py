@@ -1,10 +1,12 @@
 """Executors: run a task's skill graph with oracles or with the shipped skill policies.
 
-An executor repeatedly picks the first available subtask of the DAG whose skill may start
-(its initiation set accepts the state), runs the skill to its termination or its step budget,
-and marks the subtask done when its success predicate holds. A subtask that fails is tried
-again, up to its ``retries``; when no available subtask can start or has tries left, the
-episode ends.
+An executor repeatedly picks the first available subtask of the DAG (in file order) with
+tries left, runs its skill to its termination or its step budget when it may start (its
+initiation set and ``requires`` accept the state; otherwise the try is spent), and marks the
+subtask done when its success predicate holds. A subtask that fails is tried again, up to its
+``retries``; when no available subtask has tries left, the episode ends. Done-ness follows
+:meth:`~skillchain.graph.graph.TaskGraph.refresh` (persistent subtasks are re-checked after
+every attempt), and a goal predicate is evaluated on the state.
 """
 
 from __future__ import annotations
@@ -133,16 +135,16 @@ class ChainExecutor:
         state = self.scene.reset(rng, reseeded=True)
         if on_step is not None:
             on_step(state)
-        done: set[str] = set()
+        done, _ = self.graph.refresh(set(), state)
         tries: Counter[str] = Counter()
         episode = TaskEpisode(seed=seed, done=self.graph.flags(done))
-        while not self.graph.is_complete(done):
+        while not self.graph.is_complete(done, state):
             picked = self._pick(done, tries, state, rng)
             if picked is None:
                 break
             sid, skill = picked
             tries[sid] += 1
-            if not skill.can_start(state):
+            if not (skill.can_start(state) and self.graph.requirements_hold(sid, state)):
                 attempt = Attempt(sid, False, Outcome.CANNOT_START, 0)
             else:
                 if on_subtask is not None:
@@ -156,7 +158,10 @@ class ChainExecutor:
             episode.steps += attempt.steps
             if attempt.success:
                 done.add(sid)
+            done, _ = self.graph.refresh(done, state)
         episode.done = self.graph.flags(done)
+        if self.graph.goal_predicate is not None:
+            episode.goal_met = self.graph.is_complete(done, state)
         return episode
 
     def _pick(

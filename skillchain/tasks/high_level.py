@@ -7,8 +7,11 @@ DAG makes available, not done, with tries left and whose skill's initiation set 
 state. That is the method sb3_contrib's ``MaskablePPO`` reads; plain PPO works too, since a
 masked action only costs ``invalid_action_penalty`` and changes nothing.
 
-Reward per decision: +1 when the chosen subtask gets done, ``completion_bonus`` when that
-completes the task, and ``-step_cost`` per low-level control step the skill used.
+Reward per decision: +1 per subtask that got done (the chosen one; with persistent subtasks
+also one that came to hold by itself), −1 per subtask that came undone, ``completion_bonus``
+when the task is complete after it, and ``-step_cost`` per low-level control step the skill
+used. Done-ness is :meth:`~skillchain.graph.graph.TaskGraph.refresh`'s: persistent subtasks are
+re-checked after every decision.
 
 Importing :mod:`skillchain.tasks` registers every shipped task as ``skillchain/<Task>HL-v0``
 (with the shipped skill policies as actors).
@@ -221,6 +224,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             sub = self.graph.subtask(sid)
             if sid not in available or self._tries[sid] > sub.retries:
                 continue
+            if not self.graph.requirements_hold(sid, state):
+                continue  # requires: joins the initiation set (checked first: it draws nothing)
             budget = self.graph.max_steps(sid)
             if remaining is not None:
                 budget = min(budget, remaining)  # a skill never overruns the episode's budget
@@ -268,11 +273,11 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
                 tuple(prefix), options.get("prefix_actors"), int(options.get("prefix_tries", 1))
             )
         if start is None:
-            self._done = set()
             state = self.scene.reset(self._rng, reseeded=seed is not None)
+            self._done, _ = self.graph.refresh(set(), state)
         else:
             state = self.scene.restore(start.snapshot)
-            self._done = set(start.done)
+            self._done, _ = self.graph.refresh(set(start.done), state)
         self._tries = Counter()
         self._decisions = 0
         self._total_steps = 0
@@ -361,12 +366,17 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             state, steps, ok, outcome = self.scene.state, attempt.steps, attempt.success, attempt.outcome
             self.attempts.append(attempt)
             self._total_steps += steps
+            before = set(self._done)
             if ok:
                 self._done.add(sid)
-            bonus = self.completion_bonus if ok and self.graph.is_complete(self._done) else 0.0
-            reward = float(ok) + bonus - self.step_cost * steps
+            self._done, _ = self.graph.refresh(self._done, state)
+            # +1 per subtask done, -1 per subtask undone (a part knocked off): redoing earns
+            # back what undoing lost, never more.
+            gained, lost = len(self._done - before), len(before - self._done)
+            bonus = self.completion_bonus if gained and self.graph.is_complete(self._done, state) else 0.0
+            reward = float(gained - lost) + bonus - self.step_cost * steps
             self._prepare(state)
-        complete = self.graph.is_complete(self._done)
+        complete = self.graph.is_complete(self._done, state)
         out_of_budget = self._remaining() == 0
         dead_end = not complete and not out_of_budget and not self._mask.any()
         terminated = complete or dead_end
@@ -376,7 +386,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         return self._observe(state), reward, terminated, truncated, info
 
     def _info(self, sid: str | None, outcome: str, steps: int) -> dict[str, Any]:
-        info = task_info(self.graph, self._done)
+        info = task_info(self.graph, self._done, self.scene.state)
         info.update(
             subtask=sid,
             invalid=outcome == "invalid",

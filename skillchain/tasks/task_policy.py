@@ -155,13 +155,15 @@ def run_task_episode(
             break
     if not flat:
         env.on_step = None
+    goal_met = info.get("goal_met")  # only a task with a goal predicate has it
     if flat:
-        return TaskEpisode(seed=seed, done=dict(info["subtasks"]), steps=steps)
+        return TaskEpisode(seed=seed, done=dict(info["subtasks"]), steps=steps, goal_met=goal_met)
     return TaskEpisode(
         seed=seed,
         done=dict(info["subtasks"]),
         attempts=list(env.attempts),
         steps=int(info["total_low_level_steps"]),
+        goal_met=goal_met,
     )
 
 

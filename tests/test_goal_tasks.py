@@ -1,0 +1,216 @@
+"""Goal-only tasks: a goal predicate, ``requires:`` in the mask, and state-based done-ness of
+persistent subtasks (a part knocked off is undone, with the transient chain that put it there).
+Checked on hand-made states and on the kinematic stand-in scene (no MuJoCo)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from skillchain.errors import SpecError
+from skillchain.graph.graph import TaskGraph
+from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.sim.kinematic import KinematicScene
+from skillchain.tasks.executor import ChainExecutor, task_actors
+from skillchain.tasks.high_level import HighLevelEnv
+
+from .conftest import make_state
+
+# A cube to put on a pad, no `after:` anywhere: the goal says what must hold.
+GOAL_TASK = """\
+name: cube_on_pad
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  robot_init_noise: 0.15
+  objects:
+    - name: cube
+      type: box
+      size: [0.02, 0.02, 0.02]
+      placement: {x: [-0.1, 0.1], y: [-0.2, 0.0], yaw: [0.0, 1.5]}
+    - name: pad
+      type: box
+      size: [0.05, 0.05, 0.01]
+      placement: {x: [0.1, 0.15], y: [0.15, 0.2]}
+goal: {type: on, object: cube, support: pad}
+subtasks:
+  - id: place_cube
+    skill: place
+    bind: {object: cube, on: pad}
+    success: {type: on, object: cube, support: pad}
+    persistent: true
+  - id: carry_cube
+    skill: carry
+    bind: {object: cube, to: pad}
+  - id: reach_cube
+    skill: reach
+    bind: {target: cube}
+    params: {relative_to: top, offset_low: [-0.01, -0.01, 0.02], offset_high: [0.01, 0.01, 0.06]}
+  - id: grasp_cube
+    skill: grasp
+    bind: {object: cube}
+    params: {depth: 0.03, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+    success: {type: in_gripper, object: cube}
+  - id: lift_cube
+    skill: lift
+    bind: {object: cube}
+    params: {height: 0.10, lifted: 0.02}
+"""
+
+
+def _spec(tmp_path: Path, text: str = GOAL_TASK) -> TaskSpec:
+    path = tmp_path / "task.yaml"
+    path.write_text(text)
+    return load_task_spec(path)
+
+
+def _refused(tmp_path: Path, text: str, key: str, after: int = 0) -> str:
+    """The error of ``text``, which must name the first line holding ``key`` after line ``after``."""
+    path = tmp_path / "task.yaml"
+    path.write_text(text)
+    with pytest.raises(SpecError) as err:
+        load_task_spec(path)
+    message = str(err.value)
+    lines = path.read_text().splitlines()
+    line = next(i for i, ln in enumerate(lines, 1) if i > after and key in ln)
+    assert message.startswith(f"{path}:{line}:"), message
+    return message
+
+
+def line_of_text(text: str, needle: str) -> int:
+    return next(i for i, ln in enumerate(text.splitlines(), 1) if needle in ln)
+
+
+def _on_pad(on: bool) -> object:
+    """A hand-made state: the cube resting on the pad, or beside it on the table."""
+    cube = (0.12, 0.17, 0.81 + 0.01 + 0.02) if on else (0.0, -0.1, 0.82)
+    return make_state(
+        objects={"cube": cube, "pad": (0.12, 0.17, 0.81)},
+        extents={"cube": (0.02, 0.02, 0.02), "pad": (0.05, 0.05, 0.01)},
+    )
+
+
+def test_a_persistent_subtask_is_done_while_its_success_holds(tmp_path: Path) -> None:
+    graph = TaskGraph(_spec(tmp_path))
+    on, off = _on_pad(True), _on_pad(False)
+    assert graph.subtask("place_cube").success.evaluate(on) and not graph.is_complete(set(), off)  # type: ignore[union-attr]
+    done, undone = graph.refresh({"reach_cube", "grasp_cube", "lift_cube", "carry_cube"}, on)
+    assert "place_cube" in done and undone == [] and graph.is_complete(done, on)
+    # Knocked off: place is undone and takes the transient chain on the cube with it.
+    done, undone = graph.refresh(done, off)
+    assert done == set() and undone == ["place_cube", "carry_cube", "reach_cube", "grasp_cube", "lift_cube"]
+    assert not graph.is_complete(done, off)
+    with pytest.raises(ValueError, match="needs a state"):
+        graph.is_complete(done)
+
+
+def test_a_transient_subtask_on_another_object_stays_done(tmp_path: Path) -> None:
+    text = GOAL_TASK.replace(
+        "  - id: lift_cube\n",
+        "  - id: reach_pad\n    skill: reach\n    bind: {target: pad}\n  - id: lift_cube\n",
+    )
+    graph = TaskGraph(_spec(tmp_path, text))
+    done, undone = graph.refresh({"place_cube", "reach_pad", "reach_cube"}, _on_pad(False))
+    assert done == {"reach_pad"} and undone == ["place_cube", "reach_cube"]
+
+
+def test_requires_joins_the_mask_and_the_goal_ends_the_episode(tmp_path: Path) -> None:
+    text = GOAL_TASK.replace(
+        "    params: {height: 0.10, lifted: 0.02}\n",
+        "    params: {height: 0.10, lifted: 0.02}\n    requires: {type: in_gripper, object: cube}\n",
+    )
+    spec = _spec(tmp_path, text)
+    env = HighLevelEnv(spec, actors="oracle", scene=KinematicScene(spec.scene))
+    env.reset(seed=1)
+    ids = list(env.subtask_ids)
+
+    def valid() -> set[str]:
+        return {sid for sid, ok in zip(ids, env.action_masks(), strict=True) if ok}
+
+    assert "lift_cube" not in valid() and "reach_cube" in valid()  # nothing held yet
+    total = 0.0
+    for sid in ("reach_cube", "grasp_cube"):
+        _, r, *_ = env.step(ids.index(sid))
+        total += float(r)
+    assert "lift_cube" in valid()  # the cube is held now
+    for sid in ("lift_cube", "carry_cube"):
+        env.step(ids.index(sid))
+    _, r, terminated, _, info = env.step(ids.index("place_cube"))
+    assert terminated and info["goal_met"] and info["is_success"] and float(r) > 1.0  # done + bonus
+    env.close()
+
+
+def test_the_executor_runs_a_goal_task_in_file_order_and_reports_the_goal(tmp_path: Path) -> None:
+    spec = _spec(tmp_path)
+    ex = ChainExecutor(spec, task_actors(spec, "oracle")[0], scene=KinematicScene(spec.scene))
+    episode = ex.run(seed=2)
+    # File order puts place first: it cannot start (nothing held) and spends its tries, so the
+    # file-order executor does not solve what a high level choosing the order can.
+    assert episode.attempts[0].subtask == "place_cube" and episode.goal_met is False
+    assert not episode.success
+    ordered = spec.model_copy(
+        update={
+            "subtasks": tuple(
+                spec.subtask(s) for s in ("reach_cube", "grasp_cube", "lift_cube", "carry_cube", "place_cube")
+            )
+        }
+    )
+    ex2 = ChainExecutor(ordered, task_actors(ordered, "oracle")[0], scene=KinematicScene(ordered.scene))
+    episode = ex2.run(seed=2)
+    assert episode.goal_met is True and episode.success
+
+
+def test_bad_goal_tasks_are_refused_with_their_line(tmp_path: Path) -> None:
+    msg = _refused(
+        tmp_path,
+        GOAL_TASK.replace(
+            "goal: {type: on, object: cube, support: pad}",
+            "goal: {type: on, object: cube, support: table_top}",
+        ),
+        "goal:",
+    )
+    assert "table_top" in msg
+    msg = _refused(
+        tmp_path,
+        GOAL_TASK.replace(
+            "goal: {type: on, object: cube, support: pad}",
+            "goal: {type: inside, object: cube, container: pad}",
+        ),
+        "goal:",
+    )
+    assert "no subtask can make this goal true" in msg
+    msg = _refused(
+        tmp_path,
+        GOAL_TASK.replace(
+            "    params: {height: 0.10, lifted: 0.02}\n",
+            "    params: {height: 0.10, lifted: 0.02}\n    requires: {type: in_gripper, object: cub}\n",
+        ),
+        "requires:",
+    )
+    assert "'cube'" in msg  # did you mean
+    msg = _refused(
+        tmp_path,
+        GOAL_TASK.replace(
+            "    success: {type: in_gripper, object: cube}\n",
+            "    success: {type: in_gripper, object: cube}\n    persistent: true\n",
+        ),
+        "    success: {type: in_gripper",
+    )
+    assert "in_gripper" in msg and "must last" in msg
+    msg = _refused(
+        tmp_path,
+        GOAL_TASK.replace(
+            "    bind: {object: cube, to: pad}\n", "    bind: {object: cube, to: pad}\n    persistent: true\n"
+        ),
+        "persistent: true",
+        after=line_of_text(GOAL_TASK, "{object: cube, to: pad}"),
+    )
+    assert "give it a success predicate" in msg
+
+
+def test_ordered_tasks_keep_their_sticky_done_flags() -> None:
+    graph = TaskGraph(load_task_spec(Path(__file__).resolve().parents[1] / "tasks" / "kitchen.yaml"))
+    assert graph.persistent == () and graph.goal_predicate is None
+    done, undone = graph.refresh({graph.ids[0]}, make_state())
+    assert done == {graph.ids[0]} and undone == []  # no persistent subtask: nothing re-checked
