@@ -5,6 +5,8 @@ on an otherwise idle machine (the 2-env run uses both cores):
 
 - ``train-skill reach`` (SAC with 30 oracle demos): the spec's ``train_freq``/``gradient_steps``
   (1/1) count vector steps, so 2 envs make one update per 2 transitions;
+- the same with ``gradient_steps: 2`` at 2 envs (one update per transition, as with 1 env; the
+  1-env row is the same run as above);
 - ``train-task table_assembly`` (MaskablePPO, oracle skills): ``n_steps`` per env.
 
 Reported: the wall time and steps of the first validation evaluation at or above the target,
@@ -26,6 +28,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from benchmarks.common import md_table, write_results
 from skillchain import checkpoints
 
@@ -42,13 +46,35 @@ class Case:
     target: float
     result: str
 
+    folder_name: str = ""
+    spec_updates: tuple[tuple[str, int], ...] = ()
+    """``train.sac`` settings of the 2-env run (written into a copy of the skill's spec)."""
+
     def command(self, n_envs: int, folder: Path) -> list[str]:
         """The CLI line that runs (or resumes) this case with ``n_envs`` envs in ``folder``."""
+        argv = list(self.argv)
+        if self.spec_updates and n_envs > 1:
+            argv[1] = str(_spec_copy(argv[1], dict(self.spec_updates), folder))
         if checkpoints.candidates(folder / "checkpoints"):
-            if self.argv[0] == "train-task":
+            if argv[0] == "train-task":
                 return ["train-task", "--resume", str(folder), "--no-progress"]
-            return [*self.argv, "--run-dir", str(folder), "--resume", "--no-progress"]
-        return [*self.argv, "--n-envs", str(n_envs), "--run-dir", str(folder), "--no-progress"]
+            return [*argv, "--run-dir", str(folder), "--resume", "--no-progress"]
+        return [*argv, "--n-envs", str(n_envs), "--run-dir", str(folder), "--no-progress"]
+
+    def folder(self, out: Path, n_envs: int) -> Path:
+        """The run folder of this case at ``n_envs`` (the 1-env run of a variant is shared)."""
+        base = f"{self.argv[0]}-{self.argv[1].split('/')[-1].removesuffix('.yaml')}"
+        return out / (f"{base}{self.folder_name if n_envs > 1 else ''}-n{n_envs}")
+
+
+def _spec_copy(skill: str, sac: dict[str, int], folder: Path) -> Path:
+    """``skills/<skill>.yaml`` with ``train.sac`` updated, next to the run folder."""
+    data = yaml.safe_load((ROOT / "skills" / f"{skill}.yaml").read_text())
+    data["train"]["sac"].update(sac)
+    path = folder.parent / f"{folder.name}.spec.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
 
 
 CASES = (
@@ -58,6 +84,15 @@ CASES = (
         "success_rate",
         0.9,
         "card.json",
+    ),
+    Case(
+        "train-skill reach, gradient_steps 2 at 2 envs",
+        ("train-skill", "reach", "--seed", "0", "--timesteps", "20000"),
+        "success_rate",
+        0.9,
+        "card.json",
+        folder_name="-gs2",
+        spec_updates=(("gradient_steps", 2),),
     ),
     Case(
         "train-task table_assembly (maskable-ppo, oracle skills)",
@@ -96,12 +131,12 @@ def _held_out(case: Case, folder: Path) -> float:
     data = json.loads((folder / case.result).read_text())
     if case.result == "card.json":
         return float(data["held_out"]["success_rate"])
-    return float(data["full_success"])
+    return float(data["full_success_rate"])
 
 
 def measure(case: Case, n_envs: int, out: Path) -> dict[str, Any]:
     """Runs (or finishes) one case at ``n_envs`` and reads its curve."""
-    folder = out / f"{case.argv[0]}-{case.argv[1].split('/')[-1].removesuffix('.yaml')}-n{n_envs}"
+    folder = case.folder(out, n_envs)
     if not (folder / case.result).exists():
         folder.parent.mkdir(parents=True, exist_ok=True)
         argv = case.command(n_envs, folder)
@@ -174,6 +209,13 @@ def main() -> None:
         "Steps are env steps for the skill and decisions for the task. With 2 envs the skill's SAC "
         "makes one update per 2 transitions (`train_freq`/`gradient_steps` count vector steps; "
         "docs/training.md).\n"
+        "\nOn this 2-core machine the learner (SAC's gradient updates, PPO's epochs, the validation "
+        "evaluations: all in the calling process) shares the cores with the env processes. SAC's "
+        "updates are most of a skill run's time (`train_speed`), so one update per 2 transitions "
+        "raises the steps/s and lowers what each step teaches; one update per transition "
+        "(`gradient_steps: 2`) keeps the steps/s where they were. PPO with `n_steps` per env makes "
+        "half as many policy updates per decision at 2 envs. More envs pay off where collection, "
+        "not learning, is the cost, and with cores to spare.\n"
     )
     write_results("vector_training", {"rows": rows}, table)
 
