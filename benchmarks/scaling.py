@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
+import json
 import math
 import time
 from pathlib import Path
@@ -94,7 +95,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--skill", default="carry", help="the eval-skill case (from its chain start)")
+    ap.add_argument("--table-only", action="store_true", help="rewrite the table from the JSON, run nothing")
     args = ap.parse_args()
+    if args.table_only:
+        _write(json.loads((RESULTS / "scaling.json").read_text()))
+        return
     cases = [("evaluate", "table_assembly"), ("evaluate", "kitchen"), ("eval-skill", args.skill)]
     rows: list[dict[str, Any]] = []
     for kind, name in cases:
@@ -117,6 +122,17 @@ def main() -> None:
             projection.append({"name": r["name"], "cores": n, "projected_wall_s": wall})
     payload = {"episodes": args.episodes, "seed_stream": "HELD_OUT seed 0", "rows": rows, "ray": ray}
     payload["projection"] = projection
+    _write(payload)
+
+
+def _write(payload: dict[str, Any]) -> None:
+    """The table, the plot and the JSON from the measurements in ``payload``."""
+    rows, ray, projection, episodes = (
+        payload["rows"],
+        payload["ray"],
+        payload["projection"],
+        payload["episodes"],
+    )
     body, speed = [], {}
     for one, two in zip(rows[::2], rows[1::2], strict=True):
         s_steady = two["episodes_per_min_steady"] / one["episodes_per_min_steady"]
@@ -140,13 +156,25 @@ def main() -> None:
             "evaluation",
             "episodes/min steady (1 / 2 workers)",
             "steady speed-up",
-            f"wall s, {args.episodes} episodes (1 / 2)",
+            f"wall s, {episodes} episodes (1 / 2)",
             "wall speed-up",
             "2 workers: first result, s",
             "episodes per worker",
             "same result",
         ],
         body,
+    )
+    lags = []
+    for two in rows[1::2]:
+        up = two["workers_up_s"]
+        lag = max(up.values()) - min(up.values())
+        lags.append(f"{two['name']}: {lag:.1f} s, so ≥ {9 * lag:.0f} s")
+    table += (
+        "\nWith 2 workers here, one is this process (it starts at once) and one is Ray's (up after Ray's "
+        "start-up, its imports, its scene and policies). If Ray's worker joins d seconds after the "
+        "first, an evaluation of T seconds of serial work takes about (T + d) / 2, a speed-up of "
+        "2T / (T + d): 1.8× needs T ≥ 9d, and somewhat more in practice, since Ray's start-up also "
+        "takes CPU from the first worker. Measured d and that T: " + "; ".join(lags) + ".\n"
     )
     table += (
         f"\nRay on this machine: start-up {ray['startup_s']:.1f} s (two workers up), "
@@ -160,7 +188,7 @@ def main() -> None:
             ],
         )
     )
-    _plot(rows, projection, args.episodes)
+    _plot(rows, projection, episodes)
     write_results("scaling", payload, table)
 
 
