@@ -24,18 +24,22 @@ def _train(spec: Path, run: Path, *extra: str) -> subprocess.Popen[str]:
     )
 
 
-@pytest.mark.mujoco
-def test_kill_and_resume_continues_step_count(tiny_reach_spec: Path, tmp_path: Path) -> None:
-    run = tmp_path / "run"
-    proc = _train(tiny_reach_spec, run)
-    deadline = time.monotonic() + 300
-    ckpts = run / "checkpoints"
-    while not list(ckpts.glob("step_0000000200/state.json")):
+def _kill_after_checkpoint(proc: subprocess.Popen[str], checkpoint: Path, timeout: float) -> None:
+    """SIGKILLs ``proc`` once ``checkpoint`` is complete (its state.json written)."""
+    deadline = time.monotonic() + timeout
+    while not (checkpoint / "state.json").exists():
         assert proc.poll() is None, proc.communicate()[0]
-        assert time.monotonic() < deadline, "no checkpoint within 300 s"
+        assert time.monotonic() < deadline, f"no checkpoint within {timeout} s"
         time.sleep(0.2)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
+
+
+@pytest.mark.mujoco
+def test_kill_and_resume_continues_step_count(tiny_reach_spec: Path, tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    ckpts = run / "checkpoints"
+    _kill_after_checkpoint(_train(tiny_reach_spec, run), ckpts / "step_0000000200", 300)
     assert not (run / "card.json").exists()
     done = sorted(int(p.name.split("_")[1]) for p in ckpts.glob("step_*") if (p / "state.json").exists())
     last = done[-1]
@@ -64,15 +68,9 @@ def test_fresh_start_in_used_folder_refuses(tiny_reach_spec: Path, tmp_path: Pat
 @pytest.mark.timeout(900)
 def test_two_envs_train_kill_resume_and_reproduce(tiny_reach_spec: Path, tmp_path: Path) -> None:
     run, again = tmp_path / "run", tmp_path / "again"
-    proc = _train(tiny_reach_spec, run, "--n-envs", "2")
-    deadline = time.monotonic() + 600
     ckpts = run / "checkpoints"
-    while not list(ckpts.glob("step_0000000200/state.json")):
-        assert proc.poll() is None, proc.communicate()[0]
-        assert time.monotonic() < deadline, "no checkpoint within 600 s"
-        time.sleep(0.2)
-    os.kill(proc.pid, signal.SIGKILL)  # its env processes lose their pipes and exit
-    proc.wait()
+    # Its env processes lose their pipes and exit with it.
+    _kill_after_checkpoint(_train(tiny_reach_spec, run, "--n-envs", "2"), ckpts / "step_0000000200", 600)
     state = json.loads((ckpts / "step_0000000200" / "state.json").read_text())
     assert len(state["env_rng"]) == 2  # one generator per env
     refused = _train(tiny_reach_spec, run, "--resume", "--n-envs", "1").communicate(timeout=120)[0]
