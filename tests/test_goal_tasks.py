@@ -115,6 +115,24 @@ def test_a_transient_subtask_on_another_object_stays_done(tmp_path: Path) -> Non
     assert done == {"reach_pad"} and undone == ["place_cube", "reach_cube"]
 
 
+def test_the_hand_leaving_an_object_undoes_its_chain_until_the_object_is_placed(tmp_path: Path) -> None:
+    text = GOAL_TASK.replace(
+        "  - id: lift_cube\n",
+        "  - id: reach_pad\n    skill: reach\n    bind: {target: pad}\n  - id: lift_cube\n",
+    )
+    graph = TaskGraph(_spec(tmp_path, text))
+    off, on = _on_pad(False), _on_pad(True)
+    # The hand went to the pad: reaching the cube must be done again; the pad has no
+    # persistent subtask, so its reach stays done whatever runs next.
+    done, undone = graph.refresh({"reach_cube", "grasp_cube"}, off, ran="reach_pad")
+    assert done == set() and undone == ["reach_cube", "grasp_cube"]
+    done, undone = graph.refresh({"reach_pad", "reach_cube"}, off, ran="reach_cube")
+    assert done == {"reach_pad", "reach_cube"} and undone == []
+    # Once the cube is placed its chain is moot: it stays done.
+    done, undone = graph.refresh({"reach_cube", "carry_cube", "place_cube"}, on, ran="reach_pad")
+    assert done == {"reach_cube", "carry_cube", "place_cube"} and undone == []
+
+
 def test_requires_joins_the_mask_and_the_goal_ends_the_episode(tmp_path: Path) -> None:
     text = GOAL_TASK.replace(
         "    params: {height: 0.10, lifted: 0.02}\n",

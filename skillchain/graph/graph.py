@@ -12,7 +12,11 @@ again (within the subtask's tries, one budget per episode). Transient subtasks (
 ``grasp``, ``lift``, ``carry``: their predicates turn false by design once the next skill lets
 go) are not re-checked; when a persistent subtask comes undone, the done transient subtasks on
 the same object (the first object each binds) come undone with it, so the chain that made it
-can run again. A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
+can run again. And on an object that has persistent subtasks, a done transient subtask comes
+undone when a skill runs on another object (the hand went elsewhere: reach it again), unless
+every persistent subtask on its object holds (the object is where it must be: its chain is
+moot). Objects without persistent subtasks (every ordered task shipped) keep sticky flags.
+A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
 is complete while it holds.
 """
 
@@ -51,6 +55,9 @@ class TaskGraph:
         self.goal_predicate: PredicateBase | None = spec.goal_predicate
         self.persistent: tuple[str, ...] = tuple(s.id for s in spec.subtasks if s.persistent)
         self._object = {s.id: _primary_object(s) for s in spec.subtasks}
+        self._keepers: dict[str, frozenset[str]] = {}  # object -> its persistent subtasks
+        for sid in self.persistent:
+            self._keepers[self._object[sid]] = self._keepers.get(self._object[sid], frozenset()) | {sid}
         self.order: tuple[str, ...] = self._topological_order()
         self.depth: int = self._depth()
 
@@ -110,10 +117,18 @@ class TaskGraph:
             return self.goal_predicate.evaluate(state)
         return self.goal <= done
 
-    def refresh(self, done: Set[str], state: WorldState) -> tuple[set[str], list[str]]:
+    def refresh(
+        self, done: Set[str], state: WorldState, ran: str | None = None
+    ) -> tuple[set[str], list[str]]:
         """Done-ness after ``state`` changed (see the module's docstring): every persistent
         subtask is done iff its success holds now, and one that came undone takes the done
         transient subtasks on its object with it.
+
+        Args:
+            done: The subtasks done before the change.
+            state: The state now.
+            ran: The subtask whose skill just ran (None after a reset): done transient subtasks
+                on other objects with persistent subtasks come undone, unless those hold.
 
         Returns:
             The new done set and the ids that came undone, in declaration order.
@@ -131,6 +146,14 @@ class TaskGraph:
                 obj = self._object[sid]
                 undone.update(t for t in out if t not in self.persistent and self._object[t] == obj)
         out -= undone
+        if ran is not None:
+            here = self._object[ran]
+            for t in list(out):
+                keeps = self._keepers.get(self._object[t])
+                if t in self.persistent or keeps is None or self._object[t] == here or keeps <= out:
+                    continue
+                out.discard(t)  # the hand left its object, which is not yet where it must be
+                undone.add(t)
         return out, [sid for sid in self.ids if sid in undone]
 
     def requirements_hold(self, sid: str, state: WorldState) -> bool:

@@ -158,7 +158,8 @@ class ChainExecutor:
             episode.steps += attempt.steps
             if attempt.success:
                 done.add(sid)
-            done, _ = self.graph.refresh(done, state)
+            ran = sid if attempt.outcome != Outcome.CANNOT_START else None  # the hand moved
+            done, _ = self.graph.refresh(done, state, ran=ran)
         episode.done = self.graph.flags(done)
         if self.graph.goal_predicate is not None:
             episode.goal_met = self.graph.is_complete(done, state)

@@ -369,7 +369,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             before = set(self._done)
             if ok:
                 self._done.add(sid)
-            self._done, _ = self.graph.refresh(self._done, state)
+            self._done, _ = self.graph.refresh(self._done, state, ran=sid)
             # +1 per subtask done, -1 per subtask undone (a part knocked off): redoing earns
             # back what undoing lost, never more.
             gained, lost = len(self._done - before), len(before - self._done)
