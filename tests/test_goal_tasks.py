@@ -232,3 +232,20 @@ def test_ordered_tasks_keep_their_sticky_done_flags() -> None:
     assert graph.persistent == () and graph.goal_predicate is None
     done, undone = graph.refresh({graph.ids[0]}, make_state())
     assert done == {graph.ids[0]} and undone == []  # no persistent subtask: nothing re-checked
+
+
+@pytest.mark.mujoco
+def test_kitchen_goal_is_solved_in_the_kitchens_order_and_its_mask_leaves_choices() -> None:
+    spec = load_task_spec(Path(__file__).resolve().parents[1] / "tasks" / "kitchen_goal.yaml")
+    assert all(not s.after for s in spec.subtasks) and spec.goal_predicate is not None
+    env = HighLevelEnv(spec, actors="oracle")
+    ids = list(env.subtask_ids)
+    env.reset(seed=1000)
+    valid = []
+    info: dict[str, object] = {}
+    for sid in ("open_drawer", "reach_cup", "grasp_cup", "lift_cup", "carry_cup", "pour_beads", "place_cup"):
+        valid.append(int(env.action_masks().sum()))
+        _, _, terminated, _, info = env.step(ids.index(sid))
+    env.close()
+    assert terminated and info["goal_met"]
+    assert min(valid) >= 1 and sum(valid) / len(valid) > 1  # the mask has not rebuilt the chain
