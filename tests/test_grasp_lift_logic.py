@@ -139,3 +139,11 @@ def test_grasp_depth_range_min_width_keeps_narrow_objects_at_depth() -> None:
     rng = np.random.default_rng(0)
     assert 0.005 <= Grasp.for_episode({"object": "cube"}, params, 60, wide, rng).p.depth <= 0.015
     assert Grasp.for_episode({"object": "cube"}, params, 60, narrow, rng).p.depth == 0.03
+
+
+def test_grasp_starts_only_from_a_hand_near_its_object() -> None:
+    g = _grasp()
+    assert g.can_start(_state(eef=(0.01, -0.01, 0.82 + 0.02 + 0.06)))  # where reach leaves it
+    assert not g.can_start(_state(eef=(0.10, 0.0, 0.88)))  # above another object: reach again
+    assert not g.can_start(_state(eef=(0.0, 0.0, 0.82 + 0.02 + 0.20)))  # high above: reach again
+    assert not g.can_start(_state(eef=(0.0, 0.0, 0.86), opening=0.01))  # the hand is not open

@@ -41,6 +41,9 @@ class GraspParams(SkillParams):
         hover: Height above the grasp point at which the oracle travels horizontally (m).
         xy_tolerance: Horizontal error under which the oracle descends (m).
         xy_gain: Gain of the oracle's horizontal corrections (1: the error in one step).
+        start_radius: Initiation: the hand within this horizontal distance of the object's
+            centre (m). Grasp follows reach; from a hand elsewhere, reach must run again.
+        start_height: Initiation: the hand at most this far above the object's top (m).
     """
 
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
@@ -55,6 +58,8 @@ class GraspParams(SkillParams):
     hover: float = Field(0.04, ge=0.0)
     xy_tolerance: float = Field(0.008, gt=0.0)
     xy_gain: float = Field(1.0, gt=0.0)
+    start_radius: float = Field(0.06, gt=0.0)
+    start_height: float = Field(0.12, gt=0.0)
 
     @model_validator(mode="after")
     def _ordered(self) -> GraspParams:
@@ -133,8 +138,12 @@ class Grasp(Skill):
         return state.pinched(self.obj) and self._rise(state) >= self.p.lift
 
     def can_start(self, state: WorldState) -> bool:
-        # Start with an open hand that is not already holding the object.
-        return self.obj in state.objects and state.gripper_opening > 0.02 and not state.pinched(self.obj)
+        # An open hand, not already holding the object, near it: above it, where reach leaves it.
+        if self.obj not in state.objects or state.gripper_opening <= 0.02 or state.pinched(self.obj):
+            return False
+        offset = state.eef.pos - state.objects[self.obj].pos
+        above_top = float(offset[2] - state.extents[self.obj][2])
+        return bool(norm(offset[:2]) <= self.p.start_radius and above_top <= self.p.start_height)
 
     def succeeded(self, state: WorldState) -> bool:
         return self._raised(state) and self._on_depth(state)
