@@ -55,9 +55,10 @@ class TaskGraph:
         self.goal_predicate: PredicateBase | None = spec.goal_predicate
         self.persistent: tuple[str, ...] = tuple(s.id for s in spec.subtasks if s.persistent)
         self._object = {s.id: _primary_object(s) for s in spec.subtasks}
-        self._keepers: dict[str, frozenset[str]] = {}  # object -> its persistent subtasks
+        keepers: dict[str, set[str]] = {}  # object -> its persistent subtasks
         for sid in self.persistent:
-            self._keepers[self._object[sid]] = self._keepers.get(self._object[sid], frozenset()) | {sid}
+            keepers.setdefault(self._object[sid], set()).add(sid)
+        self._keepers = {obj: frozenset(ids) for obj, ids in keepers.items()}
         self.order: tuple[str, ...] = self._topological_order()
         self.depth: int = self._depth()
 
@@ -134,6 +135,8 @@ class TaskGraph:
             The new done set and the ids that came undone, in declaration order.
         """
         out = set(done)
+        if not self.persistent:  # sticky flags only (every ordered task): nothing to re-check
+            return out, []
         undone: set[str] = set()
         for sid in self.persistent:
             pred = self.subtask(sid).success
