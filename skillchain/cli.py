@@ -311,8 +311,23 @@ def evaluate_cmd(
     task: Annotated[Path, typer.Argument(help="Task spec (tasks/<name>.yaml).")],
     policy: Annotated[
         str,
-        typer.Option(help="'oracle', 'skills' (the shipped library) or a train-task run folder / model.zip."),
+        typer.Option(
+            help="'oracle', 'skills' (the chain executor with oracles or the shipped library), "
+            "'first-valid', 'random-valid' (scripted high levels) or a train-task run folder / model.zip."
+        ),
     ] = "skills",
+    actors: Annotated[
+        str, typer.Option(help="Who runs the skills of a scripted high level: skills, mixed or oracle.")
+    ] = "skills",
+    disturb: Annotated[
+        float | None,
+        typer.Option(
+            min=0.0,
+            max=1.0,
+            help="Recovery evaluation of a high level: disturb this share of the episodes once "
+            "(a placed part knocked off, a held object pulled out of the hand).",
+        ),
+    ] = None,
     episodes: Annotated[int, typer.Option(min=1, help="Number of episodes.")] = 50,
     seed: Annotated[int, typer.Option(help="Seed of the held-out episode stream.")] = 0,
     video: Annotated[Path | None, typer.Option(help="Write an mp4 of the first episode.")] = None,
@@ -333,7 +348,11 @@ def evaluate_cmd(
     from skillchain.report import plot_subtasks, subtask_console_table, subtask_table
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_named
+    from skillchain.tasks.executor import ACTOR_KINDS
+    from skillchain.tasks.recovery import Disturbance
 
+    if actors not in ACTOR_KINDS:
+        raise SpecError(f"--actors {actors!r}: {choice_hint(actors, list(ACTOR_KINDS))}")
     res = evaluate_named(
         task,
         policy,
@@ -342,12 +361,27 @@ def evaluate_cmd(
         progress=progress,
         controller_impl=controller_impl.value if controller_impl else None,
         parallel=_parallel(workers, address),
+        actors=actors,  # type: ignore[arg-type]
+        disturbance=Disturbance(disturb) if disturb is not None else None,
     )
     out.print(subtask_console_table(res, seed))
     out.print(
         f"mean subtasks completed {res.mean_completed:.2f} of {len(res.subtask_success)}; "
         f"mean steps {res.mean_steps:.0f}"
     )
+    if res.mean_decisions is not None:
+        out.print(
+            f"mean decisions {res.mean_decisions:.1f}; valid actions per decision "
+            f"{res.mean_valid_actions:.2f} (lowest episode mean {res.min_episode_valid_actions:.2f})"
+        )
+    if res.recovery is not None:
+        r = res.recovery
+        out.print(
+            f"disturbed {r['disturbed']} of {res.episodes} episodes: success "
+            f"{_share(r['success_disturbed'])} disturbed, {_share(r['success_undisturbed'])} not; "
+            "redone and succeeded in "
+            f"{r['redone_and_succeeded']}"
+        )
     if json_path is not None:
         res.write_json(json_path)
     if markdown is not None:
@@ -360,6 +394,10 @@ def evaluate_cmd(
     for path in (json_path, markdown, plot, video):
         if path is not None and path.exists():
             out.print(f"wrote {path}")
+
+
+def _share(x: float | None) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f}%"
 
 
 @app.command("sweep")
@@ -543,7 +581,9 @@ def validate_cmd(
         typer.Argument(help="A task spec, a skill spec (top-level skill: key) or a curriculum (type: key)."),
     ],
 ) -> None:
-    """Check a task, skill or curriculum spec without simulating anything; report the first problem."""
+    """Check a task, skill or curriculum spec without physics; report the first problem. A task
+    with ``requires:`` is also reset on the kinematic stand-in scene: some subtask must be able
+    to start in one of 5 drawn layouts."""
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
     from skillchain.graph.graph import TaskGraph
     from skillchain.graph.spec import load_task_spec
@@ -563,7 +603,18 @@ def validate_cmd(
         skill = load_skill_spec(file)
         out.print(f"{file}: ok (skill {skill.skill}, {len(skill.start.chain)} chain steps)")
         return
-    graph = TaskGraph(load_task_spec(file))
+    spec = load_task_spec(file)
+    graph = TaskGraph(spec)
+    if any(s.requires is not None for s in spec.subtasks):  # the mask may leave nothing to do
+        from skillchain.tasks.high_level import empty_start
+
+        refused = empty_start(spec)
+        if refused is not None:
+            raise SpecError(
+                f"{file}: no subtask may start at the reset of any of 5 drawn layouts:\n"
+                + "\n".join(f"  {line}" for line in refused)
+                + "\nwiden a requires: or add the subtask that makes it hold"
+            )
     out.print(f"{file}: ok ({len(graph.ids)} subtasks, DAG depth {graph.depth})")
 
 

@@ -101,6 +101,10 @@ class TaskEpisode:
         steps: Control steps of the whole episode.
         goal_met: Whether the task's goal predicate held at the end (None: the task has none,
             and success is every subtask done).
+        valid_actions: A high level's number of valid actions at each decision (None for the
+            executors and flat policies).
+        disturbance: In a recovery evaluation, what was disturbed in this episode (``applied``,
+            ``decision``, ``kind``, ``object``, ``undone``, ``redone``); None if it was not drawn.
     """
 
     seed: int
@@ -108,6 +112,13 @@ class TaskEpisode:
     attempts: list[Attempt] = field(default_factory=list)
     steps: int = 0
     goal_met: bool | None = None
+    valid_actions: list[int] | None = None
+    disturbance: dict[str, Any] | None = None
+
+    @property
+    def decisions(self) -> int | None:
+        """A high level's decisions in this episode (None for the executors)."""
+        return None if self.valid_actions is None else len(self.valid_actions)
 
     @property
     def completed(self) -> int:
@@ -159,6 +170,15 @@ class TaskEvalResult:
     controller_impl: str = ""
     retries: list[dict[str, Any]] = field(default_factory=list)
     """Episodes whose worker died and that ran again on another (``seed``, ``error``)."""
+    mean_decisions: float | None = None
+    """A high level's mean decisions per episode (None for the executors)."""
+    mean_valid_actions: float | None = None
+    """A high level's mean number of valid actions per decision, over every decision."""
+    min_episode_valid_actions: float | None = None
+    """The lowest per-episode mean of valid actions per decision: 1.0 means that in some
+    episode the mask left a single choice at every decision (it rebuilt the chain)."""
+    recovery: dict[str, Any] | None = None
+    """With disturbances (:func:`recovery_summary`): success with and without, and redone."""
 
     def write_json(self, path: Path) -> None:
         """Writes the result (with every episode) as JSON."""
@@ -228,7 +248,42 @@ def summarise(
         subtasks=subtask_rows(episodes, after),
         seeds=[e.seed for e in episodes],
         per_episode=[_episode_record(e) for e in episodes],
+        **_decision_stats(episodes),
     )
+
+
+def _decision_stats(episodes: Sequence[TaskEpisode]) -> dict[str, Any]:
+    """Decisions and valid actions of a high level's episodes (nothing for the executors)."""
+    counts = [e.valid_actions for e in episodes if e.valid_actions]
+    if not counts or len(counts) != len(episodes):
+        return {}
+    out: dict[str, Any] = {
+        "mean_decisions": float(np.mean([len(c) for c in counts])),
+        "mean_valid_actions": float(np.mean([v for c in counts for v in c])),
+        "min_episode_valid_actions": float(min(np.mean(c) for c in counts)),
+    }
+    if any(e.disturbance is not None for e in episodes):
+        out["recovery"] = recovery_summary(episodes)
+    return out
+
+
+def recovery_summary(episodes: Sequence[TaskEpisode]) -> dict[str, Any]:
+    """Success with and without a disturbance (applied ones only), with Wilson intervals,
+    and how many disturbed episodes redid an undone subtask and still succeeded."""
+    hit = [e for e in episodes if e.disturbance is not None and e.disturbance.get("applied")]
+    calm = [e for e in episodes if e.disturbance is None or not e.disturbance.get("applied")]
+    ok_hit, ok_calm = sum(e.success for e in hit), sum(e.success for e in calm)
+    redone = sum(bool(e.disturbance and e.disturbance.get("redone")) and e.success for e in hit)
+    return {
+        "drawn": sum(e.disturbance is not None for e in episodes),
+        "disturbed": len(hit),
+        "undone_something": sum(bool(e.disturbance and e.disturbance.get("undone")) for e in hit),
+        "success_disturbed": ok_hit / len(hit) if hit else None,
+        "success_disturbed_ci95": wilson_interval(ok_hit, len(hit)) if hit else None,
+        "success_undisturbed": ok_calm / len(calm) if calm else None,
+        "success_undisturbed_ci95": wilson_interval(ok_calm, len(calm)) if calm else None,
+        "redone_and_succeeded": redone,
+    }
 
 
 def _episode_record(e: TaskEpisode) -> dict[str, Any]:
@@ -237,6 +292,10 @@ def _episode_record(e: TaskEpisode) -> dict[str, Any]:
     out["attempts"] = [asdict(a) for a in e.attempts]
     if e.goal_met is not None:
         out["goal_met"] = e.goal_met
+    if e.valid_actions is not None:
+        out["valid_actions"] = e.valid_actions
+    if e.disturbance is not None:
+        out["disturbance"] = e.disturbance
     return out
 
 
@@ -260,6 +319,15 @@ class SkillEvalResult:
     """Who computed the arm's control (``fast`` or ``robosuite``; see ``SceneSpec``)."""
     retries: list[dict[str, Any]] = field(default_factory=list)
     """Episodes whose worker died and that ran again on another (``seed``, ``error``)."""
+    mean_decisions: float | None = None
+    """A high level's mean decisions per episode (None for the executors)."""
+    mean_valid_actions: float | None = None
+    """A high level's mean number of valid actions per decision, over every decision."""
+    min_episode_valid_actions: float | None = None
+    """The lowest per-episode mean of valid actions per decision: 1.0 means that in some
+    episode the mask left a single choice at every decision (it rebuilt the chain)."""
+    recovery: dict[str, Any] | None = None
+    """With disturbances (:func:`recovery_summary`): success with and without, and redone."""
     episode_success: list[bool] = field(default_factory=list)
     sim_unstable: int = 0
     """Episodes a diverged simulation ended (counted as failures of the skill)."""

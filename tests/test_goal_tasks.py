@@ -4,16 +4,22 @@ Checked on hand-made states and on the kinematic stand-in scene (no MuJoCo)."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from skillchain.errors import SpecError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
+from skillchain.metrics import summarise
 from skillchain.sim.kinematic import KinematicScene
 from skillchain.tasks.executor import ChainExecutor, task_actors
-from skillchain.tasks.high_level import HighLevelEnv
+from skillchain.tasks.high_level import HighLevelEnv, empty_start
+from skillchain.tasks.recovery import Disturbance
+from skillchain.tasks.task_policy import ScriptedPolicy, run_task_episode
 
 from .conftest import make_state
 
@@ -133,6 +139,20 @@ def test_the_hand_leaving_an_object_undoes_its_chain_until_the_object_is_placed(
     assert done == {"reach_cube", "carry_cube", "place_cube"} and undone == []
 
 
+def test_a_failed_persistent_attempt_reruns_its_objects_chain(tmp_path: Path) -> None:
+    graph = TaskGraph(_spec(tmp_path))
+    chain = {"reach_cube", "grasp_cube", "lift_cube", "carry_cube"}
+    # The place missed: the cube lies beside the pad, so the chain that moves it reruns.
+    done, undone = graph.refresh(chain, _on_pad(False), ran="place_cube")
+    assert done == set() and undone == ["carry_cube", "reach_cube", "grasp_cube", "lift_cube"]
+    # So does a carry that dropped it (a failed attempt is one not in the done set passed in).
+    done, undone = graph.refresh(chain - {"carry_cube"}, _on_pad(False), ran="carry_cube")
+    assert done == set() and undone == ["reach_cube", "grasp_cube", "lift_cube"]
+    # One that succeeded keeps the chain.
+    done, undone = graph.refresh(chain, _on_pad(False), ran="carry_cube")
+    assert done == chain and undone == []
+
+
 def test_requires_joins_the_mask_and_the_goal_ends_the_episode(tmp_path: Path) -> None:
     text = GOAL_TASK.replace(
         "    params: {height: 0.10, lifted: 0.02}\n",
@@ -249,3 +269,97 @@ def test_kitchen_goal_is_solved_in_the_kitchens_order_and_its_mask_leaves_choice
     env.close()
     assert terminated and info["goal_met"]
     assert min(valid) >= 1 and sum(valid) / len(valid) > 1  # the mask has not rebuilt the chain
+
+
+def test_a_task_whose_mask_is_empty_at_the_start_is_refused(tmp_path: Path) -> None:
+    # reach is the only skill that may start with nothing held; requiring the cube lifted first
+    # leaves nothing to do in any layout.
+    text = GOAL_TASK.replace(
+        "    bind: {target: cube}\n",
+        "    bind: {target: cube}\n    requires: {type: lifted, object: cube, height: 0.05}\n",
+    )
+    spec = _spec(tmp_path, text)
+    refused = empty_start(spec)
+    assert refused is not None and "reach_cube: its requires: does not hold" in refused
+    assert "grasp_cube: grasp's initiation set refuses the state" in refused
+    env = HighLevelEnv(spec, actors="oracle", scene=KinematicScene(spec.scene))
+    with pytest.raises(SpecError, match="no subtask may start at the first reset"):
+        env.reset(seed=3)
+    assert empty_start(_spec(tmp_path)) is None  # the task as it was has something to start
+    path = tmp_path / "task.yaml"
+    path.write_text(text)
+    res = subprocess.run(
+        [sys.executable, "-m", "skillchain", "validate", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode != 0 and "no subtask may start" in res.stderr and "reach_cube" in res.stderr
+
+
+def _kinematic_env(spec: TaskSpec) -> HighLevelEnv:
+    return HighLevelEnv(spec, actors="oracle", scene=KinematicScene(spec.scene))
+
+
+def _ordered_cube_task(tmp_path: Path) -> TaskSpec:
+    """GOAL_TASK listed in the order its chain runs (file order then solves it)."""
+    spec = _spec(tmp_path)
+    order = ("reach_cube", "grasp_cube", "lift_cube", "carry_cube", "place_cube")
+    return spec.model_copy(update={"subtasks": tuple(spec.subtask(s) for s in order)})
+
+
+def test_scripted_high_levels_act_by_the_mask(tmp_path: Path) -> None:
+    spec = _ordered_cube_task(tmp_path)
+    env = _kinematic_env(spec)
+    first = ScriptedPolicy("first-valid", "unused.yaml", "oracle")
+    episode = run_task_episode(env, first, seed=2)
+    assert episode.success and [a.subtask for a in episode.attempts] == [s.id for s in spec.subtasks]
+    assert episode.decisions == 5 and episode.valid_actions is not None and min(episode.valid_actions) >= 1
+    rand = ScriptedPolicy("random-valid", "unused.yaml", "oracle")
+    runs = [[a.subtask for a in run_task_episode(env, rand, seed=s).attempts] for s in (3, 3, 4)]
+    assert runs[0] == runs[1]  # seeded by the episode: serial and parallel agree
+    with pytest.raises(ValueError, match="first-valid"):
+        ScriptedPolicy("greedy", "unused.yaml")
+    env.close()
+
+
+def test_a_disturbance_knocks_a_placed_part_off_and_the_high_level_redoes_it(tmp_path: Path) -> None:
+    spec = _ordered_cube_task(tmp_path)
+    env = _kinematic_env(spec)
+    first = ScriptedPolicy("first-valid", "unused.yaml", "oracle")
+    env.reset(seed=2)
+    assert env.disturb(np.random.default_rng(0)) is None  # nothing placed or held yet
+    for _ in range(5):
+        env.step(int(np.flatnonzero(env.action_masks())[0]))
+    assert env.disturbance_targets() == [("knocked off", "cube")]
+    hit = env.disturb(np.random.default_rng(0))
+    assert hit is not None
+    obs, record = hit
+    assert record["undone"] == ["reach_cube", "grasp_cube", "lift_cube", "carry_cube", "place_cube"]
+    assert not env.info_now()["is_success"] and env.action_masks().any() and obs.shape == env.observation_space.shape
+    # Every episode disturbed, after its first decision at the earliest: the cube is knocked off
+    # once placed (or pulled from the hand), and first-valid does its subtasks again.
+    always = Disturbance(1.0)
+    episodes = [run_task_episode(env, first, seed=s, disturbance=always) for s in range(4)]
+    for e in episodes:
+        assert e.disturbance is not None and e.disturbance["applied"]
+        assert e.disturbance["undone"] and e.disturbance["redone"] == e.disturbance["undone"]
+        assert e.success and e.decisions is not None and e.decisions > 5
+    res = summarise("cube", "first-valid", episodes)
+    assert res.recovery is not None and res.recovery["disturbed"] == 4 and res.recovery["redone_and_succeeded"] == 4
+    assert res.mean_decisions == np.mean([e.decisions for e in episodes]) and res.mean_valid_actions >= 1  # type: ignore[operator]
+    never = Disturbance(0.0)
+    assert run_task_episode(env, first, seed=0, disturbance=never).disturbance is None
+    env.close()
+
+
+def test_disturbance_plans_come_from_the_seed_alone() -> None:
+    d = Disturbance(0.2)
+    plans = [d.plan(s, 7) for s in range(200)]
+    drawn = [p for p in plans if p is not None]
+    assert 20 < len(drawn) < 60 and all(1 <= p.after_decision <= 6 for p in drawn)
+    again = [d.plan(s, 7) for s in range(200)]
+    assert [p is None for p in plans] == [p is None for p in again]
+    assert [p.after_decision for p in drawn] == [p.after_decision for p in again if p is not None]
+    with pytest.raises(ValueError):
+        Disturbance(1.5)

@@ -41,6 +41,24 @@ ADDED_SINCE = (
 )
 """Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults
 (a section that is a list: the key of each of its items)."""
+NESTED_ADDED_SINCE = (("placement", "on", []),)
+"""Fields added since, in every mapping held under a key (``placement``) at any depth."""
+
+
+def _drop_added(mine: object, theirs: object) -> None:
+    """Removes :data:`NESTED_ADDED_SINCE` fields at their defaults where ``theirs`` lacks them."""
+    if isinstance(mine, list) and isinstance(theirs, list):
+        for a, b in zip(mine, theirs, strict=False):
+            _drop_added(a, b)
+    if not (isinstance(mine, dict) and isinstance(theirs, dict)):
+        return
+    for holder, key, default in NESTED_ADDED_SINCE:
+        inner, recorded = mine.get(holder), theirs.get(holder)
+        if isinstance(inner, dict) and isinstance(recorded, dict) and key not in recorded:
+            if inner.get(key, object()) == default:
+                del inner[key]
+    for k, v in mine.items():
+        _drop_added(v, theirs.get(k))
 
 
 def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
@@ -59,6 +77,7 @@ def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
             for mine, theirs in pairs:
                 if key not in theirs and mine.get(key, object()) == default:
                     del mine[key]
+        _drop_added(dump, want["dump"])
         assert dump == want["dump"], name
         assert spec_hash(model) == want["hash"], name
 

@@ -15,7 +15,10 @@ the same object (the first object each binds) come undone with it, so the chain 
 can run again. And on an object that has persistent subtasks, a done transient subtask comes
 undone when a skill runs on another object (the hand went elsewhere: reach it again), unless
 every persistent subtask on its object holds (the object is where it must be: its chain is
-moot). Objects without persistent subtasks (every ordered task shipped) keep sticky flags.
+moot). On such an object, a failed attempt (a place that missed or landed on something in
+the way, a carry that dropped it) also undoes the done transient subtasks on it: wherever the
+object ended up, the chain must run again to move it. Objects without persistent subtasks
+(every ordered task shipped) keep sticky flags.
 A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
 is complete while it holds.
 """
@@ -129,7 +132,9 @@ class TaskGraph:
             done: The subtasks done before the change.
             state: The state now.
             ran: The subtask whose skill just ran (None after a reset): done transient subtasks
-                on other objects with persistent subtasks come undone, unless those hold.
+                on other objects with persistent subtasks come undone, unless those hold; and
+                if ``ran`` failed (is not in the new done set) on an object with persistent
+                subtasks, those on its own object.
 
         Returns:
             The new done set and the ids that came undone, in declaration order.
@@ -148,6 +153,10 @@ class TaskGraph:
                 undone.add(sid)
                 obj = self._object[sid]
                 undone.update(t for t in out if t not in self.persistent and self._object[t] == obj)
+        if ran is not None and ran not in out and self._object[ran] in self._keepers:
+            # Its attempt failed: the object is wherever that left it, so its chain reruns.
+            here = self._object[ran]
+            undone.update(t for t in out if t not in self.persistent and self._object[t] == here)
         out -= undone
         if ran is not None:
             here = self._object[ran]
@@ -158,6 +167,26 @@ class TaskGraph:
                 out.discard(t)  # the hand left its object, which is not yet where it must be
                 undone.add(t)
         return out, [sid for sid in self.ids if sid in undone]
+
+    def moved(self, done: Set[str], obj: str, state: WorldState) -> tuple[set[str], list[str]]:
+        """Done-ness after something other than a skill moved ``obj`` (a scripted
+        disturbance): :meth:`refresh`, and if ``obj`` has persistent subtasks the done transient
+        subtasks on it come undone too, as after a failed attempt on it.
+
+        Returns:
+            The new done set and the ids that came undone, in declaration order.
+        """
+        out, undone = self.refresh(done, state)
+        if obj in self._keepers:
+            chain = {t for t in out if t not in self.persistent and self._object[t] == obj}
+            out -= chain
+            undone = [sid for sid in self.ids if sid in chain or sid in undone]
+        return out, undone
+
+    def object_of(self, sid: str) -> str:
+        """The object subtask ``sid`` acts on (its skill's first role; a site's object)."""
+        self.subtask(sid)
+        return self._object[sid]
 
     def requirements_hold(self, sid: str, state: WorldState) -> bool:
         """Whether subtask ``sid``'s ``requires`` holds in ``state`` (True without one)."""

@@ -33,10 +33,11 @@ What is modelled:
 - **Objects.** Placed as :meth:`Scene._place_objects` places them, with the same draws from
   ``rng`` in the same order (so a seed puts every object at the same x, y and yaw as the real
   scene does): uniformly in their ``placement`` ranges relative to the table centre, without
-  overlapping footprints; ``inside:`` a bowl or a (closed) drawer on the host's floor; fixed
-  objects at their ``pose``. They stand upright, resting (not 1 mm above, as the real scene
-  drops them). Object variants are drawn and redrawn exactly when the real scene rebuilds its
-  model (a reseeded reset, every ``resample_every`` resets) and travel in snapshots.
+  overlapping footprints; ``inside:`` a bowl or a (closed) drawer on the host's floor; ``on:``
+  on a box's top; fixed objects at their ``pose``. They stand upright, resting (not 1 mm
+  above, as the real scene drops them). Object variants are drawn and redrawn exactly when
+  the real scene rebuilds its model (a reseeded reset, every ``resample_every`` resets) and
+  travel in snapshots.
 - **Falling.** An object that is neither held nor resting falls straight down under gravity,
   onto the highest support surface under its centre that is not above its bottom (with
   ``SUPPORT_SLACK``): the table, another object's top, a cup's or bowl's floor, a drawer
@@ -73,7 +74,7 @@ import numpy as np
 from skillchain.errors import SimulationError
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
-from skillchain.sim.placement import draw_table_placements
+from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -263,6 +264,15 @@ class KinematicScene:
         for i, obj in enumerate(objs):
             if obj.placement.inside is not None:
                 self._place_inside(i, obj, rng)
+            elif obj.placement.on:
+                self._place_on(i, obj, rng)
+
+    def _place_on(self, i: int, obj: ObjectSpec, rng: np.random.Generator) -> None:
+        name, dx, dy, dyaw = draw_on_box(obj, obj.placement.on, rng)
+        h = self._index[name]
+        host_yaw = _yaw_of(self._quat[h])
+        top = self._pos[h] + np.array([0.0, 0.0, self._objects[h].half_height])
+        self._set_pose(i, top + _rotate(host_yaw, (dx, dy, obj.half_height)), host_yaw + dyaw)
 
     def _place_inside(self, i: int, obj: ObjectSpec, rng: np.random.Generator) -> None:
         h = self._index[str(obj.placement.inside)]
@@ -440,6 +450,22 @@ class KinematicScene:
         self._vel = p[k : k + 3 * n].reshape(n, 3).copy()
         self._fall = p[k + 3 * n :].copy()
         self._steps = int(snap.env_timestep)
+        return self._refresh()
+
+    def move_object(self, name: str, x: float, y: float, yaw: float) -> WorldState:
+        """As :meth:`Scene.move_object`: upright at rest on the table, out of the hand.
+
+        Raises:
+            SimulationError: ``name`` is not a free object of the scene.
+        """
+        i = self._index.get(name)
+        if i is None or self._objects[i].fixed:
+            raise SimulationError(f"move_object: {name!r} is not a free object of the scene")
+        if self._held == i:
+            self._held = -1
+        self._set_pose(i, self.table_top + np.array([x, y, self._objects[i].half_height]), yaw)
+        self._vel[i] = 0.0
+        self._fall[i] = 0.0
         return self._refresh()
 
     # -- reading ---------------------------------------------------------------------------

@@ -22,7 +22,7 @@ def draw_table_placements(
     objects: Sequence[ObjectSpec], rng: np.random.Generator
 ) -> dict[str, tuple[float, float, float]]:
     """``x, y`` (table frame, m) and ``yaw`` (rad) of every object that stands on the table by
-    its placement ranges: neither fixed nor placed inside another object.
+    its placement ranges: neither fixed nor placed inside or on another object.
 
     Raises:
         SimulationError: If an object finds no free place in :data:`PLACEMENT_TRIES` draws.
@@ -30,7 +30,7 @@ def draw_table_placements(
     placed = [(*o.pose[:2], o.horizontal_radius) for o in objects if o.fixed and o.pose]
     out: dict[str, tuple[float, float, float]] = {}
     for obj in objects:
-        if obj.fixed or obj.placement.inside is not None:
+        if obj.fixed or not obj.placement.on_table:
             continue
         p = obj.placement
         r = obj.horizontal_radius
@@ -46,3 +46,14 @@ def draw_table_placements(
         placed.append((x, y, r))
         out[obj.name] = (x, y, float(rng.uniform(*p.yaw)))
     return out
+
+
+def draw_on_box(
+    obj: ObjectSpec, hosts: Sequence[str], rng: np.random.Generator
+) -> tuple[str, float, float, float]:
+    """Which of ``hosts`` (``obj``'s ``placement.on``) it stands on, and its offset ``dx, dy``
+    from the middle of that top (in the host's frame) and its yaw relative to the host. One
+    host draws no index, so a single ``on:`` costs the same draws as ``inside:``."""
+    host = hosts[int(rng.integers(len(hosts)))] if len(hosts) > 1 else hosts[0]
+    p = obj.placement
+    return host, float(rng.uniform(*p.x)), float(rng.uniform(*p.y)), float(rng.uniform(*p.yaw))

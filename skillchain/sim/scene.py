@@ -24,7 +24,7 @@ from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
 from skillchain.sim.fast_control import FastControl
 from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_model, particle_offsets
-from skillchain.sim.placement import draw_table_placements
+from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -169,6 +169,11 @@ class SceneLike(Protocol):
 
     def render(self, width: int = 320, height: int = 240, camera: str = "frontview") -> np.ndarray:
         """An RGB frame."""
+        ...
+
+    def move_object(self, name: str, x: float, y: float, yaw: float) -> WorldState:
+        """Stands free object ``name`` upright on the table at ``x, y`` (table frame), at
+        rest, out of the hand and out of any weld (a scripted disturbance)."""
         ...
 
     def close(self) -> None:
@@ -346,9 +351,11 @@ class Scene:
             pos = self.table_top + np.array([x, y, obj.half_height + 0.001])
             quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
             self.env.sim.data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
-        for obj in self.env.objects:  # after the table: a bowl host has its place by now
+        for obj in self.env.objects:  # after the table: a bowl or box host has its place by now
             if obj.placement.inside is not None:
                 self._place_inside(obj, rng)
+            elif obj.placement.on:
+                self._place_on(obj, rng)
         for group in self.spec.particles:
             host = next(o for o in self.env.objects if o.name == group.inside)
             qpos = self.env.sim.data.get_joint_qpos(self._object_joint[host.name])
@@ -375,6 +382,20 @@ class Scene:
         c, s_ = math.cos(host_yaw), math.sin(host_yaw)
         pos = floor + np.array([c * dx - s_ * dy, s_ * dx + c * dy, obj.half_height + 0.001])
         yaw = host_yaw + rng.uniform(*p.yaw)
+        quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+        data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
+
+    def _place_on(self, obj: ObjectSpec, rng: np.random.Generator) -> None:
+        """Stands ``obj`` on the top of one of its ``on:`` boxes (already on the table)."""
+        name, dx, dy, dyaw = draw_on_box(obj, obj.placement.on, rng)
+        host = next(o for o in self.env.objects if o.name == name)
+        data = self.env.sim.data
+        top = data.get_joint_qpos(self._object_joint[name])[:3] + np.array([0.0, 0.0, host.half_height])
+        w, _, _, z = data.xquat[self._object_body[name]]
+        host_yaw = 2.0 * math.atan2(z, w)
+        c, s_ = math.cos(host_yaw), math.sin(host_yaw)
+        pos = top + np.array([c * dx - s_ * dy, s_ * dx + c * dy, obj.half_height + 0.001])
+        yaw = host_yaw + dyaw
         quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
         data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
 
@@ -525,6 +546,29 @@ class Scene:
             ),
         )
         return self._state
+
+    def move_object(self, name: str, x: float, y: float, yaw: float) -> WorldState:
+        """Stands free object ``name`` upright on the table at ``x, y`` (table frame, m) with
+        ``yaw``, at rest, its welds switched off: a part knocked off, or pulled out of the hand
+        (the fingers stay as they were and close on nothing).
+
+        Raises:
+            SimulationError: ``name`` is not a free object of the scene.
+        """
+        obj = next((o for o in self.env.objects if o.name == name), None)
+        if obj is None or obj.fixed:
+            raise SimulationError(f"move_object: {name!r} is not a free object of the scene")
+        data = self.env.sim.data
+        for c, weld in zip(self.spec.connections, self._weld_ids, strict=True):
+            if name in (c.part, c.to):
+                data._data.eq_active[weld] = 0
+        pos = self.table_top + np.array([x, y, obj.half_height + 0.001])
+        quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+        joint = self._object_joint[name]
+        data.set_joint_qpos(joint, np.concatenate([pos, quat]))
+        data.set_joint_qvel(joint, np.zeros(6))
+        self.env.sim.forward()
+        return self._refresh()
 
     def body_name(self, obj: str) -> str:
         """The MuJoCo body name of object ``obj`` (as used in contacts)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Annotated, Literal, TypeVar
 
 import numpy as np
-from pydantic import BaseModel, Field, model_validator
+from pydantic import BaseModel, Field, field_validator, model_validator
 
 from skillchain.registry import Registry
 from skillchain.specio import FrozenModel, Range, spec_hash
@@ -20,14 +20,23 @@ class TableSpec(FrozenModel):
 
 
 class PlacementSpec(FrozenModel):
-    """Uniform placement of an object on the table, relative to the table centre, or with
+    """Uniform placement of an object on the table, relative to the table centre; with
     ``inside:`` on the floor of another object (a drawer cabinet's drawer, a bowl), relative to
-    the middle of that floor in the host's own frame."""
+    the middle of that floor in the host's own frame; or with ``on:`` standing on the top of a
+    box placed on the table, relative to the middle of its top. ``on:`` may list several boxes:
+    each reset stands the object on one of them, drawn uniformly (a pad that is occupied in
+    some layouts and free in others)."""
 
     x: Range = (0.0, 0.0)
     y: Range = (0.0, 0.0)
     yaw: Range = (0.0, 0.0)
     inside: str | None = None
+    on: tuple[str, ...] = Field((), description="box object(s) to stand on; one drawn per reset")
+
+    @field_validator("on", mode="before")
+    @classmethod
+    def _one_or_many(cls, value: object) -> object:
+        return (value,) if isinstance(value, str) else value
 
     @model_validator(mode="after")
     def _ordered(self) -> PlacementSpec:
@@ -35,7 +44,16 @@ class PlacementSpec(FrozenModel):
             lo, hi = getattr(self, name)
             if lo > hi:
                 raise ValueError(f"{name}: low {lo} is above high {hi}; write [low, high]")
+        if self.on and self.inside is not None:
+            raise ValueError("give inside: or on:, not both")
+        if len(set(self.on)) != len(self.on):
+            raise ValueError(f"on: names a box twice: {list(self.on)}")
         return self
+
+    @property
+    def on_table(self) -> bool:
+        """Whether the object stands on the table itself (not inside or on another object)."""
+        return self.inside is None and not self.on
 
 
 ObjectType = Literal["box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet", "table_top"]
@@ -277,6 +295,15 @@ class SceneSpec(FrozenModel):
                 )
             if host is not None and host.placement.inside is not None:
                 raise ValueError(f"object {o.name!r}: its host {host.name!r} is itself placed inside another")
+            for name in o.placement.on:
+                box = by_name.get(name)
+                if box is None or box.type != "box" or not box.placement.on_table or box.variants:
+                    raise ValueError(
+                        f"object {o.name!r}: placement on: must name box objects that stand on the "
+                        f"table (no variants), got {name!r}"
+                    )
+                if o.fixed:
+                    raise ValueError(f"object {o.name!r}: a fixed object cannot stand on another")
         for p in self.particles:
             host = next((o for o in self.objects if o.name == p.inside), None)
             if host is None or host.type not in ("cup", "bowl"):

@@ -7,6 +7,7 @@ import dataclasses
 import functools
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -21,7 +22,15 @@ from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor
 from skillchain.tasks.executor import ActorKind, ChainExecutor, task_actors
-from skillchain.tasks.task_policy import TaskPolicy, load_task_policy, make_env, run_task_episode
+from skillchain.tasks.recovery import Disturbance
+from skillchain.tasks.task_policy import (
+    SCRIPTED,
+    HighLevelPolicy,
+    ScriptedPolicy,
+    load_task_policy,
+    make_env,
+    run_task_episode,
+)
 
 VIDEO_SIZE = (640, 480)
 """Width and height of task videos."""
@@ -92,27 +101,50 @@ class ChainWorker:
 
 
 class PolicyWorker:
-    """Runs a trained high level (or flat policy) by seed, in an env of its own.
+    """Runs a trained high level (or flat policy), or a scripted one, by seed, in an env of its
+    own.
 
     Args:
-        policy: The loaded policy.
+        policy: The loaded policy, or a :class:`ScriptedPolicy`.
         controller_impl: Override the task scene's ``controller_impl``.
+        disturbance: Scripted disturbances in some episodes (a recovery evaluation).
     """
 
-    def __init__(self, policy: TaskPolicy, controller_impl: ControllerImpl | None = None) -> None:
+    def __init__(
+        self,
+        policy: HighLevelPolicy,
+        controller_impl: ControllerImpl | None = None,
+        disturbance: Disturbance | None = None,
+    ) -> None:
         self.policy = policy
-        self.env = make_env(policy.config, controller_impl=controller_impl)
+        self.disturbance = disturbance
+        self.env = policy_env(policy, controller_impl=controller_impl)
 
     @classmethod
-    def build(cls, path: Path, controller_impl: ControllerImpl | None = None) -> PolicyWorker:
-        """A worker that loads the policy at ``path`` itself (one per parallel worker)."""
-        return cls(load_task_policy(path), controller_impl)
+    def build(
+        cls,
+        source: Path | ScriptedPolicy,
+        controller_impl: ControllerImpl | None = None,
+        disturbance: Disturbance | None = None,
+    ) -> PolicyWorker:
+        """A worker that loads the policy at ``source`` itself (one per parallel worker)."""
+        policy = source if isinstance(source, ScriptedPolicy) else load_task_policy(source)
+        return cls(policy, controller_impl, disturbance)
 
     def run(self, seed: int) -> TaskEpisode:
-        return run_task_episode(self.env, self.policy, seed)
+        return run_task_episode(self.env, self.policy, seed, disturbance=self.disturbance)
 
     def close(self) -> None:
         self.env.close()
+
+
+def policy_env(
+    policy: HighLevelPolicy, render: bool = False, controller_impl: ControllerImpl | None = None
+) -> Any:
+    """The env ``policy`` acts in."""
+    if isinstance(policy, ScriptedPolicy):
+        return policy.make_env(controller_impl, render=render)
+    return make_env(policy.config, render=render, controller_impl=controller_impl)
 
 
 def _episodes(
@@ -200,7 +232,7 @@ def evaluate_task(
 
 
 def evaluate_policy(
-    path: Path,
+    path: Path | ScriptedPolicy,
     seeds: Sequence[int],
     *,
     video: Path | None = None,
@@ -208,28 +240,36 @@ def evaluate_policy(
     controller_impl: ControllerImpl | None = None,
     parallel: Parallel = SERIAL,
     task: Path | None = None,
+    disturbance: Disturbance | None = None,
 ) -> TaskEvalResult:
-    """Runs a trained task policy (``train-task``) for one episode per seed and summarises.
+    """Runs a trained task policy (``train-task``) or a scripted high level for one episode
+    per seed and summarises.
 
     Args:
-        path: The policy: a run folder, a shipped ``tasks/policies/...`` folder or a model.zip.
+        path: The policy: a run folder, a shipped ``tasks/policies/...`` folder or a model.zip,
+            or a :class:`ScriptedPolicy`.
         seeds: Reset seeds, one per episode.
         video: Where to write an mp4 of the first episode (run in a separate rendering env).
         progress: Show a progress bar.
         controller_impl: Override the task scene's ``controller_impl``.
         parallel: Workers to run the episodes on (default: this process).
         task: The task file it must have been trained on, if any.
+        disturbance: Scripted disturbances in some episodes (high levels only).
 
     Raises:
-        SpecError: It was trained on another task than ``task``.
+        SpecError: It was trained on another task than ``task``, or a disturbance was asked of
+            a flat policy.
     """
-    policy = load_task_policy(path)
-    if task is not None and repo_path(policy.config.task).resolve() != Path(task).resolve():
-        raise SpecError(f"{path} was trained on {policy.config.task}, not {task}")
-    spec = with_controller_impl(load_task_spec(repo_path(policy.config.task)), controller_impl)
+    policy: HighLevelPolicy = path if isinstance(path, ScriptedPolicy) else load_task_policy(path)
+    task_path = policy.task if isinstance(policy, ScriptedPolicy) else policy.config.task
+    if task is not None and repo_path(task_path).resolve() != Path(task).resolve():
+        raise SpecError(f"{path} was trained on {task_path}, not {task}")
+    if disturbance is not None and not policy.high_level:
+        raise SpecError("--disturb: disturbances are for high levels (a flat policy has no decisions)")
+    spec = with_controller_impl(load_task_spec(repo_path(task_path)), controller_impl)
     episodes, retries = _episodes(
-        functools.partial(PolicyWorker.build, path, controller_impl),
-        functools.partial(PolicyWorker, policy, controller_impl),
+        functools.partial(PolicyWorker.build, path, controller_impl, disturbance),
+        functools.partial(PolicyWorker, policy, controller_impl, disturbance),
         seeds,
         (lambda s: _filmed_episode(policy, s, video, controller_impl)) if video is not None else None,
         1 if video is not None else 0,
@@ -249,41 +289,55 @@ def evaluate_named(
     progress: bool = True,
     controller_impl: ControllerImpl | None = None,
     parallel: Parallel = SERIAL,
+    actors: ActorKind = "skills",
+    disturbance: Disturbance | None = None,
 ) -> TaskEvalResult:
     """``skillchain evaluate``'s policies by name: ``oracle`` or ``skills`` (the chain executor
-    with the oracles or the shipped library) or a trained high level (a ``train-task`` run
+    with the oracles or the shipped library), ``first-valid`` or ``random-valid`` (a scripted
+    high level whose skills ``actors`` run), or a trained high level (a ``train-task`` run
     folder, a shipped ``tasks/policies/...`` folder or a model.zip). ``controller_impl``
-    overrides the task scene's; ``parallel`` says where the episodes run.
+    overrides the task scene's; ``parallel`` says where the episodes run; ``disturbance``
+    disturbs some episodes of a high level.
 
     Raises:
-        SpecError: The task file is invalid, ``policy`` is none of these, or it was trained on
-            another task.
+        SpecError: The task file is invalid, ``policy`` is none of these, it was trained on
+            another task, or a disturbance was asked of the chain executor.
     """
     spec = with_controller_impl(load_task_spec(task), controller_impl)  # a bad file fails here
+    names = ["oracle", "skills", *SCRIPTED]
     if policy in ("oracle", "skills"):
+        if disturbance is not None:
+            raise SpecError(
+                f"--disturb: the chain executor ({policy}) is not a high level; use --policy first-valid"
+            )
         return evaluate_task(spec, policy, seeds, video=video, progress=progress, parallel=parallel)  # type: ignore[arg-type]
-    path = Path(policy)
-    if not path.exists():
-        raise SpecError(
-            f"--policy {policy!r}: not 'oracle', 'skills' or an existing train-task run / model.zip"
-            + (f" ({choice_hint(policy, ['oracle', 'skills'])})" if "/" not in policy else "")
-        )
+    source: Path | ScriptedPolicy
+    if policy in SCRIPTED:
+        source = ScriptedPolicy(policy, str(task), actors)
+    else:
+        source = Path(policy)
+        if not source.exists():
+            raise SpecError(
+                f"--policy {policy!r}: not {', '.join(repr(n) for n in names)} or an existing train-task "
+                "run / model.zip" + (f" ({choice_hint(policy, names)})" if "/" not in policy else "")
+            )
     return evaluate_policy(
-        path,
+        source,
         seeds,
         video=video,
         progress=progress,
         controller_impl=controller_impl,
         parallel=parallel,
         task=task,
+        disturbance=disturbance,
     )
 
 
 def _filmed_episode(
-    policy: TaskPolicy, seed: int, video: Path, controller_impl: ControllerImpl | None
+    policy: HighLevelPolicy, seed: int, video: Path, controller_impl: ControllerImpl | None
 ) -> TaskEpisode:
     """One episode in a separate rendering env, written to ``video``."""
-    camera = make_env(policy.config, render=True, controller_impl=controller_impl)
+    camera = policy_env(policy, render=True, controller_impl=controller_impl)
     frames: list[np.ndarray] = []
     episode = run_task_episode(
         camera,

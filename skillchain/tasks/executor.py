@@ -32,6 +32,8 @@ from skillchain.skills.runner import run_skill
 
 ActorKind = Literal["oracle", "skills", "mixed"]
 """Who runs a task's skills (see :func:`task_actors`)."""
+ACTOR_KINDS: tuple[str, ...] = ("oracle", "skills", "mixed")
+"""The values of :data:`ActorKind`."""
 
 
 def task_actors(

@@ -28,13 +28,15 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
-from skillchain.errors import SimulationError, UsageError
+from skillchain.errors import SimulationError, SpecError, UsageError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import Attempt, Outcome
 from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
+from skillchain.sim.placement import CLEARANCE, PLACEMENT_TRIES
 from skillchain.sim.scene import Scene, SceneLike
+from skillchain.sim.spec import ObjectSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor
 from skillchain.skills.base import SKILLS, Skill
@@ -75,8 +77,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
     names every entry):
 
     1. gripper position above the table top (3) and finger opening (1),
-    2. per object the task's subtasks bind or test, in scene order: position relative to
-       the gripper (3) and its up axis (3),
+    2. per object of the scene, in scene order: position relative to the gripper (3) and its
+       up axis (3),
     3. articulation joint values (the drawer's slide),
     4. subtask completion flags (n),
     5. per object of 2.: whether both fingers pinch it (1),
@@ -85,9 +87,9 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
     7. per subtask: tries used / tries allowed (``1 + retries``), so the mask is a function
        of the observation.
 
-    1.–4. is :func:`~skillchain.tasks.env.task_features`, the flat task env's observation over
-    these objects. ``info`` has :func:`~skillchain.tasks.env.task_info`'s ``subtasks``,
-    ``completed``, ``is_success``, and per decision ``subtask`` (the chosen id), ``invalid``,
+    1.–4. is :func:`~skillchain.tasks.env.task_features`, the flat task env's observation.
+    ``info`` has :func:`~skillchain.tasks.env.task_info`'s ``subtasks``, ``completed``,
+    ``is_success``, and per decision ``subtask`` (the chosen id), ``invalid``,
     ``outcome`` (an :class:`~skillchain.metrics.Attempt` outcome, or ``"invalid"``),
     ``actor`` (``"policy"``/``"oracle"``/``"custom"``), ``low_level_steps``,
     ``total_low_level_steps``, ``decisions`` and ``dead_end``; the reset's ``info`` also has
@@ -146,6 +148,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self._mask = np.zeros(len(self.subtask_ids), dtype=bool)
         self._decisions = 0
         self._total_steps = 0
+        self._reset_before = False  # the first reset checks that some subtask may start
         self.attempts: list[Attempt] = []
         """Every skill run of the current episode, in order."""
         self.on_step: Callable[[WorldState], None] | None = None
@@ -163,17 +166,14 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
     # -- observation -----------------------------------------------------------------------
 
     def _layout(self) -> tuple[list[str], list[tuple[str, str]]]:
-        """The objects the subtasks bind or test (scene order), and the distinct
-        (object, target) pairs they bind (declaration order, skill role order)."""
-        used: set[str] = set()
+        """Every object of the scene (scene order: one no subtask binds may still be in the
+        way, as a box occupying a pad), and the distinct (object, target) pairs the subtasks
+        bind (declaration order, skill role order)."""
         pairs: list[tuple[str, str]] = []
         for sub in self.task.subtasks:
             bound = [sub.bind[r] for r in SKILLS.get(sub.skill).roles]
-            used.update(b.split("/", 1)[0] for b in bound)  # a site counts as its object
-            if sub.success is not None:
-                used.update(sub.success.objects())
             pairs += [(bound[0], b) for b in bound[1:] if (bound[0], b) not in pairs]
-        return [o.name for o in self.task.scene.objects if o.name in used], pairs
+        return [o.name for o in self.task.scene.objects], pairs
 
     def _feature_names(self) -> list[str]:
         names = ["gripper.x", "gripper.y", "gripper.z", "gripper.opening"]
@@ -234,6 +234,28 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
                 self._bound[sid] = skill
                 self._mask[i] = True
 
+    def refusals(self, state: WorldState) -> list[str]:
+        """Why each subtask the mask refuses in ``state`` is refused, one line each (for
+        error messages: call it after :meth:`_prepare` has run on ``state``)."""
+        lines = []
+        available = set(self.graph.available(self._done))
+        for i, sid in enumerate(self.subtask_ids):
+            sub = self.graph.subtask(sid)
+            if self._mask[i]:
+                continue
+            if sid in self._done:
+                why = "done"
+            elif sid not in available:
+                why = "after: " + ", ".join(d for d in sub.after if d not in self._done) + " not done"
+            elif self._tries[sid] > sub.retries:
+                why = "out of tries"
+            elif not self.graph.requirements_hold(sid, state):
+                why = "its requires: does not hold"
+            else:
+                why = f"{sub.skill}'s initiation set refuses the state"
+            lines.append(f"{sid}: {why}")
+        return lines
+
     def action_masks(self) -> np.ndarray:
         """Which subtasks may run now (bool per action), as ``MaskablePPO`` expects."""
         return self._mask.copy()
@@ -260,6 +282,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
 
         Raises:
             SimulationError: If no attempt at the prefix completes it.
+            SpecError: If no subtask may start at the env's first reset (for a task whose mask
+                is empty at the start for every layout; later resets end as a dead end).
         """
         super().reset(seed=seed)
         if seed is not None:
@@ -283,6 +307,13 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self._total_steps = 0
         self.attempts = []
         self._prepare(state)
+        first, self._reset_before = not self._reset_before, True
+        if first and start is None and not self._mask.any() and not self.graph.is_complete(self._done, state):
+            raise SpecError(
+                f"task {self.task.name!r}: no subtask may start at the first reset (seed {seed}):\n"
+                + "\n".join(f"  {line}" for line in self.refusals(state))
+                + "\nwiden a requires: or add the subtask that makes it hold (e.g. open the drawer)"
+            )
         info = self._info(None, "reset", 0)
         info.update(dead_end=False, actors=dict(self.actor_sources))
         if prefix is not None:
@@ -385,6 +416,90 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         info["dead_end"] = dead_end
         return self._observe(state), reward, terminated, truncated, info
 
+    # -- disturbances -----------------------------------------------------------------------
+
+    def disturbance_targets(self) -> list[tuple[str, str]]:
+        """What a scripted disturbance may do now: ``("knocked off", obj)`` for the free
+        object of every done persistent subtask, ``("pulled out of the hand", obj)`` for a held
+        object. A container still holding particles is left alone (moving it would leave them
+        in the air)."""
+        state = self.scene.state
+        specs = {o.name: o for o in self.task.scene.objects}
+        out: list[tuple[str, str]] = []
+        for sid in self.graph.persistent:
+            obj = self.graph.object_of(sid)
+            if sid in self._done and not specs[obj].fixed and ("knocked off", obj) not in out:
+                out.append(("knocked off", obj))
+        out += [
+            ("pulled out of the hand", o) for o in self._objects if state.pinched(o) and not specs[o].fixed
+        ]
+        hosts = {
+            g.inside
+            for g in self.task.scene.particles
+            if state.points_inside(state.particles[g.name], g.inside).any()
+        }
+        return [(k, o) for k, o in out if o not in hosts]
+
+    def disturb(self, rng: np.random.Generator) -> tuple[np.ndarray, dict[str, Any]] | None:
+        """Applies a scripted disturbance (one of :meth:`disturbance_targets`, drawn from
+        ``rng``): the object is stood upright on a free spot of the table, in its own placement
+        ranges if it starts on the table, else anywhere in the area the task's table-standing
+        objects are drawn from. Done-ness is refreshed and the mask recomputed, as after a
+        decision.
+
+        Returns:
+            The new observation and a record (``kind``, ``object``, ``undone``: the subtask ids
+            that came undone), or None when there is nothing to disturb or no free spot.
+        """
+        targets = self.disturbance_targets()
+        if not targets:
+            return None
+        kind, obj = targets[int(rng.integers(len(targets)))]
+        spot = self._free_spot(obj, rng)
+        if spot is None:
+            return None
+        state = self.scene.move_object(obj, *spot)
+        self._done, undone = self.graph.moved(self._done, obj, state)
+        self._prepare(state)
+        return self._observe(state), {"kind": kind, "object": obj, "undone": undone}
+
+    def _free_spot(self, name: str, rng: np.random.Generator) -> tuple[float, float, float] | None:
+        """A table spot (x, y, yaw in the table frame) where ``name`` overlaps no other object."""
+        specs = {o.name: o for o in self.scene_objects()}
+        own = specs[name].placement
+        if own.on_table:
+            xs, ys = own.x, own.y
+        else:
+            ranges = [o.placement for o in specs.values() if o.placement.on_table and not o.fixed]
+            if not ranges:
+                return None
+            xs = (min(p.x[0] for p in ranges), max(p.x[1] for p in ranges))
+            ys = (min(p.y[0] for p in ranges), max(p.y[1] for p in ranges))
+        state = self.scene.state
+        others = [
+            (state.objects[o].pos - state.table_top, spec.horizontal_radius)
+            for o, spec in specs.items()
+            if o != name
+        ]
+        r = specs[name].horizontal_radius
+        for _ in range(PLACEMENT_TRIES):
+            x, y = float(rng.uniform(*xs)), float(rng.uniform(*ys))
+            if all(np.hypot(x - p[0], y - p[1]) > r + pr + CLEARANCE for p, pr in others):
+                return x, y, float(rng.uniform(*own.yaw))
+        return None
+
+    def scene_objects(self) -> list[ObjectSpec]:
+        """The objects as the scene built them (concrete variants), or as the spec has them."""
+        built = getattr(self.scene, "objects", None)
+        return list(built) if built is not None else list(self.task.scene.objects)
+
+    def info_now(self) -> dict[str, Any]:
+        """A step's ``info`` for the current state, as if a decision had just ended in it
+        (after a disturbance)."""
+        info = self._info(None, "disturbed", 0)
+        info["dead_end"] = not self._mask.any() and not self.graph.is_complete(self._done, self.scene.state)
+        return info
+
     def _info(self, sid: str | None, outcome: str, steps: int) -> dict[str, Any]:
         info = task_info(self.graph, self._done, self.scene.state)
         info.update(
@@ -406,6 +521,25 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
 
     def close(self) -> None:
         self.scene.close()
+
+
+def empty_start(task: TaskSpec, layouts: int = 5) -> list[str] | None:
+    """Whether no subtask may start at the reset of any of ``layouts`` drawn layouts, checked
+    on the kinematic stand-in scene (no physics): the refusals of the first layout if so, else
+    None. ``skillchain validate`` runs it, so a task whose ``requires:`` and initiation sets
+    leave nothing to do is refused before any training."""
+    from skillchain.sim.kinematic import KinematicScene
+
+    env = HighLevelEnv(task, actors="oracle", scene=KinematicScene(task.scene))
+    env._reset_before = True  # a check of its own: count empty layouts instead of raising
+    first: list[str] | None = None
+    for seed in range(layouts):
+        env.reset(seed=seed)
+        state = env.scene.state
+        if env.action_masks().any() or env.graph.is_complete(env._done, state):
+            return None
+        first = first if first is not None else env.refusals(state)
+    return first
 
 
 def register_high_level() -> list[str]:

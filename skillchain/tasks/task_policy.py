@@ -27,6 +27,7 @@ from skillchain.sim.world_state import WorldState
 from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
 from skillchain.tasks.env import TaskEnv
 from skillchain.tasks.high_level import HighLevelEnv
+from skillchain.tasks.recovery import Disturbance
 
 
 def make_env(
@@ -61,6 +62,14 @@ class TaskPolicy:
     config: TaskRunConfig
     source: str
 
+    @property
+    def high_level(self) -> bool:
+        """Whether it acts in :class:`HighLevelEnv` (else in the flat :class:`TaskEnv`)."""
+        return bool(self.config.algorithm.high_level)
+
+    def begin(self, seed: int) -> None:
+        """Called at every episode's start (a trained policy is deterministic: nothing to do)."""
+
     def act(self, env: Any, obs: np.ndarray) -> Any:
         """The deterministic action for ``obs`` (masked for MaskablePPO)."""
         if self.config.algorithm.masked:
@@ -68,6 +77,65 @@ class TaskPolicy:
         else:
             action, _ = self.model.predict(obs, deterministic=True)
         return action
+
+
+SCRIPTED: tuple[str, ...] = ("first-valid", "random-valid")
+"""The high levels that need no training (``evaluate --policy``), the baselines of a trained one."""
+_RANDOM_KEY = 0x52414E44  # mixed into the episode seed: the random policy's own stream
+
+
+@dataclass
+class ScriptedPolicy:
+    """A high level without training, acting in :class:`HighLevelEnv` by its mask.
+
+    ``first-valid`` runs the first subtask the mask allows, in file order (what the chain
+    executor does, without spending tries on subtasks that cannot start); ``random-valid``
+    draws uniformly among them, from a generator seeded by the episode's seed (so serial and
+    parallel evaluations agree).
+
+    Attributes:
+        name: One of :data:`SCRIPTED`.
+        task: The task's path.
+        actors: Who runs a chosen skill (``skills``, ``mixed``, ``oracle``).
+    """
+
+    name: str
+    task: str
+    actors: str = "skills"
+
+    def __post_init__(self) -> None:
+        if self.name not in SCRIPTED:
+            raise ValueError(f"scripted policy {self.name!r}: one of {list(SCRIPTED)}")
+        self._rng = np.random.default_rng()
+
+    @property
+    def source(self) -> str:
+        return f"{self.name} ({self.actors})"
+
+    @property
+    def high_level(self) -> bool:
+        return True
+
+    def begin(self, seed: int) -> None:
+        """Reseeds ``random-valid``'s generator from the episode's seed."""
+        self._rng = np.random.default_rng([seed, _RANDOM_KEY])
+
+    def act(self, env: Any, obs: np.ndarray) -> int:
+        """The first valid action, or a uniformly drawn one (0 when none is valid: the env
+        ends such an episode as a dead end before asking)."""
+        valid = np.flatnonzero(env.action_masks())
+        if not valid.size:
+            return 0
+        return int(valid[0] if self.name == "first-valid" else self._rng.choice(valid))
+
+    def make_env(self, controller_impl: ControllerImpl | None = None, render: bool = False) -> HighLevelEnv:
+        """The env it acts in."""
+        path = repo_path(self.task)
+        task = with_controller_impl(load_task_spec(path), controller_impl) if controller_impl else path
+        return HighLevelEnv(task, actors=self.actors, render=render)  # type: ignore[arg-type]
+
+
+HighLevelPolicy = TaskPolicy | ScriptedPolicy
 
 
 def load_task_policy(path: Path) -> TaskPolicy:
@@ -130,45 +198,68 @@ def ship_task_policy(run_dir: Path, dest_root: Path | None = None) -> Path:
 
 
 def run_task_episode(
-    env: Any, policy: TaskPolicy, seed: int, on_step: Callable[[WorldState], None] | None = None
+    env: Any,
+    policy: HighLevelPolicy,
+    seed: int,
+    on_step: Callable[[WorldState], None] | None = None,
+    disturbance: Disturbance | None = None,
 ) -> TaskEpisode:
     """One episode of ``policy`` in ``env`` (made by :func:`make_env`), as the executors
-    report theirs: completion flags, the skill runs (high level only) and control steps.
+    report theirs: completion flags, the skill runs (high level only) and control steps; for a
+    high level also the number of valid actions at each decision.
 
     Args:
         env: The policy's env.
         policy: The policy.
         seed: Reset seed.
         on_step: Called with every low-level state (e.g. to film the episode).
+        disturbance: A scripted disturbance to apply in some episodes (high level only).
     """
-    flat = not policy.config.algorithm.high_level
+    flat = not policy.high_level
     if not flat:
         env.on_step = on_step
+    policy.begin(seed)
     obs, info = env.reset(seed=seed)
-    steps = 0
+    plan = None if disturbance is None or flat else disturbance.plan(seed, len(env.subtask_ids))
+    steps, valid, record = 0, [], None
     while True:
+        if not flat:
+            valid.append(int(env.action_masks().sum()))
         obs, _, terminated, truncated, info = env.step(policy.act(env, obs))
         steps += 1
         if flat and on_step is not None:
             on_step(env.scene.state)
         if terminated or truncated:
             break
+        if plan is not None and record is None and steps >= plan.after_decision:
+            hit = env.disturb(plan.rng)
+            if hit is not None:
+                obs, record = hit[0], {"applied": True, "decision": steps, **hit[1]}
+                if not env.action_masks().any():  # nothing left that may run: a dead end
+                    info = env.info_now()
+                    break
     if not flat:
         env.on_step = None
     goal_met = info.get("goal_met")  # only a task with a goal predicate has it
     if flat:
         return TaskEpisode(seed=seed, done=dict(info["subtasks"]), steps=steps, goal_met=goal_met)
+    if record is not None:
+        record["redone"] = [sid for sid in record["undone"] if info["subtasks"][sid]]
+    elif plan is not None:
+        record = {"applied": False}  # drawn, but nothing was ever placed or held
     return TaskEpisode(
         seed=seed,
         done=dict(info["subtasks"]),
         attempts=list(env.attempts),
         steps=int(info["total_low_level_steps"]),
         goal_met=goal_met,
+        valid_actions=valid,
+        disturbance=record,
     )
 
 
 def run_task_episodes(
-    env: Any, policy: TaskPolicy, seeds: Sequence[int], progress: bool = False
+    env: Any, policy: HighLevelPolicy, seeds: Sequence[int], progress: bool = False
 ) -> list[TaskEpisode]:
     """:func:`run_task_episode` per seed."""
     from tqdm import tqdm
