@@ -336,7 +336,8 @@ def test_a_disturbance_knocks_a_placed_part_off_and_the_high_level_redoes_it(tmp
     assert hit is not None
     obs, record = hit
     assert record["undone"] == ["reach_cube", "grasp_cube", "lift_cube", "carry_cube", "place_cube"]
-    assert not env.info_now()["is_success"] and env.action_masks().any() and obs.shape == env.observation_space.shape
+    assert not env.info_now()["is_success"] and env.action_masks().any()
+    assert obs.shape == env.observation_space.shape
     # Every episode disturbed, after its first decision at the earliest: the cube is knocked off
     # once placed (or pulled from the hand), and first-valid does its subtasks again.
     always = Disturbance(1.0)
@@ -346,7 +347,8 @@ def test_a_disturbance_knocks_a_placed_part_off_and_the_high_level_redoes_it(tmp
         assert e.disturbance["undone"] and e.disturbance["redone"] == e.disturbance["undone"]
         assert e.success and e.decisions is not None and e.decisions > 5
     res = summarise("cube", "first-valid", episodes)
-    assert res.recovery is not None and res.recovery["disturbed"] == 4 and res.recovery["redone_and_succeeded"] == 4
+    assert res.recovery is not None and res.recovery["disturbed"] == 4
+    assert res.recovery["redone_and_succeeded"] == 4
     assert res.mean_decisions == np.mean([e.decisions for e in episodes]) and res.mean_valid_actions >= 1  # type: ignore[operator]
     never = Disturbance(0.0)
     assert run_task_episode(env, first, seed=0, disturbance=never).disturbance is None

@@ -23,7 +23,8 @@ def _host(state: WorldState) -> str:
     for pad in ("pad_a", "pad_b"):
         p = state.objects[pad].pos
         top = p[2] + state.extents[pad][2]
-        if np.linalg.norm(crate[:2] - p[:2]) < 0.02 and abs(crate[2] - state.extents["crate"][2] - top) < 0.003:
+        bottom = crate[2] - state.extents["crate"][2]
+        if np.linalg.norm(crate[:2] - p[:2]) < 0.02 and abs(bottom - top) < 0.003:
             return pad
     raise AssertionError(f"the crate stands on no pad: {crate}")
 

@@ -42,6 +42,8 @@ ADDED_SINCE = (
 """Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults
 (a section that is a list: the key of each of its items)."""
 NESTED_ADDED_SINCE = (("placement", "on", []),)
+TOP_ADDED_SINCE = (("order_from", None), ("agreement", 0.8))
+"""Top-level fields added since (a backward curriculum's recorded play order)."""
 """Fields added since, in every mapping held under a key (``placement``) at any depth."""
 
 
@@ -54,9 +56,9 @@ def _drop_added(mine: object, theirs: object) -> None:
         return
     for holder, key, default in NESTED_ADDED_SINCE:
         inner, recorded = mine.get(holder), theirs.get(holder)
-        if isinstance(inner, dict) and isinstance(recorded, dict) and key not in recorded:
-            if inner.get(key, object()) == default:
-                del inner[key]
+        at_default = isinstance(inner, dict) and inner.get(key, object()) == default
+        if at_default and isinstance(recorded, dict) and key not in recorded:
+            del inner[key]  # type: ignore[union-attr]
     for k, v in mine.items():
         _drop_added(v, theirs.get(k))
 
@@ -78,6 +80,9 @@ def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
                 if key not in theirs and mine.get(key, object()) == default:
                     del mine[key]
         _drop_added(dump, want["dump"])
+        for key, default in TOP_ADDED_SINCE:
+            if key not in want["dump"] and dump.get(key, object()) == default:
+                del dump[key]
         assert dump == want["dump"], name
         assert spec_hash(model) == want["hash"], name
 

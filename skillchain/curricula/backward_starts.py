@@ -48,13 +48,18 @@ class BackwardStarts:
     def __init__(self, spec: BackwardSpec, task: TaskSpec, rng: np.random.Generator) -> None:
         if spec.task != task.name:
             raise CurriculumError(f"the curriculum is for task {spec.task!r}, not {task.name!r}")
-        order = [s.id for s in task.subtasks]
+        order = spec.play_order(task)
+        self.order: tuple[str, ...] = tuple(order)
+        """The order the subtasks before a stage are played in (recorded, or the task's)."""
         self.stage_ids: tuple[str, ...] = spec.stages or tuple(order)
         unknown = [s for s in self.stage_ids if s not in order]
+        whose = "the recorded order" if spec.order_from is not None else "the task's order"
         if unknown:
-            raise CurriculumError(f"stages {unknown} are not subtasks of {task.name!r} ({', '.join(order)})")
+            raise CurriculumError(
+                f"stages {unknown} are not subtasks of {task.name!r} in {whose} ({', '.join(order)})"
+            )
         if [order.index(s) for s in self.stage_ids] != sorted(order.index(s) for s in self.stage_ids):
-            raise CurriculumError("stages: must be listed in the task's order")
+            raise CurriculumError(f"stages: must be listed in {whose}")
         self.prefixes = [tuple(order[: order.index(s)]) for s in self.stage_ids]
         self.spec = spec
         self.schedule: BackwardSchedule = spec.schedule(rng, len(self.stage_ids))

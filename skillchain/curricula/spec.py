@@ -21,7 +21,7 @@ from skillchain.curricula.alp_gmm import ALPGMMTeacher, scale_return
 from skillchain.curricula.backward import BackwardSchedule
 from skillchain.errors import CurriculumError, SpecError
 from skillchain.graph.spec import TaskSpec, load_task_spec
-from skillchain.paths import TASKS_DIR
+from skillchain.paths import TASKS_DIR, repo_path
 from skillchain.registry import Registry
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.skills.reset import RESET_ORACLES
@@ -270,6 +270,11 @@ class BackwardSpec(FrozenModel):
         source: What plays the subtasks before the start: ``oracle`` or learned ``skills``.
         bank_size: Start states kept per stage, reused instead of replaying the earlier
             subtasks every episode; 0: replay every episode.
+        order_from: An evaluation JSON (``skillchain evaluate … --json``, repository-relative)
+            whose successful episodes give the order the subtasks are played in before a stage
+            (:mod:`~skillchain.curricula.recorded`), for a goal-only task whose file order
+            means nothing; default: the task's order.
+        agreement: Share of the recorded successes that must share the order so far.
     """
 
     type: Literal["backward"]
@@ -283,6 +288,23 @@ class BackwardSpec(FrozenModel):
     regress_below: float | None = Field(None, ge=0.0, le=1.0)
     source: Literal["oracle", "skills"] = "oracle"
     bank_size: int = Field(100, ge=0)
+    order_from: str | None = None
+    agreement: float = Field(0.8, gt=0.0, le=1.0)
+
+    def play_order(self, task: TaskSpec) -> list[str]:
+        """The order the subtasks are played in before a stage: recorded (``order_from``) or
+        the task's.
+
+        Raises:
+            CurriculumError: The recorded evaluation is unreadable, of another task, or holds
+                no success.
+        """
+        from skillchain.curricula.recorded import recorded_order
+
+        ids = [s.id for s in task.subtasks]
+        if self.order_from is None:
+            return ids
+        return recorded_order(repo_path(self.order_from), self.agreement, ids)
 
     @model_validator(mode="after")
     def _consistent(self) -> BackwardSpec:
@@ -494,15 +516,21 @@ def check_backward_references(spec: BackwardSpec, path: Path, task: TaskSpec | N
         task = load_task_spec(TASKS_DIR / f"{spec.task}.yaml")
     elif spec.task != task.name:
         fail(("task",), f"the curriculum is for task {spec.task!r}, not {task.name!r}")
-    order = [s.id for s in task.subtasks]
     ids: Registry[None] = Registry("subtask")
-    for sid in order:
-        ids.add(sid, None)
+    for sub in task.subtasks:
+        ids.add(sub.id, None)
+    try:
+        order = spec.play_order(task)
+    except CurriculumError as exc:
+        fail(("order_from",), str(exc))
+    whose = "the recorded order" if spec.order_from is not None else "the task's order"
     for i, stage in enumerate(spec.stages or ()):
-        if stage not in order:
+        if stage not in ids:
             fail(("stages", i), f"{ids.unknown_message(stage)} in task {task.name!r}")
+        if stage not in order:
+            fail(("stages", i), f"stage {stage!r} is not in {whose} ({', '.join(order)})")
     positions = [order.index(s) for s in spec.stages or ()]
     if positions != sorted(positions):
         k = next(i for i in range(1, len(positions)) if positions[i] < positions[i - 1])
-        fail(("stages", k), f"stages must follow the task's order ({', '.join(order)})")
+        fail(("stages", k), f"stages must follow {whose} ({', '.join(order)})")
     return task

@@ -37,6 +37,14 @@ class PPOParams(FrozenModel):
     gamma: float = Field(0.99, gt=0, le=1)
     ent_coef: float = Field(0.01, ge=0)
     net_arch: tuple[int, ...] = (64, 64)
+    completion_bonus: float = Field(1.0, ge=0)
+    """The high-level env's reward for completing the task (not PPO's: passed to the env)."""
+    step_cost: float = Field(1e-3, ge=0)
+    """The high-level env's cost per low-level control step a skill used (also the env's)."""
+
+
+ENV_PARAMS = ("completion_bonus", "step_cost")
+"""Hyperparameters that shape the high-level env's reward rather than the learner."""
 
 
 class FlatSACParams(FrozenModel):
@@ -77,7 +85,7 @@ class Algorithm:
 
     def make(self, env: Any, hparams: FrozenModel, *, seed: int, tensorboard: Path | None) -> Any:
         """A fresh model on ``env`` with ``hparams`` (an instance of :attr:`params`)."""
-        kwargs = hparams.model_dump()
+        kwargs = {k: v for k, v in hparams.model_dump().items() if k not in ENV_PARAMS}
         kwargs["policy_kwargs"] = {"net_arch": list(kwargs.pop("net_arch"))}
         log = str(tensorboard) if tensorboard is not None else None
         return self.sb3_class()("MlpPolicy", env, tensorboard_log=log, seed=seed, device="cpu", **kwargs)

@@ -24,7 +24,7 @@ from skillchain.metrics import TaskEpisode
 from skillchain.paths import REPO, TASKS_DIR, repo_path
 from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.sim.world_state import WorldState
-from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
+from skillchain.tasks.algorithms import ENV_PARAMS, MODEL_FILE, TaskRunConfig
 from skillchain.tasks.env import TaskEnv
 from skillchain.tasks.high_level import HighLevelEnv
 from skillchain.tasks.recovery import Disturbance
@@ -45,7 +45,8 @@ def make_env(
     if not config.algorithm.high_level:
         return TaskEnv(task, render=render)
 
-    return HighLevelEnv(task, actors=config.actors, render=render)  # type: ignore[arg-type]
+    reward = {k: v for k, v in config.hyperparameters().model_dump().items() if k in ENV_PARAMS}
+    return HighLevelEnv(task, actors=config.actors, render=render, **reward)  # type: ignore[arg-type]
 
 
 @dataclass
