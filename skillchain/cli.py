@@ -6,6 +6,7 @@ shows the traceback instead.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import shlex
@@ -471,12 +472,21 @@ def train_task_cmd(
     run_dir: Annotated[
         Path | None, typer.Option(help="Run folder (default runs/tasks/<task>-<algo>-s<seed>).")
     ] = None,
-    checkpoint_minutes: Annotated[float, typer.Option(min=1e-4, help="Minutes between checkpoints.")] = 10.0,
+    checkpoint_minutes: Annotated[
+        float | None,
+        typer.Option(min=1e-4, help="Minutes between checkpoints [default: 10; a resume: the run's]."),
+    ] = None,
     eval_every: Annotated[
         int | None, typer.Option(min=1, help="Steps between validation evaluations.")
     ] = None,
-    eval_episodes: Annotated[int, typer.Option(min=1, help="Episodes per validation evaluation.")] = 10,
-    final_episodes: Annotated[int, typer.Option(min=1, help="Held-out episodes of the final report.")] = 50,
+    eval_episodes: Annotated[
+        int | None,
+        typer.Option(min=1, help="Episodes per validation evaluation [default: 10; a resume: the run's]."),
+    ] = None,
+    final_episodes: Annotated[
+        int | None,
+        typer.Option(min=1, help="Held-out episodes of the final report [default: 50; a resume: the run's]."),
+    ] = None,
     hparams: Annotated[
         Path | None,
         typer.Option(help="A YAML of the algorithm's hyperparameters that differ from its defaults."),
@@ -524,19 +534,21 @@ def train_task_cmd(
             )
     from skillchain.training.task import RunOptions, train_task
 
-    options = RunOptions(
-        checkpoint_minutes=checkpoint_minutes,
-        eval_every=eval_every,
-        eval_episodes=eval_episodes,
-        final_episodes=final_episodes,
-        progress=progress,
-    )
+    given: dict[str, Any] = {
+        "checkpoint_minutes": checkpoint_minutes,
+        "eval_every": eval_every,
+        "eval_episodes": eval_episodes,
+        "final_episodes": final_episodes,
+    }
+    chosen = frozenset(k for k, v in given.items() if v is not None)
+    options = dataclasses.replace(RunOptions(progress=progress), **{k: given[k] for k in chosen})
     if resume is not None:
         res = train_task(
             None,
             resume,
             resume=True,
             options=options,
+            options_given=chosen,
             extend={"timesteps": timesteps, "hours": hours, "target_success": target_success},
             command=_command_line(),
             force=force,

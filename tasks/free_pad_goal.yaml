@@ -2,14 +2,17 @@
 # one of them, drawn at every reset (`placement: {on: [pad_a, pad_b]}`), so for each layout
 # exactly one pad can take the cube. The goal is `any_of`: either pad will do. Nothing in the
 # mask says which pad is free (a carry or a place towards the occupied one may start, and
-# fails); the high level must read it from where the crate stands. A failed place reruns the
-# cube's chain (reach, grasp, lift), so a wrong pick can be recovered, at the cost of decisions
-# and tries. The subtasks are listed in a shuffled order, drawn once:
+# fails); the high level must read it from where the crate stands. A place that meets the crate
+# keeps the cube in the hand (or a failed place reruns the cube's chain), so a wrong pick can be
+# recovered, at the cost of decisions: the budget of 6 decisions (`decisions:`) leaves room for
+# the five subtasks and one failure, not for a detour to the other pad. The subtasks are listed
+# in a shuffled order, drawn once:
 # numpy.random.default_rng(2026).permutation(7) of reach, grasp, lift, carry_to_a, place_on_a,
 # carry_to_b, place_on_b.
 # yaml-language-server: $schema=schema.json
 name: free_pad_goal
 description: Put the cube on whichever of two pads is free (a crate occupies the other).
+decisions: 6
 scene:
   sim_timestep: 0.005
   control_freq: 20

@@ -365,3 +365,74 @@ def test_disturbance_plans_come_from_the_seed_alone() -> None:
     assert [p.after_decision for p in drawn] == [p.after_decision for p in again if p is not None]
     with pytest.raises(ValueError):
         Disturbance(1.5)
+
+
+# A red cube to put on a pad, and a blue distractor whose chain the mask allows as well: within
+# four decisions only the red chain reaches the goal.
+DISTRACTOR_TASK = """\
+name: red_on_pad
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  robot_init_noise: 0.15
+  objects:
+    - {name: red, type: box, size: [0.02, 0.02, 0.02], placement: {x: [-0.1, 0.0], y: [-0.2, -0.05]}}
+    - {name: blue, type: box, size: [0.02, 0.02, 0.02], placement: {x: [0.02, 0.1], y: [-0.2, -0.05]}}
+    - {name: pad, type: box, size: [0.05, 0.05, 0.01], placement: {x: [0.1, 0.15], y: [0.15, 0.2]}}
+goal: {type: on, object: red, support: pad}
+subtasks:
+"""
+for _c in ("blue", "red"):
+    DISTRACTOR_TASK += (
+        f"  - {{id: reach_{_c}, skill: reach, bind: {{target: {_c}}}, params: {{relative_to: top, "
+        "offset_low: [-0.01, -0.01, 0.02], offset_high: [0.01, 0.01, 0.06]}}\n"
+        f"  - {{id: grasp_{_c}, skill: grasp, bind: {{object: {_c}}}, params: {{depth: 0.03, lift: 0.02, "
+        f"xy_tolerance: 0.005, xy_gain: 2.0}}, success: {{type: in_gripper, object: {_c}}}}}\n"
+        f"  - {{id: place_{_c}, skill: place, bind: {{object: {_c}, on: pad}}, "
+        f"success: {{type: on, object: {_c}, support: pad}}, persistent: true}}\n"
+    )
+
+
+def test_a_tiny_maskable_ppo_learns_to_beat_random_on_an_oracle_goal_task(tmp_path: Path) -> None:
+    from sb3_contrib import MaskablePPO
+
+    spec = _spec(tmp_path, DISTRACTOR_TASK)
+
+    def env() -> HighLevelEnv:
+        return HighLevelEnv(spec, actors="oracle", scene=KinematicScene(spec.scene), max_decisions=4)
+
+    evaluation = env()
+    seeds = range(10_000, 10_030)
+    random_valid = ScriptedPolicy("random-valid", "unused.yaml", "oracle")
+    baseline = np.mean([run_task_episode(evaluation, random_valid, s).success for s in seeds])
+    # The goal outweighs the distractor's chain (its bonus is the number of subtasks), so the
+    # learner cannot settle for placing the blue cube.
+    assert evaluation.completion_bonus == 6.0
+    model = MaskablePPO("MlpPolicy", env(), n_steps=64, batch_size=32, n_epochs=10, seed=0, device="cpu")
+    model.learn(384)
+
+    class Learned:
+        high_level = True
+
+        def begin(self, seed: int) -> None:
+            pass
+
+        def act(self, e: HighLevelEnv, obs: np.ndarray) -> int:
+            action, _ = model.predict(obs, action_masks=e.action_masks(), deterministic=True)
+            return int(action)
+
+    learned = np.mean([run_task_episode(evaluation, Learned(), s).success for s in seeds])  # type: ignore[arg-type]
+    assert baseline < 0.4 and learned >= 0.9, (baseline, learned)
+    evaluation.close()
+
+
+def test_a_task_decision_budget_truncates_the_high_level(tmp_path: Path) -> None:
+    spec = _spec(tmp_path, GOAL_TASK.replace("goal: {type: on", "decisions: 2\ngoal: {type: on"))
+    assert spec.decisions == 2
+    env = _kinematic_env(spec)
+    assert env.max_decisions == 2 and _kinematic_env(_spec(tmp_path)).max_decisions == 2 * 5 + 2
+    env.reset(seed=0)
+    truncated = False
+    for _ in range(2):
+        *_, truncated, _ = env.step(int(np.flatnonzero(env.action_masks())[0]))
+    assert truncated

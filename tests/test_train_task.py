@@ -210,6 +210,9 @@ def test_two_envs_train_kill_resume_and_reproduce(tmp_path: Path) -> None:
         checkpoints.candidates(run / "checkpoints")[0].state["step"] == 256 and (run / "final.json").exists()
     )
     assert json.loads((run / "config.json").read_text())["n_envs"] == 2
+    # The resume went on with the run's own cadence (options.json), not the defaults.
+    assert json.loads((run / "options.json").read_text())["eval_every"] == 64
+    assert all(json.loads(ln)["step"] % 64 == 0 for ln in (run / "eval.jsonl").read_text().splitlines())
     # Two envs and one seed are reproducible: an uninterrupted run reaches the same first rollout.
     res = subprocess.run(
         _cli(*[a if a != str(run) else str(again) for a in _train_args(run, 128)], "--n-envs", "2"),

@@ -42,7 +42,7 @@ ADDED_SINCE = (
 """Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults
 (a section that is a list: the key of each of its items)."""
 NESTED_ADDED_SINCE = (("placement", "on", []),)
-TOP_ADDED_SINCE = (("order_from", None), ("agreement", 0.8))
+TOP_ADDED_SINCE = (("order_from", None), ("agreement", 0.8), ("decisions", None))
 """Top-level fields added since (a backward curriculum's recorded play order)."""
 """Fields added since, in every mapping held under a key (``placement``) at any depth."""
 

@@ -123,6 +123,9 @@ class TaskSpec(FrozenModel):
         subtasks: The subtasks, in declaration order (the tie-break of every ordering).
         goal: Ids of the subtasks that must all be done for the task to be done (default: all),
             or a predicate over the scene that must hold (``any_of`` for a choice).
+        decisions: The high level's budget of decisions per episode (default: twice the
+            subtasks plus two). A tight budget makes a wrong choice cost the episode, not only
+            time; the chain executor is not bound by it.
     """
 
     name: str = Field(pattern=ID_PATTERN)
@@ -132,6 +135,7 @@ class TaskSpec(FrozenModel):
     goal: Annotated[tuple[str, ...], Field(min_length=1)] | Predicate | None = Field(
         None, description="subtask ids, or a predicate; default: every subtask"
     )
+    decisions: int | None = Field(None, ge=1, description="the high level's decisions per episode")
 
     @model_validator(mode="after")
     def _consistent(self) -> TaskSpec:

@@ -37,8 +37,9 @@ class PPOParams(FrozenModel):
     gamma: float = Field(0.99, gt=0, le=1)
     ent_coef: float = Field(0.01, ge=0)
     net_arch: tuple[int, ...] = (64, 64)
-    completion_bonus: float = Field(1.0, ge=0)
-    """The high-level env's reward for completing the task (not PPO's: passed to the env)."""
+    completion_bonus: float | None = Field(None, ge=0)
+    """The high-level env's reward for completing the task (not PPO's: passed to the env);
+    None: the env's default (see :class:`~skillchain.tasks.high_level.HighLevelEnv`)."""
     step_cost: float = Field(1e-3, ge=0)
     """The high-level env's cost per low-level control step a skill used (also the env's)."""
 

@@ -60,10 +60,13 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         actors: ``"oracle"``, ``"skills"`` or ``"mixed"`` (see :data:`ActorKind`), or an
             actor per skill name.
         invalid_action_penalty: Reward of a masked-out action (which changes nothing).
-        completion_bonus: Extra reward on the decision that completes the task.
+        completion_bonus: Extra reward on the decision that completes the task; default 1 for
+            a task done when all its subtasks are, and the number of subtasks for a task with a
+            goal predicate, so that reaching the goal outweighs doing subtasks it does not need
+            (a distractor's chain would otherwise pay as well as the goal's).
         step_cost: Cost per low-level control step (subtracted from the reward).
-        max_decisions: Decisions (valid or not) before the episode is truncated; default
-            ``2 × subtasks + 2``.
+        max_decisions: Decisions (valid or not) before the episode is truncated; default the
+            task's ``decisions``, else ``2 × subtasks + 2``.
         max_low_level_steps: Optional budget of control steps per episode: a skill never runs
             past it, and the episode is truncated when it is spent.
         skills_dir: Where ``<skill>.yaml`` give subtasks their default step budgets; default
@@ -109,7 +112,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         *,
         actors: ActorKind | Mapping[str, Actor] = "skills",
         invalid_action_penalty: float = -0.1,
-        completion_bonus: float = 1.0,
+        completion_bonus: float | None = None,
         step_cost: float = 1e-3,
         max_decisions: int | None = None,
         max_low_level_steps: int | None = None,
@@ -133,9 +136,13 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self.graph = TaskGraph(self.task, skills_dir)
         self.subtask_ids = self.graph.ids
         self.invalid_action_penalty = invalid_action_penalty
+        if completion_bonus is None:
+            completion_bonus = 1.0 if self.task.goal_predicate is None else float(len(self.task.subtasks))
         self.completion_bonus = completion_bonus
         self.step_cost = step_cost
-        self.max_decisions = 2 * len(self.subtask_ids) + 2 if max_decisions is None else max_decisions
+        if max_decisions is None:
+            max_decisions = self.task.decisions or 2 * len(self.subtask_ids) + 2
+        self.max_decisions = max_decisions
         self.max_low_level_steps = max_low_level_steps
         self.render_mode = "rgb_array" if render else None
         self._params = {s.id: s.parsed_params() for s in self.task.subtasks}

@@ -45,7 +45,8 @@ def make_env(
     if not config.algorithm.high_level:
         return TaskEnv(task, render=render)
 
-    reward = {k: v for k, v in config.hyperparameters().model_dump().items() if k in ENV_PARAMS}
+    hp = config.hyperparameters().model_dump()
+    reward = {k: hp[k] for k in ENV_PARAMS if hp.get(k) is not None}
     return HighLevelEnv(task, actors=config.actors, render=render, **reward)  # type: ignore[arg-type]
 
 

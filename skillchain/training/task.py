@@ -25,16 +25,19 @@ decisions. The algorithms and their default hyperparameters are
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
+from skillchain.checkpoints import write_atomic
 from skillchain.curricula.backward_starts import BackwardCurriculum, BackwardStarts
 from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
 from skillchain.errors import CheckpointError, SpecError
@@ -49,6 +52,7 @@ from skillchain.training.run import Run
 
 BANK_FILE = "curriculum_bank.npz"
 CURRICULUM_LOG = "curriculum.jsonl"
+OPTIONS_FILE = "options.json"
 
 
 @dataclass(frozen=True)
@@ -72,6 +76,22 @@ class RunOptions:
     final_episodes: int = 50
     progress: bool = True
     keep_best: bool = True
+
+    SAVED: ClassVar[tuple[str, ...]] = ("checkpoint_minutes", "eval_every", "eval_episodes", "final_episodes")
+    """What a run keeps in ``options.json``, so that a resume goes on as the run began."""
+
+    def save(self, run_dir: Path) -> None:
+        """Writes :attr:`SAVED` to ``<run_dir>/options.json``."""
+        write_atomic(run_dir / OPTIONS_FILE, json.dumps({k: getattr(self, k) for k in self.SAVED}) + "\n")
+
+    def resumed(self, run_dir: Path, given: frozenset[str]) -> RunOptions:
+        """These options with the run's saved ones in place of those not ``given`` (a run from
+        before ``options.json`` keeps these)."""
+        path = run_dir / OPTIONS_FILE
+        if not path.exists():
+            return self
+        saved = json.loads(path.read_text())
+        return dataclasses.replace(self, **{k: saved[k] for k in self.SAVED if k in saved and k not in given})
 
 
 @dataclass(frozen=True)
@@ -404,6 +424,7 @@ def train_task(
     *,
     resume: bool = False,
     options: RunOptions = RunOptions(),
+    options_given: frozenset[str] | None = None,
     extend: dict[str, Any] | None = None,
     command: str = "train_task() from Python",
     force: bool = False,
@@ -414,7 +435,9 @@ def train_task(
         config: What to train; None with ``resume`` reads the run's ``config.json``.
         run_dir: The run folder (default :func:`default_run_dir`).
         resume: Continue the run in ``run_dir`` from its newest loadable checkpoint.
-        options: Evaluation and checkpoint cadence.
+        options: Evaluation and checkpoint cadence (saved in ``options.json``).
+        options_given: With ``resume``: the options asked for now; the others are the run's
+            saved ones (None: all of ``options`` were asked for).
         extend: With ``resume``: new budgets (``timesteps``, ``hours``, ``target_success``).
         command: How the run was invoked (the CLI passes its command line).
         force: Take over the run folder's lock left by another host.
@@ -441,6 +464,8 @@ def train_task(
         )
         if extend:
             config = config.model_copy(update={k: v for k, v in extend.items() if v is not None})
+        if options_given is not None:
+            options = options.resumed(run_dir, options_given)
     assert config is not None
     if config.timesteps is None and config.hours is None:
         raise SpecError("give a budget: --timesteps N or --hours H")
@@ -449,6 +474,7 @@ def train_task(
     else:
         run_dir = run_dir or default_run_dir(config)
         run = Run.create(run_dir, config, command=command, hint=hint, logs=(CURRICULUM_LOG,), force=force)
+    options.save(run.folder)
     counter: LowLevelCounter | VecCounters
     if config.n_envs > 1:
         from stable_baselines3.common.vec_env import SubprocVecEnv
