@@ -34,6 +34,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("task_chains_skills", "python -m benchmarks.task_chains --policy skills"),
     ("high_level", "python -m benchmarks.high_level RUN [RUN ...]"),
     ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
+    ("goal_tasks", "python -m benchmarks.goal_tasks --workers 2"),
     ("backward_curriculum", "python -m benchmarks.backward_curriculum"),
     ("alp_gmm_reach", "python -m benchmarks.alp_gmm_reach --workers 2"),
     ("alp_gmm_reach_height", "python -m benchmarks.alp_gmm_reach --experiment height"),

@@ -491,6 +491,13 @@ def train_task_cmd(
         Path | None,
         typer.Option(help="A YAML of the algorithm's hyperparameters that differ from its defaults."),
     ] = None,
+    init_from: Annotated[
+        Path | None,
+        typer.Option(
+            help="Start from the network weights of this policy (a train-task run folder or model.zip "
+            "of the same task and algorithm, e.g. one trained with --actors oracle)."
+        ),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
     force: Annotated[
         bool, typer.Option("--force", help="Take over the run folder's lock left by another host.")
@@ -521,6 +528,8 @@ def train_task_cmd(
             )
         if task is not None:  # its task and stages, before any scene or run folder exists
             check_backward_references(cur, curriculum, load_task_spec(task))
+    if init_from is not None and not init_from.exists():
+        raise SpecError(f"--init-from {init_from}: no such run folder or model.zip")
     if resume is None:  # the request is checked before torch and the simulator are imported
         if task is None:
             raise SpecError("give a task spec (tasks/<name>.yaml) or --resume RUN")
@@ -567,6 +576,7 @@ def train_task_cmd(
             hparams=overrides,
             controller_impl=task_spec.scene.controller_impl,
             n_envs=n_envs,
+            init_from=str(init_from.resolve()) if init_from is not None else None,
         )
         res = train_task(config, run_dir, options=options, command=_command_line(), force=force)
     out.print(

@@ -35,13 +35,15 @@ scene:
       rgba: [0.2, 0.3, 0.7, 1.0]
       density: 2000.0
       placement: {x: [-0.04, 0.02], y: [-0.2, -0.15]}
-    # 4 cm tall: a cube carried to the occupied pad (5-10 cm above its top) passes over it.
+    # 4 cm tall: a cube carried to the occupied pad (5-10 cm above its top) passes over it. It
+    # covers most of the pad and is heavy (2.6 kg): at 800 kg/m³ and 7 cm wide, the learned
+    # place shoved it aside in 6 of 9 layouts and set the cube on the pad after all.
     - name: crate
       type: box
-      size: [0.035, 0.035, 0.02]
+      size: [0.045, 0.045, 0.02]
       rgba: [0.6, 0.45, 0.25, 1.0]
-      density: 800.0
-      placement: {on: [pad_a, pad_b], x: [-0.008, 0.008], y: [-0.008, 0.008], yaw: [0.0, 0.3]}
+      density: 8000.0
+      placement: {on: [pad_a, pad_b], x: [-0.004, 0.004], y: [-0.004, 0.004], yaw: [0.0, 0.3]}
 goal:
   type: any_of
   of:

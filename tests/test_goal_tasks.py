@@ -23,6 +23,8 @@ from skillchain.tasks.task_policy import ScriptedPolicy, run_task_episode
 
 from .conftest import make_state
 
+ROOT_TASKS = Path(__file__).resolve().parents[1] / "tasks"
+
 # A cube to put on a pad, no `after:` anywhere: the goal says what must hold.
 GOAL_TASK = """\
 name: cube_on_pad
@@ -436,3 +438,38 @@ def test_a_task_decision_budget_truncates_the_high_level(tmp_path: Path) -> None
     for _ in range(2):
         *_, truncated, _ = env.step(int(np.flatnonzero(env.action_masks())[0]))
     assert truncated
+
+
+def test_init_from_copies_a_policys_weights_and_refuses_another_task(tmp_path: Path) -> None:
+    import torch as th
+    from sb3_contrib import MaskablePPO
+
+    from skillchain.tasks.algorithms import TaskRunConfig
+    from skillchain.training.task import _init_weights
+
+    path = tmp_path / "task.yaml"
+    path.write_text(GOAL_TASK)
+    spec = load_task_spec(path)
+    config = TaskRunConfig(
+        task=str(path),
+        algo="maskable-ppo",
+        actors="oracle",
+        seed=0,
+        timesteps=64,
+        hours=None,
+        target_success=None,
+    )
+    source = tmp_path / "pretrained"
+    source.mkdir()
+    config.write(source)
+    trained = MaskablePPO("MlpPolicy", _kinematic_env(spec), seed=1, device="cpu")
+    trained.save(source / "model.zip")
+    fresh = MaskablePPO("MlpPolicy", _kinematic_env(spec), seed=2, device="cpu")
+    _init_weights(fresh, source, config.model_copy(update={"init_from": str(source)}))
+    for (k, a), b in zip(
+        fresh.policy.state_dict().items(), trained.policy.state_dict().values(), strict=True
+    ):
+        assert th.equal(a, b), k
+    other = config.model_copy(update={"task": str(ROOT_TASKS / "stool.yaml")})
+    with pytest.raises(SpecError, match="not a maskable-ppo policy of"):
+        _init_weights(fresh, source, other)

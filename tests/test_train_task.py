@@ -142,6 +142,13 @@ def test_flat_sac_runs_and_reports(tmp_path: Path) -> None:
             "backward",
         ),
         (["evaluate", str(STOOL), "--policy", "/nonexistent/run"], 2, "not 'oracle', 'skills'"),
+        (["train-task", str(STOOL), "--hours", "1", "--init-from", "/nonexistent/run"], 2, "--init-from"),
+        (["evaluate", str(STOOL), "--policy", "skills", "--disturb", "0.2"], 2, "not a high level"),
+        (
+            ["evaluate", str(STOOL), "--policy", "first-valid", "--actors", "orcale"],
+            2,
+            "did you mean 'oracle'",
+        ),
         # Checkpoint problems exit 1, as for train-skill.
         (["train-task", "--resume", "/nonexistent/run"], 1, "not a train-task run"),
     ],

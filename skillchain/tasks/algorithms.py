@@ -141,6 +141,8 @@ class TaskRunConfig(FrozenModel):
             before the fast controller: robosuite's).
         n_envs: Training envs, each in its own process (SB3's ``SubprocVecEnv``); PPO's
             ``n_steps`` is per env, so a rollout is ``n_envs × n_steps`` decisions.
+        init_from: The policy (a ``train-task`` run folder or model.zip) whose network weights
+            the run starts from, e.g. a high level trained with oracle actors; None: random.
     """
 
     file_name: ClassVar[str] = CONFIG_FILE
@@ -156,6 +158,7 @@ class TaskRunConfig(FrozenModel):
     hparams: dict[str, Any] = Field(default_factory=dict)
     controller_impl: str = "robosuite"
     n_envs: int = Field(1, ge=1)
+    init_from: str | None = None
 
     @model_validator(mode="after")
     def _check_n_envs(self) -> TaskRunConfig:

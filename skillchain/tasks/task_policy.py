@@ -194,7 +194,11 @@ def ship_task_policy(run_dir: Path, dest_root: Path | None = None) -> Path:
         return str(Path(path).relative_to(REPO))
 
     config.model_copy(
-        update={"task": relative(config.task), "curriculum": relative(config.curriculum)}
+        update={
+            "task": relative(config.task),
+            "curriculum": relative(config.curriculum),
+            "init_from": relative(config.init_from),
+        }
     ).write(dest)
     return dest
 

@@ -418,6 +418,32 @@ def _curriculum(config: TaskRunConfig, task: TaskSpec) -> BackwardStarts | None:
     return BackwardStarts(spec, task, generator(Stream.CURRICULUM, config.seed))
 
 
+def _init_weights(model: Any, source: Path, config: TaskRunConfig) -> None:
+    """Starts ``model`` from the network weights of the policy at ``source`` (same task and
+    algorithm; its optimiser state is not taken).
+
+    Raises:
+        SpecError: The policy is of another task or algorithm, or its networks differ.
+    """
+    from skillchain.tasks.task_policy import load_task_policy
+
+    init = load_task_policy(source)
+    if (
+        init.config.algo != config.algo
+        or repo_path(init.config.task).resolve() != repo_path(config.task).resolve()
+    ):
+        raise SpecError(
+            f"--init-from {source}: a {init.config.algo} policy of {init.config.task}, not a {config.algo} "
+            f"policy of {config.task}"
+        )
+    try:
+        model.policy.load_state_dict(init.model.policy.state_dict())
+    except RuntimeError as exc:
+        raise SpecError(
+            f"--init-from {source}: its networks do not fit ({str(exc).splitlines()[0]})"
+        ) from None
+
+
 def train_task(
     config: TaskRunConfig | None,
     run_dir: Path | None = None,
@@ -510,6 +536,8 @@ def train_task(
         model = algorithm.make(
             train_env, config.hyperparameters(), seed=config.seed, tensorboard=run.tensorboard_dir
         )
+        if config.init_from is not None:
+            _init_weights(model, Path(config.init_from), config)
     t = TaskTraining(run, config, options, counter, starts, task)
     t.best = run.best_model(model) if options.keep_best else None
     start = int(model.num_timesteps)
