@@ -75,6 +75,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         render: Build an offscreen renderer.
         scene: The scene to run in (default: built from the task's spec; a stand-in without
             physics tests the logic fast).
+        check_start: Refuse a first reset at which no subtask may start (a task whose mask
+            leaves nothing to do); later resets end such an episode as a dead end.
 
     Observation (float32, clipped to [-10, 10], fixed size per task; :attr:`feature_names`
     names every entry):
@@ -120,6 +122,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         library: Path | None = None,
         render: bool = False,
         scene: SceneLike | None = None,
+        check_start: bool = True,
     ) -> None:
         self.task = task if isinstance(task, TaskSpec) else load_task_spec(Path(task))
         skills_dir = SKILLS_DIR if skills_dir is None else Path(skills_dir)
@@ -155,7 +158,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self._mask = np.zeros(len(self.subtask_ids), dtype=bool)
         self._decisions = 0
         self._total_steps = 0
-        self._reset_before = False  # the first reset checks that some subtask may start
+        self._check_start = check_start  # the first reset checks that some subtask may start
         self.attempts: list[Attempt] = []
         """Every skill run of the current episode, in order."""
         self.on_step: Callable[[WorldState], None] | None = None
@@ -314,8 +317,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self._total_steps = 0
         self.attempts = []
         self._prepare(state)
-        first, self._reset_before = not self._reset_before, True
-        if first and start is None and not self._mask.any() and not self.graph.is_complete(self._done, state):
+        first, self._check_start = self._check_start, False
+        if first and start is None and not self._mask.any() and not self.complete():
             raise SpecError(
                 f"task {self.task.name!r}: no subtask may start at the first reset (seed {seed}):\n"
                 + "\n".join(f"  {line}" for line in self.refusals(state))
@@ -500,11 +503,15 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         built = getattr(self.scene, "objects", None)
         return list(built) if built is not None else list(self.task.scene.objects)
 
+    def complete(self) -> bool:
+        """Whether the task is complete in the current state."""
+        return self.graph.is_complete(self._done, self.scene.state)
+
     def info_now(self) -> dict[str, Any]:
         """A step's ``info`` for the current state, as if a decision had just ended in it
         (after a disturbance)."""
         info = self._info(None, "disturbed", 0)
-        info["dead_end"] = not self._mask.any() and not self.graph.is_complete(self._done, self.scene.state)
+        info["dead_end"] = not self._mask.any() and not self.complete()
         return info
 
     def _info(self, sid: str | None, outcome: str, steps: int) -> dict[str, Any]:
@@ -537,15 +544,13 @@ def empty_start(task: TaskSpec, layouts: int = 5) -> list[str] | None:
     leave nothing to do is refused before any training."""
     from skillchain.sim.kinematic import KinematicScene
 
-    env = HighLevelEnv(task, actors="oracle", scene=KinematicScene(task.scene))
-    env._reset_before = True  # a check of its own: count empty layouts instead of raising
+    env = HighLevelEnv(task, actors="oracle", scene=KinematicScene(task.scene), check_start=False)
     first: list[str] | None = None
     for seed in range(layouts):
         env.reset(seed=seed)
-        state = env.scene.state
-        if env.action_masks().any() or env.graph.is_complete(env._done, state):
+        if env.action_masks().any() or env.complete():
             return None
-        first = first if first is not None else env.refusals(state)
+        first = first if first is not None else env.refusals(env.scene.state)
     return first
 
 
