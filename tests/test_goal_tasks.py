@@ -473,3 +473,25 @@ def test_init_from_copies_a_policys_weights_and_refuses_another_task(tmp_path: P
     other = config.model_copy(update={"task": str(ROOT_TASKS / "stool.yaml")})
     with pytest.raises(SpecError, match="not a maskable-ppo policy of"):
         _init_weights(fresh, source, other)
+
+
+def test_shipping_a_run_started_from_another_takes_that_run_along(tmp_path: Path) -> None:
+    from skillchain.tasks.algorithms import TaskRunConfig
+    from skillchain.tasks.task_policy import ship_task_policy
+
+    base = {"algo": "maskable-ppo", "seed": 0, "timesteps": 64, "hours": None, "target_success": None}
+    pre, run = tmp_path / "pre", tmp_path / "run"
+    for folder, actors, init in ((pre, "oracle", None), (run, "skills", str(pre))):
+        folder.mkdir()
+        TaskRunConfig(
+            task=str(ROOT_TASKS / "free_pad_goal.yaml"), actors=actors, init_from=init, **base
+        ).write(folder)
+        for name in ("model.zip", "final.json", "report.md", "commands.txt"):
+            (folder / name).write_text(f"{folder.name} {name}")
+    dest = ship_task_policy(run, tmp_path / "policies")
+    assert (dest / "report.md").read_text() == "run report.md"
+    assert (dest / "init" / "report.md").read_text() == "pre report.md"
+    shipped = TaskRunConfig.read(dest)
+    assert shipped.task == "tasks/free_pad_goal.yaml" and shipped.init_from == str(dest / "init")
+    assert TaskRunConfig.read(dest / "init").actors == "oracle"
+    assert TaskRunConfig.read(dest / "init").task == "tasks/free_pad_goal.yaml"

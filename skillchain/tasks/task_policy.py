@@ -171,7 +171,9 @@ def load_task_policy(path: Path) -> TaskPolicy:
 def ship_task_policy(run_dir: Path, dest_root: Path | None = None) -> Path:
     """Installs a finished ``train-task`` run into ``tasks/policies/<task>-<algo>/``: its
     ``model.zip``, ``config.json`` (task path made repository-relative), ``report.md``,
-    ``final.json`` and ``curve.png``.
+    ``final.json`` and ``curve.png``. A run started ``--init-from`` another takes that run's
+    ``config.json``, ``report.md``, ``commands.txt`` and ``eval.jsonl`` along into ``init/`` (its
+    ``init_from`` then names that folder), so the shipped policy says how all of it was trained.
 
     Raises:
         CheckpointError: The run has not finished (no final model or report).
@@ -193,11 +195,25 @@ def ship_task_policy(run_dir: Path, dest_root: Path | None = None) -> Path:
             return path
         return str(Path(path).relative_to(REPO))
 
+    init_from = relative(config.init_from)
+    if config.init_from is not None:
+        source = Path(config.init_from)
+        source = source.parent if source.suffix == ".zip" else source
+        init = dest / "init"
+        init.mkdir(exist_ok=True)
+        for name in ("report.md", "commands.txt", "eval.jsonl", "final.json"):
+            if (source / name).exists():
+                shutil.copy2(source / name, init / name)
+        pre = TaskRunConfig.read(source)
+        pre.model_copy(update={"task": relative(pre.task), "curriculum": relative(pre.curriculum)}).write(
+            init
+        )
+        init_from = str((init).relative_to(REPO)) if init.is_relative_to(REPO) else str(init)
     config.model_copy(
         update={
             "task": relative(config.task),
             "curriculum": relative(config.curriculum),
-            "init_from": relative(config.init_from),
+            "init_from": init_from,
         }
     ).write(dest)
     return dest
