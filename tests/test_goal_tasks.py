@@ -153,6 +153,15 @@ def test_a_failed_persistent_attempt_reruns_its_objects_chain(tmp_path: Path) ->
     # One that succeeded keeps the chain.
     done, undone = graph.refresh(chain, _on_pad(False), ran="carry_cube")
     assert done == chain and undone == []
+    # A place that failed with the cube still in the hand keeps it too: the hand has it.
+    held = make_state(
+        objects={"cube": (0.12, 0.17, 0.9), "pad": (0.12, 0.17, 0.81)},
+        extents={"cube": (0.02, 0.02, 0.02), "pad": (0.05, 0.05, 0.01)},
+        finger_contacts={"cube": (True, True)},
+    )
+    assert held.pinched("cube")
+    done, undone = graph.refresh(chain, held, ran="place_cube")
+    assert done == chain and undone == []
 
 
 def test_requires_joins_the_mask_and_the_goal_ends_the_episode(tmp_path: Path) -> None:

@@ -15,9 +15,10 @@ the same object (the first object each binds) come undone with it, so the chain 
 can run again. And on an object that has persistent subtasks, a done transient subtask comes
 undone when a skill runs on another object (the hand went elsewhere: reach it again), unless
 every persistent subtask on its object holds (the object is where it must be: its chain is
-moot). On such an object, a failed attempt (a place that missed or landed on something in
-the way, a carry that dropped it) also undoes the done transient subtasks on it: wherever the
-object ended up, the chain must run again to move it. Objects without persistent subtasks
+moot). On such an object, a failed attempt that left it out of the hand (a place that missed,
+a carry that dropped it) also undoes the done transient subtasks on it: wherever the object
+ended up, the chain must run again to move it. One that kept it in the hand (a place that met
+something in the way and timed out holding it) keeps them: the hand still has it. Objects without persistent subtasks
 (every ordered task shipped) keep sticky flags.
 A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
 is complete while it holds.
@@ -134,7 +135,7 @@ class TaskGraph:
             ran: The subtask whose skill just ran (None after a reset): done transient subtasks
                 on other objects with persistent subtasks come undone, unless those hold; and
                 if ``ran`` failed (is not in the new done set) on an object with persistent
-                subtasks, those on its own object.
+                subtasks and the hand does not hold that object, those on its own object.
 
         Returns:
             The new done set and the ids that came undone, in declaration order.
@@ -153,13 +154,13 @@ class TaskGraph:
                 undone.add(sid)
                 obj = self._object[sid]
                 undone.update(t for t in out if t not in self.persistent and self._object[t] == obj)
-        if ran is not None and ran not in out and self._object[ran] in self._keepers:
-            # Its attempt failed: the object is wherever that left it, so its chain reruns.
-            here = self._object[ran]
+        here = self._object[ran] if ran is not None else None
+        if here is not None and ran not in out and here in self._keepers and not state.pinched(here):
+            # Its attempt failed and let go: the object is wherever that left it, so its chain
+            # reruns. (Still in the hand, the chain holds: reaching a held object would fail.)
             undone.update(t for t in out if t not in self.persistent and self._object[t] == here)
         out -= undone
-        if ran is not None:
-            here = self._object[ran]
+        if here is not None:
             for t in list(out):
                 keeps = self._keepers.get(self._object[t])
                 if t in self.persistent or keeps is None or self._object[t] == here or keeps <= out:
