@@ -504,3 +504,23 @@ def test_shipping_a_run_started_from_another_takes_that_run_along(tmp_path: Path
     assert shipped.task == "tasks/free_pad_goal.yaml" and shipped.init_from == str(dest / "init")
     assert TaskRunConfig.read(dest / "init").actors == "oracle"
     assert TaskRunConfig.read(dest / "init").task == "tasks/free_pad_goal.yaml"
+
+
+def test_a_disturbance_grants_the_decisions_and_tries_it_undid(tmp_path: Path) -> None:
+    spec = _ordered_cube_task(tmp_path).model_copy(update={"decisions": 5})
+    env = _kinematic_env(spec)
+    env.reset(seed=2)
+    for _ in range(4):  # reach, grasp, lift, carry: the cube is in the hand
+        env.step(int(np.flatnonzero(env.action_masks())[0]))
+    hit = env.disturb(np.random.default_rng(0))
+    assert hit is not None and hit[1]["kind"] == "pulled out of the hand"
+    undone = hit[1]["undone"]
+    assert undone == ["reach_cube", "grasp_cube", "lift_cube", "carry_cube"]
+    steps = 0
+    terminated = truncated = False
+    while not (terminated or truncated):
+        _, _, terminated, truncated, info = env.step(int(np.flatnonzero(env.action_masks())[0]))
+        steps += 1
+    # 5 decisions of budget, 4 spent, 4 granted back: the redone chain and the place fit.
+    assert terminated and info["is_success"] and steps == 5
+    env.close()

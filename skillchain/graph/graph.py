@@ -18,8 +18,8 @@ every persistent subtask on its object holds (the object is where it must be: it
 moot). On such an object, a failed attempt that left it out of the hand (a place that missed,
 a carry that dropped it) also undoes the done transient subtasks on it: wherever the object
 ended up, the chain must run again to move it. One that kept it in the hand (a place that met
-something in the way and timed out holding it) keeps them: the hand still has it. Objects without persistent subtasks
-(every ordered task shipped) keep sticky flags.
+something in the way and timed out holding it) keeps them: the hand still has it. Objects
+without persistent subtasks (every ordered task shipped) keep sticky flags.
 A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
 is complete while it holds.
 """

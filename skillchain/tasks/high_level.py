@@ -314,6 +314,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             self._done, _ = self.graph.refresh(set(start.done), state)
         self._tries = Counter()
         self._decisions = 0
+        self._extra_decisions = 0
         self._total_steps = 0
         self.attempts = []
         self._prepare(state)
@@ -421,7 +422,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         out_of_budget = self._remaining() == 0
         dead_end = not complete and not out_of_budget and not self._mask.any()
         terminated = complete or dead_end
-        truncated = not terminated and (out_of_budget or self._decisions >= self.max_decisions)
+        budget = self.max_decisions + self._extra_decisions
+        truncated = not terminated and (out_of_budget or self._decisions >= budget)
         info = self._info(sid, outcome, steps)
         info["dead_end"] = dead_end
         return self._observe(state), reward, terminated, truncated, info
@@ -455,7 +457,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         ``rng``): the object is stood upright on a free spot of the table, in its own placement
         ranges if it starts on the table, else anywhere in the area the task's table-standing
         objects are drawn from. Done-ness is refreshed and the mask recomputed, as after a
-        decision.
+        decision; each subtask that came undone gets one decision more in the episode's budget
+        and its try back, so that redoing it is possible under a tight ``decisions:`` budget.
 
         Returns:
             The new observation and a record (``kind``, ``object``, ``undone``: the subtask ids
@@ -470,6 +473,11 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             return None
         state = self.scene.move_object(obj, *spot)
         self._done, undone = self.graph.moved(self._done, obj, state)
+        # Redoing what the disturbance undid is not the policy's detour: its decisions are
+        # granted (and its tries: the undone subtasks may run again).
+        self._extra_decisions += len(undone)
+        for sid in undone:
+            self._tries[sid] = max(0, self._tries[sid] - 1)
         self._prepare(state)
         return self._observe(state), {"kind": kind, "object": obj, "undone": undone}
 

@@ -7,7 +7,8 @@ persistent subtask placed is knocked off, or the object in the hand is pulled ou
 :meth:`~skillchain.tasks.high_level.HighLevelEnv.disturb`). If there is nothing to disturb yet
 at that decision, the first later decision that has something takes it. Persistent subtasks that
 no longer hold come undone, with the transient chains on their objects; a high level that
-recovers does them again.
+recovers does them again. Each undone subtask gets its try back and one more decision in the
+episode's budget: redoing is the disturbance's cost, not the policy's detour.
 """
 
 from __future__ import annotations
