@@ -96,7 +96,7 @@ def _plot(rows: list[dict[str, Any]], path: Path) -> None:
     main = [r for r in rows if r["seed_stream"] == 0 and r["recovery"] is None]
     tasks = list(dict.fromkeys(r["task"] for r in main))
     names = list(dict.fromkeys(r["policy"] for r in main))
-    fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(tasks), 3.6))
+    fig, ax = plt.subplots(figsize=(2.4 + 1.6 * len(tasks), 3.8))
     width = 0.8 / len(names)
     for k, name in enumerate(names):
         xs, ys, lo, hi = [], [], [], []
@@ -112,7 +112,7 @@ def _plot(rows: list[dict[str, Any]], path: Path) -> None:
     ax.set_xticks(range(len(tasks)), [f"{t}" for t in tasks], fontsize=8)
     ax.set_ylabel("full-task success (%)")
     ax.set_ylim(0, 105)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=len(names), frameon=False)
     ax.set_title("same held-out episodes (stream 0), 95% intervals", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
