@@ -38,6 +38,24 @@ def _chain(task: Path, actors: str, episodes: int) -> dict[str, Any]:
     return data
 
 
+def _init(config: TaskRunConfig) -> dict[str, Any] | None:
+    """The run a ``--init-from`` run started from: its actors, decisions and wall time."""
+    if config.init_from is None:
+        return None
+    from skillchain.paths import repo_path
+
+    source = repo_path(config.init_from)
+    source = source.parent if source.suffix == ".zip" else source
+    pre = TaskRunConfig.read(source)
+    state = checkpoints.candidates(source / "checkpoints")[0].state
+    return {
+        "run": str(source),
+        "actors": pre.actors,
+        "steps": state["step"],
+        "wall_time_s": state["wall_time_s"],
+    }
+
+
 def main() -> None:
     """Summarises the given runs."""
     ap = argparse.ArgumentParser(description=__doc__)
@@ -86,6 +104,7 @@ def main() -> None:
             "full_success": final["chain_success"],
             "ci95": wilson_interval(ok, n),
             "mean_completed": final["mean_completed"],
+            "init": _init(config),
         }
         if config.algo != "flat-sac":
             chain = _chain(Path(config.task), config.actors, n)
@@ -102,7 +121,12 @@ def main() -> None:
                 r["algo"] + (f" + {r['curriculum']}" if r["curriculum"] else ""),
                 r["seed"],
                 r["actors"],
-                f"{r['steps']:,}",
+                f"{r['steps']:,}"
+                + (
+                    f" (after {i['steps']:,} with {i['actors']} actors, {i['wall_time_s'] / 60:.0f} min)"
+                    if (i := r.get("init"))
+                    else ""
+                ),
                 f"{r['low_level_steps']:,}",
                 f"{r['wall_time_s'] / 60:.0f} min",
                 f"{r['full_success']:.0%} ({r['ci95'][0]:.0%}–{r['ci95'][1]:.0%})",
@@ -128,9 +152,11 @@ def main() -> None:
         rows,
     )
     table += (
-        "\nHeld-out seed stream, seed 0, each run's own final evaluation (20–50 episodes); the chain "
-        "executor runs the first available subtask on the same seeds; flat SAC gets the high "
-        "level's low-level step budget. The shipped high levels on 100 episodes: "
+        "\nHeld-out seed stream, seed 0, each run's own final evaluation; the chain executor runs the "
+        "first available subtask on the same seeds. A run started `--init-from` a run with oracle "
+        "actors lists that run's decisions and wall time beside its own. The goal-only tasks, "
+        "whose file order means nothing, are compared with the mask's baselines in "
+        "[goal_tasks.md](goal_tasks.md); the shipped high levels on 100 episodes: "
         "[shipped_high_levels.md](shipped_high_levels.md). "
         "Validation curves: [high_level.png](high_level.png).\n"
     )
