@@ -118,3 +118,36 @@ def sweep(
         logs = ", ".join(str(base / spec.root / name / f / "sweep.log") for f in summary["failed"])
         raise SystemExit(f"{len(summary['failed'])} run(s) of {name} failed; see {logs}")
     return plan(spec, base)
+
+
+def cached_evaluation(
+    task: str,
+    policy: str,
+    episodes: int,
+    path: Path,
+    *,
+    workers: int = 1,
+    seed: int = 0,
+    disturb: float | None = None,
+) -> dict[str, Any]:
+    """``skillchain evaluate tasks/<task>.yaml --policy POLICY --seed SEED --episodes N
+    [--disturb P] --json PATH``, read from ``path`` when it already holds ``episodes`` of them."""
+    if path.exists():
+        data: dict[str, Any] = json.loads(path.read_text())
+        if data["episodes"] == episodes:
+            return data
+    from skillchain.parallel import Parallel
+    from skillchain.paths import REPO
+    from skillchain.seeding import Stream, seeds
+    from skillchain.tasks.evaluate import evaluate_named
+    from skillchain.tasks.recovery import Disturbance
+
+    res = evaluate_named(
+        REPO / "tasks" / f"{task}.yaml",
+        policy,
+        seeds(Stream.HELD_OUT, seed, episodes),
+        parallel=Parallel(workers),
+        disturbance=Disturbance(disturb) if disturb is not None else None,
+    )
+    res.write_json(path)
+    return json.loads(path.read_text())

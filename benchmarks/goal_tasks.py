@@ -22,47 +22,15 @@ Each evaluation is the JSON that ``skillchain evaluate --json`` writes, kept und
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import md_table, write_results
+from benchmarks.common import cached_evaluation, md_table, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 GOAL_TASKS = ("kitchen_goal", "table_assembly_goal", "free_pad_goal")
 ORDERED_TASKS = ("kitchen", "table_assembly")
-
-
-def _evaluate(
-    task: str,
-    policy: str,
-    seed: int,
-    episodes: int,
-    path: Path,
-    workers: int,
-    disturb: float | None = None,
-) -> dict[str, Any]:
-    """``skillchain evaluate tasks/<task>.yaml --policy POLICY --seed SEED [--disturb P]``,
-    read from ``path`` when it holds this very evaluation."""
-    if path.exists():
-        data: dict[str, Any] = json.loads(path.read_text())
-        if data["episodes"] == episodes:
-            return data
-    from skillchain.parallel import Parallel
-    from skillchain.seeding import Stream, seeds
-    from skillchain.tasks.evaluate import evaluate_named
-    from skillchain.tasks.recovery import Disturbance
-
-    res = evaluate_named(
-        ROOT / "tasks" / f"{task}.yaml",
-        policy,
-        seeds(Stream.HELD_OUT, seed, episodes),
-        parallel=Parallel(workers),
-        disturbance=Disturbance(disturb) if disturb is not None else None,
-    )
-    res.write_json(path)
-    return json.loads(path.read_text())
 
 
 def _row(task: str, name: str, seed: int, data: dict[str, Any]) -> dict[str, Any]:
@@ -149,7 +117,15 @@ def main() -> None:
                 plan.append(("MaskablePPO", hl, 0, args.disturb))
         for name, policy, seed, disturb in plan:
             key = name.replace(" ", "_").lower() + f"_s{seed}" + (f"_d{disturb:g}" if disturb else "")
-            data = _evaluate(task, policy, seed, args.episodes, cache / f"{key}.json", args.workers, disturb)
+            data = cached_evaluation(
+                task,
+                policy,
+                args.episodes,
+                cache / f"{key}.json",
+                workers=args.workers,
+                seed=seed,
+                disturb=disturb,
+            )
             row = _row(task, name, seed, data)
             row["source"] = policy if policy in ("first-valid", "random-valid", "skills") else hl
             rows.append(row)

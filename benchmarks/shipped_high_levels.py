@@ -15,30 +15,10 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.common import md_table, write_results
+from benchmarks.common import cached_evaluation, md_table, write_results
 from skillchain.metrics import wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _evaluate(task: str, policy: str, episodes: int, path: Path, workers: int = 1) -> dict[str, Any]:
-    """``skillchain evaluate tasks/<task>.yaml --policy POLICY --episodes N --json PATH``."""
-    if path.exists():
-        data: dict[str, Any] = json.loads(path.read_text())
-        if data["episodes"] == episodes:
-            return data
-    from skillchain.parallel import Parallel
-    from skillchain.seeding import Stream, seeds
-    from skillchain.tasks.evaluate import evaluate_named
-
-    res = evaluate_named(
-        ROOT / "tasks" / f"{task}.yaml",
-        policy,
-        seeds(Stream.HELD_OUT, 0, episodes),
-        parallel=Parallel(workers),
-    )
-    res.write_json(path)
-    return json.loads(path.read_text())
 
 
 def _training(run: str) -> dict[str, Any] | None:
@@ -68,8 +48,12 @@ def main() -> None:
     results, rows = [], []
     for task in args.tasks:
         shipped = f"tasks/policies/{task}-maskable-ppo"
-        chain = _evaluate(task, "skills", args.episodes, args.cache / f"{task}_chain.json", args.workers)
-        hl = _evaluate(task, str(ROOT / shipped), args.episodes, args.cache / f"{task}_hl.json", args.workers)
+        chain = cached_evaluation(
+            task, "skills", args.episodes, args.cache / f"{task}_chain.json", workers=args.workers
+        )
+        hl = cached_evaluation(
+            task, str(ROOT / shipped), args.episodes, args.cache / f"{task}_hl.json", workers=args.workers
+        )
         if chain["seeds"] != hl["seeds"]:
             raise SystemExit(f"{task}: the two evaluations ran different episodes")
         done_c = [all(e["done"].values()) for e in chain["per_episode"]]
