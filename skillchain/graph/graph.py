@@ -152,13 +152,12 @@ class TaskGraph:
             elif sid in out:
                 out.discard(sid)
                 undone.add(sid)
-                obj = self._object[sid]
-                undone.update(t for t in out if t not in self.persistent and self._object[t] == obj)
+                undone.update(self._chain_on(out, self._object[sid]))
         here = self._object[ran] if ran is not None else None
         if here is not None and ran not in out and here in self._keepers and not state.pinched(here):
             # Its attempt failed and let go: the object is wherever that left it, so its chain
             # reruns. (Still in the hand, the chain holds: reaching a held object would fail.)
-            undone.update(t for t in out if t not in self.persistent and self._object[t] == here)
+            undone.update(self._chain_on(out, here))
         out -= undone
         if here is not None:
             for t in list(out):
@@ -179,10 +178,14 @@ class TaskGraph:
         """
         out, undone = self.refresh(done, state)
         if obj in self._keepers:
-            chain = {t for t in out if t not in self.persistent and self._object[t] == obj}
+            chain = self._chain_on(out, obj)
             out -= chain
             undone = [sid for sid in self.ids if sid in chain or sid in undone]
         return out, undone
+
+    def _chain_on(self, done: Set[str], obj: str) -> set[str]:
+        """The done transient subtasks acting on ``obj``: the chain that moved it."""
+        return {t for t in done if t not in self.persistent and self._object[t] == obj}
 
     def object_of(self, sid: str) -> str:
         """The object subtask ``sid`` acts on (its skill's first role; a site's object)."""

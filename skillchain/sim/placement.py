@@ -33,19 +33,33 @@ def draw_table_placements(
         if obj.fixed or not obj.placement.on_table:
             continue
         p = obj.placement
-        r = obj.horizontal_radius
-        for _ in range(PLACEMENT_TRIES):
-            x, y = rng.uniform(*p.x), rng.uniform(*p.y)
-            if all(math.hypot(x - px, y - py) > r + pr + CLEARANCE for px, py, pr in placed):
-                break
-        else:
+        spot = free_spot(p.x, p.y, p.yaw, obj.horizontal_radius, placed, rng)
+        if spot is None:
             raise SimulationError(
                 f"could not place object {obj.name!r} without overlap in {PLACEMENT_TRIES} "
                 "tries; widen its placement ranges"
             )
-        placed.append((x, y, r))
-        out[obj.name] = (x, y, float(rng.uniform(*p.yaw)))
+        placed.append((spot[0], spot[1], obj.horizontal_radius))
+        out[obj.name] = spot
     return out
+
+
+def free_spot(
+    xs: tuple[float, float],
+    ys: tuple[float, float],
+    yaws: tuple[float, float],
+    radius: float,
+    placed: Sequence[tuple[float, float, float]],
+    rng: np.random.Generator,
+) -> tuple[float, float, float] | None:
+    """``x, y`` drawn uniformly in the ranges until a footprint of ``radius`` keeps
+    :data:`CLEARANCE` from every ``(x, y, radius)`` in ``placed``, then a yaw; None after
+    :data:`PLACEMENT_TRIES` draws."""
+    for _ in range(PLACEMENT_TRIES):
+        x, y = float(rng.uniform(*xs)), float(rng.uniform(*ys))
+        if all(math.hypot(x - px, y - py) > radius + pr + CLEARANCE for px, py, pr in placed):
+            return x, y, float(rng.uniform(*yaws))
+    return None
 
 
 def draw_on_box(

@@ -34,7 +34,7 @@ from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import Attempt, Outcome
 from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
-from skillchain.sim.placement import CLEARANCE, PLACEMENT_TRIES
+from skillchain.sim.placement import free_spot
 from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.spec import ObjectSpec
 from skillchain.sim.world_state import WorldState
@@ -494,17 +494,12 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             xs = (min(p.x[0] for p in ranges), max(p.x[1] for p in ranges))
             ys = (min(p.y[0] for p in ranges), max(p.y[1] for p in ranges))
         state = self.scene.state
-        others = [
-            (state.objects[o].pos - state.table_top, spec.horizontal_radius)
-            for o, spec in specs.items()
-            if o != name
-        ]
-        r = specs[name].horizontal_radius
-        for _ in range(PLACEMENT_TRIES):
-            x, y = float(rng.uniform(*xs)), float(rng.uniform(*ys))
-            if all(np.hypot(x - p[0], y - p[1]) > r + pr + CLEARANCE for p, pr in others):
-                return x, y, float(rng.uniform(*own.yaw))
-        return None
+        others = []
+        for o, spec in specs.items():
+            if o != name:
+                at = state.objects[o].pos - state.table_top
+                others.append((float(at[0]), float(at[1]), spec.horizontal_radius))
+        return free_spot(xs, ys, own.yaw, specs[name].horizontal_radius, others, rng)
 
     def scene_objects(self) -> list[ObjectSpec]:
         """The objects as the scene built them (concrete variants), or as the spec has them."""
