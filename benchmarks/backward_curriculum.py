@@ -75,6 +75,107 @@ def _summary(results: list[dict[str, Any]], level: float, timesteps: int) -> str
     )
 
 
+def compare(
+    task: Path,
+    curriculum: Path,
+    seeds: list[int],
+    *,
+    timesteps: int,
+    level: float,
+    out: Path,
+    eval_every: int = 256,
+    eval_episodes: int = 20,
+    final_episodes: int = 50,
+    workers: int = 1,
+    address: str | None = None,
+) -> list[dict[str, Any]]:
+    """Trains every (condition, seed) of one task as a sweep in ``out`` and returns one result
+    per run: steps to ``level`` (learner and fast-forward), the curve and the held-out success."""
+    rel = {c: repo_relative(c) if c else None for c in (None, curriculum)}
+    runs = sweep(
+        out.name,
+        "train-task",
+        {
+            "task": repo_relative(task),
+            "algo": "maskable-ppo",
+            "actors": "oracle",
+            "timesteps": timesteps,
+            "checkpoint_minutes": 5.0,
+            "eval_every": eval_every,
+            "eval_episodes": eval_episodes,
+            "final_episodes": final_episodes,
+        },
+        {"curriculum": list(rel.values())},
+        seeds,
+        root=out.parent,
+        workers=workers,
+        address=address,
+    )
+    results = []
+    for seed in seeds:
+        for cur in (None, curriculum):
+            run_dir = next(r.folder for r in runs if r.seed == seed and r.point["curriculum"] == rel[cur])
+            rows = [json.loads(ln) for ln in (run_dir / "eval.jsonl").read_text().splitlines() if ln]
+            final = json.loads((run_dir / "final.json").read_text())
+            learner, ff = _steps_to(rows, level)
+            results.append(
+                {
+                    "condition": "backward" if cur else "none",
+                    "seed": seed,
+                    "steps_to_level": learner,
+                    "fast_forward_steps_to_level": ff,
+                    # Sample efficiency over the whole run: the mean of the validation curve.
+                    "mean_validation": sum(r["full_success"] for r in rows) / len(rows),
+                    "final_success": final["chain_success"],
+                    "final_episodes": final["episodes"],
+                    "curve": rows,
+                    "run_dir": str(run_dir),
+                }
+            )
+            print(results[-1]["condition"], seed, learner, ff, final["chain_success"], flush=True)
+    return results
+
+
+def comparison_table(
+    results: list[dict[str, Any]],
+    *,
+    level: float,
+    timesteps: int,
+    headline: str,
+    cost: str,
+) -> str:
+    """The seed-by-seed table of :func:`compare`'s results, with the paired summary and the
+    run's ``cost`` line under it."""
+    table_rows = []
+    for r in results:
+        reached = r["steps_to_level"] is not None
+        total = r["steps_to_level"] + r["fast_forward_steps_to_level"] if reached else None
+        table_rows.append(
+            [
+                r["condition"],
+                r["seed"],
+                f"{r['steps_to_level']:,}" if reached else f"not within {timesteps} decisions",
+                f"{r['fast_forward_steps_to_level']:,}" if reached else "—",
+                f"{total:,}" if total is not None else "—",
+                f"{r['mean_validation']:.0%}",
+                f"{r['final_success']:.0%} ({r['final_episodes']} ep)",
+            ]
+        )
+    table = f"{headline}\n\n" + md_table(
+        [
+            "curriculum",
+            "seed",
+            f"learner control steps to {level:.0%} validation success",
+            "fast-forward steps",
+            "total",
+            "mean validation success over the run",
+            "held-out full-task success",
+        ],
+        table_rows,
+    )
+    return table + _summary(results, level, timesteps) + f"\n{cost}\n"
+
+
 def main() -> None:
     """Runs every (condition, seed) and writes the comparison."""
     ap = argparse.ArgumentParser(description=__doc__)
@@ -92,80 +193,28 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=1, help="training runs at a time (Ray)")
     ap.add_argument("--address", help="a Ray cluster to run them on")
     args = ap.parse_args()
-    rel = {c: repo_relative(c) if c else None for c in (None, args.curriculum)}
-    runs = sweep(
-        args.out.name,
-        "train-task",
-        {
-            "task": repo_relative(args.task),
-            "algo": "maskable-ppo",
-            "actors": "oracle",
-            "timesteps": args.timesteps,
-            "checkpoint_minutes": 5.0,
-            "eval_every": 256,
-            "eval_episodes": args.eval_episodes,
-            "final_episodes": args.final_episodes,
-        },
-        {"curriculum": list(rel.values())},
+    results = compare(
+        args.task,
+        args.curriculum,
         args.seeds,
-        root=args.out.parent,
+        timesteps=args.timesteps,
+        level=args.level,
+        out=args.out,
+        eval_episodes=args.eval_episodes,
+        final_episodes=args.final_episodes,
         workers=args.workers,
         address=args.address,
     )
-    results = []
-    for seed in args.seeds:
-        for cur in (None, args.curriculum):
-            run_dir = next(r.folder for r in runs if r.seed == seed and r.point["curriculum"] == rel[cur])
-            rows = [json.loads(ln) for ln in (run_dir / "eval.jsonl").read_text().splitlines() if ln]
-            final = json.loads((run_dir / "final.json").read_text())
-            learner, ff = _steps_to(rows, args.level)
-            results.append(
-                {
-                    "condition": "backward" if cur else "none",
-                    "seed": seed,
-                    "steps_to_level": learner,
-                    "fast_forward_steps_to_level": ff,
-                    # Sample efficiency over the whole run: the mean of the validation curve.
-                    "mean_validation": sum(r["full_success"] for r in rows) / len(rows),
-                    "final_success": final["chain_success"],
-                    "final_episodes": final["episodes"],
-                    "curve": rows,
-                    "run_dir": str(run_dir),
-                }
-            )
-            print(results[-1]["condition"], seed, learner, ff, final["chain_success"], flush=True)
-    table_rows = []
-    for r in results:
-        reached = r["steps_to_level"] is not None
-        table_rows.append(
-            [
-                r["condition"],
-                r["seed"],
-                f"{r['steps_to_level']:,}" if reached else f"not within {args.timesteps} decisions",
-                f"{r['fast_forward_steps_to_level']:,}" if reached else "—",
-                f"{r['mean_validation']:.0%}",
-                f"{r['final_success']:.0%} ({r['final_episodes']} ep)",
-            ]
-        )
-    table = (
-        f"## Backward curriculum vs none on `{args.task.stem}` (MaskablePPO, oracle skills)\n\n"
-        + md_table(
-            [
-                "curriculum",
-                "seed",
-                f"learner control steps to {args.level:.0%} validation success",
-                "+ fast-forward steps",
-                "mean validation success over the run",
-                "held-out full-task success",
-            ],
-            table_rows,
-        )
-    )
-    table += _summary(results, args.level, args.timesteps)
-    table += (
-        f"\n{args.timesteps} high-level decisions per run; validation every 256 decisions on "
-        f"{args.eval_episodes} episodes; held-out {args.final_episodes} episodes. "
-        f"Curriculum: `{args.curriculum.relative_to(ROOT)}`.\n"
+    table = comparison_table(
+        results,
+        level=args.level,
+        timesteps=args.timesteps,
+        headline=f"## Backward curriculum vs none on `{args.task.stem}` (MaskablePPO, oracle skills)",
+        cost=(
+            f"{args.timesteps} high-level decisions per run; validation every 256 decisions on "
+            f"{args.eval_episodes} episodes; held-out {args.final_episodes} episodes. "
+            f"Curriculum: `{args.curriculum.relative_to(ROOT)}`."
+        ),
     )
     if args.note:
         table += f"\nNote: {args.note}\n"

@@ -53,7 +53,9 @@ subtasks:
     skill: open
     bind: {articulated: cabinet}
     params: {threshold: 0.15}
-    success: {type: joint_above, joint: cabinet/drawer, value: 0.15}
+    # 2 cm below what open reaches: the drawer settles back ~1 cm as the hand reaches into it,
+    # and at 0.15 that undid open_drawer in 6 of the high level's 7 failures.
+    success: {type: joint_above, joint: cabinet/drawer, value: 0.13}
     persistent: true          # done while the drawer is open
   - id: lift_cup
     skill: lift
@@ -82,7 +84,7 @@ subtasks:
       relative_to: top
       offset_low: [-0.01, -0.01, 0.02]
       offset_high: [0.01, 0.01, 0.06]
-    requires: {type: joint_above, joint: cabinet/drawer, value: 0.15}   # the cup is in the drawer
+    requires: {type: joint_above, joint: cabinet/drawer, value: 0.13}   # the cup is in the drawer
   - id: place_cup
     skill: place
     bind: {object: cup, on: counter}

@@ -14,14 +14,14 @@ from skillchain.curricula.backward_starts import BackwardStarts
 from skillchain.curricula.recorded import recorded_order, shared_order, success_sequences
 from skillchain.curricula.spec import BackwardSpec, check_backward_references
 from skillchain.errors import CurriculumError, SpecError
-from skillchain.graph.spec import load_task_spec
+from skillchain.graph.spec import TaskSpec, load_task_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 FREE_PAD = load_task_spec(ROOT / "tasks" / "free_pad_goal.yaml")
 
 
-def _episode(goal: bool, *attempts: tuple[str, bool]) -> dict[str, Any]:
-    done = {s.id: False for s in FREE_PAD.subtasks}
+def _episode(goal: bool, *attempts: tuple[str, bool], task: TaskSpec = FREE_PAD) -> dict[str, Any]:
+    done = {s.id: False for s in task.subtasks}
     for sid, ok in attempts:
         done[sid] = done[sid] or ok
     return {
@@ -78,6 +78,24 @@ def test_a_backward_curriculum_plays_the_recorded_order(tmp_path: Path) -> None:
     other.write_text(json.dumps({"per_episode": [{"done": {"x": True}, "attempts": []}]}))
     with pytest.raises(CurriculumError, match="not the task's"):
         recorded_order(other, 0.8, [s.id for s in FREE_PAD.subtasks])
+
+
+def test_stages_at_objects_keep_the_last_run_whole_and_each_earlier_start(tmp_path: Path) -> None:
+    table = load_task_spec(ROOT / "tasks" / "table_assembly_goal.yaml")
+    skills = ("reach", "grasp", "lift", "carry", "insert")
+    order = [f"{k}_leg{leg}" for leg in (1, 3, 0, 2) for k in skills]
+    path = tmp_path / "eval.json"
+    episode = _episode(True, *((s, True) for s in order), task=table)
+    path.write_text(json.dumps({"per_episode": [episode] * 3}))
+    data = {"type": "backward", "task": "table_assembly_goal", "order_from": str(path)}
+    every = BackwardStarts(BackwardSpec.model_validate(data), table, np.random.default_rng(0))
+    assert every.stage_ids == tuple(order)
+    spec = BackwardSpec.model_validate({**data, "stage_at": "object"})
+    starts = BackwardStarts(spec, table, np.random.default_rng(0))
+    assert starts.stage_ids == ("reach_leg1", "reach_leg3", "reach_leg0", *order[15:])
+    assert starts.prefixes[1] == tuple(order[:5]) and starts.prefixes[-1] == tuple(order[:-1])
+    with pytest.raises(ValueError, match="not both"):
+        BackwardSpec.model_validate({**data, "stage_at": "object", "stages": ["reach_leg1"]})
 
 
 def test_validate_names_the_order_from_line(tmp_path: Path) -> None:

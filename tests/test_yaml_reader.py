@@ -42,8 +42,8 @@ ADDED_SINCE = (
 """Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults
 (a section that is a list: the key of each of its items)."""
 NESTED_ADDED_SINCE = (("placement", "on", []),)
-TOP_ADDED_SINCE = (("order_from", None), ("agreement", 0.8), ("decisions", None))
-"""Top-level fields added since (a backward curriculum's recorded play order)."""
+TOP_ADDED_SINCE = (("order_from", None), ("agreement", 0.8), ("stage_at", "subtask"), ("decisions", None))
+"""Top-level fields added since (a backward curriculum's recorded play order and stages)."""
 """Fields added since, in every mapping held under a key (``placement``) at any depth."""
 
 

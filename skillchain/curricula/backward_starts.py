@@ -25,12 +25,29 @@ import numpy as np
 from skillchain.curricula.backward import BackwardSchedule, StageEvent
 from skillchain.curricula.spec import BackwardSpec
 from skillchain.errors import CheckpointError, CurriculumError
+from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec
 from skillchain.skills.bank import StartBank
 from skillchain.tasks.start import TaskStart
 
 PREFIX_TRIES = 20
 """Fresh starts attempted at a stage's prefix before giving up (a prefix subtask can fail)."""
+
+
+def _stages_at(where: str, order: list[str], graph: TaskGraph) -> tuple[str, ...]:
+    """The stages of ``order`` by the rule ``where`` (:attr:`BackwardSpec.stage_at`).
+
+    ``object`` keeps the last object's run whole (the skills learnt there are reused on the
+    earlier objects) and one stage where each earlier object's run begins.
+    """
+    if where == "subtask" or not order:
+        return tuple(order)
+    objects = [graph.object_of(sid) for sid in order]
+    last = len(order) - 1
+    while last > 0 and objects[last - 1] == objects[-1]:
+        last -= 1
+    starts = [i for i in range(last) if i == 0 or objects[i] != objects[i - 1]]
+    return tuple(order[i] for i in [*starts, *range(last, len(order))])
 
 
 class BackwardStarts:
@@ -51,7 +68,7 @@ class BackwardStarts:
         order = spec.play_order(task)
         self.order: tuple[str, ...] = tuple(order)
         """The order the subtasks before a stage are played in (recorded, or the task's)."""
-        self.stage_ids: tuple[str, ...] = spec.stages or tuple(order)
+        self.stage_ids: tuple[str, ...] = spec.stages or _stages_at(spec.stage_at, order, TaskGraph(task))
         unknown = [s for s in self.stage_ids if s not in order]
         whose = "the recorded order" if spec.order_from is not None else "the task's order"
         if unknown:

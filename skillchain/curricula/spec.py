@@ -275,6 +275,9 @@ class BackwardSpec(FrozenModel):
             (:mod:`~skillchain.curricula.recorded`), for a goal-only task whose file order
             means nothing; default: the task's order.
         agreement: Share of the recorded successes that must share the order so far.
+        stage_at: Where the stages are when ``stages`` is not given: ``subtask`` (every
+            subtask of the order) or ``object`` (every subtask of the last object's run in the
+            order, and the first subtask of each earlier object's run).
     """
 
     type: Literal["backward"]
@@ -290,6 +293,7 @@ class BackwardSpec(FrozenModel):
     bank_size: int = Field(100, ge=0)
     order_from: str | None = None
     agreement: float = Field(0.8, gt=0.0, le=1.0)
+    stage_at: Literal["subtask", "object"] = "subtask"
 
     def play_order(self, task: TaskSpec) -> list[str]:
         """The order the subtasks are played in before a stage: recorded (``order_from``) or
@@ -310,6 +314,8 @@ class BackwardSpec(FrozenModel):
     def _consistent(self) -> BackwardSpec:
         if self.regress_below is not None and self.regress_below >= self.threshold:
             raise LocatedError(("regress_below",), "regress_below must be < threshold")
+        if self.stages is not None and self.stage_at != "subtask":
+            raise LocatedError(("stage_at",), "give either stages: or stage_at:, not both")
         if self.stages is not None:
             seen: set[str] = set()
             for i, s in enumerate(self.stages):
