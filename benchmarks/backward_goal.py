@@ -11,12 +11,14 @@ held-out evaluation (``order_from``), never from a hand-written list.
 Speed is the control steps until validation full-task success first reaches ``--level`` (80%):
 the learner's own steps, and the fast-forward steps the curriculum spent playing the subtasks
 before its starts, shown apart and added up. A run that never gets there counts as slower.
-Writes ``benchmarks/results/backward_goal.{json,md,png}`` (a panel per task).
+Writes ``benchmarks/results/backward_goal.{json,md,png}`` (a panel per task); a run over some
+``--tasks`` keeps the other tasks' results in the file.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +31,7 @@ from benchmarks.backward_curriculum import compare, comparison_table
 from benchmarks.common import RESULTS, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
+HEADLINE = "# Learning speed on the goal tasks: backward curriculum vs none\n"
 
 # Decisions per run and validation cadence, per task: each budget is about twice the decisions
 # the shipped high level's oracle phase (or run) needed to pass the level.
@@ -93,7 +96,7 @@ def main() -> None:
     ap.add_argument("--address", help="a Ray cluster to run them on")
     args = ap.parse_args()
     per_task: dict[str, list[dict[str, Any]]] = {}
-    text = ["# Learning speed on the goal tasks: backward curriculum vs none\n"]
+    tables: dict[str, str] = {}
     for task in args.tasks:
         timesteps, every = BUDGETS[task]
         curriculum = ROOT / "curricula" / f"backward_{task}.yaml"
@@ -122,12 +125,22 @@ def main() -> None:
                 f"Curriculum: `curricula/backward_{task}.yaml`."
             ),
         )
-        text.append(table + "\n" + _verdict(results) + "\n")
+        tables[task] = table + "\n" + _verdict(results) + "\n"
+    # A run over some --tasks keeps the other tasks' results (at the same level) from the file.
+    path = RESULTS / "backward_goal.json"
+    earlier = json.loads(path.read_text()) if path.exists() else {}
+    if earlier.get("level") == args.level:
+        for task, results in earlier.get("tasks", {}).items():
+            if task not in per_task and task in earlier.get("tables", {}):
+                per_task[task] = results
+                tables[task] = earlier["tables"][task]
+    order = {t: k for k, t in enumerate(BUDGETS)}
+    per_task = dict(sorted(per_task.items(), key=lambda kv: order.get(kv[0], len(order))))
     _plot(per_task, args.level, RESULTS / "backward_goal.png")
     write_results(
         "backward_goal",
-        {"level": args.level, "seeds": args.seeds, "tasks": per_task},
-        "\n".join(text),
+        {"level": args.level, "tasks": per_task, "tables": tables},
+        "\n".join([HEADLINE, *(tables[t] for t in per_task)]),
     )
 
 

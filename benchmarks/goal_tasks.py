@@ -16,12 +16,14 @@ share of the episodes) runs the trained high level and the file-order baseline a
 
 Each evaluation is the JSON that ``skillchain evaluate --json`` writes, kept under ``--cache``
 (``runs/eval/goal_tasks/``) and computed when missing. Writes
-``benchmarks/results/goal_tasks.{json,md,png}``.
+``benchmarks/results/goal_tasks.{json,md,png}``; a run over some ``--tasks`` keeps the other
+tasks' rows of the results file.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 from typing import Any
 
@@ -87,6 +89,18 @@ def _plot(rows: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+def _with_earlier_rows(rows: list[dict[str, Any]], tasks: list[str], episodes: int) -> list[dict[str, Any]]:
+    """``rows`` plus the rows of the tasks not run now, from the results file (of the same
+    episode count), in the default task order: a run over some tasks updates only theirs."""
+    path = RESULTS / "goal_tasks.json"
+    earlier = json.loads(path.read_text()) if path.exists() else {}
+    same = earlier.get("episodes") == episodes
+    kept = [r for r in earlier.get("rows", []) if same and r["task"] not in tasks]
+    order = [*GOAL_TASKS, *ORDERED_TASKS]
+    rank = {t: order.index(t) if t in order else len(order) for t in {r["task"] for r in rows + kept}}
+    return sorted(kept + rows, key=lambda r: rank[r["task"]])  # stable: each task's rows keep their order
+
+
 def main() -> None:
     """Evaluates (or reads) every policy per task and writes the comparison."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -130,6 +144,7 @@ def main() -> None:
             row["source"] = policy if policy in ("first-valid", "random-valid", "skills") else hl
             rows.append(row)
     table_rows, recovery_rows = [], []
+    rows = _with_earlier_rows(rows, args.tasks, args.episodes)
     for r in rows:
         lo, hi = r["ci95"]
         if r["recovery"] is None:
