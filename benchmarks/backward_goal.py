@@ -38,7 +38,7 @@ HEADLINE = "# Learning speed on the goal tasks: backward curriculum vs none\n"
 BUDGETS: dict[str, tuple[int, int]] = {
     "table_assembly_goal": (2048, 256),
     "free_pad_goal": (1024, 128),
-    "kitchen_goal": (1536, 256),
+    "kitchen_goal": (1024, 256),
 }
 
 

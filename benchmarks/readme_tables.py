@@ -36,6 +36,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
     ("goal_tasks", "python -m benchmarks.goal_tasks --workers 2"),
     ("backward_curriculum", "python -m benchmarks.backward_curriculum"),
+    ("backward_goal", "python -m benchmarks.backward_goal"),
     ("alp_gmm_reach", "python -m benchmarks.alp_gmm_reach --workers 2"),
     ("alp_gmm_reach_height", "python -m benchmarks.alp_gmm_reach --experiment height"),
     ("reset_free", "python -m benchmarks.reset_free"),
