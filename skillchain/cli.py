@@ -682,6 +682,71 @@ def skills_list_cmd(
     out.print(t)
 
 
+@skills_app.command("show")
+def skills_show_cmd(
+    skill: Annotated[str, typer.Argument(help="A skill name (see: skillchain skills list).")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
+) -> None:
+    """Show a skill: what each role binds, its params (defaults, ranges), when it starts and
+    stops, and its shipped card."""
+    from skillchain.skills.describe import describe_skill
+
+    d = describe_skill(skill)
+    if as_json:
+        print(json.dumps(d, indent=2))
+        return
+    out.print(f"{d['skill']}: {d['summary']}\n")
+    for r in d["roles"]:
+        kinds = ", ".join(r["accepts"]) if r["accepts"] is not None else "any object"
+        sites = "  (a site may be named: object/site)" if r["sites"] else ""
+        out.print(f"  bind {r['role']}: {kinds}{sites}")
+    out.print(f"\n  starts when: {d['initiation']}\n  stops when: {d['termination']}\n")
+    t = Table(title=f"{skill} params")
+    for col in ("param", "default", "range", "what it does"):
+        t.add_column(col, overflow="fold")
+    for p in d["params"]:
+        t.add_row(p["name"], json.dumps(p["default"]), p["range"], p["description"])
+    out.print(t)
+    card = d["card"]
+    if card is None:
+        out.print(f"no policy shipped in skills/library/{skill}/")
+        return
+    h = card["held_out"]
+    out.print(
+        f"shipped: {h['success_rate']:.1%} held-out over {h['episodes']} episodes; "
+        f"{card['algorithm']}, {card['env_steps']:,} env steps, {card['wall_time_s'] / 60:.1f} min; "
+        f"trained by: {card['command']}"
+    )
+
+
+@app.command("objects")
+def objects_cmd(
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """List the object catalogue: each type's size fields, sites and joints, and the skill roles
+    that take it."""
+    from skillchain.skills.describe import describe_objects
+
+    rows = describe_objects()
+    if as_json:
+        print(json.dumps(rows, indent=2))
+        return
+    t = Table(title="object catalogue (type: in a scene's objects)")
+    for col in ("type", "size: [...]", "sites (object/site)", "joints (object/joint)", "bound by"):
+        t.add_column(col, overflow="fold")
+    for r in rows:
+        joints = [f"{j['name']} ({j['kind']}: {j['range']})" for j in r["joints"]]
+        fixed = " (bolted to the table)" if r["fixed"] else ""
+        t.add_row(
+            f"{r['type']}{fixed}",
+            ", ".join(r["size"]),
+            ", ".join(r["sites"]) or "—",
+            ", ".join(joints) or "—",
+            ", ".join(r["bound_by"]) or "—",
+        )
+    out.print(t)
+
+
 @skills_app.command("ship")
 def skills_ship_cmd(
     run_dir: Annotated[Path, typer.Argument(help="A finished train-skill run folder.")],

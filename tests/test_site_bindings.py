@@ -29,7 +29,7 @@ def test_site_bindings_are_checked_against_the_objects_sites() -> None:
         Carry.check_bindings({"object": "leg", "to": "top/socket9"}, SCENE)
     with pytest.raises(UnknownNameError, match="did you mean"):
         Carry.check_bindings({"object": "leg", "to": "tpo/socket0"}, SCENE)
-    with pytest.raises(UnknownNameError, match="unknown object"):
+    with pytest.raises(ValueError, match="'top/socket0' is a table_top/socket site"):
         Carry.check_bindings({"object": "top/socket0", "to": "top"}, SCENE)  # object roles take objects
 
 

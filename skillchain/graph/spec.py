@@ -24,7 +24,7 @@ from skillchain.errors import SkillchainError
 from skillchain.graph.predicates import PREDICATE_TYPES, TRANSIENT_TYPES, Predicate, PredicateBase, Reference
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
-from skillchain.sim.objects import DRAWER_JOINT
+from skillchain.sim.catalogue import DRAWER_JOINT
 from skillchain.sim.spec import SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.specio import (
@@ -190,9 +190,8 @@ def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[Lo
     where: Loc = ("subtasks", i, "bind")
     objects = _registry("object", [o.name for o in scene.objects])
     groups = {p.name for p in scene.particles}
-    site_roles = SKILLS.get(sub.skill).site_roles
     for role, obj in sub.bind.items():
-        if "/" in obj and role in site_roles:
+        if "/" in obj and obj.split("/", 1)[0] in objects:
             continue  # a site ("top/socket0"): the skill's check_bindings below checks it
         if obj not in objects:
             hint = f"; {obj!r} is a particle group" if obj in groups else ""

@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 
 from skillchain.errors import SimulationError
+from skillchain.sim.catalogue import DRAWER_JOINT
 from skillchain.sim.spec import ObjectSpec, ParticlesSpec
 
 CONTAINER_WALLS = 16  # box geoms around a container's circumference
-DRAWER_JOINT = "drawer"  # articulation name of a drawer cabinet, read as "<object>/drawer"
 # The handle bar stands far off the drawer front: the Panda hand is 6 cm deep and 21 cm wide,
 # so with its fingers hooked behind the bar it must stay clear of the cabinet's top panel even
 # when the cabinet is turned.

@@ -8,6 +8,7 @@ import numpy as np
 from pydantic import BaseModel, Field, field_validator, model_validator
 
 from skillchain.registry import Registry
+from skillchain.sim.catalogue import CATALOGUE, SOCKETS
 from skillchain.specio import FrozenModel, Range, spec_hash
 
 
@@ -57,9 +58,9 @@ class PlacementSpec(FrozenModel):
 
 
 ObjectType = Literal["box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet", "table_top"]
-_SIZE_LEN = {"box": 3, "cylinder": 2, "ball": 1, "cup": 2, "bowl": 2, "drawer_cabinet": 3, "table_top": 3}
-SOCKETS = 4  # a table top has a leg socket near each corner: sites "<top>/socket0" … "socket3"
-FIXED_TYPES = frozenset({"drawer_cabinet"})
+"""The catalogue's types (:data:`~skillchain.sim.catalogue.CATALOGUE`, which describes each)."""
+_SIZE_LEN = {t: len(k.size) for t, k in CATALOGUE.items()}
+FIXED_TYPES = frozenset(t for t, k in CATALOGUE.items() if k.fixed)
 """Object types bolted to the table: posed when the model is built, not at every reset."""
 
 
@@ -177,11 +178,7 @@ class ObjectSpec(FrozenModel):
 
     def site_names(self) -> tuple[str, ...]:
         """Named points of this object that skills may bind to (``"<object>/<site>"``)."""
-        if self.type == "drawer_cabinet":
-            return (f"{self.name}/handle", f"{self.name}/inside")
-        if self.type == "table_top":
-            return tuple(f"{self.name}/socket{i}" for i in range(SOCKETS))
-        return ()
+        return tuple(f"{self.name}/{site}" for site in CATALOGUE[self.type].sites)
 
     def socket_offsets(self) -> list[tuple[float, float]]:
         """Centres of a table top's sockets relative to its centre (x, y), corners in order."""

@@ -15,11 +15,16 @@ import gymnasium as gym
 import numpy as np
 
 from skillchain.registry import Registry
+from skillchain.sim.catalogue import site_kind
 from skillchain.sim.spec import SceneSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.specio import FrozenModel
 
 OPEN, CLOSE = -1.0, 1.0  # gripper commands of robosuite's GRIP controller
+PICKABLE = ("box", "cylinder", "cup")
+"""Catalogue types the hand can pinch (what grasp, lift, carry and place were trained on)."""
+SUPPORTS = ("box", "cylinder", "cup", "bowl", "table_top", "table_top/socket", "drawer_cabinet/inside")
+"""What carry and place may take an object to: an object's top, a socket, the inside of a drawer."""
 
 
 class SkillParams(FrozenModel):
@@ -55,6 +60,14 @@ class Skill(ABC):
     action_dim: ClassVar[int]
     site_roles: ClassVar[tuple[str, ...]] = ()
     """Roles that may also bind a site of an object (``"top/socket0"``) instead of an object."""
+    accepts: ClassVar[Mapping[str, tuple[str, ...]]] = {}
+    """Per role, the kinds it may bind: catalogue types (``cup``) and, for a site role, site
+    kinds (``table_top/socket``, :func:`~skillchain.sim.catalogue.site_kind`); a role not
+    listed takes any object."""
+    initiation: ClassVar[str] = ""
+    """When it may start, in words (``skillchain skills show``)."""
+    termination: ClassVar[str] = ""
+    """When it succeeds and when it fails, in words."""
 
     def __init__(self, bindings: Mapping[str, str], params: SkillParams, max_steps: int) -> None:
         self.bindings = dict(bindings)
@@ -87,14 +100,8 @@ class Skill(ABC):
             raise ValueError(
                 f"skill {cls.name!r} binds roles {list(cls.roles)}; missing {missing}, unknown {extra}"
             )
-        for role, obj in bindings.items():
-            if "/" in obj and role in cls.site_roles:
-                owner = scene.object(obj.split("/", 1)[0])  # raises UnknownNameError with a suggestion
-                if obj not in owner.site_names():
-                    sites = list(owner.site_names()) or "none"
-                    raise ValueError(f"{obj!r} is not a site of {owner.name!r}; its sites: {sites}")
-                continue
-            scene.object(obj)  # raises UnknownNameError with a suggestion
+        for role, name in bindings.items():
+            _check_kind(cls.name, role, name, cls.accepts.get(role), role in cls.site_roles, scene)
 
     # -- the option ------------------------------------------------------------------------
 
@@ -141,6 +148,40 @@ class Skill(ABC):
     def describe(self) -> dict[str, Any]:
         """Per-episode facts worth logging (bindings and sampled parameters)."""
         return {"skill": self.name, "bindings": self.bindings}
+
+
+def _kinds_in_words(kinds: tuple[str, ...]) -> str:
+    """``a box, cylinder or table_top/socket site``."""
+    words = [f"{k} site" if "/" in k else k for k in kinds]
+    return "a " + (f"{', '.join(words[:-1])} or {words[-1]}" if len(words) > 1 else words[0])
+
+
+def _check_kind(
+    skill: str, role: str, name: str, kinds: tuple[str, ...] | None, site_role: bool, scene: SceneSpec
+) -> None:
+    """Raises ValueError unless ``name`` (an object, or a site ``object/site``) exists in
+    ``scene`` and is of a kind ``role`` accepts; the message says what would fit."""
+    owner = scene.object(name.split("/", 1)[0])  # raises UnknownNameError with a suggestion
+    if "/" in name:
+        if name not in owner.site_names():
+            sites = list(owner.site_names()) or "none"
+            raise ValueError(f"{name!r} is not a site of {owner.name!r}; its sites: {sites}")
+        kind = site_kind(owner.type, name.split("/", 1)[1])
+        if site_role and (kinds is None or kind in kinds):
+            return
+        fits_owner = kinds is None or owner.type in kinds
+        hint = f"; did you mean {owner.name!r}?" if fits_owner else ""
+        what = "an object, not a site" if kinds is None else _kinds_in_words(kinds)
+        raise ValueError(f"{skill} binds {role}: to {what}; {name!r} is a {kind} site{hint}")
+    if kinds is None or owner.type in kinds:
+        return
+    sites = [s for s in owner.site_names() if site_kind(owner.type, s.split("/", 1)[1]) in kinds]
+    if site_role and sites:
+        hint = f"; did you mean {' or '.join(repr(x) for x in sites[:4])}?"
+    else:
+        fitting = [o.name for o in scene.objects if o.type in kinds]
+        hint = f" (here: {', '.join(repr(x) for x in fitting[:4])})" if fitting else ""
+    raise ValueError(f"{skill} binds {role}: to {_kinds_in_words(kinds)}; {name!r} is a {owner.type}{hint}")
 
 
 class GoalSkill(Skill):

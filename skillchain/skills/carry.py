@@ -11,7 +11,7 @@ from pydantic import Field, model_validator
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
+from skillchain.skills.base import CLOSE, PICKABLE, SKILLS, SUPPORTS, Skill, SkillParams, hand_features
 from skillchain.specio import Range
 
 
@@ -82,6 +82,12 @@ class Carry(Skill):
     name = "carry"
     roles = ("object", "to")
     site_roles = ("to",)
+    accepts = {"object": PICKABLE, "to": SUPPORTS}
+    initiation = "the object is pinched and upright"
+    termination = (
+        "succeeds with the object held within `xy_tolerance` over the target at the clearance "
+        "drawn in clearance_low..clearance_high; fails if it drops out of the hand or tips"
+    )
     params_model = CarryParams
     obs_dim = 12
     action_dim = 3

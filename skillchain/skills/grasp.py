@@ -11,7 +11,7 @@ from pydantic import Field, model_validator
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams
+from skillchain.skills.base import CLOSE, OPEN, PICKABLE, SKILLS, Skill, SkillParams
 from skillchain.specio import Range
 
 Vec3 = tuple[float, float, float]
@@ -80,6 +80,15 @@ class Grasp(Skill):
 
     name = "grasp"
     roles = ("object",)
+    accepts = {"object": PICKABLE}
+    initiation = (
+        "the hand is open, not holding the object, and above it (within `start_radius` sideways, "
+        "at most `start_height` over its top): where reach leaves it"
+    )
+    termination = (
+        "succeeds with the object pinched at `depth` below its top and raised by `lift`; fails if "
+        "it is pushed or tipped, the fingers close on nothing, or it is pinched elsewhere"
+    )
     params_model = GraspParams
     obs_dim = 12
     action_dim = 4

@@ -10,7 +10,7 @@ from pydantic import Field
 
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
+from skillchain.skills.base import CLOSE, PICKABLE, SKILLS, Skill, SkillParams, hand_features
 
 
 class LiftParams(SkillParams):
@@ -40,6 +40,12 @@ class Lift(Skill):
 
     name = "lift"
     roles = ("object",)
+    accepts = {"object": PICKABLE}
+    initiation = "the object is pinched and upright"
+    termination = (
+        "succeeds with the object still pinched and raised to `height`; fails if it drops out of "
+        "the hand or tips"
+    )
     params_model = LiftParams
     obs_dim = 11
     action_dim = 3

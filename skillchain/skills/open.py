@@ -16,7 +16,6 @@ from pydantic import Field
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_RADIUS
-from skillchain.sim.spec import SceneSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
 
@@ -55,6 +54,9 @@ class Open(Skill):
 
     name = "open"
     roles = ("articulated",)
+    accepts = {"articulated": ("drawer_cabinet",)}
+    initiation = "the drawer's joint is in the scene"
+    termination = "succeeds once the drawer is out by `threshold`; never fails (the episode's steps run out)"
     params_model = OpenParams
     obs_dim = 9
     action_dim = 3
@@ -64,13 +66,6 @@ class Open(Skill):
         self.p: OpenParams = params
         self.cab = bindings["articulated"]
         self.joint = f"{self.cab}/{DRAWER_JOINT}"
-
-    @classmethod
-    def check_bindings(cls, bindings: Mapping[str, str], scene: SceneSpec) -> None:
-        super().check_bindings(bindings, scene)
-        obj = scene.object(bindings["articulated"])
-        if obj.type != "drawer_cabinet":
-            raise ValueError(f"open binds articulated: to a drawer_cabinet; {obj.name!r} is a {obj.type}")
 
     # -- geometry --------------------------------------------------------------------------
 

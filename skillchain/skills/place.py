@@ -11,7 +11,7 @@ from pydantic import Field
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, OPEN, SKILLS, Skill, SkillParams, hand_features
+from skillchain.skills.base import CLOSE, OPEN, PICKABLE, SKILLS, SUPPORTS, Skill, SkillParams, hand_features
 from skillchain.skills.carry import target_top
 
 _HOVER = 0.05  # the oracle brings the load's bottom this far above the target (m) as it moves over
@@ -56,6 +56,12 @@ class Place(Skill):
     name = "place"
     roles = ("object", "on")
     site_roles = ("on",)
+    accepts = {"object": PICKABLE, "on": SUPPORTS}
+    initiation = "the object is pinched and not tilted"
+    termination = (
+        "succeeds with the object released, resting upright on the support within `xy_tolerance`; "
+        "fails if it is released off the support or tilted"
+    )
     params_model = PlaceParams
     obs_dim = 13
     action_dim = 4

@@ -53,6 +53,12 @@ class Pour(Skill):
 
     name = "pour"
     roles = ("container", "into")
+    accepts = {"container": ("cup",), "into": ("cup", "bowl")}
+    initiation = "the cup is pinched, upright within 30°, and holds at least `fraction` of the particles"
+    termination = (
+        "succeeds with `fraction` of the particles in the target and the cup back upright within "
+        "`upright_deg`; fails if the cup drops out of the hand or more than 1 − `fraction` spill"
+    )
     params_model = PourParams
     obs_dim = 19
     action_dim = 5
@@ -88,10 +94,6 @@ class Pour(Skill):
     @classmethod
     def check_bindings(cls, bindings: Mapping[str, str], scene: SceneSpec) -> None:
         super().check_bindings(bindings, scene)
-        for role in cls.roles:
-            obj = scene.object(bindings[role])
-            if obj.type not in ("cup", "bowl"):
-                raise ValueError(f"pour binds {role}: to a cup or bowl; {obj.name!r} is a {obj.type}")
         if scene.controller != "OSC_POSE":
             raise ValueError("pour rotates the hand: its scene needs controller: OSC_POSE")
         if not scene.particles:

@@ -52,6 +52,12 @@ class Reach(GoalSkill):
 
     name = "reach"
     roles = ("target",)
+    accepts = {"target": ("box", "cylinder", "ball", "cup", "bowl", "table_top")}
+    initiation = "its target is in the scene"
+    termination = (
+        "succeeds with the hand within `tolerance` of a point drawn by offset_low..offset_high "
+        "from the target's centre or top; fails if the target is pushed more than `max_displacement`"
+    )
     params_model = ReachParams
     obs_dim = 7
     action_dim = 3

@@ -1,0 +1,99 @@
+"""What the object catalogue offers, in one table: each type's size fields, sites and joints.
+
+The scene spec validates against it (how many size values a type takes, which sites an object
+offers), skills name the kinds their roles accept with its words (a type, or a site kind such as
+``table_top/socket``), and ``skillchain objects`` prints it. The models themselves are built in
+:mod:`skillchain.sim.objects`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+DRAWER_JOINT = "drawer"
+"""Articulation name of a drawer cabinet, read as ``<object>/drawer``."""
+SOCKETS = 4
+"""A table top has a leg socket near each corner: sites ``<top>/socket0`` … ``socket3``."""
+
+
+@dataclass(frozen=True)
+class JointKind:
+    """A joint an object type has, read as ``<object>/<name>`` in predicates and states.
+
+    Attributes:
+        name: The joint's name.
+        kind: ``slide`` (metres) or ``hinge`` (radians).
+        range: What its value spans, in words.
+    """
+
+    name: str
+    kind: str
+    range: str
+
+
+@dataclass(frozen=True)
+class ObjectKind:
+    """One type of the catalogue.
+
+    Attributes:
+        type: Its ``type:`` in a scene spec.
+        summary: What it is, in a line.
+        size: The meaning of each value of ``size:``, in order.
+        sites: Named points a skill may bind (``<object>/<site>``).
+        joints: Its articulations.
+        fixed: Bolted to the table (posed when the scene is built), not free.
+        container: Open-topped: particles and objects can go inside.
+    """
+
+    type: str
+    summary: str
+    size: tuple[str, ...]
+    sites: tuple[str, ...] = ()
+    joints: tuple[JointKind, ...] = ()
+    fixed: bool = False
+    container: bool = False
+
+
+CATALOGUE: dict[str, ObjectKind] = {
+    k.type: k
+    for k in (
+        ObjectKind("box", "a solid box", ("half x (m)", "half y (m)", "half z (m)")),
+        ObjectKind("cylinder", "a solid upright cylinder (a table leg)", ("radius (m)", "half height (m)")),
+        ObjectKind("ball", "a solid ball", ("radius (m)",)),
+        ObjectKind(
+            "cup",
+            "an open-top cylinder of thin walls, pinched at its rim",
+            ("outer radius (m)", "half height (m)"),
+            container=True,
+        ),
+        ObjectKind(
+            "bowl",
+            "a wide open-top container, too wide for the hand",
+            ("outer radius (m)", "half height (m)"),
+            container=True,
+        ),
+        ObjectKind(
+            "drawer_cabinet",
+            "a cabinet with one drawer that pulls out towards the robot",
+            ("carcass half depth x (m)", "half width y (m)", "half height z (m)"),
+            sites=("handle", "inside"),
+            joints=(JointKind(DRAWER_JOINT, "slide", "0 (shut) to drawer_travel (m)"),),
+            fixed=True,
+            container=True,
+        ),
+        ObjectKind(
+            "table_top",
+            "a slab lying upside down with a leg socket (a ring) near each corner",
+            ("half x (m)", "half y (m)", "half z (m)"),
+            sites=tuple(f"socket{i}" for i in range(SOCKETS)),
+        ),
+    )
+}
+"""Every object type, by name."""
+
+
+def site_kind(owner_type: str, site: str) -> str:
+    """The kind of site ``site`` of an object of ``owner_type`` (``table_top/socket`` for
+    ``socket2``: the sockets are one kind), in the words skills' ``accepts`` use."""
+    return owner_type + "/" + re.sub(r"[0-9]+$", "", site)
