@@ -608,11 +608,12 @@ def validate_cmd(
     to start in one of 5 drawn layouts."""
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
     from skillchain.graph.graph import TaskGraph
+    from skillchain.graph.reach_check import reachability
     from skillchain.graph.spec import load_task_spec
     from skillchain.skills.spec import load_skill_spec
-    from skillchain.specio import read_yaml
+    from skillchain.specio import location, read_yaml
 
-    data, _ = read_yaml(file)
+    data, marks = read_yaml(file)
     if isinstance(data, dict) and "type" in data and "subtasks" not in data:
         cur = load_curriculum_spec(file)
         if isinstance(cur, BackwardSpec):  # what it names must exist, as train-task will check
@@ -627,6 +628,11 @@ def validate_cmd(
         return
     spec = load_task_spec(file)
     graph = TaskGraph(spec)
+    for r in reachability(spec):  # out of reach everywhere is an error, raised by the loader
+        if r.share < 1.0:
+            where = location(file, r.loc, marks)
+            msg = f"{where}: warning: {r.what}: {r.share:.0%} of its range is within reach; {r.hint}"
+            out.print(msg, soft_wrap=True)
     if any(s.requires is not None for s in spec.subtasks):  # the mask may leave nothing to do
         from skillchain.tasks.high_level import empty_start
 
@@ -637,7 +643,7 @@ def validate_cmd(
                 + "\n".join(f"  {line}" for line in refused)
                 + "\nwiden a requires: or add the subtask that makes it hold"
             )
-    out.print(f"{file}: ok ({len(graph.ids)} subtasks, DAG depth {graph.depth})")
+    out.print(f"{file}: ok ({len(graph.ids)} subtasks, DAG depth {graph.depth})", soft_wrap=True)
 
 
 def _print_eval_table(res: SkillEvalResult) -> None:

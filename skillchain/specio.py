@@ -80,7 +80,8 @@ class FrozenModel(BaseModel):
         return self
 
 
-def _where(path: Path, loc: Loc, marks: dict[Loc, tuple[int, int]]) -> str:
+def location(path: Path, loc: Loc, marks: dict[Loc, tuple[int, int]]) -> str:
+    """``file:line:col`` of the key at ``loc`` (or of its nearest parent that has a line)."""
     for n in range(len(loc), -1, -1):
         if loc[:n] in marks:
             line, col = marks[loc[:n]]
@@ -146,7 +147,7 @@ def format_validation_error(
             msg += f" (got {err['input']!r})"
     more = len(exc.errors()) - 1
     tail = f" [+{more} more error{'s' if more > 1 else ''}]" if more else ""
-    return f"{_where(path, full, marks)}: {key}: {msg}{tail}"
+    return f"{location(path, full, marks)}: {key}: {msg}{tail}"
 
 
 class LocatedError(ValueError):

@@ -342,6 +342,17 @@ def task_problems(spec: TaskSpec) -> Iterator[LocatedError]:
         loop, loc = found
         msg = f"dependency cycle {' -> '.join(loop)}; remove one of these after: entries"
         yield LocatedError(loc, msg)
+    yield from _reach_problems(spec)
+
+
+def _reach_problems(spec: TaskSpec) -> Iterator[LocatedError]:
+    """A bound target that the hand reaches nowhere in its placement range."""
+    from skillchain.graph.reach_check import reachability
+
+    for r in reachability(spec):
+        if r.share == 0.0:
+            msg = f"{r.what} is out of the arm's reach (hand pointing down) everywhere in its range; {r.hint}"
+            yield LocatedError(r.loc, msg)
 
 
 # -- turning pydantic's errors into one precise line ----------------------------------------------

@@ -1,0 +1,88 @@
+"""Reachability at validation: the shipped map agrees with the arm's kinematics, and a task's
+targets out of reach are refused (everywhere) or warned about (partly)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from skillchain.errors import SpecError
+from skillchain.graph.reach_check import reachability
+from skillchain.graph.spec import load_task_spec
+from skillchain.sim.reachability import ReachMap, compute_map
+
+TASK = """\
+name: reachy
+scene:
+  objects:
+    - {name: cube, type: box, size: [0.02, 0.02, 0.02], placement: {x: XS, y: YS}}
+    - {name: pad, type: box, size: [0.05, 0.05, 0.005], placement: {x: [0.0, 0.0], y: [0.15, 0.15]}}
+subtasks:
+  - id: reach_cube
+    skill: reach
+    bind: {target: cube}
+  - id: grasp_cube
+    skill: grasp
+    bind: {object: cube}
+    after: [reach_cube]
+"""
+
+
+def _task(tmp_path: Path, xs: str, ys: str) -> Path:
+    path = tmp_path / "task.yaml"
+    path.write_text(TASK.replace("XS", xs).replace("YS", ys))
+    return path
+
+
+def test_a_target_in_reach_passes_and_one_out_of_reach_is_refused(tmp_path: Path) -> None:
+    shares = {
+        r.what: r.share
+        for r in reachability(load_task_spec(_task(tmp_path, "[-0.2, 0.15]", "[-0.25, 0.25]")))
+    }
+    assert shares == {"'cube'": 1.0}
+    path = _task(tmp_path, "[0.33, 0.38]", "[-0.05, 0.05]")  # beyond the arm's reach, on the table
+    with pytest.raises(SpecError) as err:
+        load_task_spec(path)
+    msg = str(err.value)
+    line = TASK.splitlines().index(next(ln for ln in TASK.splitlines() if "name: cube" in ln)) + 1
+    assert msg.startswith(f"{path}:{line}:"), msg
+    assert "'cube' is out of the arm's reach" in msg and "the hand reaches x in [" in msg
+
+
+def test_a_range_partly_out_of_reach_is_a_warning_with_the_share(tmp_path: Path) -> None:
+    path = _task(tmp_path, "[0.0, 0.36]", "[0.0, 0.0]")
+    (r,) = reachability(load_task_spec(path))
+    assert 0.0 < r.share < 1.0
+    done = subprocess.run(
+        [sys.executable, "-m", "skillchain", "validate", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert f"warning: 'cube': {r.share:.0%} of its range is within reach" in done.stdout
+    assert "ok (2 subtasks" in done.stdout
+
+
+def test_sites_and_drawers_are_judged_through_their_hosts() -> None:
+    root = Path(__file__).resolve().parents[1]
+    found = {r.what: r.share for r in reachability(load_task_spec(root / "tasks" / "kitchen.yaml"))}
+    assert found["the handle of 'cabinet'"] == 1.0 and found["'cup'"] == 1.0 and found["'bowl'"] == 1.0
+    table = {r.what for r in reachability(load_task_spec(root / "tasks" / "table_assembly.yaml"))}
+    assert {f"site 'top/socket{k}'" for k in range(4)} <= table
+
+
+@pytest.mark.mujoco
+def test_the_shipped_map_agrees_with_the_arms_inverse_kinematics() -> None:
+    shipped = ReachMap.load()
+    xs, ys, hs = np.array([-0.4, 0.0, 0.35]), np.array([0.0, 0.3]), np.array([0.05, 0.2])
+    fresh = compute_map(xs, ys, hs, progress=False)
+    assert fresh.reachable[:, 0, 1].all() and not fresh.reachable[:, :, 2].any()  # centre yes, far no
+    for k, z in enumerate(fresh.zs):
+        for j, y in enumerate(fresh.ys):
+            for i, x in enumerate(fresh.xs):
+                assert shipped.reaches(np.array([x, y, z])) == fresh.reachable[k, j, i], (x, y, z)
