@@ -1,0 +1,39 @@
+"""The procedural task suite: its instances are valid task files in reach, drawn afresh per
+suite seed, with no params; and each template's oracle episode runs end to end."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from benchmarks.task_suite import TEMPLATES, _evaluate, write_instance
+from skillchain.graph.reach_check import reachability
+from skillchain.graph.spec import load_task_spec
+
+
+@pytest.mark.parametrize("template", list(TEMPLATES))
+def test_instances_are_valid_reachable_and_carry_no_params(template: str, tmp_path: Path) -> None:
+    for k in range(10):
+        path = write_instance(template, 0, k, tmp_path)
+        spec = load_task_spec(path)  # validates bindings, kinds, predicates and reach
+        assert all(r.share == 1.0 for r in reachability(spec)), path
+        assert all(not s.params for s in spec.subtasks)
+        assert path == tmp_path / "s0" / template / f"{k:03d}.yaml"
+    a = yaml.safe_load(write_instance(template, 0, 0, tmp_path).read_text())
+    b = yaml.safe_load(write_instance(template, 1, 0, tmp_path).read_text())
+    again = yaml.safe_load(write_instance(template, 0, 0, tmp_path / "again").read_text())
+    assert a == again and a["scene"] != b["scene"]  # drawn from the suite seed, afresh per seed
+
+
+@pytest.mark.mujoco
+@pytest.mark.parametrize("template", list(TEMPLATES))
+def test_an_oracle_episode_of_each_template_runs(template: str, tmp_path: Path) -> None:
+    path = write_instance(template, 0, 0, tmp_path)
+    data = _evaluate(path, "oracle", 1, 0)
+    (episode,) = data["per_episode"]
+    assert set(episode["done"]) == {s.id for s in load_task_spec(path).subtasks}
+    assert episode["attempts"] and episode["attempts"][0]["subtask"] == load_task_spec(path).subtasks[0].id
+    assert _evaluate(path, "oracle", 1, 0) == data  # cached beside the task file
+    assert len(list(path.parent.glob(f"{path.stem}.oracle.*.json"))) == 1
