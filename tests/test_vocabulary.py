@@ -64,6 +64,8 @@ def test_a_site_where_an_object_is_expected_suggests_the_object(tmp_path: Path) 
     assert "reach binds target:" in msg
     assert "'top/socket1' is a table_top/socket site; did you mean 'top'?" in msg
     msg = _refusal(tmp_path, "carry", "{object: cube, to: cabinet/handle}")
+    assert "'cabinet/handle' is a drawer_cabinet/handle site; did you mean 'cabinet/inside'?" in msg
+    msg = _refusal(tmp_path, "grasp", "{object: cabinet/handle}")
     assert "'cabinet/handle' is a drawer_cabinet/handle site" in msg and "did you mean" not in msg
     msg = _refusal(tmp_path, "carry", "{object: cube, to: top/socket7}")
     assert "'top/socket7' is not a site of 'top'" in msg

@@ -21,9 +21,10 @@ from skillchain.sim import mujoco_log, robosuite_setup
 from skillchain.sim import objects as objects_lib
 from skillchain.sim import snapshot as snapshots
 from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
+from skillchain.sim.catalogue import CATALOGUE, DRAWER_JOINT
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
 from skillchain.sim.fast_control import FastControl
-from skillchain.sim.objects import DRAWER_JOINT, object_model, particle_model, particle_offsets
+from skillchain.sim.objects import object_model, particle_model, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
@@ -267,7 +268,7 @@ class Scene:
             if o.type == "drawer_cabinet":
                 joint_names.append(f"{o.name}/{DRAWER_JOINT}")
                 qpos_idx.append(int(sim.model.get_joint_qpos_addr(f"{o.name}_{DRAWER_JOINT}")))
-                for site in ("handle", "inside"):
+                for site in CATALOGUE[o.type].sites:
                     site_names.append(f"{o.name}/{site}")
                     self._site_ids.append(sim.model.site_name2id(f"{o.name}_{site}"))
             if o.type == "table_top":

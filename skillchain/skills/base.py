@@ -16,7 +16,7 @@ import numpy as np
 
 from skillchain.registry import Registry
 from skillchain.sim.catalogue import site_kind
-from skillchain.sim.spec import SceneSpec
+from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.specio import FrozenModel
 
@@ -156,6 +156,11 @@ def _kinds_in_words(kinds: tuple[str, ...]) -> str:
     return "a " + (f"{', '.join(words[:-1])} or {words[-1]}" if len(words) > 1 else words[0])
 
 
+def _fitting_sites(owner: ObjectSpec, kinds: tuple[str, ...]) -> list[str]:
+    """The sites of ``owner`` whose kind is one of ``kinds``."""
+    return [s for s in owner.site_names() if site_kind(owner.type, s.split("/", 1)[1]) in kinds]
+
+
 def _check_kind(
     skill: str, role: str, name: str, kinds: tuple[str, ...] | None, site_role: bool, scene: SceneSpec
 ) -> None:
@@ -169,13 +174,20 @@ def _check_kind(
         kind = site_kind(owner.type, name.split("/", 1)[1])
         if site_role and (kinds is None or kind in kinds):
             return
-        fits_owner = kinds is None or owner.type in kinds
-        hint = f"; did you mean {owner.name!r}?" if fits_owner else ""
+        siblings = [
+            s for s in owner.site_names() if site_kind(owner.type, s.split("/", 1)[1]) in (kinds or ())
+        ]
+        if kinds is None or owner.type in kinds:
+            hint = f"; did you mean {owner.name!r}?"
+        elif site_role and siblings:
+            hint = f"; did you mean {' or '.join(repr(x) for x in siblings[:4])}?"
+        else:
+            hint = ""
         what = "an object, not a site" if kinds is None else _kinds_in_words(kinds)
         raise ValueError(f"{skill} binds {role}: to {what}; {name!r} is a {kind} site{hint}")
     if kinds is None or owner.type in kinds:
         return
-    sites = [s for s in owner.site_names() if site_kind(owner.type, s.split("/", 1)[1]) in kinds]
+    sites = _fitting_sites(owner, kinds)
     if site_role and sites:
         hint = f"; did you mean {' or '.join(repr(x) for x in sites[:4])}?"
     else:
