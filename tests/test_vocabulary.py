@@ -152,3 +152,20 @@ def test_attribute_docs_join_wrapped_lines() -> None:
         """
 
     assert attribute_docs(Model) == {"first": "One line.", "second": "Wrapped over two."}
+
+
+@pytest.mark.parametrize(
+    ("bind", "says"),
+    [
+        ("{object: bowl}", "'bowl' is a bowl (here: 'cube', 'cup')"),  # the wrong kind
+        ("{object: top/socket9}", "'top/socket9' is not a site of 'top'"),  # no such site
+    ],
+)
+def test_validate_exits_2_with_one_line(tmp_path: Path, bind: str, says: str) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text(SCENE.replace("SKILL", "grasp").replace("BIND", bind))
+    done = _cli("validate", str(path))
+    assert done.returncode == 2 and done.stdout == ""
+    lines = [ln for ln in done.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"error: {path}:{len(SCENE.splitlines())}:"), done.stderr
+    assert says in lines[0]
