@@ -608,11 +608,12 @@ def validate_cmd(
     to start in one of 5 drawn layouts."""
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
     from skillchain.graph.graph import TaskGraph
+    from skillchain.graph.reach_check import reachability
     from skillchain.graph.spec import load_task_spec
     from skillchain.skills.spec import load_skill_spec
-    from skillchain.specio import read_yaml
+    from skillchain.specio import location, read_yaml
 
-    data, _ = read_yaml(file)
+    data, marks = read_yaml(file)
     if isinstance(data, dict) and "type" in data and "subtasks" not in data:
         cur = load_curriculum_spec(file)
         if isinstance(cur, BackwardSpec):  # what it names must exist, as train-task will check
@@ -627,6 +628,11 @@ def validate_cmd(
         return
     spec = load_task_spec(file)
     graph = TaskGraph(spec)
+    for r in reachability(spec):  # out of reach everywhere is an error, raised by the loader
+        if r.share < 1.0:
+            where = location(file, r.loc, marks)
+            msg = f"{where}: warning: {r.what}: {r.share:.0%} of its range is within reach; {r.hint}"
+            out.print(msg, soft_wrap=True)
     if any(s.requires is not None for s in spec.subtasks):  # the mask may leave nothing to do
         from skillchain.tasks.high_level import empty_start
 
@@ -637,7 +643,7 @@ def validate_cmd(
                 + "\n".join(f"  {line}" for line in refused)
                 + "\nwiden a requires: or add the subtask that makes it hold"
             )
-    out.print(f"{file}: ok ({len(graph.ids)} subtasks, DAG depth {graph.depth})")
+    out.print(f"{file}: ok ({len(graph.ids)} subtasks, DAG depth {graph.depth})", soft_wrap=True)
 
 
 def _print_eval_table(res: SkillEvalResult) -> None:
@@ -678,6 +684,71 @@ def skills_list_cmd(
             f"{c.env_steps:,}",
             f"{c.wall_time_s / 60:.1f} min",
             c.algorithm,
+        )
+    out.print(t)
+
+
+@skills_app.command("show")
+def skills_show_cmd(
+    skill: Annotated[str, typer.Argument(help="A skill name (see: skillchain skills list).")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
+) -> None:
+    """Show a skill: what each role binds, its params (defaults, ranges), when it starts and
+    stops, and its shipped card."""
+    from skillchain.skills.describe import describe_skill
+
+    d = describe_skill(skill)
+    if as_json:
+        print(json.dumps(d, indent=2))
+        return
+    out.print(f"{d['skill']}: {d['summary']}\n")
+    for r in d["roles"]:
+        kinds = ", ".join(r["accepts"]) if r["accepts"] is not None else "any object"
+        sites = "  (a site may be named: object/site)" if r["sites"] else ""
+        out.print(f"  bind {r['role']}: {kinds}{sites}")
+    out.print(f"\n  starts when: {d['initiation']}\n  stops when: {d['termination']}\n")
+    t = Table(title=f"{skill} params")
+    for col in ("param", "default", "range", "what it does"):
+        t.add_column(col, overflow="fold")
+    for p in d["params"]:
+        t.add_row(p["name"], json.dumps(p["default"]), p["range"], p["description"])
+    out.print(t)
+    card = d["card"]
+    if card is None:
+        out.print(f"no policy shipped in skills/library/{skill}/")
+        return
+    h = card["held_out"]
+    out.print(
+        f"shipped: {h['success_rate']:.1%} held-out over {h['episodes']} episodes; "
+        f"{card['algorithm']}, {card['env_steps']:,} env steps, {card['wall_time_s'] / 60:.1f} min; "
+        f"trained by: {card['command']}"
+    )
+
+
+@app.command("objects")
+def objects_cmd(
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """List the object catalogue: each type's size fields, sites and joints, and the skill roles
+    that take it."""
+    from skillchain.skills.describe import describe_objects
+
+    rows = describe_objects()
+    if as_json:
+        print(json.dumps(rows, indent=2))
+        return
+    t = Table(title="object catalogue (type: in a scene's objects)")
+    for col in ("type", "size: [...]", "sites (object/site)", "joints (object/joint)", "bound by"):
+        t.add_column(col, overflow="fold")
+    for r in rows:
+        joints = [f"{j['name']} ({j['kind']}: {j['range']})" for j in r["joints"]]
+        fixed = " (bolted to the table)" if r["fixed"] else ""
+        t.add_row(
+            f"{r['type']}{fixed}",
+            ", ".join(r["size"]),
+            ", ".join(r["sites"]) or "—",
+            ", ".join(joints) or "—",
+            ", ".join(r["bound_by"]) or "—",
         )
     out.print(t)
 
