@@ -33,8 +33,9 @@ from benchmarks.common import RESULTS, write_results
 ROOT = Path(__file__).resolve().parents[1]
 HEADLINE = "# Learning speed on the goal tasks: backward curriculum vs none\n"
 
-# Decisions per run and validation cadence, per task: each budget is about twice the decisions
-# the shipped high level's oracle phase (or run) needed to pass the level.
+# Decisions per run and validation cadence, per task: about twice the decisions the shipped high
+# level's oracle phase (or run) needed to pass the level; kitchen_goal's, whose decisions cost
+# the most, about as many (its oracle phase was at 95% at its first evaluation, 1,000).
 BUDGETS: dict[str, tuple[int, int]] = {
     "table_assembly_goal": (2048, 256),
     "free_pad_goal": (1024, 128),
