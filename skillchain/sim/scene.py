@@ -21,7 +21,7 @@ from skillchain.sim import mujoco_log, robosuite_setup
 from skillchain.sim import objects as objects_lib
 from skillchain.sim import snapshot as snapshots
 from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
-from skillchain.sim.catalogue import CATALOGUE, DRAWER_JOINT
+from skillchain.sim.catalogue import DRAWER_JOINT
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
 from skillchain.sim.fast_control import FastControl
 from skillchain.sim.objects import object_model, particle_model, particle_offsets
@@ -268,13 +268,9 @@ class Scene:
             if o.type == "drawer_cabinet":
                 joint_names.append(f"{o.name}/{DRAWER_JOINT}")
                 qpos_idx.append(int(sim.model.get_joint_qpos_addr(f"{o.name}_{DRAWER_JOINT}")))
-                for site in CATALOGUE[o.type].sites:
-                    site_names.append(f"{o.name}/{site}")
-                    self._site_ids.append(sim.model.site_name2id(f"{o.name}_{site}"))
-            if o.type == "table_top":
-                for site in o.site_names():
-                    site_names.append(site)
-                    self._site_ids.append(sim.model.site_name2id(site.replace("/", "_")))
+            for site in o.site_names():  # the catalogue's sites, compiled as "<object>_<site>"
+                site_names.append(site)
+                self._site_ids.append(sim.model.site_name2id(site.replace("/", "_")))
         self._weld_ids = [
             mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_EQUALITY, f"connect_{c.part}_{c.to}{c.socket}")
             for c in self.spec.connections
