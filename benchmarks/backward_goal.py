@@ -12,7 +12,8 @@ Speed is the control steps until validation full-task success first reaches ``--
 the learner's own steps, and the fast-forward steps the curriculum spent playing the subtasks
 before its starts, shown apart and added up. A run that never gets there counts as slower.
 Writes ``benchmarks/results/backward_goal.{json,md,png}`` (a panel per task); a run over some
-``--tasks`` keeps the other tasks' results in the file.
+``--tasks`` keeps the other tasks' results in the file, and one over some ``--seeds`` a task's
+other seeds.
 """
 
 from __future__ import annotations
@@ -85,6 +86,23 @@ def _plot(per_task: dict[str, list[dict[str, Any]]], level: float, path: Path) -
     plt.close(fig)
 
 
+def _table(task: str, results: list[dict[str, Any]], args: argparse.Namespace) -> str:
+    """The markdown of one task's comparison, with its seed-paired verdict."""
+    timesteps, every = BUDGETS[task]
+    table = comparison_table(
+        results,
+        level=args.level,
+        timesteps=timesteps,
+        headline=f"## `{task}` (MaskablePPO, oracle skills)",
+        cost=(
+            f"{timesteps} high-level decisions per run; validation every {every} decisions on "
+            f"{args.eval_episodes} episodes; held-out {args.final_episodes} episodes. "
+            f"Curriculum: `curricula/backward_{task}.yaml`."
+        ),
+    )
+    return table + "\n" + _verdict(results) + "\n"
+
+
 def main() -> None:
     """Runs every task's sweep and writes the comparison."""
     ap = argparse.ArgumentParser(description=__doc__)
@@ -115,18 +133,7 @@ def main() -> None:
             address=args.address,
         )
         per_task[task] = results
-        table = comparison_table(
-            results,
-            level=args.level,
-            timesteps=timesteps,
-            headline=f"## `{task}` (MaskablePPO, oracle skills)",
-            cost=(
-                f"{timesteps} high-level decisions per run; validation every {every} decisions on "
-                f"{args.eval_episodes} episodes; held-out {args.final_episodes} episodes. "
-                f"Curriculum: `curricula/backward_{task}.yaml`."
-            ),
-        )
-        tables[task] = table + "\n" + _verdict(results) + "\n"
+        tables[task] = _table(task, results, args)
     # A run over some --tasks keeps the other tasks' results (at the same level) from the file.
     path = RESULTS / "backward_goal.json"
     earlier = json.loads(path.read_text()) if path.exists() else {}
@@ -135,6 +142,12 @@ def main() -> None:
             if task not in per_task and task in earlier.get("tables", {}):
                 per_task[task] = results
                 tables[task] = earlier["tables"][task]
+            elif task in per_task:
+                # A run over some --seeds keeps the task's other seeds (the same budget).
+                kept = [r for r in results if r["seed"] not in args.seeds]
+                if kept:
+                    per_task[task] = sorted(kept + per_task[task], key=lambda r: (r["seed"], r["condition"]))
+                    tables[task] = _table(task, per_task[task], args)
     order = {t: k for k, t in enumerate(BUDGETS)}
     per_task = dict(sorted(per_task.items(), key=lambda kv: order.get(kv[0], len(order))))
     _plot(per_task, args.level, RESULTS / "backward_goal.png")
