@@ -3,21 +3,28 @@ skill: reach
 bind:
   target: cube
 params:
-  # Target points from the cube's centre: over its top (grasp approach) and around it.
-  offset_low: [-0.06, -0.06, 0.03]
-  offset_high: [0.06, 0.06, 0.20]
+  # Target points from the top of the object, whatever its height: over it (the grasp approach
+  # a task's reach defaults to) and around it, up to 18 cm above it.
+  relative_to: top
+  offset_low: [-0.06, -0.06, 0.01]
+  offset_high: [0.06, 0.06, 0.18]
   tolerance: 0.02
 max_steps: 50
 scene:
   sim_timestep: 0.005
   control_freq: 20
   robot_init_noise: 0.15
+  resample_every: 10     # a new object shape every 10 episodes
   objects:
     - name: cube
       type: box
       size: [0.02, 0.02, 0.02]
       rgba: [0.85, 0.25, 0.2, 1.0]
       placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+      variants:   # the catalogue's pickable shapes, so the targets span their heights
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
 train:
   timesteps: 30000
   seed: 0

@@ -91,6 +91,12 @@ def test_place_foot_follows_a_leaning_object() -> None:
     assert foot[2] == pytest.approx(centre[2] - 0.02 * (1 - math.cos(lean)))
 
 
+def test_place_measures_the_foot_by_default_only_into_a_socket() -> None:
+    assert Place({"object": "leg", "on": "top/socket2"}, PlaceParams(), 60).foot
+    assert not Place({"object": "cube", "on": "pad"}, PlaceParams(), 60).foot
+    assert not Place({"object": "leg", "on": "top/socket2"}, PlaceParams(foot=False), 60).foot
+
+
 def test_carry_oracle_can_hold_its_height_until_over_the_target() -> None:
     far_below = _state((-0.1, 0.1, 0.95))  # 20 cm from the pad, above the carrying height
     default = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)

@@ -9,6 +9,7 @@ import pytest
 from pydantic import ValidationError
 
 from skillchain.errors import SimulationError
+from skillchain.sim.catalogue import is_socket
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
 from skillchain.sim.objects import drawer_cabinet_mjcf, particle_offsets
 from skillchain.sim.spec import ObjectSpec, SceneSpec
@@ -92,3 +93,7 @@ def test_array_mapping_reads_named_values() -> None:
     m = ArrayMapping(np.array([0.5, -1.0]), {"a": 0, "cab/drawer": 1})
     assert m["cab/drawer"] == -1.0 and dict(m) == {"a": 0.5, "cab/drawer": -1.0}
     assert math.isclose(sum(m.values()), -0.5)
+
+def test_is_socket_names_a_table_tops_socket_sites_only() -> None:
+    assert is_socket("top/socket0") and is_socket("table/socket3")
+    assert not is_socket("pad") and not is_socket("cabinet/inside") and not is_socket("top/socketx")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from skillchain.skills.grasp import Grasp, GraspParams
+from skillchain.skills.grasp import DEEP_DEPTH, RIM_DEPTH, Grasp, GraspParams
 from skillchain.skills.lift import Lift, LiftParams
 
 from .conftest import make_state
@@ -25,7 +25,8 @@ def _state(eef, cube=CUBE, fingers=(False, False), opening=0.04, extents=(0.02, 
 
 
 def _grasp() -> Grasp:
-    return Grasp({"object": "cube"}, GraspParams(), 60, object_start=np.array(CUBE))
+    params = GraspParams(depth=0.02, xy_tolerance=0.008, xy_gain=1.0)
+    return Grasp({"object": "cube"}, params, 60, object_start=np.array(CUBE))
 
 
 def test_grasp_success_needs_pinch_and_rise() -> None:
@@ -96,7 +97,7 @@ def test_grasp_initiation_needs_open_empty_hand() -> None:
 
 def test_lift_success_failure_and_oracle() -> None:
     lift = Lift({"object": "cube"}, LiftParams(), 40, support_z=CUBE[2], start_xy=np.array(CUBE[:2]))
-    high = (0.0, 0.0, CUBE[2] + 0.11)
+    high = (0.0, 0.0, CUBE[2] + 0.16)
     assert lift.succeeded(_state(eef=high, cube=high, fingers=(True, True)))
     assert not lift.succeeded(_state(eef=high, cube=high, fingers=(False, True)))
     assert lift.failed(_state(eef=CUBE, fingers=(False, False)))
@@ -125,6 +126,16 @@ def test_grasp_depth_range_draws_each_episode_and_moves_the_grasp_point() -> Non
     # Without a range, the fixed depth is used.
     fixed = Grasp.for_episode({"object": "cube"}, GraspParams(depth=0.01), 60, big, rng)
     assert fixed.p.depth == 0.01
+
+
+def test_default_depth_pinches_a_cup_by_its_rim_and_a_leg_deep() -> None:
+    # No params: the rim of a wide object (pour needs the palm clear), 3 cm down a narrow one.
+    cup = _state(eef=(0.0, 0.0, 0.9), extents=(0.03, 0.03, 0.045))
+    leg = _state(eef=(0.0, 0.0, 0.9), extents=(0.015, 0.015, 0.07))
+    rng = np.random.default_rng(0)
+    assert Grasp.for_episode({"object": "cube"}, GraspParams(), 60, cup, rng).p.depth == RIM_DEPTH
+    assert Grasp.for_episode({"object": "cube"}, GraspParams(), 60, leg, rng).p.depth == DEEP_DEPTH
+    assert RIM_DEPTH < DEEP_DEPTH
 
 
 def test_grasp_depth_range_must_be_ordered() -> None:

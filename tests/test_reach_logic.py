@@ -13,7 +13,13 @@ CUBE = (0.1, 0.0, 0.82)
 
 
 def _reach(offset: tuple[float, float, float] = (0.0, 0.0, 0.05)) -> Reach:
-    return Reach({"target": "cube"}, ReachParams(), 50, offset=np.array(offset), object_start=np.array(CUBE))
+    return Reach(
+        {"target": "cube"},
+        ReachParams(relative_to="center"),
+        50,
+        offset=np.array(offset),
+        object_start=np.array(CUBE),
+    )
 
 
 def test_success_inside_tolerance_only() -> None:
@@ -70,8 +76,21 @@ def test_params_reject_inverted_ranges() -> None:
 
 def test_offset_shift_moves_the_drawn_target() -> None:
     params = ReachParams(
-        offset_low=(0.0, 0.0, 0.03), offset_high=(0.0, 0.0, 0.03), offset_shift=(0.0, 0.0, 0.5)
+        offset_low=(0.0, 0.0, 0.03),
+        offset_high=(0.0, 0.0, 0.03),
+        offset_shift=(0.0, 0.0, 0.5),
+        relative_to="center",
     )
     state = make_state(objects={"cube": CUBE})
     skill = Reach.for_episode({"target": "cube"}, params, 50, state, np.random.default_rng(0))
     assert np.allclose(skill.target(state), np.array(CUBE) + [0.0, 0.0, 0.53])
+
+
+@pytest.mark.parametrize("half_height", [0.02, 0.1])
+def test_default_target_is_over_the_top_whatever_the_height(half_height: float) -> None:
+    # A subtask with no params reaches the grasp approach, never into the object.
+    state = make_state(objects={"leg": CUBE}, extents={"leg": (0.015, 0.015, half_height)})
+    for seed in range(20):
+        skill = Reach.for_episode({"target": "leg"}, ReachParams(), 50, state, np.random.default_rng(seed))
+        above_top = skill.target(state) - (np.array(CUBE) + [0.0, 0.0, half_height])
+        assert 0.02 <= above_top[2] <= 0.06 and np.all(np.abs(above_top[:2]) <= 0.01)

@@ -17,6 +17,7 @@ from skillchain.sim.catalogue import CATALOGUE, site_kind
 from skillchain.sim.spec import ObjectSpec, ObjectType
 from skillchain.skills.base import SKILLS
 from skillchain.skills.describe import attribute_docs, describe_objects, describe_skill
+from skillchain.skills.grasp import GraspParams
 
 SCENE = """\
 name: vocab
@@ -131,8 +132,11 @@ def test_skills_show_json_reads_the_registry() -> None:
     assert done.returncode == 0, done.stderr
     shown = json.loads(done.stdout)
     depth = next(p for p in shown["params"] if p["name"] == "depth")
-    assert depth["default"] == 0.02 and depth["range"] == ">= 0.0"
-    assert "below the object's top" in depth["description"]
+    # No default value: the skill picks it by the object's width (a cup's rim, a leg deep).
+    assert depth["default"] is None and depth["range"] == ">= 0.0"
+    assert "below the object's top" in depth["description"] and "rim" in depth["description"]
+    tolerance = next(p for p in shown["params"] if p["name"] == "xy_tolerance")
+    assert tolerance["default"] == GraspParams().xy_tolerance
     assert shown["card"] is None or shown["card"]["skill"] == "grasp"
     bad = _cli("skills", "show", "grap")
     assert bad.returncode == 2 and "did you mean 'grasp'" in bad.stderr

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 DRAWER_JOINT = "drawer"
 """Articulation name of a drawer cabinet, read as ``<object>/drawer``."""
 SOCKETS = 4
+SOCKET_SITE = "socket"
+"""The name of a table top's socket sites, before their number (``socket0``)."""
 """A table top has a leg socket near each corner: sites ``<top>/socket0`` … ``socket3``."""
 
 
@@ -86,7 +88,7 @@ CATALOGUE: dict[str, ObjectKind] = {
             "table_top",
             "a slab lying upside down with a leg socket (a ring) near each corner",
             ("half x (m)", "half y (m)", "half z (m)"),
-            sites=tuple(f"socket{i}" for i in range(SOCKETS)),
+            sites=tuple(f"{SOCKET_SITE}{i}" for i in range(SOCKETS)),
         ),
     )
 }
@@ -97,3 +99,9 @@ def site_kind(owner_type: str, site: str) -> str:
     """The kind of site ``site`` of an object of ``owner_type`` (``table_top/socket`` for
     ``socket2``: the sockets are one kind), in the words skills' ``accepts`` use."""
     return owner_type + "/" + re.sub(r"[0-9]+$", "", site)
+
+
+def is_socket(target: str) -> bool:
+    """Whether a binding (``top/socket2``, ``pad``) names a socket site."""
+    _, sep, site = target.rpartition("/")
+    return bool(sep) and re.fullmatch(SOCKET_SITE + r"[0-9]+", site) is not None

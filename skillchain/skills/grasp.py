@@ -17,13 +17,24 @@ from skillchain.specio import Range
 Vec3 = tuple[float, float, float]
 
 
+RIM_DEPTH = 0.012
+"""Default pinch depth below the top of a wide object (m): a cup's rim."""
+RIM_MIN_WIDTH = 0.05
+"""Objects at least this wide (m) are pinched by their rim by default: the catalogue's cups."""
+DEEP_DEPTH = 0.03
+"""Default pinch depth below the top of a narrower object (m): legs and boxes."""
+
+
 class GraspParams(SkillParams):
     """Parameters of ``grasp``.
 
     Attributes:
         grasp_offset: Added to the grasp point (m).
         depth: The grip site closes this far below the object's top, but never below its
-            centre (m): the centre of a small cube, near the top of a tall leg.
+            centre (m): the centre of a small cube, near the top of a tall leg. ``None`` (the
+            default): :data:`RIM_DEPTH` for objects at least :data:`RIM_MIN_WIDTH` wide (a
+            cup's rim, so that ``pour`` tips it with the palm clear of its opening), else
+            :data:`DEEP_DEPTH` (a leg pinched nearer its top swings in the fingers and tips).
         depth_range: If set, each episode draws its ``depth`` uniformly from this range, so
             that one policy serves a task's shallow rim pinch and a deep leg grasp (the grasp
             point it observes moves with it).
@@ -47,7 +58,7 @@ class GraspParams(SkillParams):
     """
 
     grasp_offset: Vec3 = (0.0, 0.0, 0.0)
-    depth: float = Field(0.02, ge=0.0)
+    depth: float | None = Field(None, ge=0.0)
     depth_range: Range | None = None
     depth_range_min_width: float | None = Field(None, gt=0.0)
     depth_tolerance: float | None = Field(None, gt=0.0)
@@ -56,8 +67,8 @@ class GraspParams(SkillParams):
     max_tilt_deg: float = Field(30.0, gt=0.0, le=90.0)
     min_opening: float = Field(0.004, ge=0.0)
     hover: float = Field(0.04, ge=0.0)
-    xy_tolerance: float = Field(0.008, gt=0.0)
-    xy_gain: float = Field(1.0, gt=0.0)
+    xy_tolerance: float = Field(0.005, gt=0.0)
+    xy_gain: float = Field(2.0, gt=0.0)
     start_radius: float = Field(0.06, gt=0.0)
     start_height: float = Field(0.12, gt=0.0)
 
@@ -111,6 +122,9 @@ class Grasp(Skill):
         rng: np.random.Generator,
     ) -> Grasp:
         assert isinstance(params, GraspParams)
+        if params.depth is None:
+            wide = state.width(bindings["object"]) >= RIM_MIN_WIDTH
+            params = params.model_copy(update={"depth": RIM_DEPTH if wide else DEEP_DEPTH})
         if params.depth_range is not None:
             depth = float(rng.uniform(*params.depth_range))  # drawn for every object: one stream
             wide = params.depth_range_min_width is None or (
@@ -124,6 +138,7 @@ class Grasp(Skill):
 
     def grasp_point(self, state: WorldState) -> np.ndarray:
         """Where the grip site should close (world frame; follows the object)."""
+        assert self.p.depth is not None  # resolved by for_episode
         up = max(0.0, float(state.extents[self.obj][2]) - self.p.depth)
         return state.objects[self.obj].pos + np.array([0.0, 0.0, up]) + np.asarray(self.p.grasp_offset)
 

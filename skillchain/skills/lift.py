@@ -18,13 +18,14 @@ class LiftParams(SkillParams):
 
     Attributes:
         height: How far above its support (its resting height at the start of grasping, m)
-            the object must be.
+            the object must be. The default, 15 cm, clears what a carry may pass over: a 14 cm
+            leg standing in its socket, a drawer's walls.
         lifted: How far the object is already up when lift starts (grasp raises it by this
             much); the support is taken to be that far below the object's starting height.
         max_tilt_deg: The object turning further than this in the hand is a failure.
     """
 
-    height: float = Field(0.10, gt=0.0)
+    height: float = Field(0.15, gt=0.0)
     lifted: float = Field(0.02, ge=0.0)
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
 

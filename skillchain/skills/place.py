@@ -10,6 +10,7 @@ from pydantic import Field
 
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
+from skillchain.sim.catalogue import is_socket
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, PICKABLE, SKILLS, SUPPORTS, Skill, SkillParams, hand_features
 from skillchain.skills.carry import target_top
@@ -32,8 +33,8 @@ class PlaceParams(SkillParams):
         max_tilt_deg: Tilt beyond which the placed object counts as fallen over.
         foot: Measure the object's bottom along its own axis (its foot) instead of straight
             below its centre. A leg leaning 15° in the pinch has its foot ~2 cm to the side of
-            its centre, and it is the foot that must go into a socket. The shipped policy was
-            trained with the default (False).
+            its centre, and it is the foot that must go into a socket. ``None`` (the default):
+            for a socket target only. The shipped policy was trained on a pad (False).
     """
 
     xy_tolerance: float = Field(0.03, gt=0.0)
@@ -41,7 +42,7 @@ class PlaceParams(SkillParams):
     release_height: float = Field(0.008, ge=0.0)
     max_speed: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(20.0, gt=0.0, le=90.0)
-    foot: bool = False
+    foot: bool | None = None
 
 
 @SKILLS.register("place")
@@ -70,11 +71,12 @@ class Place(Skill):
         super().__init__(bindings, params, max_steps)
         self.p: PlaceParams = params
         self.obj, self.on = bindings["object"], bindings["on"]
+        self.foot = params.foot if params.foot is not None else is_socket(self.on)
 
     def _gap(self, state: WorldState) -> np.ndarray:
         """Target top centre − object bottom centre (or its foot, see ``foot``)."""
         h = float(state.extents[self.obj][2])
-        down = state.up_axis(self.obj) if self.p.foot else np.array([0.0, 0.0, 1.0])
+        down = state.up_axis(self.obj) if self.foot else np.array([0.0, 0.0, 1.0])
         return target_top(state, self.on) - (state.objects[self.obj].pos - h * down)
 
     def _tilted(self, state: WorldState) -> bool:
@@ -139,7 +141,7 @@ class Place(Skill):
         sin_tilt = norm(lean)
         h, r = float(state.extents[self.obj][2]), float(max(state.extents[self.obj][:2]))
         tip = (r / h) * max(float(up[2]), 1e-6)  # sin_tilt > tip: tan(tilt) > r / h, it tips over
-        leaning = sin_tilt > _TIP_MARGIN * tip and not self.p.foot
+        leaning = sin_tilt > _TIP_MARGIN * tip and not self.foot
         drop = -g[2]  # how far the load still has to go down: its bottom, or tilted, its lowest edge
         if leaning:
             drop += h * (1.0 - float(up[2])) - r * sin_tilt

@@ -32,10 +32,12 @@ class ReachParams(SkillParams):
         oracle_gain: Proportional gain of the scripted controller.
     """
 
-    offset_low: Vec3 = (0.0, 0.0, 0.0)
-    offset_high: Vec3 = (0.0, 0.0, 0.0)
+    # The default is the approach a grasp starts from, 2-6 cm over the middle of the object's
+    # top, whatever its height: a target at the centre would push the object away.
+    offset_low: Vec3 = (-0.01, -0.01, 0.02)
+    offset_high: Vec3 = (0.01, 0.01, 0.06)
     offset_shift: Vec3 = (0.0, 0.0, 0.0)
-    relative_to: Literal["center", "top"] = "center"
+    relative_to: Literal["center", "top"] = "top"
     tolerance: float = Field(0.02, gt=0.0)
     max_displacement: float = Field(0.03, gt=0.0)
     oracle_gain: float = Field(1.0, gt=0.0)
@@ -43,7 +45,7 @@ class ReachParams(SkillParams):
 
 @SKILLS.register("reach")
 class Reach(GoalSkill):
-    """Reach a point given relative to the bound object's centre.
+    """Reach a point given relative to the bound object's top (or centre).
 
     Observation (object-relative, 7): target − grip site (3), grip site − table top (3),
     gripper opening (1). Action (3): grip-site displacement, scaled by 5 cm; the gripper is
