@@ -94,6 +94,7 @@ def test_array_mapping_reads_named_values() -> None:
     assert m["cab/drawer"] == -1.0 and dict(m) == {"a": 0.5, "cab/drawer": -1.0}
     assert math.isclose(sum(m.values()), -0.5)
 
+
 def test_is_socket_names_a_table_tops_socket_sites_only() -> None:
     assert is_socket("top/socket0") and is_socket("table/socket3")
     assert not is_socket("pad") and not is_socket("cabinet/inside") and not is_socket("top/socketx")

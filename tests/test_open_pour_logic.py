@@ -1,4 +1,4 @@
-"""open and pour predicates, rewards and oracle branches on hand-made states."""
+"""open, close and pour predicates, rewards and oracle branches on hand-made states."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from skillchain.sim.world_state import Pose
+from skillchain.skills.close import Close, CloseParams
 from skillchain.skills.open import Open, OpenParams
 from skillchain.skills.pour import Pour, PourParams
 
@@ -40,6 +41,29 @@ def test_open_oracle_approaches_from_above_then_pulls() -> None:
     pull = o.oracle(_cabinet_state(hook, 0.05))
     assert pull[0] < -0.5  # out of the drawer, towards the robot
     assert o.to_controller(pull)[3] == 1.0  # fingers closed
+
+
+def test_close_needs_the_drawer_shut_and_the_hand_clear_of_the_bar() -> None:
+    c = Close({"articulated": "cab"}, CloseParams(), 100)
+    hook = c.hook_point(_cabinet_state((0, 0, 1), 0.0))
+    assert c.can_start(_cabinet_state(hook, 0.15)) and not c.can_start(_cabinet_state(hook, 0.005))
+    assert not c.succeeded(_cabinet_state(hook, 0.1))
+    assert not c.succeeded(_cabinet_state(hook, 0.005))  # shut, but the fingers behind the bar
+    assert c.succeeded(_cabinet_state(hook + [0.0, 0.0, 0.06], 0.005))
+    r_open, _ = c.reward(_cabinet_state(hook, 0.15))
+    r_half, terms = c.reward(_cabinet_state(hook, 0.05))
+    assert r_open < r_half <= 0.0 and set(terms) == {"hook", "opening", "clear"}
+
+
+def test_close_oracle_approaches_pushes_then_rises() -> None:
+    c = Close({"articulated": "cab"}, CloseParams(), 100)
+    hook = c.hook_point(_cabinet_state((0, 0, 1), 0.0))
+    assert c.oracle(_cabinet_state((-0.3, 0.1, 1.0), 0.15))[1] < 0  # towards the handle sideways
+    push = c.oracle(_cabinet_state(hook, 0.1))
+    assert push[0] > 0.5  # into the cabinet, away from the robot
+    rise = c.oracle(_cabinet_state(hook, 0.005))
+    assert rise[2] > 0 and rise[0] == rise[1] == 0.0  # straight up: sideways would catch the bar
+    assert c.to_controller(push)[3] == 1.0  # fingers closed
 
 
 def _cup_state(tilt_deg, beads, cup=(0.0, 0.0, 1.0), bowl=(0.05, 0.0, 0.83)):  # type: ignore[no-untyped-def]

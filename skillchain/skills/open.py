@@ -42,28 +42,21 @@ def drawer_frame(state: WorldState, cabinet: str) -> tuple[np.ndarray, np.ndarra
     return inward, np.array([-inward[1], inward[0], 0.0])
 
 
-@SKILLS.register("open")
-class Open(Skill):
-    """Open a drawer by hooking behind its handle and pulling.
+class DrawerSkill(Skill):
+    """What ``open`` and ``close`` share: a drawer's geometry, seen from its handle, and the
+    approach that brings the closed fingers down behind the handle bar.
 
-    Observation (9): hook point − grip site (3), the direction the drawer opens in (2, xy),
-    drawer opening (1), opening still to go (1), grip-site height above the table (1), grip
-    site's lateral offset from the handle's middle (1). Action (3): grip-site displacement
-    scaled by 5 cm; the gripper stays closed (closed fingers fit the gap behind the bar).
+    Subclasses set the option (initiation, success, reward, observation) and the oracle; the
+    gripper stays closed (closed fingers fit the gap behind the bar).
     """
 
-    name = "open"
     roles = ("articulated",)
     accepts = {"articulated": ("drawer_cabinet",)}
-    initiation = "the drawer's joint is in the scene"
-    termination = "succeeds once the drawer is out by `threshold`; never fails (the episode's steps run out)"
-    params_model = OpenParams
     obs_dim = 9
     action_dim = 3
 
-    def __init__(self, bindings: Mapping[str, str], params: OpenParams, max_steps: int) -> None:
+    def __init__(self, bindings: Mapping[str, str], params: SkillParams, max_steps: int) -> None:
         super().__init__(bindings, params, max_steps)
-        self.p: OpenParams = params
         self.cab = bindings["articulated"]
         self.joint = f"{self.cab}/{DRAWER_JOINT}"
 
@@ -83,6 +76,56 @@ class Open(Skill):
         inward, lateral = drawer_frame(state, self.cab)
         d = state.eef.pos - self.hook_point(state)
         return float(d @ inward), float(d @ lateral), float(d[2])
+
+    def hooked(self, state: WorldState) -> bool:
+        """Whether the closed fingers are behind the bar, at its height and near its middle."""
+        depth, lateral, dz = self.local_offset(state)
+        return abs(lateral) < 0.03 and abs(dz) < 0.02 and -0.02 < depth < 0.03
+
+    def approach(self, state: WorldState) -> np.ndarray:
+        """The scripted approach: to the point above the gap first, so the fingers never land
+        on the bar, then straight down behind it."""
+        depth, lateral, _ = self.local_offset(state)
+        hook = self.hook_point(state)
+        if abs(lateral) < 0.01 and abs(depth) < 0.006:
+            return np.clip((hook - state.eef.pos) / ACTION_SCALE, -1.0, 1.0)  # straight down
+        target = hook + np.array([0.0, 0.0, 0.06])
+        delta = target - state.eef.pos
+        if state.eef.pos[2] < hook[2] + 0.03:
+            delta = np.array([0.0, 0.0, delta[2]])  # too low: rise before moving sideways
+        return np.clip(delta / ACTION_SCALE, -1.0, 1.0)
+
+    def along(self, state: WorldState, direction: float, speed: float) -> np.ndarray:
+        """Hooked: move along the drawer's axis (+1 into the cabinet, −1 out of it), keeping
+        the fingers at the bar's height and at its middle."""
+        inward, lateral_axis = drawer_frame(state, self.cab)
+        _, lateral, dz = self.local_offset(state)
+        move = direction * speed * ACTION_SCALE * inward - lateral * lateral_axis
+        move[2] = -dz
+        return np.clip(move / ACTION_SCALE, -1.0, 1.0)
+
+    def to_controller(self, action: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])
+
+
+@SKILLS.register("open")
+class Open(DrawerSkill):
+    """Open a drawer by hooking behind its handle and pulling.
+
+    Observation (9): hook point − grip site (3), the direction the drawer opens in (2, xy),
+    drawer opening (1), opening still to go (1), grip-site height above the table (1), grip
+    site's lateral offset from the handle's middle (1). Action (3): grip-site displacement
+    scaled by 5 cm; the gripper stays closed (closed fingers fit the gap behind the bar).
+    """
+
+    name = "open"
+    initiation = "the drawer's joint is in the scene"
+    termination = "succeeds once the drawer is out by `threshold`; never fails (the episode's steps run out)"
+    params_model = OpenParams
+
+    def __init__(self, bindings: Mapping[str, str], params: OpenParams, max_steps: int) -> None:
+        super().__init__(bindings, params, max_steps)
+        self.p: OpenParams = params
 
     # -- the option ------------------------------------------------------------------------
 
@@ -113,24 +156,6 @@ class Open(Skill):
         ).astype(np.float32)
 
     def oracle(self, state: WorldState) -> np.ndarray:
-        inward, lateral_axis = drawer_frame(state, self.cab)
-        depth, lateral, dz = self.local_offset(state)
-        hook = self.hook_point(state)
-        hooked = abs(lateral) < 0.03 and abs(dz) < 0.02 and -0.02 < depth < 0.03
-        if hooked:
-            # Pull out, keeping the fingers at the bar's height and at its middle.
-            move = -self.p.oracle_speed * ACTION_SCALE * inward - lateral * lateral_axis
-            move[2] = -dz
-            return np.clip(move / ACTION_SCALE, -1.0, 1.0)
-        above = abs(lateral) < 0.01 and abs(depth) < 0.006
-        if above:
-            return np.clip((hook - state.eef.pos) / ACTION_SCALE, -1.0, 1.0)  # straight down
-        # Go to the point above the gap first, so the fingers never land on the bar.
-        target = hook + np.array([0.0, 0.0, 0.06])
-        delta = target - state.eef.pos
-        if state.eef.pos[2] < hook[2] + 0.03:
-            delta = np.array([0.0, 0.0, delta[2]])  # too low: rise before moving sideways
-        return np.clip(delta / ACTION_SCALE, -1.0, 1.0)
-
-    def to_controller(self, action: np.ndarray) -> np.ndarray:
-        return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])
+        if self.hooked(state):
+            return self.along(state, -1.0, self.p.oracle_speed)  # pull it out
+        return self.approach(state)
