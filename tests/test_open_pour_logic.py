@@ -20,6 +20,7 @@ def _cabinet_state(eef, opening, handle=(-0.1, 0.0, 0.87)):  # type: ignore[no-u
         objects={"cab": (0.0, 0.0, 0.87)},
         joints={"cab/drawer": opening},
         sites={"cab/handle": handle},
+        extents={"cab": (0.12, 0.12, 0.07)},  # its top at 0.94
     )
 
 
@@ -27,10 +28,15 @@ def test_open_succeeds_past_the_threshold_and_rewards_progress() -> None:
     o = Open({"articulated": "cab"}, OpenParams(threshold=0.15), 100)
     hook = o.hook_point(_cabinet_state((0, 0, 1), 0.0))
     assert hook[0] > -0.1  # just behind the bar, towards the drawer (+x for an unturned cabinet)
-    assert not o.succeeded(_cabinet_state(hook, 0.1)) and o.succeeded(_cabinet_state(hook, 0.16))
+    assert not o.succeeded(_cabinet_state(hook, 0.1))
+    # Out, but done only once the hand is clear of the bar: above the cabinet's top.
+    assert not o.succeeded(_cabinet_state(hook, 0.16))
+    assert o.succeeded(_cabinet_state((hook[0], hook[1], 0.97), 0.16))
+    assert OpenParams(clear=None).clear is None
+    assert Open({"articulated": "cab"}, OpenParams(clear=None), 100).succeeded(_cabinet_state(hook, 0.16))
     r_closed, _ = o.reward(_cabinet_state(hook, 0.0))
     r_half, terms = o.reward(_cabinet_state(hook, 0.075))
-    assert r_closed < r_half <= 0.0 and set(terms) == {"hook", "opening"}
+    assert r_closed < r_half <= 0.0 and set(terms) == {"hook", "opening", "clear"}
 
 
 def test_open_oracle_approaches_from_above_then_pulls() -> None:
@@ -41,6 +47,8 @@ def test_open_oracle_approaches_from_above_then_pulls() -> None:
     pull = o.oracle(_cabinet_state(hook, 0.05))
     assert pull[0] < -0.5  # out of the drawer, towards the robot
     assert o.to_controller(pull)[3] == 1.0  # fingers closed
+    rise = o.oracle(_cabinet_state(hook, 0.16))
+    assert rise[2] > 0 and rise[0] == rise[1] == 0.0  # out: straight up, clear of the bar
 
 
 def test_close_needs_the_drawer_shut_and_the_hand_clear_of_the_bar() -> None:
@@ -49,7 +57,7 @@ def test_close_needs_the_drawer_shut_and_the_hand_clear_of_the_bar() -> None:
     assert c.can_start(_cabinet_state(hook, 0.15)) and not c.can_start(_cabinet_state(hook, 0.005))
     assert not c.succeeded(_cabinet_state(hook, 0.1))
     assert not c.succeeded(_cabinet_state(hook, 0.005))  # shut, but the fingers behind the bar
-    assert c.succeeded(_cabinet_state(hook + [0.0, 0.0, 0.06], 0.005))
+    assert c.succeeded(_cabinet_state((hook[0], hook[1], 0.97), 0.005))
     r_open, _ = c.reward(_cabinet_state(hook, 0.15))
     r_half, terms = c.reward(_cabinet_state(hook, 0.05))
     assert r_open < r_half <= 0.0 and set(terms) == {"hook", "opening", "clear"}

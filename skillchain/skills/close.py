@@ -15,7 +15,6 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.geometry import norm
-from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.skills.open import DrawerSkill, drawer_frame
@@ -26,13 +25,14 @@ class CloseParams(SkillParams):
 
     Attributes:
         threshold: The drawer counts as shut once it is out by at most this much (m).
-        clear: At the end the grip site must be this far above the handle bar (m), or this far
-            from it sideways: moving off from behind the bar would catch it.
+        clear: At the end the grip site must be this far above the cabinet's top (m), or away
+            from the handle sideways (as ``open`` ends): from behind the bar a next skill would
+            catch it.
         oracle_speed: Largest action of the scripted controller while pushing (1 = 5 cm/step).
     """
 
     threshold: float = Field(0.01, gt=0.0)
-    clear: float = Field(0.04, gt=0.0)
+    clear: float = Field(0.02, ge=0.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
 
 
@@ -49,8 +49,8 @@ class Close(DrawerSkill):
     name = "close"
     initiation = "the drawer is out by more than `threshold`"
     termination = (
-        "succeeds once the drawer is out by at most `threshold` and the hand is `clear` above the "
-        "handle (or as far from it sideways); never fails (the episode's steps run out)"
+        "succeeds once the drawer is out by at most `threshold` and the hand `clear` above the "
+        "cabinet's top (or away from the handle); never fails (the episode's steps run out)"
     )
     params_model = CloseParams
 
@@ -59,10 +59,7 @@ class Close(DrawerSkill):
         self.p: CloseParams = params
 
     def _clear(self, state: WorldState) -> bool:
-        """Whether the hand is above the handle bar, or away from it sideways."""
-        handle = state.sites[f"{self.cab}/handle"]
-        offset = state.eef.pos - handle
-        return bool(offset[2] >= self.p.clear or norm(offset[:2]) >= 1.5 * self.p.clear + 0.03)
+        return self.clear_of(state, self.p.clear)
 
     def _shut(self, state: WorldState) -> bool:
         return self.opening(state) <= self.p.threshold
@@ -106,6 +103,4 @@ class Close(DrawerSkill):
                 # the drawer's front (however far behind the bar it is) and it shuts.
                 return self.along(state, 1.0, self.p.oracle_speed)
             return self.approach(state)
-        # Shut: straight up, since moving off sideways from behind the bar would catch it.
-        rise = self.hook_point(state)[2] + self.p.clear + 0.01 - state.eef.pos[2]
-        return np.clip(np.array([0.0, 0.0, rise / ACTION_SCALE]), -1.0, 1.0)
+        return self.rise(state, self.p.clear)

@@ -20,6 +20,8 @@ from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
 
 _HOOK = HANDLE_RADIUS + 0.012  # where the closed fingers sit: just behind the handle bar
+CLEAR_SIDEWAYS = 0.12
+"""A grip site this far from the handle horizontally (m) is clear of the drawer, at any height."""
 
 
 class OpenParams(SkillParams):
@@ -27,10 +29,15 @@ class OpenParams(SkillParams):
 
     Attributes:
         threshold: How far (m) the drawer must be out for success.
+        clear: At the end the grip site must be this far above the cabinet's top (m), or
+            :data:`CLEAR_SIDEWAYS` from the handle: from behind the bar any next skill would
+            catch the bar or the drawer's front wall on its way (a reach to a low box pushed
+            the drawer 4 cm back in). ``None``: done once the drawer is out.
         oracle_speed: Largest action of the scripted controller while pulling (1 = 5 cm/step).
     """
 
     threshold: float = Field(0.15, gt=0.0)
+    clear: float | None = Field(0.02, ge=0.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
 
 
@@ -104,6 +111,24 @@ class DrawerSkill(Skill):
         move[2] = -dz
         return np.clip(move / ACTION_SCALE, -1.0, 1.0)
 
+    def clear_of(self, state: WorldState, clear: float | None) -> bool:
+        """Whether the hand is ``clear`` above the cabinet's top, or away from the handle
+        sideways (always, for ``None``)."""
+        if clear is None:
+            return True
+        eef, handle = state.eef.pos, state.sites[f"{self.cab}/handle"]
+        return bool(eef[2] >= self.cabinet_top(state) + clear or norm((eef - handle)[:2]) >= CLEAR_SIDEWAYS)
+
+    def cabinet_top(self, state: WorldState) -> float:
+        """Height of the cabinet's top (m, world frame)."""
+        return float(state.objects[self.cab].pos[2] + state.extents[self.cab][2])
+
+    def rise(self, state: WorldState, clear: float) -> np.ndarray:
+        """Straight up to ``clear`` (and 1 cm) above the cabinet's top: moving off sideways
+        from behind the bar would catch it."""
+        up = self.cabinet_top(state) + clear + 0.01 - state.eef.pos[2]
+        return np.clip(np.array([0.0, 0.0, up]) / ACTION_SCALE, -1.0, 1.0)
+
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])
 
@@ -120,7 +145,10 @@ class Open(DrawerSkill):
 
     name = "open"
     initiation = "the drawer's joint is in the scene"
-    termination = "succeeds once the drawer is out by `threshold`; never fails (the episode's steps run out)"
+    termination = (
+        "succeeds once the drawer is out by `threshold` and the hand `clear` above the cabinet's top "
+        "(or away from the handle); never fails (the episode's steps run out)"
+    )
     params_model = OpenParams
 
     def __init__(self, bindings: Mapping[str, str], params: OpenParams, max_steps: int) -> None:
@@ -132,18 +160,25 @@ class Open(DrawerSkill):
     def can_start(self, state: WorldState) -> bool:
         return self.joint in state.joints
 
-    def succeeded(self, state: WorldState) -> bool:
+    def _opened(self, state: WorldState) -> bool:
         return self.opening(state) >= self.p.threshold
+
+    def succeeded(self, state: WorldState) -> bool:
+        return self._opened(state) and self.clear_of(state, self.p.clear)
 
     def failed(self, state: WorldState) -> bool:
         return False  # nothing the hand does here cannot be undone within the episode
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         progress = min(1.0, max(0.0, self.opening(state)) / self.p.threshold)
+        opened = self._opened(state)
         terms = {
-            "hook": -0.5 * math.tanh(10.0 * norm(self.hook_point(state) - state.eef.pos)),
+            # Towards the bar until the drawer is out; then up and clear of it.
+            "hook": 0.0 if opened else -0.5 * math.tanh(10.0 * norm(self.hook_point(state) - state.eef.pos)),
             "opening": -(1.0 - progress),
         }
+        if self.p.clear is not None:
+            terms["clear"] = 0.0 if not opened or self.clear_of(state, self.p.clear) else -0.25
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -156,6 +191,8 @@ class Open(DrawerSkill):
         ).astype(np.float32)
 
     def oracle(self, state: WorldState) -> np.ndarray:
+        if self._opened(state) and self.p.clear is not None:
+            return self.rise(state, self.p.clear)
         if self.hooked(state):
             return self.along(state, -1.0, self.p.oracle_speed)  # pull it out
         return self.approach(state)

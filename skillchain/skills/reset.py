@@ -131,7 +131,7 @@ def close_drawer(skill: Skill, state: WorldState, goal: ResetGoal) -> np.ndarray
             move = ACTION_SCALE * inward - lateral * lateral_axis
             move[2] = -dz
             return np.clip(move / ACTION_SCALE, -1.0, 1.0)
-        return skill.oracle(state)  # open's approach: above the gap, then down behind the bar
+        return skill.approach(state)  # open's approach: above the gap, then down behind the bar
     eef = state.eef.pos
     if eef[2] < hook[2] + _CLEAR and norm((eef - hook)[:2]) < 0.06:
         return np.array([0.0, 0.0, 1.0])  # straight up: moving off sideways would catch the bar

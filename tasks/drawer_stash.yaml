@@ -1,0 +1,57 @@
+# drawer_stash: open the drawer, put the box from the table into it, and shut it. Written as a
+# user would, from the catalogue and the skills' defaults: no subtask has params.
+# yaml-language-server: $schema=schema.json
+name: drawer_stash
+description: Stash a box in the drawer and close it.
+scene:
+  sim_timestep: 0.005
+  control_freq: 20
+  controller: OSC_POSE
+  hold_upright: true
+  robot_init_noise: 0.15
+  objects:
+    - name: cabinet
+      type: drawer_cabinet
+      size: [0.12, 0.12, 0.07]
+      rgba: [0.55, 0.4, 0.3, 1.0]
+      drawer_travel: 0.2
+      placement: {x: [0.05, 0.15], y: [-0.12, 0.12], yaw: [-0.25, 0.25]}
+    - name: box
+      type: box
+      size: [0.02, 0.02, 0.02]
+      rgba: [0.85, 0.25, 0.2, 1.0]
+      placement: {x: [-0.18, 0.0], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+subtasks:
+  - id: open_drawer
+    skill: open
+    bind: {articulated: cabinet}
+  - id: reach_box
+    skill: reach
+    bind: {target: box}
+    after: [open_drawer]
+  - id: grasp_box
+    skill: grasp
+    bind: {object: box}
+    after: [reach_box]
+  - id: lift_box
+    skill: lift
+    bind: {object: box}
+    after: [grasp_box]
+  - id: carry_box
+    skill: carry
+    bind: {object: box, to: cabinet/inside}
+    after: [lift_box]
+  - id: place_box
+    skill: place
+    bind: {object: box, on: cabinet/inside}
+    success: {type: inside, object: box, container: cabinet}
+    after: [carry_box]
+  - id: close_drawer
+    skill: close
+    bind: {articulated: cabinet}
+    success:
+      type: all_of
+      of:
+        - {type: inside, object: box, container: cabinet}
+        - {type: not, of: {type: joint_above, joint: cabinet/drawer, value: 0.01}}
+    after: [place_box]
