@@ -15,12 +15,13 @@ scene:
       size: [0.12, 0.12, 0.07]
       rgba: [0.55, 0.4, 0.3, 1.0]
       drawer_travel: 0.2
-      placement: {x: [0.05, 0.15], y: [-0.12, 0.12], yaw: [-0.25, 0.25]}
+      placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}
+    # Beside the drawer's path, not in it: pulled out, the drawer sweeps y in [-0.24, 0.04].
     - name: box
       type: box
       size: [0.02, 0.02, 0.02]
       rgba: [0.85, 0.25, 0.2, 1.0]
-      placement: {x: [-0.18, 0.0], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+      placement: {x: [-0.15, 0.05], y: [0.08, 0.22], yaw: [0.0, 1.5708]}
 subtasks:
   - id: open_drawer
     skill: open

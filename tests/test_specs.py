@@ -9,7 +9,7 @@ import yaml
 
 from skillchain.errors import SpecError, UnknownNameError
 from skillchain.graph.spec import load_task_spec
-from skillchain.skills.grasp import GraspParams
+from skillchain.skills.grasp import DEEP_DEPTH, RIM_DEPTH, RIM_MIN_WIDTH, GraspParams
 from skillchain.skills.spec import load_skill_spec, resolve_skill_spec
 
 from .conftest import ROOT, line_of
@@ -140,6 +140,8 @@ def test_grasp_trains_the_depth_each_task_asks_for(task: str) -> None:
     trained = load_skill_spec(ROOT / "skills" / "grasp.yaml").parsed_params()
     assert isinstance(trained, GraspParams) and trained.depth_range is not None
     assert trained.depth_range_min_width is not None
+    # The default depth (no params) follows the same rule as the training spec.
+    assert trained.depth_range_min_width == RIM_MIN_WIDTH and trained.depth == DEEP_DEPTH
     spec = load_task_spec(ROOT / "tasks" / f"{task}.yaml")
     objects = {o.name: o for o in spec.scene.objects}
     grasps = [s for s in spec.subtasks if s.skill == "grasp"]
@@ -147,12 +149,15 @@ def test_grasp_trains_the_depth_each_task_asks_for(task: str) -> None:
         asked = sub.parsed_params()
         assert isinstance(asked, GraspParams)
         width = 2 * max(objects[sub.bind["object"]].half_extents[:2])
+        depth = asked.depth
+        if depth is None:
+            depth = RIM_DEPTH if width >= RIM_MIN_WIDTH else DEEP_DEPTH
         if width >= trained.depth_range_min_width:
             lo, hi = trained.depth_range
-            assert lo <= asked.depth <= hi, f"{sub.id}: depth {asked.depth} outside {trained.depth_range}"
+            assert lo <= depth <= hi, f"{sub.id}: depth {depth} outside {trained.depth_range}"
         else:
-            narrow = f"{sub.id}: {width:.3f} m wide, asked for depth {asked.depth}"
-            assert asked.depth == pytest.approx(trained.depth), narrow
+            narrow = f"{sub.id}: {width:.3f} m wide, asked for depth {depth}"
+            assert depth == pytest.approx(trained.depth), narrow
 
 
 def test_controller_impl_is_chosen_in_the_scene_and_left_out_of_hashes(tmp_path: Path) -> None:
