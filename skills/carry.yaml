@@ -8,8 +8,6 @@ params:
   clearance_low: 0.05
   clearance_high: 0.10
   xy_tolerance: 0.03
-  # The shipped policy's demos were made with the oracle descending while still far from the
-  # target (oracle_descends_far: true, then the default; it now holds the height until over it).
 max_steps: 60
 scene:
   sim_timestep: 0.005

@@ -1,9 +1,8 @@
 # close(articulated): push the cabinet's drawer shut (within 1 cm) and lift the hand 4 cm clear
 # of the handle bar. The closed fingers go behind the bar and push; actions are grip-site
 # displacements (OSC, 5 cm per unit), the gripper stays closed. Starts where open leaves the
-# scene (the drawer out by 15 cm or more, the hand behind the bar), with a box standing in the
-# drawer, the cabinet anywhere in its placement ranges. (A reach straight from there to a low
-# object in the drawer pushes the drawer back in with the fingers: open ends behind the bar.)
+# scene with `clear` set (the drawer out by 15 cm or more, the hand over the cabinet), with a
+# box standing in the drawer, the cabinet anywhere in its placement ranges.
 skill: close
 bind:
   articulated: cabinet
@@ -33,7 +32,7 @@ start:
   chain:
     - skill: open
       bind: {articulated: cabinet}
-      params: {threshold: 0.15}
+      params: {threshold: 0.15, clear: 0.02}   # open's end, lifted clear of the drawer
       max_steps: 100
 train:
   timesteps: 40000

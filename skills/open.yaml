@@ -1,6 +1,7 @@
-# open(articulated): pull the cabinet's drawer out by at least 15 cm, then lift the hand clear
-# of it. The hand hooks its closed fingers behind the handle bar and pulls; actions are
-# grip-site displacements (OSC, 5 cm per unit), the gripper stays closed. First skill of the
+# open(articulated): pull the cabinet's drawer out by at least 15 cm. The hand hooks its closed
+# fingers behind the handle bar and pulls; actions are grip-site displacements (OSC, 5 cm per
+# unit), the gripper stays closed. (`clear: 0.02`, the hand lifted clear of the drawer at the
+# end, is the next retrain.) First skill of the
 # kitchen chain: starts from the robot's home pose (with joint noise) and a cabinet anywhere in
 # its placement ranges.
 skill: open
@@ -8,7 +9,6 @@ bind:
   articulated: cabinet
 params:
   threshold: 0.15
-  clear: 0.02   # then up, 2 cm over the cabinet's top: any next skill can move off from there
 max_steps: 100
 scene:
   sim_timestep: 0.005

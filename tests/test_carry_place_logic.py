@@ -99,10 +99,8 @@ def test_place_measures_the_foot_by_default_only_into_a_socket() -> None:
 
 def test_carry_oracle_can_hold_its_height_until_over_the_target() -> None:
     far_below = _state((-0.1, 0.1, 0.95))  # 20 cm from the pad, above the carrying height
-    descends = Carry(
-        {"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=True), 60, clearance=0.05
-    )
-    held = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)  # the default
+    descends = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)  # the default
+    held = Carry({"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=False), 60, clearance=0.05)
     assert descends.oracle(far_below)[2] < 0  # goes down on the way
     a = held.oracle(far_below)
     assert a[2] == 0.0 and a[0] > 0  # sideways only

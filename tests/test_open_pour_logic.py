@@ -25,15 +25,17 @@ def _cabinet_state(eef, opening, handle=(-0.1, 0.0, 0.87)):  # type: ignore[no-u
 
 
 def test_open_succeeds_past_the_threshold_and_rewards_progress() -> None:
-    o = Open({"articulated": "cab"}, OpenParams(threshold=0.15), 100)
+    o = Open({"articulated": "cab"}, OpenParams(threshold=0.15, clear=0.02), 100)
     hook = o.hook_point(_cabinet_state((0, 0, 1), 0.0))
     assert hook[0] > -0.1  # just behind the bar, towards the drawer (+x for an unturned cabinet)
     assert not o.succeeded(_cabinet_state(hook, 0.1))
     # Out, but done only once the hand is clear of the bar: above the cabinet's top.
     assert not o.succeeded(_cabinet_state(hook, 0.16))
     assert o.succeeded(_cabinet_state((hook[0], hook[1], 0.97), 0.16))
-    assert OpenParams(clear=None).clear is None
-    assert Open({"articulated": "cab"}, OpenParams(clear=None), 100).succeeded(_cabinet_state(hook, 0.16))
+    assert OpenParams().clear is None  # the default: done once out (the shipped policy's option)
+    plain = Open({"articulated": "cab"}, OpenParams(), 100)
+    assert plain.succeeded(_cabinet_state(hook, 0.16))
+    assert set(plain.reward(_cabinet_state(hook, 0.075))[1]) == {"hook", "opening"}
     r_closed, _ = o.reward(_cabinet_state(hook, 0.0))
     r_half, terms = o.reward(_cabinet_state(hook, 0.075))
     assert r_closed < r_half <= 0.0 and set(terms) == {"hook", "opening", "clear"}
@@ -47,7 +49,9 @@ def test_open_oracle_approaches_from_above_then_pulls() -> None:
     pull = o.oracle(_cabinet_state(hook, 0.05))
     assert pull[0] < -0.5  # out of the drawer, towards the robot
     assert o.to_controller(pull)[3] == 1.0  # fingers closed
-    rise = o.oracle(_cabinet_state(hook, 0.16))
+    assert o.oracle(_cabinet_state(hook, 0.16))[0] < -0.5  # without clear: it keeps pulling
+    clearing = Open({"articulated": "cab"}, OpenParams(clear=0.02), 100)
+    rise = clearing.oracle(_cabinet_state(hook, 0.16))
     assert rise[2] > 0 and rise[0] == rise[1] == 0.0  # out: straight up, clear of the bar
 
 

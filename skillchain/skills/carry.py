@@ -26,9 +26,10 @@ class CarryParams(SkillParams):
         max_tilt_deg: The object turning further than this in the hand is a failure.
         oracle_speed: Largest action of the scripted controller (1 = 5 cm per step).
         oracle_descends_far: Whether the scripted controller may descend while still more than
-            5 cm from the target horizontally. False (the default: safe in any scene) holds the
-            height until over the target: a cup lifted out of a drawer would otherwise catch the
-            drawer's wall on its way down to a lower target.
+            5 cm from the target horizontally. False holds the height until over the target: a
+            cup lifted out of a drawer would otherwise catch the drawer's wall on its way down
+            to a lower target. (The chains that make place's and pour's start states use the
+            default, True; it becomes False when those skills are retrained.)
         aim_offset: If set, a share ``aim_fraction`` of episodes carry to a point this far (m,
             drawn uniformly from the range) from the target in a random horizontal direction.
             Only for making the start states of a successor that must first bring its load
@@ -47,7 +48,7 @@ class CarryParams(SkillParams):
     z_tolerance: float = Field(0.03, gt=0.0)
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
-    oracle_descends_far: bool = False
+    oracle_descends_far: bool = True
     aim_offset: tuple[float, float] | None = None
     aim_fraction: float = Field(1.0, ge=0.0, le=1.0)
     aim_angle_deg: Range = (0.0, 360.0)

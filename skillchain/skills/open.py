@@ -29,15 +29,16 @@ class OpenParams(SkillParams):
 
     Attributes:
         threshold: How far (m) the drawer must be out for success.
-        clear: At the end the grip site must be this far above the cabinet's top (m), or
-            :data:`CLEAR_SIDEWAYS` from the handle: from behind the bar any next skill would
-            catch the bar or the drawer's front wall on its way (a reach to a low box pushed
-            the drawer 4 cm back in). ``None``: done once the drawer is out.
+        clear: If set, at the end the grip site must be this far above the cabinet's top
+            (m), or :data:`CLEAR_SIDEWAYS` from the handle: from behind the bar any next skill
+            would catch the bar or the drawer's front wall on its way (a reach to a low box
+            pushed the drawer 4 cm back in). ``None`` (the default until the shipped policy is
+            retrained with it): done once the drawer is out.
         oracle_speed: Largest action of the scripted controller while pulling (1 = 5 cm/step).
     """
 
     threshold: float = Field(0.15, gt=0.0)
-    clear: float | None = Field(0.02, ge=0.0)
+    clear: float | None = Field(None, ge=0.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
 
 
@@ -172,9 +173,10 @@ class Open(DrawerSkill):
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         progress = min(1.0, max(0.0, self.opening(state)) / self.p.threshold)
         opened = self._opened(state)
+        to_bar = norm(self.hook_point(state) - state.eef.pos)
         terms = {
-            # Towards the bar until the drawer is out; then up and clear of it.
-            "hook": 0.0 if opened else -0.5 * math.tanh(10.0 * norm(self.hook_point(state) - state.eef.pos)),
+            # Towards the bar (with `clear`, until the drawer is out: then up and clear of it).
+            "hook": 0.0 if opened and self.p.clear is not None else -0.5 * math.tanh(10.0 * to_bar),
             "opening": -(1.0 - progress),
         }
         if self.p.clear is not None:
