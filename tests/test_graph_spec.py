@@ -116,7 +116,7 @@ def test_unknown_skill_suggests(tmp_path: Path) -> None:
     p = _mutated(tmp_path, "skill: place", "skill: plase")
     msg = _error(p)
     _assert_at(msg, p, "skill: plase")
-    assert "subtasks.3.skill: unknown skill 'plase'; did you mean 'place'?" in msg
+    assert "subtasks.3.skill: unknown skill 'plase'; did you mean 'place'" in msg
 
 
 def test_unknown_object_in_binding_suggests(tmp_path: Path) -> None:
