@@ -147,8 +147,8 @@ class Open(DrawerSkill):
     name = "open"
     initiation = "the drawer's joint is in the scene"
     termination = (
-        "succeeds once the drawer is out by `threshold` and the hand `clear` above the cabinet's top "
-        "(or away from the handle); never fails (the episode's steps run out)"
+        "succeeds once the drawer is out by `threshold` (with `clear` set, and the hand that far above "
+        "the cabinet's top or away from the handle); never fails (the episode's steps run out)"
     )
     params_model = OpenParams
 
