@@ -51,6 +51,8 @@ AREA = ((-0.20, 0.15), (-0.25, 0.25))
 """The pick-and-place area (x, y relative to the table centre, m)."""
 JITTER = 0.01  # each object's placement range: its drawn centre ± this
 GAP = 0.03  # free space between two objects' footprints (m)
+_HAND = 0.07  # more room beside a tall obstacle for the hand across a pinched object (m): nearer, it
+# lands on a pulled-out drawer's wall and shoves the drawer shut
 
 Obj = dict[str, Any]
 
@@ -96,15 +98,16 @@ def _place(
     objects: list[Obj],
     taken: list[tuple[float, float, float]],
     inset: tuple[float, float] = (0.0, 0.0),
+    margin: float = 0.0,
 ) -> None:
     """Gives each of ``objects`` a placement in :data:`AREA` (shrunk by ``inset`` on each
-    side), clear of ``taken`` and each other (rejection sampling)."""
+    side), clear of ``taken`` (by ``margin`` more) and each other (rejection sampling)."""
     (x0, x1), (y0, y1) = AREA
     for obj in objects:
         r = _radius(obj) + JITTER
         for _ in range(1000):
             x, y = rng.uniform(x0 + inset[0], x1 - inset[0]), rng.uniform(y0 + inset[1], y1 - inset[1])
-            if all(np.hypot(x - a, y - b) >= r + q + GAP for a, b, q in taken):
+            if all(np.hypot(x - a, y - b) >= r + q + GAP + margin for a, b, q in taken):
                 break
         else:
             raise RuntimeError("no room left in the area")  # the templates leave plenty
@@ -211,8 +214,11 @@ def pour_place(rng: np.random.Generator) -> Built:
 
 def _cabinet(rng: np.random.Generator, taken: list[tuple[float, float, float]]) -> Obj:
     """The kitchen's cabinet, where its handle and its open drawer are in reach."""
-    x, y = rng.uniform(0.06, 0.12), rng.uniform(-0.15, 0.15)
-    taken.append((x - 0.06, y, 0.17))  # the carcass and the drawer pulled out in front of it
+    # Off the centre line, so that an object fits beside the pulled-out drawer.
+    x, y = rng.uniform(0.06, 0.12), rng.choice([-1.0, 1.0]) * rng.uniform(0.05, 0.15)
+    # The carcass, and the drawer pulled out 15-20 cm in front of it (22 cm wide).
+    taken.append((x, y, 0.17))
+    taken.extend((x - d, y, 0.11) for d in (0.16, 0.24))
     return {
         "name": "cabinet",
         "type": "drawer_cabinet",
@@ -232,7 +238,7 @@ def drawer_in(rng: np.random.Generator) -> Built:
     cabinet = _cabinet(rng, taken)
     box = _box("box", rng, (0.015, 0.025), (0.015, 0.03))
     box["density"], box["rgba"] = 500.0, [0.8, 0.2, 0.2, 1.0]
-    _place(rng, [box], taken)
+    _place(rng, [box], taken, margin=_HAND)
     inside = {"type": "inside", "object": "box", "container": "cabinet"}
     return [cabinet, box], [_open(), *_chain("box", "cabinet/inside", ["open_drawer"], inside)], {}
 

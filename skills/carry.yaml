@@ -1,5 +1,8 @@
-# carry(object, to): move the held object over a target (a pad here; a bowl or a socket in the
-# tasks) with its bottom 5–10 cm above the target's top. Starts where lift ends.
+# carry(object, to): move the held object over a target with its bottom 5–10 cm above the
+# target's top. Starts where lift ends. The object and the target are drawn independently over
+# the pick-and-place area (x -0.20..0.15, y -0.25..0.25 m of the table centre); the target is a
+# pad, a block or a bowl. The load travels over the target before it goes down (the oracle's
+# path, and a reward term): a straight line catches a drawer's wall going into or out of it.
 skill: carry
 bind:
   object: cube
@@ -8,6 +11,7 @@ params:
   clearance_low: 0.05
   clearance_high: 0.10
   xy_tolerance: 0.03
+  oracle_descends_far: false
 max_steps: 60
 scene:
   sim_timestep: 0.005
@@ -19,7 +23,7 @@ scene:
       type: box
       size: [0.02, 0.02, 0.02]
       rgba: [0.85, 0.25, 0.2, 1.0]
-      placement: {x: [-0.2, 0.2], y: [-0.25, -0.02], yaw: [0.0, 1.5708]}
+      placement: {x: [-0.2, 0.15], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
       density_range: [200.0, 800.0]
       variants:
         - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
@@ -30,7 +34,11 @@ scene:
       size: [0.05, 0.05, 0.005]
       rgba: [0.2, 0.6, 0.3, 1.0]
       density: 2000.0
-      placement: {x: [-0.2, 0.2], y: [0.08, 0.25]}
+      placement: {x: [-0.2, 0.15], y: [-0.25, 0.25]}
+      variants:
+        - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01]}      # pads
+        - {type: box, size_low: [0.035, 0.035, 0.015], size_high: [0.05, 0.05, 0.03]}   # blocks
+        - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035]}              # bowls
 start:
   type: chain
   noise: 0.1

@@ -1,8 +1,9 @@
-# close(articulated): push the cabinet's drawer shut (within 1 cm) and lift the hand 4 cm clear
-# of the handle bar. The closed fingers go behind the bar and push; actions are grip-site
-# displacements (OSC, 5 cm per unit), the gripper stays closed. Starts where open leaves the
-# scene with `clear` set (the drawer out by 15 cm or more, the hand over the cabinet), with a
-# box standing in the drawer, the cabinet anywhere in its placement ranges.
+# close(articulated): push the cabinet's drawer shut (within 1 cm) and lift the hand 2 cm over
+# the cabinet's top, clear of the handle bar. The closed fingers go behind the bar and push;
+# actions are grip-site displacements (OSC, 5 cm per unit), the gripper stays closed. Starts where open leaves the
+# scene with `clear` set (the drawer out by 15 cm or more), with a box standing in the drawer
+# and the hand 2-12 cm over it (where a place into the drawer leaves it, up to over the
+# cabinet's top), the cabinet anywhere in its placement ranges.
 skill: close
 bind:
   articulated: cabinet
@@ -34,6 +35,12 @@ start:
       bind: {articulated: cabinet}
       params: {threshold: 0.15, clear: 0.02}   # open's end, lifted clear of the drawer
       max_steps: 100
+    # Then the hand anywhere from just over the box (where a place into the drawer leaves it)
+    # to over the cabinet's top.
+    - skill: reach
+      bind: {target: box}
+      params: {relative_to: top, offset_low: [-0.03, -0.03, 0.02], offset_high: [0.03, 0.03, 0.12]}
+      max_steps: 50
 train:
   timesteps: 40000
   seed: 0

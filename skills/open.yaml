@@ -1,14 +1,15 @@
 # open(articulated): pull the cabinet's drawer out by at least 15 cm. The hand hooks its closed
 # fingers behind the handle bar and pulls; actions are grip-site displacements (OSC, 5 cm per
-# unit), the gripper stays closed. (`clear: 0.02`, the hand lifted clear of the drawer at the
-# end, is the next retrain.) First skill of the
-# kitchen chain: starts from the robot's home pose (with joint noise) and a cabinet anywhere in
-# its placement ranges.
+# unit), the gripper stays closed. With `clear: 0.02` it ends with the hand lifted 2 cm over the
+# cabinet's top, so the next skill (a reach into the drawer, or close) starts clear of the bar.
+# First skill of the kitchen chain: starts from the robot's home pose (with joint noise) and a
+# cabinet anywhere in its placement ranges.
 skill: open
 bind:
   articulated: cabinet
 params:
   threshold: 0.15
+  clear: 0.02
 max_steps: 100
 scene:
   sim_timestep: 0.005

@@ -9,6 +9,7 @@ bind:
   on: pad
 params:
   xy_tolerance: 0.03
+  clear: 0.02            # ends with the hand 2 cm over the released object, the fingers clear of it
 max_steps: 80
 scene:
   sim_timestep: 0.005
@@ -24,7 +25,7 @@ scene:
       type: box
       size: [0.02, 0.02, 0.02]
       rgba: [0.85, 0.25, 0.2, 1.0]
-      placement: {x: [-0.2, 0.2], y: [-0.25, -0.02], yaw: [0.0, 1.5708]}
+      placement: {x: [-0.2, 0.15], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
       density_range: [200.0, 800.0]
       variants:
         - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
@@ -35,7 +36,10 @@ scene:
       size: [0.05, 0.05, 0.005]
       rgba: [0.2, 0.6, 0.3, 1.0]
       density: 2000.0
-      placement: {x: [-0.2, 0.2], y: [0.08, 0.25]}
+      placement: {x: [-0.2, 0.15], y: [-0.25, 0.25]}
+      variants:
+        - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01]}      # pads
+        - {type: box, size_low: [0.035, 0.035, 0.015], size_high: [0.05, 0.05, 0.03]}   # blocks
 start:
   # 70% of episodes start from terminal states of the shipped carry policy (the bank, made by
   # `skillchain bank place`), the rest from the oracle chain below with action noise.

@@ -9,6 +9,9 @@ params:
   offset_low: [-0.06, -0.06, 0.01]
   offset_high: [0.06, 0.06, 0.18]
   tolerance: 0.02
+  # Over the target before going down (the oracle's path, and a reward term): a straight line
+  # from a pulled-out drawer's handle to an object beside it shoves the drawer shut.
+  oracle_descends_far: false
 max_steps: 50
 scene:
   sim_timestep: 0.005

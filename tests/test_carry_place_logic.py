@@ -97,14 +97,26 @@ def test_place_measures_the_foot_by_default_only_into_a_socket() -> None:
     assert not Place({"object": "leg", "on": "top/socket2"}, PlaceParams(foot=False), 60).foot
 
 
-def test_carry_oracle_can_hold_its_height_until_over_the_target() -> None:
+def test_carry_holds_its_height_until_over_the_target_by_default() -> None:
     far_below = _state((-0.1, 0.1, 0.95))  # 20 cm from the pad, above the carrying height
-    descends = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)  # the default
-    held = Carry({"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=False), 60, clearance=0.05)
-    assert descends.oracle(far_below)[2] < 0  # goes down on the way
+    held = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)  # the default
+    descends = Carry({"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=True), 60, clearance=0.05)
+    assert descends.oracle(far_below)[2] < 0  # a straight line: goes down on the way
     a = held.oracle(far_below)
     assert a[2] == 0.0 and a[0] > 0  # sideways only
     assert held.oracle(_state((0.12, 0.1, 0.95)))[2] < 0  # over the target: down
+
+
+def test_carry_reward_charges_a_descent_far_from_the_target_only() -> None:
+    held = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)
+    straight = Carry({"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=True), 60, clearance=0.05)
+    sinking = _state((-0.1, 0.1, 0.95), eef_vel=(0.2, 0.0, -0.25))
+    _, terms = held.reward(sinking)
+    assert terms["descent"] == pytest.approx(-0.5)  # 0.25 m/s down of the 0.5 that costs 1
+    assert "descent" not in straight.reward(sinking)[1]
+    assert held.reward(_state((-0.1, 0.1, 0.95), eef_vel=(0.2, 0.0, 0.0)))[1]["descent"] == 0.0
+    over = _state((0.12, 0.1, 0.95), eef_vel=(0.0, 0.0, -0.25))
+    assert held.reward(over)[1]["descent"] == 0.0  # over the target it may go down
 
 
 def test_carry_aim_offset_moves_the_carry_point_off_the_target() -> None:

@@ -39,7 +39,7 @@ def test_failure_when_object_is_pushed() -> None:
 def test_shaping_is_never_positive_and_success_pays() -> None:
     skill = _reach()
     far, terms = skill.reward(make_state(eef=(0.5, 0.5, 1.2), objects={"cube": CUBE}))
-    assert -1.0 <= far < 0 and set(terms) == {"distance"}
+    assert -1.0 <= far < 0 and set(terms) == {"distance", "descent"}
     target = tuple(np.array(CUBE) + [0, 0, 0.05])
     won, terms = skill.reward(make_state(eef=target, objects={"cube": CUBE}))
     assert won == pytest.approx(sum(terms.values())) and terms["success"] == 10.0
@@ -94,3 +94,28 @@ def test_default_target_is_over_the_top_whatever_the_height(half_height: float) 
         skill = Reach.for_episode({"target": "leg"}, ReachParams(), 50, state, np.random.default_rng(seed))
         above_top = skill.target(state) - (np.array(CUBE) + [0.0, 0.0, half_height])
         assert 0.02 <= above_top[2] <= 0.06 and np.all(np.abs(above_top[:2]) <= 0.01)
+
+
+def test_oracle_holds_its_height_until_over_the_target_by_default() -> None:
+    skill = _reach()  # the target is 5 cm over the cube's centre, at z 0.87
+    high_and_far = make_state(eef=(-0.1, 0.2, 0.97), objects={"cube": CUBE})
+    a = skill.oracle(high_and_far)
+    assert a[2] == 0.0 and a[0] > 0 and a[1] < 0  # sideways only
+    assert skill.oracle(make_state(eef=(0.11, 0.0, 0.97), objects={"cube": CUBE}))[2] < 0  # over it: down
+    assert skill.oracle(make_state(eef=(-0.1, 0.2, 0.84), objects={"cube": CUBE}))[2] > 0  # below: up
+    straight = Reach(
+        {"target": "cube"},
+        ReachParams(relative_to="center", oracle_descends_far=True),
+        50,
+        offset=np.array((0.0, 0.0, 0.05)),
+        object_start=np.array(CUBE),
+    )
+    assert straight.oracle(high_and_far)[2] < 0
+
+
+def test_reward_charges_a_descent_far_from_the_target() -> None:
+    skill = _reach()
+    sinking = make_state(eef=(-0.1, 0.2, 0.97), objects={"cube": CUBE}, eef_vel=(0.1, -0.1, -1.0))
+    assert skill.reward(sinking)[1]["descent"] == -1.0  # capped at one unit per step
+    level = make_state(eef=(-0.1, 0.2, 0.97), objects={"cube": CUBE}, eef_vel=(0.1, -0.1, 0.0))
+    assert skill.reward(level)[1]["descent"] == 0.0

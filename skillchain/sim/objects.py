@@ -147,6 +147,36 @@ def _table_top(spec: ObjectSpec) -> Any:
     )
 
 
+DRAWER_WALL = 0.03
+"""Height (m) of a drawer's sides and back over its floor (a tray behind a full front panel)."""
+_PANEL = 0.008  # a cabinet's carcass panels' half thickness (m)
+_DRAWER_PANEL = 0.005  # its drawer's panels' half thickness (m)
+
+
+def drawer_half_extents(size: tuple[float, ...]) -> tuple[float, float, float]:
+    """Half extents of a drawer cabinet's drawer box (outside its panels) for the carcass half
+    extents ``size``: it fits inside the carcass with clearance (the carcass is welded to the
+    world, so MuJoCo does not filter drawer-carcass contacts), its front flush with the carcass
+    front."""
+    hx, hy, hz = size[:3]
+    return hx - _PANEL - 0.0015, hy - 2 * _PANEL - 0.003, hz - 2 * _PANEL - 0.004
+
+
+def in_drawer(local: np.ndarray, size: tuple[float, ...]) -> np.ndarray:
+    """Which points ``(n, 3)``, given in the drawer's frame relative to the middle of its floor's
+    top (its ``inside`` site), lie in the drawer: within its sides, from its floor up to its
+    front panel's top (the carcass's inside when shut)."""
+    dhx, dhy, dhz = drawer_half_extents(size)
+    inner_x, inner_y = dhx - 2 * _DRAWER_PANEL, dhy - 2 * _DRAWER_PANEL
+    height = 2 * dhz - 2 * _DRAWER_PANEL
+    return np.asarray(
+        (np.abs(local[:, 0]) < inner_x)
+        & (np.abs(local[:, 1]) < inner_y)
+        & (local[:, 2] >= -0.005)
+        & (local[:, 2] < height)
+    )
+
+
 def drawer_cabinet_mjcf(
     size: tuple[float, ...], rgba: tuple[float, float, float, float], travel: float
 ) -> str:
@@ -162,11 +192,8 @@ def drawer_cabinet_mjcf(
     front by two posts, with room behind it for a closed gripper to hook into.
     """
     hx, hy, hz = size
-    t = 0.008  # carcass panel half thickness
-    dt = 0.005  # drawer panel half thickness
-    # Drawer box: fits inside the carcass with clearance (the carcass is welded to the world, so
-    # MuJoCo does not filter drawer-carcass contacts); its front is flush with the carcass front.
-    dhx, dhy, dhz = hx - t - 0.0015, hy - 2 * t - 0.003, hz - 2 * t - 0.004
+    t, dt = _PANEL, _DRAWER_PANEL
+    dhx, dhy, dhz = drawer_half_extents(size)
     cx = -hx + dhx
     dz = -hz + 2 * t + dhz + 0.001  # drawer centre height (just above the carcass floor)
     reach, handle_r, handle_half = HANDLE_REACH, HANDLE_RADIUS, min(0.06, dhy - 0.01)
@@ -187,12 +214,16 @@ def drawer_cabinet_mjcf(
         box("right", (0, hy - t, 0), (hx, t, hz), c),
         box("back", (hx - t, 0, 0), (t, hy, hz), c),
     ]
+    # The sides and the back rise DRAWER_WALL over the floor, the front panel the full height:
+    # the hand is wider across its fingers (~21 cm) than the drawer, and on full-height sides it
+    # came to rest with a small box still 3 cm over the floor.
+    wz, whz = -dhz + (2 * dt + DRAWER_WALL) / 2, min(dhz, (2 * dt + DRAWER_WALL) / 2)
     drawer = [
         box("d_floor", (0, 0, -dhz + dt), (dhx, dhy, dt), d),
         box("d_front", (-dhx + dt, 0, 0), (dt, dhy, dhz), d),
-        box("d_back", (dhx - dt, 0, 0), (dt, dhy, dhz), d),
-        box("d_left", (0, -dhy + dt, 0), (dhx, dt, dhz), d),
-        box("d_right", (0, dhy - dt, 0), (dhx, dt, dhz), d),
+        box("d_back", (dhx - dt, 0, wz), (dt, dhy, whz), d),
+        box("d_left", (0, -dhy + dt, wz), (dhx, dt, whz), d),
+        box("d_right", (0, dhy - dt, wz), (dhx, dt, whz), d),
         box(
             "post_l",
             (-dhx - reach / 2, -handle_half, 0),

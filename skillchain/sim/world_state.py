@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from skillchain import geometry
+from skillchain.sim.objects import in_drawer
 
 
 @dataclass(frozen=True)
@@ -97,7 +98,8 @@ class WorldState:
 
     def points_inside(self, points: np.ndarray, obj: str) -> np.ndarray:
         """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly
-        tilted) frame: radius ``extents[0]``, between its bottom and its top."""
+        tilted) frame: radius ``extents[0]``, between its bottom and its top; for a drawer
+        cabinet, within its drawer (:func:`~skillchain.sim.objects.in_drawer`)."""
         w, x, y, z = self.objects[obj].quat
         rot = np.array(
             [
@@ -106,6 +108,9 @@ class WorldState:
                 [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
             ]
         )
+        drawer = self.sites.get(f"{obj}/inside")
+        if drawer is not None:  # a drawer cabinet: what is in its drawer, pulled out or shut
+            return in_drawer((np.atleast_2d(points) - drawer) @ rot, tuple(self.extents[obj]))
         local = (np.atleast_2d(points) - self.objects[obj].pos) @ rot  # rows: rot.T @ (p - c)
         r, h = self.extents[obj][0], self.extents[obj][2]
         return np.asarray((np.hypot(local[:, 0], local[:, 1]) < r) & (np.abs(local[:, 2]) < h))

@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
+from skillchain.geometry import norm
 from skillchain.registry import Registry
 from skillchain.sim.catalogue import site_kind
 from skillchain.sim.spec import ObjectSpec, SceneSpec
@@ -223,6 +224,30 @@ class GoalSkill(Skill):
     @abstractmethod
     def goal_reward(cls, achieved: np.ndarray, desired: np.ndarray, params: SkillParams) -> np.ndarray:
         """Sparse reward for batches of goals, shape ``(B,)``: 0 on success, −1 otherwise."""
+
+
+NEAR = 0.05
+"""Horizontal distance (m) to a target within which reach and carry may descend onto it."""
+_DESCENT_SPEED = 0.5  # downward hand speed (m/s) that costs a full unit of reward per step
+
+
+def hold_height(error: np.ndarray) -> np.ndarray:
+    """The scripted travel of reach and carry from a displacement ``error`` to their target:
+    while farther than :data:`NEAR` horizontally, no descent (the height is held, or gained
+    when the target is higher), so that the hand passes over what stands between (a pulled-out
+    drawer's walls) instead of cutting a straight line through it."""
+    if norm(error[:2]) > NEAR and error[2] < 0.0:
+        return np.array([error[0], error[1], 0.0])
+    return error
+
+
+def descent_cost(state: WorldState, error: np.ndarray) -> float:
+    """Reward term (<= 0) that makes a learned reach or carry travel as :func:`hold_height`
+    does: the hand's downward speed while the target is farther than :data:`NEAR`
+    horizontally and lower (the distance term alone is shortest along a straight line)."""
+    if norm(error[:2]) <= NEAR or error[2] >= 0.0:
+        return 0.0
+    return -min(1.0, max(0.0, -float(state.eef_vel[2])) / _DESCENT_SPEED)
 
 
 def hand_features(state: WorldState, obj: str) -> np.ndarray:

@@ -11,7 +11,18 @@ from pydantic import Field, model_validator
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import CLOSE, PICKABLE, SKILLS, SUPPORTS, Skill, SkillParams, hand_features
+from skillchain.skills.base import (
+    CLOSE,
+    NEAR,
+    PICKABLE,
+    SKILLS,
+    SUPPORTS,
+    Skill,
+    SkillParams,
+    descent_cost,
+    hand_features,
+    hold_height,
+)
 from skillchain.specio import Range
 
 
@@ -25,11 +36,10 @@ class CarryParams(SkillParams):
         z_tolerance: Vertical distance (m) to the carrying height that counts as there.
         max_tilt_deg: The object turning further than this in the hand is a failure.
         oracle_speed: Largest action of the scripted controller (1 = 5 cm per step).
-        oracle_descends_far: Whether the scripted controller may descend while still more than
-            5 cm from the target horizontally. False holds the height until over the target: a
-            cup lifted out of a drawer would otherwise catch the drawer's wall on its way down
-            to a lower target. (The chains that make place's and pour's start states use the
-            default, True; it becomes False when those skills are retrained.)
+        oracle_descends_far: Whether the load may descend while still more than 5 cm from the
+            target horizontally (a straight line). False (the default): the scripted controller
+            holds the height until over the target, and the reward charges a descent there: a
+            straight line catches a drawer's wall, going into the drawer or out of it.
         aim_offset: If set, a share ``aim_fraction`` of episodes carry to a point this far (m,
             drawn uniformly from the range) from the target in a random horizontal direction.
             Only for making the start states of a successor that must first bring its load
@@ -48,7 +58,7 @@ class CarryParams(SkillParams):
     z_tolerance: float = Field(0.03, gt=0.0)
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
-    oracle_descends_far: bool = True
+    oracle_descends_far: bool = False
     aim_offset: tuple[float, float] | None = None
     aim_fraction: float = Field(1.0, ge=0.0, le=1.0)
     aim_angle_deg: Range = (0.0, 360.0)
@@ -146,7 +156,10 @@ class Carry(Skill):
         return not (state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg))
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
-        terms = {"distance": -math.tanh(10.0 * norm(self._error(state)))}
+        e = self._error(state)
+        terms = {"distance": -math.tanh(10.0 * norm(e))}
+        if not self.p.oracle_descends_far:
+            terms["descent"] = descent_cost(state, e)
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -155,11 +168,10 @@ class Carry(Skill):
     def oracle(self, state: WorldState) -> np.ndarray:
         e = self._error(state)
         # Rise first when far, so the load clears whatever stands between.
-        far = norm(e[:2]) > 0.05
-        if far and e[2] > 0.0:
+        if norm(e[:2]) > NEAR and e[2] > 0.0:
             e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
-        elif far and not self.p.oracle_descends_far:
-            e = np.array([e[0], e[1], 0.0])
+        elif not self.p.oracle_descends_far:
+            e = hold_height(e)
         return np.clip(e / ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:

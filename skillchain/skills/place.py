@@ -35,6 +35,9 @@ class PlaceParams(SkillParams):
             below its centre. A leg leaning 15° in the pinch has its foot ~2 cm to the side of
             its centre, and it is the foot that must go into a socket. ``None`` (the default):
             for a socket target only. The shipped policy was trained on a pad (False).
+        clear: If set, the option ends only once the hand has also risen this far (m) above
+            the released object's top, so that the next skill (a close, a reach) starts with
+            open fingers clear of it instead of around it. ``None``: it ends on the release.
     """
 
     xy_tolerance: float = Field(0.03, gt=0.0)
@@ -43,6 +46,7 @@ class PlaceParams(SkillParams):
     max_speed: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(20.0, gt=0.0, le=90.0)
     foot: bool | None = None
+    clear: float | None = Field(None, ge=0.0)
 
 
 @SKILLS.register("place")
@@ -60,8 +64,9 @@ class Place(Skill):
     accepts = {"object": PICKABLE, "on": SUPPORTS}
     initiation = "the object is pinched and not tilted"
     termination = (
-        "succeeds with the object released, resting upright on the support within `xy_tolerance`; "
-        "fails if it is released off the support or tilted"
+        "succeeds with the object released, resting upright on the support within `xy_tolerance` "
+        "(with `clear` set, and the hand that far above its top); fails if it is released off the "
+        "support or tilted"
     )
     params_model = PlaceParams
     obs_dim = 13
@@ -90,7 +95,14 @@ class Place(Skill):
         on = norm(g[:2]) < self.p.xy_tolerance and -self.p.rest_gap <= g[2] <= 0.005
         released = not any(state.finger_contacts.get(self.obj, (False, False)))
         resting = norm(state.object_vel[self.obj]) < self.p.max_speed
-        return bool(on and released and resting and not self._tilted(state))
+        return bool(on and released and resting and not self._tilted(state) and self._clear(state))
+
+    def _clear(self, state: WorldState) -> bool:
+        """Whether the hand is ``clear`` above the object's top (always, without ``clear``)."""
+        if self.p.clear is None:
+            return True
+        top = state.objects[self.obj].pos[2] + float(state.extents[self.obj][2])
+        return bool(state.eef.pos[2] >= top + self.p.clear)
 
     def failed(self, state: WorldState) -> bool:
         g = self._gap(state)
@@ -105,6 +117,8 @@ class Place(Skill):
             "distance": -math.tanh(10.0 * norm(g)),
             "release": 0.0 if released else -0.5,
         }
+        if self.p.clear is not None:
+            terms["clear"] = -0.25 if released and not self._clear(state) else 0.0
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:

@@ -12,7 +12,7 @@ from pydantic import Field
 from skillchain.geometry import norm
 from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams
+from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams, descent_cost, hold_height
 
 Vec3 = tuple[float, float, float]
 
@@ -30,6 +30,11 @@ class ReachParams(SkillParams):
         max_displacement: The object moving farther than this (m) is a failure: reaching must
             not disturb the scene.
         oracle_gain: Proportional gain of the scripted controller.
+        oracle_descends_far: Whether the hand may descend while still more than 5 cm from the
+            target horizontally (a straight line). False (the default): the scripted controller
+            holds the height until over the target, and the reward charges a descent there (a
+            straight line from a drawer's handle down to an object beside it catches the
+            pulled-out drawer and shoves it shut).
     """
 
     # The default is the approach a grasp starts from, 2-6 cm over the middle of the object's
@@ -41,6 +46,7 @@ class ReachParams(SkillParams):
     tolerance: float = Field(0.02, gt=0.0)
     max_displacement: float = Field(0.03, gt=0.0)
     oracle_gain: float = Field(1.0, gt=0.0)
+    oracle_descends_far: bool = False
 
 
 @SKILLS.register("reach")
@@ -121,6 +127,8 @@ class Reach(GoalSkill):
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         # Shaping stays <= 0 so that finishing beats hovering near the target.
         terms = {"distance": -math.tanh(10.0 * self._distance(state))}
+        if not self.p.oracle_descends_far:
+            terms["descent"] = descent_cost(state, self.target(state) - state.eef.pos)
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -131,6 +139,8 @@ class Reach(GoalSkill):
 
     def oracle(self, state: WorldState) -> np.ndarray:
         delta = self.target(state) - state.eef.pos
+        if not self.p.oracle_descends_far:
+            delta = hold_height(delta)
         return np.clip(self.p.oracle_gain * delta / ACTION_SCALE, -1.0, 1.0)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
