@@ -1,9 +1,9 @@
 # close(articulated): push the cabinet's drawer shut (within 1 cm) and lift the hand 2 cm over
 # the cabinet's top, clear of the handle bar. The closed fingers go behind the bar and push;
-# actions are grip-site displacements (OSC, 5 cm per unit), the gripper stays closed. Starts where open leaves the
-# scene with `clear` set (the drawer out by 15 cm or more), with a box standing in the drawer
-# and the hand 2-12 cm over it (where a place into the drawer leaves it, up to over the
-# cabinet's top), the cabinet anywhere in its placement ranges.
+# actions are grip-site displacements (OSC, 5 cm per unit), the gripper stays closed. Starts
+# where open leaves the scene with `clear` set (the drawer out by 15 cm or more), with a box
+# standing in the drawer and the hand 2-12 cm over it (where a place into the drawer leaves it,
+# up to over the cabinet's top), the cabinet anywhere in its placement ranges.
 skill: close
 bind:
   articulated: cabinet

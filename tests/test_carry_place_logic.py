@@ -64,6 +64,17 @@ def test_place_success_needs_release_rest_and_alignment() -> None:
     assert p.failed(_state((0.3, 0.1, 0.83), fingers=(False, False)))  # dropped beside
 
 
+def test_place_with_clear_ends_only_once_the_hand_is_over_the_object() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(clear=0.02), 60)
+    resting = (0.1, 0.1, 0.81 + 0.02)  # its top at 0.85
+    assert not p.succeeded(_state(resting, fingers=(False, False), eef=(0.1, 0.1, 0.84)))  # around it
+    assert p.succeeded(_state(resting, fingers=(False, False), eef=(0.1, 0.1, 0.875)))
+    _, low = p.reward(_state(resting, fingers=(False, False), eef=(0.1, 0.1, 0.84)))
+    _, held = p.reward(_state(resting, eef=(0.1, 0.1, 0.84)))
+    assert low["clear"] == -0.25 and held["clear"] == 0.0  # rise only once let go
+    assert "clear" not in Place({"object": "cube", "on": "pad"}, PlaceParams(), 60).reward(_state(resting))[1]
+
+
 def test_place_oracle_lowers_then_releases() -> None:
     p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
     high = p.oracle(_state((0.1, 0.1, 0.9)))

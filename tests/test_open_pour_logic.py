@@ -119,3 +119,26 @@ def test_pour_tilt_sign_and_oracle_tips_then_rights() -> None:
     assert back[3] < -0.5 and np.allclose(back[:3], 0.0)  # empty: tip back in place
     ctrl = p.to_controller(np.array([0.0, 0.0, 0.0, 1.0, 0.0]))
     assert ctrl.shape == (7,) and np.allclose(ctrl[3:6], [0.0, 1.0, 0.0]) and ctrl[6] == 1.0
+
+
+def test_inside_a_drawer_cabinet_means_in_its_drawer_pulled_out_or_shut() -> None:
+    # The cabinet at the origin, unturned; its drawer pulled out 16 cm: the floor's middle (the
+    # inside site) 16 cm towards -x of where it is when shut.
+    floor = np.array([-0.0095 - 0.16, 0.0, 0.827])
+    state = make_state(
+        objects={"cab": (0.0, 0.0, 0.87)},
+        joints={"cab/drawer": 0.16},
+        sites={"cab/inside": tuple(floor)},
+        extents={"cab": (0.12, 0.12, 0.07)},
+    )
+    points = np.array(
+        [
+            floor + [0.0, 0.0, 0.03],  # on the drawer's floor, out in front of the carcass
+            floor + [0.09, 0.08, 0.05],  # in a corner
+            floor + [0.0, 0.12, 0.03],  # beside the drawer
+            floor + [-0.13, 0.0, 0.03],  # in front of the drawer's front panel
+            floor + [0.0, 0.0, 0.12],  # above it
+            (0.0, 0.0, 0.87),  # in the carcass, behind the pulled-out drawer
+        ]
+    )
+    assert state.points_inside(points, "cab").tolist() == [True, True, False, False, False, False]

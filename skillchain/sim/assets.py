@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from skillchain.sim.objects import (
+    DRAWER_WALL,
     HANDLE_RADIUS,
     HANDLE_REACH,
     SOCKET_HEIGHT,
@@ -32,7 +33,9 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
         ),
         "A carcass of five panels (bottom, top, two sides, back; 16 mm thick) bolted to the table, "
         "with one drawer on a slide joint `drawer` (0 = shut, + = pulled out towards −x, range "
-        "0–0.2 m, damping 5, friction loss 0.5). The handle is a bar along y held "
+        "0–0.2 m, damping 5, friction loss 0.5): a tray whose sides and back rise "
+        f"{DRAWER_WALL * 100:.0f} cm over its floor behind a full-height front panel (the hand, "
+        "wider than the drawer, can set a small object down inside). The handle is a bar along y held "
         f"{HANDLE_REACH * 100:.1f} cm off the drawer front (radius {HANDLE_RADIUS * 100:.1f} cm), so "
         "a closed Panda hand can hook behind it without touching the top panel. Sites: `handle` "
         "(bar centre) and `inside` (middle of the drawer floor), both moving with the drawer.",
