@@ -249,7 +249,8 @@ def drawer_out(rng: np.random.Generator) -> Built:
     cup = {
         "name": "cup",
         "type": "cup",
-        "size": [rng.uniform(0.027, 0.034), rng.uniform(0.04, 0.05)],
+        # At most 9 cm tall: 9.4 cm stands under the cabinet's top (skillchain validate says so).
+        "size": [rng.uniform(0.027, 0.034), rng.uniform(0.04, 0.045)],
         "density": 450.0,
     }
     # In the front half of the drawer, as in the kitchen: reachable once it is pulled out.
@@ -477,9 +478,11 @@ def _plot(rows: list[dict[str, Any]], path: Path) -> None:
         mine = {r["template"]: r for r in rows if r["policy"] == p and r["suite_seed"] == s}
         xs = [i + (j - (len(series) - 1) / 2) * width for i, t in enumerate(templates) if t in mine]
         ys = [mine[t]["full_success"] for t in templates if t in mine]
+        shown = [t for t in templates if t in mine]
+        # Clipped at 0: a Wilson bound at 0 or 1 can land a rounding error past the rate.
         err = [
-            [y - mine[t]["ci95"][0] for t, y in zip([t for t in templates if t in mine], ys, strict=True)],
-            [mine[t]["ci95"][1] - y for t, y in zip([t for t in templates if t in mine], ys, strict=True)],
+            [max(0.0, y - mine[t]["ci95"][0]) for t, y in zip(shown, ys, strict=True)],
+            [max(0.0, mine[t]["ci95"][1] - y) for t, y in zip(shown, ys, strict=True)],
         ]
         ax.bar(xs, ys, width, yerr=err, capsize=2, label=f"{p}, suite {s}")
     ax.set_xticks(range(len(templates)), templates, rotation=20)

@@ -55,7 +55,7 @@ def test_carry_success_over_target_at_height() -> None:
 
 
 def test_place_success_needs_release_rest_and_alignment() -> None:
-    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(clear=None), 60)  # ends on the release
     resting = (0.1, 0.1, 0.81 + 0.02)
     assert p.succeeded(_state(resting, fingers=(False, False)))
     assert not p.succeeded(_state(resting, fingers=(True, False)))  # still touching
@@ -65,14 +65,17 @@ def test_place_success_needs_release_rest_and_alignment() -> None:
 
 
 def test_place_with_clear_ends_only_once_the_hand_is_over_the_object() -> None:
-    p = Place({"object": "cube", "on": "pad"}, PlaceParams(clear=0.02), 60)
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)  # clear: 0.02, the default
     resting = (0.1, 0.1, 0.81 + 0.02)  # its top at 0.85
     assert not p.succeeded(_state(resting, fingers=(False, False), eef=(0.1, 0.1, 0.84)))  # around it
     assert p.succeeded(_state(resting, fingers=(False, False), eef=(0.1, 0.1, 0.875)))
     _, low = p.reward(_state(resting, fingers=(False, False), eef=(0.1, 0.1, 0.84)))
     _, held = p.reward(_state(resting, eef=(0.1, 0.1, 0.84)))
     assert low["clear"] == -0.25 and held["clear"] == 0.0  # rise only once let go
-    assert "clear" not in Place({"object": "cube", "on": "pad"}, PlaceParams(), 60).reward(_state(resting))[1]
+    assert (
+        "clear"
+        not in Place({"object": "cube", "on": "pad"}, PlaceParams(clear=None), 60).reward(_state(resting))[1]
+    )
 
 
 def test_place_oracle_lowers_then_releases() -> None:
@@ -111,7 +114,9 @@ def test_place_measures_the_foot_by_default_only_into_a_socket() -> None:
 def test_carry_holds_its_height_until_over_the_target_by_default() -> None:
     far_below = _state((-0.1, 0.1, 0.95))  # 20 cm from the pad, above the carrying height
     held = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)  # the default
-    descends = Carry({"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=True), 60, clearance=0.05)
+    descends = Carry(
+        {"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=True), 60, clearance=0.05
+    )
     assert descends.oracle(far_below)[2] < 0  # a straight line: goes down on the way
     a = held.oracle(far_below)
     assert a[2] == 0.0 and a[0] > 0  # sideways only
@@ -120,7 +125,9 @@ def test_carry_holds_its_height_until_over_the_target_by_default() -> None:
 
 def test_carry_reward_charges_a_descent_far_from_the_target_only() -> None:
     held = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)
-    straight = Carry({"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=True), 60, clearance=0.05)
+    straight = Carry(
+        {"object": "cube", "to": "pad"}, CarryParams(oracle_descends_far=True), 60, clearance=0.05
+    )
     sinking = _state((-0.1, 0.1, 0.95), eef_vel=(0.2, 0.0, -0.25))
     _, terms = held.reward(sinking)
     assert terms["descent"] == pytest.approx(-0.5)  # 0.25 m/s down of the 0.5 that costs 1

@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from skillchain.errors import SimulationError
 from skillchain.sim.catalogue import is_socket
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
-from skillchain.sim.objects import drawer_cabinet_mjcf, particle_offsets
+from skillchain.sim.objects import DRAWER_WALL, drawer_cabinet_mjcf, particle_offsets
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 
 CUP = {"name": "cup", "type": "cup", "size": [0.03, 0.045]}
@@ -98,3 +98,28 @@ def test_array_mapping_reads_named_values() -> None:
 def test_is_socket_names_a_table_tops_socket_sites_only() -> None:
     assert is_socket("top/socket0") and is_socket("table/socket3")
     assert not is_socket("pad") and not is_socket("cabinet/inside") and not is_socket("top/socketx")
+
+
+def test_an_object_too_tall_for_the_drawer_is_an_error() -> None:
+    cabinet = {"name": "cabinet", "type": "drawer_cabinet", "size": [0.12, 0.12, 0.07]}
+
+    def scene(cup: dict[str, object]) -> SceneSpec:
+        return SceneSpec.model_validate({"objects": [cabinet, {**cup, "placement": {"inside": "cabinet"}}]})
+
+    scene(CUP)  # the kitchen's cup, 9 cm tall
+    with pytest.raises(ValidationError, match=r"'cup' is 10\.0 cm tall, but at most 9\.4 cm stands"):
+        scene({**CUP, "size": [0.03, 0.05]})
+    tall_variant = {"type": "cup", "size_low": [0.03, 0.04], "size_high": [0.03, 0.05]}
+    with pytest.raises(ValidationError, match="jam the drawer"):
+        scene({**CUP, "variants": [tall_variant]})
+
+
+def test_the_drawer_is_a_tray_behind_a_full_front() -> None:
+    xml = drawer_cabinet_mjcf((0.12, 0.12, 0.07), (0.5, 0.4, 0.3, 1.0), 0.2)
+    half = {
+        name: float(xml.split(f'name="{name}"')[1].split('size="')[1].split('"')[0].split()[2])
+        for name in ("d_front", "d_left", "d_right", "d_back")
+    }
+    assert half["d_front"] == pytest.approx(0.05)  # the full 10 cm: it carries the handle
+    for side in ("d_left", "d_right", "d_back"):
+        assert 2 * half[side] == pytest.approx(DRAWER_WALL + 0.01)  # the floor panel and 3 cm

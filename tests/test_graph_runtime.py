@@ -120,7 +120,7 @@ def test_max_steps_explicit_or_from_the_skill_spec(tmp_path: Path) -> None:
 
 def test_success_is_the_predicate_or_else_the_skills_own() -> None:
     g = TaskGraph(_table())
-    skill = Open({"articulated": "cabinet"}, OpenParams(threshold=0.1), 100)
+    skill = Open({"articulated": "cabinet"}, OpenParams(threshold=0.1, clear=None), 100)
     drawer_out = make_state(joints={"cabinet/drawer": 0.2})
     assert not g.succeeded("attach_leg1", drawer_out, skill)  # its predicate: not connected yet
     leg1 = frozenset({frozenset(("leg1", "top"))})

@@ -32,8 +32,8 @@ def test_open_succeeds_past_the_threshold_and_rewards_progress() -> None:
     # Out, but done only once the hand is clear of the bar: above the cabinet's top.
     assert not o.succeeded(_cabinet_state(hook, 0.16))
     assert o.succeeded(_cabinet_state((hook[0], hook[1], 0.97), 0.16))
-    assert OpenParams().clear is None  # the default: done once out (the shipped policy's option)
-    plain = Open({"articulated": "cab"}, OpenParams(), 100)
+    assert OpenParams().clear == 0.02  # the default
+    plain = Open({"articulated": "cab"}, OpenParams(clear=None), 100)  # done once out
     assert plain.succeeded(_cabinet_state(hook, 0.16))
     assert set(plain.reward(_cabinet_state(hook, 0.075))[1]) == {"hook", "opening"}
     r_closed, _ = o.reward(_cabinet_state(hook, 0.0))
@@ -42,7 +42,7 @@ def test_open_succeeds_past_the_threshold_and_rewards_progress() -> None:
 
 
 def test_open_oracle_approaches_from_above_then_pulls() -> None:
-    o = Open({"articulated": "cab"}, OpenParams(), 100)
+    o = Open({"articulated": "cab"}, OpenParams(clear=None), 100)
     far = o.oracle(_cabinet_state((-0.3, 0.1, 1.0), 0.0))
     assert far[1] < 0  # towards the handle sideways
     hook = o.hook_point(_cabinet_state((0, 0, 1), 0.0))
@@ -50,7 +50,7 @@ def test_open_oracle_approaches_from_above_then_pulls() -> None:
     assert pull[0] < -0.5  # out of the drawer, towards the robot
     assert o.to_controller(pull)[3] == 1.0  # fingers closed
     assert o.oracle(_cabinet_state(hook, 0.16))[0] < -0.5  # without clear: it keeps pulling
-    clearing = Open({"articulated": "cab"}, OpenParams(clear=0.02), 100)
+    clearing = Open({"articulated": "cab"}, OpenParams(), 100)
     rise = clearing.oracle(_cabinet_state(hook, 0.16))
     assert rise[2] > 0 and rise[0] == rise[1] == 0.0  # out: straight up, clear of the bar
 

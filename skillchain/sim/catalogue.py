@@ -12,6 +12,30 @@ import re
 from dataclasses import dataclass
 
 DRAWER_JOINT = "drawer"
+DRAWER_PANEL = 0.008
+"""Half thickness (m) of a drawer cabinet's carcass panels."""
+DRAWER_BOX_PANEL = 0.005
+"""Half thickness (m) of its drawer's panels."""
+
+
+def drawer_half_extents(size: tuple[float, ...]) -> tuple[float, float, float]:
+    """Half extents of a drawer cabinet's drawer box (outside its panels) for the carcass half
+    extents ``size``: it fits inside the carcass with clearance (the carcass is welded to the
+    world, so MuJoCo does not filter drawer-carcass contacts), its front flush with the carcass
+    front."""
+    hx, hy, hz = size[:3]
+    return hx - DRAWER_PANEL - 0.0015, hy - 2 * DRAWER_PANEL - 0.003, hz - 2 * DRAWER_PANEL - 0.004
+
+
+def drawer_headroom(size: tuple[float, ...]) -> float:
+    """Height (m) from a drawer's floor to the underside of its cabinet's top panel: the
+    tallest object that stands in the drawer as it slides in."""
+    _, _, dhz = drawer_half_extents(size)
+    # The top panel's underside is 8 mm over the drawer box's top (0.004 clearance each side of
+    # a 1 mm lift off the carcass floor), and the floor is one drawer panel thick.
+    return 2 * dhz - 2 * DRAWER_BOX_PANEL + 0.007
+
+
 """Articulation name of a drawer cabinet, read as ``<object>/drawer``."""
 SOCKETS = 4
 SOCKET_SITE = "socket"

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from skillchain.errors import SimulationError
-from skillchain.sim.catalogue import DRAWER_JOINT
+from skillchain.sim.catalogue import DRAWER_BOX_PANEL, DRAWER_JOINT, DRAWER_PANEL, drawer_half_extents
 from skillchain.sim.spec import ObjectSpec, ParticlesSpec
 
 CONTAINER_WALLS = 16  # box geoms around a container's circumference
@@ -149,17 +149,6 @@ def _table_top(spec: ObjectSpec) -> Any:
 
 DRAWER_WALL = 0.03
 """Height (m) of a drawer's sides and back over its floor (a tray behind a full front panel)."""
-_PANEL = 0.008  # a cabinet's carcass panels' half thickness (m)
-_DRAWER_PANEL = 0.005  # its drawer's panels' half thickness (m)
-
-
-def drawer_half_extents(size: tuple[float, ...]) -> tuple[float, float, float]:
-    """Half extents of a drawer cabinet's drawer box (outside its panels) for the carcass half
-    extents ``size``: it fits inside the carcass with clearance (the carcass is welded to the
-    world, so MuJoCo does not filter drawer-carcass contacts), its front flush with the carcass
-    front."""
-    hx, hy, hz = size[:3]
-    return hx - _PANEL - 0.0015, hy - 2 * _PANEL - 0.003, hz - 2 * _PANEL - 0.004
 
 
 def in_drawer(local: np.ndarray, size: tuple[float, ...]) -> np.ndarray:
@@ -167,8 +156,8 @@ def in_drawer(local: np.ndarray, size: tuple[float, ...]) -> np.ndarray:
     top (its ``inside`` site), lie in the drawer: within its sides, from its floor up to its
     front panel's top (the carcass's inside when shut)."""
     dhx, dhy, dhz = drawer_half_extents(size)
-    inner_x, inner_y = dhx - 2 * _DRAWER_PANEL, dhy - 2 * _DRAWER_PANEL
-    height = 2 * dhz - 2 * _DRAWER_PANEL
+    inner_x, inner_y = dhx - 2 * DRAWER_BOX_PANEL, dhy - 2 * DRAWER_BOX_PANEL
+    height = 2 * dhz - 2 * DRAWER_BOX_PANEL
     return np.asarray(
         (np.abs(local[:, 0]) < inner_x)
         & (np.abs(local[:, 1]) < inner_y)
@@ -192,7 +181,7 @@ def drawer_cabinet_mjcf(
     front by two posts, with room behind it for a closed gripper to hook into.
     """
     hx, hy, hz = size
-    t, dt = _PANEL, _DRAWER_PANEL
+    t, dt = DRAWER_PANEL, DRAWER_BOX_PANEL
     dhx, dhy, dhz = drawer_half_extents(size)
     cx = -hx + dhx
     dz = -hz + 2 * t + dhz + 0.001  # drawer centre height (just above the carcass floor)

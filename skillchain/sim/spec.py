@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import BaseModel, Field, field_validator, model_validator
 
 from skillchain.registry import Registry
-from skillchain.sim.catalogue import CATALOGUE, SOCKETS
+from skillchain.sim.catalogue import CATALOGUE, SOCKETS, drawer_headroom
 from skillchain.specio import FrozenModel, Range, spec_hash
 
 
@@ -292,6 +292,8 @@ class SceneSpec(FrozenModel):
                 )
             if host is not None and host.placement.inside is not None:
                 raise ValueError(f"object {o.name!r}: its host {host.name!r} is itself placed inside another")
+            if host is not None and host.type == "drawer_cabinet":
+                _fits_in_drawer(o, host)
             for name in o.placement.on:
                 box = by_name.get(name)
                 if box is None or box.type != "box" or not box.placement.on_table or box.variants:
@@ -327,6 +329,23 @@ class SceneSpec(FrozenModel):
 
 
 M = TypeVar("M", bound=BaseModel)
+
+_DRAWER_MARGIN = 0.003  # room (m) left over an object standing in a drawer as it slides shut
+
+
+def _fits_in_drawer(obj: ObjectSpec, cabinet: ObjectSpec) -> None:
+    """Raises ValueError when ``obj`` (at its tallest variant) is too tall to stand in
+    ``cabinet``'s drawer: its top would wedge under the cabinet's top panel and jam the drawer."""
+    heights = [2 * obj.half_height] + [
+        2 * (v.size_high[0] if v.type == "ball" else v.size_high[-1]) for v in obj.variants
+    ]
+    room = drawer_headroom(cabinet.size) - _DRAWER_MARGIN
+    if max(heights) > room:
+        raise ValueError(
+            f"object {obj.name!r} is {max(heights) * 100:.1f} cm tall, but at most {room * 100:.1f} cm "
+            f"stands in the drawer of {cabinet.name!r} (its top would wedge under the cabinet's top and jam "
+            f"the drawer): make the object shorter or the cabinet taller (its size z)"
+        )
 
 
 def with_controller_impl(spec: M, impl: ControllerImpl | None) -> M:

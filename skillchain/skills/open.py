@@ -32,13 +32,12 @@ class OpenParams(SkillParams):
         clear: If set, at the end the grip site must be this far above the cabinet's top
             (m), or :data:`CLEAR_SIDEWAYS` from the handle: from behind the bar any next skill
             would catch the bar or the drawer's front wall on its way (a reach to a low box
-            pushed the drawer 4 cm back in). ``None`` (the default until the shipped policy is
-            retrained with it): done once the drawer is out.
+            pushed the drawer 4 cm back in). ``None``: done once the drawer is out.
         oracle_speed: Largest action of the scripted controller while pulling (1 = 5 cm/step).
     """
 
     threshold: float = Field(0.15, gt=0.0)
-    clear: float | None = Field(None, ge=0.0)
+    clear: float | None = Field(0.02, ge=0.0)
     oracle_speed: float = Field(1.0, gt=0.0, le=1.0)
 
 

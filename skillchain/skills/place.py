@@ -37,7 +37,8 @@ class PlaceParams(SkillParams):
             for a socket target only. The shipped policy was trained on a pad (False).
         clear: If set, the option ends only once the hand has also risen this far (m) above
             the released object's top, so that the next skill (a close, a reach) starts with
-            open fingers clear of it instead of around it. ``None``: it ends on the release.
+            open fingers clear of it instead of around it (a close would grip it again). ``None``:
+            it ends on the release.
     """
 
     xy_tolerance: float = Field(0.03, gt=0.0)
@@ -46,7 +47,7 @@ class PlaceParams(SkillParams):
     max_speed: float = Field(0.05, gt=0.0)
     max_tilt_deg: float = Field(20.0, gt=0.0, le=90.0)
     foot: bool | None = None
-    clear: float | None = Field(None, ge=0.0)
+    clear: float | None = Field(0.02, ge=0.0)
 
 
 @SKILLS.register("place")
