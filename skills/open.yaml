@@ -24,7 +24,9 @@ scene:
       drawer_travel: 0.2
       placement: {x: [0.05, 0.15], y: [-0.12, 0.12], yaw: [-0.25, 0.25]}
 train:
-  timesteps: 40000
+  # open-s1 (with clear, the tray drawer): 90.5% held-out at 40,000 steps (validation 85-95%
+  # from 30,000 on), resumed to 60,000: 95.5%.
+  timesteps: 60000
   seed: 0
   demos: 30
   demo_noise: 0.2
