@@ -38,7 +38,11 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--policy", choices=["oracle", "skills"], default="oracle")
     ap.add_argument("--workers", type=int, default=1, help="parallel workers (Ray when > 1)")
-    ap.add_argument("--tasks", nargs="*", default=["kitchen", "table_assembly", "stool", "drawer_to_table", "drawer_stash"])
+    ap.add_argument(
+        "--tasks",
+        nargs="*",
+        default=["kitchen", "table_assembly", "stool", "drawer_to_table", "drawer_stash"],
+    )
     ap.add_argument("--no-params", action="store_true", help="remove every subtask's params (skill defaults)")
     ap.add_argument(
         "--merge",

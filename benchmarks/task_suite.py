@@ -1,8 +1,11 @@
 """A procedural task suite: task graphs written the way a new user would write them, drawn at
 random from templates, the catalogue and the reachable workspace, then run.
 
-Run: ``.venv/bin/python -m benchmarks.task_suite [--instances 50] [--episodes 2] [--suite-seed 0]
-[--templates pick_place stack2 ...] [--policies oracle skills] [--workers 2]``.
+Run: ``.venv/bin/python -m benchmarks.task_suite [--instances 50] [--episodes 2] [--suite-seeds 0 1]
+[--templates pick_place stack2 ...] [--policies oracle skills] [--shard K/N]``. With
+``--shard K/N``, N processes (one per core) each evaluate every N-th instance into the cache
+beside the instance files; a last run without ``--shard`` gathers the cache and writes the
+results.
 
 Templates (each a chain of the shipped skills, or chains in a DAG):
 
@@ -351,13 +354,17 @@ def write_instance(template: str, suite_seed: int, k: int, root: Path) -> Path:
 
 def _evaluate(path: Path, policy: str, episodes: int, stream: int) -> dict[str, Any]:
     """``skillchain evaluate PATH --policy POLICY --episodes N --seed STREAM --json``, cached
-    beside the task file under a hash of its text (a changed instance is evaluated again)."""
+    beside the task file under a hash of its text and, for ``skills``, of the library's cards (a
+    changed instance or a retrained skill is evaluated again)."""
     import hashlib
 
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_named
 
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:8]
+    text = path.read_bytes()
+    if policy == "skills":  # retrained skills invalidate the cache
+        text += b"".join(c.read_bytes() for c in sorted((ROOT / "skills" / "library").glob("*/card.json")))
+    digest = hashlib.sha256(text).hexdigest()[:8]
     cache = path.with_name(f"{path.stem}.{policy}.{digest}.json")
     if cache.exists():
         data: dict[str, Any] = json.loads(cache.read_text())
