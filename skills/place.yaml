@@ -90,6 +90,9 @@ train:
   # Its demos came from the oracle before two later tweaks (lift a load set down off the target
   # only past 0.9 of xy_tolerance, was 0.6; an upright load's height as before): those stopped
   # 5 kitchen timeouts at the counter, where the stretched arm drifts while the hand opens.
+  # place-clear-s0 (clear, the object and the target anywhere in the area, pads and blocks,
+  # the bank rebuilt with the hold-height carry): cloned 90% on validation, 50% after 2,500
+  # online steps; the step-5,000 model shipped: 97.0% held-out. 14.2 min.
   timesteps: 7500
   seed: 0
   demos: 120

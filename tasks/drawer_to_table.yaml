@@ -53,7 +53,7 @@ subtasks:
   - id: lift_cup
     skill: lift
     bind: {object: cup}
-    # 14 cm: the cup's bottom must clear the drawer's 10 cm walls before carry moves sideways.
+    # 14 cm: the cup's bottom must clear the drawer's 10 cm front panel before carry moves off.
     params: {height: 0.14, lifted: 0.02}
     success:
       type: all_of
@@ -64,8 +64,8 @@ subtasks:
   - id: carry_cup
     skill: carry
     bind: {object: cup, to: top}
-    # The table top is lower than the lifted cup: the oracle holds the cup's height until it
-    # is over the top, or it would catch the drawer's wall going down.
+    # The table top is lower than the lifted cup: carry holds the cup's height until it is
+    # over the top (its default), or it would catch the drawer's front going down.
     params: {clearance_low: 0.06, clearance_high: 0.08, oracle_descends_far: false}
     after: [lift_cup]
   - id: place_cup
