@@ -42,6 +42,7 @@ start:
       params: {relative_to: top, offset_low: [-0.03, -0.03, 0.02], offset_high: [0.03, 0.03, 0.12]}
       max_steps: 50
 train:
+  # close-s1: 99.5% held-out (200 episodes), 34.9 min; 20/20 on validation from 20,000 steps.
   timesteps: 40000
   seed: 0
   demos: 30
