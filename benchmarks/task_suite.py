@@ -13,8 +13,8 @@ Templates (each a chain of the shipped skills, or chains in a DAG):
   block, a bowl);
 - ``stack2`` / ``stack3``: a box onto a bigger box, then (3) another onto it;
 - ``pour_place``: pour a cup's beads into a bowl, then stand the cup on a pad;
-- ``drawer_in`` / ``drawer_out``: open the drawer and put a box into it / take a cup out of it
-  onto a pad;
+- ``drawer_in`` / ``drawer_out``: open the drawer, put a box into it and close the drawer /
+  open it and take a cup out of it onto a pad;
 - ``dag``: two objects onto two supports, two independent chains;
 - ``legs``: two legs into the sockets of an upside-down table top.
 
@@ -243,7 +243,16 @@ def drawer_in(rng: np.random.Generator) -> Built:
     box["density"], box["rgba"] = 500.0, [0.8, 0.2, 0.2, 1.0]
     _place(rng, [box], taken, margin=_HAND)
     inside = {"type": "inside", "object": "box", "container": "cabinet"}
-    return [cabinet, box], [_open(), *_chain("box", "cabinet/inside", ["open_drawer"], inside)], {}
+    chain = _chain("box", "cabinet/inside", ["open_drawer"], inside)
+    shut = {"type": "not", "of": {"type": "joint_above", "joint": "cabinet/drawer", "value": 0.01}}
+    close = {
+        "id": "close_drawer",
+        "skill": "close",
+        "bind": {"articulated": "cabinet"},
+        "after": [chain[-1]["id"]],
+        "success": {"type": "all_of", "of": [inside, shut]},
+    }
+    return [cabinet, box], [_open(), *chain, close], {}
 
 
 def drawer_out(rng: np.random.Generator) -> Built:
