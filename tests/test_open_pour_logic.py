@@ -76,6 +76,10 @@ def test_close_oracle_approaches_pushes_then_rises() -> None:
     rise = c.oracle(_cabinet_state(hook, 0.005))
     assert rise[2] > 0 and rise[0] == rise[1] == 0.0  # straight up: sideways would catch the bar
     assert c.to_controller(push)[3] == 1.0  # fingers closed
+    # At the bar's height but over the drawer itself, 18 cm in from the bar (where a place into
+    # the drawer leaves the hand): not behind the bar, so no push; it rises to approach.
+    over_drawer = c.oracle(_cabinet_state(hook + np.array([0.18, 0.0, 0.0]), 0.15))
+    assert over_drawer[2] > 0 and over_drawer[0] == over_drawer[1] == 0.0
 
 
 def _cup_state(tilt_deg, beads, cup=(0.0, 0.0, 1.0), bowl=(0.05, 0.0, 0.83)):  # type: ignore[no-untyped-def]

@@ -15,6 +15,7 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.geometry import norm
+from skillchain.sim.objects import HANDLE_REACH
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.skills.open import DrawerSkill, drawer_frame
@@ -98,9 +99,11 @@ class Close(DrawerSkill):
     def oracle(self, state: WorldState) -> np.ndarray:
         if not self._shut(state):
             depth, lateral, dz = self.local_offset(state)
-            if abs(lateral) < 0.03 and abs(dz) < 0.02 and depth > -0.02:
+            if abs(lateral) < 0.03 and abs(dz) < 0.02 and -0.02 < depth < HANDLE_REACH:
                 # Behind the bar at its height: push towards the cabinet until the fingers meet
-                # the drawer's front (however far behind the bar it is) and it shuts.
+                # the drawer's front (however far behind the bar it is) and it shuts. Farther
+                # in, the hand is over the drawer itself (a place into it left it there, low
+                # over a short box): pushing there pressed it against the cabinet's top.
                 return self.along(state, 1.0, self.p.oracle_speed)
             return self.approach(state)
         return self.rise(state, self.p.clear)
