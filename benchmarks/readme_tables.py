@@ -34,6 +34,10 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("task_chains_skills", "python -m benchmarks.task_chains --policy skills"),
     ("task_chains_oracle_no_params", "python -m benchmarks.task_chains --policy oracle --no-params"),
     ("task_chains_skills_no_params", "python -m benchmarks.task_chains --policy skills --no-params"),
+    (
+        "task_suite",
+        "python -m benchmarks.task_suite --instances 10 --episodes 2 --suite-seeds 0 --policies oracle",
+    ),
     ("high_level", "python -m benchmarks.high_level RUN [RUN ...]"),
     ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
     ("goal_tasks", "python -m benchmarks.goal_tasks --workers 2"),
