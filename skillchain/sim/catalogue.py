@@ -11,6 +11,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+import numpy as np
+
 DRAWER_JOINT = "drawer"
 DRAWER_PANEL = 0.008
 """Half thickness (m) of a drawer cabinet's carcass panels."""
@@ -25,6 +27,21 @@ def drawer_half_extents(size: tuple[float, ...]) -> tuple[float, float, float]:
     front."""
     hx, hy, hz = size[:3]
     return hx - DRAWER_PANEL - 0.0015, hy - 2 * DRAWER_PANEL - 0.003, hz - 2 * DRAWER_PANEL - 0.004
+
+
+def in_drawer(local: np.ndarray, size: tuple[float, ...]) -> np.ndarray:
+    """Which points ``(n, 3)``, given in the drawer's frame relative to the middle of its floor's
+    top (its ``inside`` site), lie in the drawer: within its sides, from its floor up to its
+    front panel's top (the carcass's inside when shut)."""
+    dhx, dhy, dhz = drawer_half_extents(size)
+    inner_x, inner_y = dhx - 2 * DRAWER_BOX_PANEL, dhy - 2 * DRAWER_BOX_PANEL
+    height = 2 * dhz - 2 * DRAWER_BOX_PANEL
+    return np.asarray(
+        (np.abs(local[:, 0]) < inner_x)
+        & (np.abs(local[:, 1]) < inner_y)
+        & (local[:, 2] >= -0.005)
+        & (local[:, 2] < height)
+    )
 
 
 def drawer_headroom(size: tuple[float, ...]) -> float:

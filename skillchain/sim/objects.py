@@ -151,21 +151,6 @@ DRAWER_WALL = 0.03
 """Height (m) of a drawer's sides and back over its floor (a tray behind a full front panel)."""
 
 
-def in_drawer(local: np.ndarray, size: tuple[float, ...]) -> np.ndarray:
-    """Which points ``(n, 3)``, given in the drawer's frame relative to the middle of its floor's
-    top (its ``inside`` site), lie in the drawer: within its sides, from its floor up to its
-    front panel's top (the carcass's inside when shut)."""
-    dhx, dhy, dhz = drawer_half_extents(size)
-    inner_x, inner_y = dhx - 2 * DRAWER_BOX_PANEL, dhy - 2 * DRAWER_BOX_PANEL
-    height = 2 * dhz - 2 * DRAWER_BOX_PANEL
-    return np.asarray(
-        (np.abs(local[:, 0]) < inner_x)
-        & (np.abs(local[:, 1]) < inner_y)
-        & (local[:, 2] >= -0.005)
-        & (local[:, 2] < height)
-    )
-
-
 def drawer_cabinet_mjcf(
     size: tuple[float, ...], rgba: tuple[float, float, float, float], travel: float
 ) -> str:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from skillchain import geometry
-from skillchain.sim.objects import in_drawer
+from skillchain.sim.catalogue import in_drawer
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ class WorldState:
     def points_inside(self, points: np.ndarray, obj: str) -> np.ndarray:
         """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly
         tilted) frame: radius ``extents[0]``, between its bottom and its top; for a drawer
-        cabinet, within its drawer (:func:`~skillchain.sim.objects.in_drawer`)."""
+        cabinet, within its drawer (:func:`~skillchain.sim.catalogue.in_drawer`)."""
         w, x, y, z = self.objects[obj].quat
         rot = np.array(
             [
