@@ -29,6 +29,19 @@ def drawer_half_extents(size: tuple[float, ...]) -> tuple[float, float, float]:
     return hx - DRAWER_PANEL - 0.0015, hy - 2 * DRAWER_PANEL - 0.003, hz - 2 * DRAWER_PANEL - 0.004
 
 
+def drawer_centre_z(size: tuple[float, ...]) -> float:
+    """Height of a drawer cabinet's drawer box centre over the carcass centre (just above the
+    carcass floor)."""
+    _, _, dhz = drawer_half_extents(size)
+    return -size[2] + 2 * DRAWER_PANEL + dhz + 0.001
+
+
+def drawer_floor_z(size: tuple[float, ...]) -> float:
+    """Height of the top of a drawer's floor (its ``inside`` site) over the carcass centre."""
+    _, _, dhz = drawer_half_extents(size)
+    return drawer_centre_z(size) - dhz + 2 * DRAWER_BOX_PANEL
+
+
 def in_drawer(local: np.ndarray, size: tuple[float, ...]) -> np.ndarray:
     """Which points ``(n, 3)``, given in the drawer's frame relative to the middle of its floor's
     top (its ``inside`` site), lie in the drawer: within its sides, from its floor up to its
@@ -47,10 +60,7 @@ def in_drawer(local: np.ndarray, size: tuple[float, ...]) -> np.ndarray:
 def drawer_headroom(size: tuple[float, ...]) -> float:
     """Height (m) from a drawer's floor to the underside of its cabinet's top panel: the
     tallest object that stands in the drawer as it slides in."""
-    _, _, dhz = drawer_half_extents(size)
-    # The top panel's underside is 8 mm over the drawer box's top (0.004 clearance each side of
-    # a 1 mm lift off the carcass floor), and the floor is one drawer panel thick.
-    return 2 * dhz - 2 * DRAWER_BOX_PANEL + 0.007
+    return size[2] - 2 * DRAWER_PANEL - drawer_floor_z(size)
 
 
 """Articulation name of a drawer cabinet, read as ``<object>/drawer``."""

@@ -73,6 +73,7 @@ import numpy as np
 
 from skillchain.errors import SimulationError
 from skillchain.sim.action import ACTION_SCALE
+from skillchain.sim.catalogue import drawer_centre_z, drawer_floor_z, drawer_half_extents
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.snapshot import Snapshot
@@ -138,14 +139,11 @@ def drawer_site_offsets(size: tuple[float, ...]) -> dict[str, np.ndarray]:
     """The drawer cabinet's ``handle`` and ``inside`` sites relative to its centre, drawer
     closed, in its own frame: the arithmetic of
     :func:`~skillchain.sim.objects.drawer_cabinet_mjcf` (a test compares the two)."""
-    hx, _, hz = size
-    t, dt = 0.008, 0.005
-    dhx, dhz = hx - t - 0.0015, hz - 2 * t - 0.004
-    cx = -hx + dhx
-    dz = -hz + 2 * t + dhz + 0.001
+    dhx, _, _ = drawer_half_extents(size)
+    cx = -size[0] + dhx
     return {
-        "handle": np.array([cx - dhx - HANDLE_REACH, 0.0, dz]),
-        "inside": np.array([cx, 0.0, dz - dhz + 2 * dt]),
+        "handle": np.array([cx - dhx - HANDLE_REACH, 0.0, drawer_centre_z(size)]),
+        "inside": np.array([cx, 0.0, drawer_floor_z(size)]),
     }
 
 

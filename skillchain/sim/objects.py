@@ -16,7 +16,13 @@ from typing import Any
 import numpy as np
 
 from skillchain.errors import SimulationError
-from skillchain.sim.catalogue import DRAWER_BOX_PANEL, DRAWER_JOINT, DRAWER_PANEL, drawer_half_extents
+from skillchain.sim.catalogue import (
+    DRAWER_BOX_PANEL,
+    DRAWER_JOINT,
+    DRAWER_PANEL,
+    drawer_centre_z,
+    drawer_half_extents,
+)
 from skillchain.sim.spec import ObjectSpec, ParticlesSpec
 
 CONTAINER_WALLS = 16  # box geoms around a container's circumference
@@ -169,7 +175,7 @@ def drawer_cabinet_mjcf(
     t, dt = DRAWER_PANEL, DRAWER_BOX_PANEL
     dhx, dhy, dhz = drawer_half_extents(size)
     cx = -hx + dhx
-    dz = -hz + 2 * t + dhz + 0.001  # drawer centre height (just above the carcass floor)
+    dz = drawer_centre_z(size)
     reach, handle_r, handle_half = HANDLE_REACH, HANDLE_RADIUS, min(0.06, dhy - 0.01)
     hxpos = -dhx - reach  # handle bar, in drawer coordinates
     c = " ".join(f"{v:g}" for v in rgba)

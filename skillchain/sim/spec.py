@@ -64,6 +64,11 @@ FIXED_TYPES = frozenset(t for t, k in CATALOGUE.items() if k.fixed)
 """Object types bolted to the table: posed when the model is built, not at every reset."""
 
 
+def _half_height(kind: str, size: tuple[float, ...]) -> float:
+    """Half the vertical extent of an upright object of type ``kind`` and ``size``."""
+    return size[-1] if kind != "ball" else size[0]
+
+
 class VariantSpec(FrozenModel):
     """One shape an object may take when the scene is rebuilt: a type and a size range."""
 
@@ -158,7 +163,7 @@ class ObjectSpec(FrozenModel):
     @property
     def half_height(self) -> float:
         """Half of the object's vertical extent when upright."""
-        return self.size[-1] if self.type != "ball" else self.size[0]
+        return _half_height(self.type, self.size)
 
     @property
     def half_extents(self) -> tuple[float, float, float]:
@@ -336,9 +341,7 @@ _DRAWER_MARGIN = 0.003  # room (m) left over an object standing in a drawer as i
 def _fits_in_drawer(obj: ObjectSpec, cabinet: ObjectSpec) -> None:
     """Raises ValueError when ``obj`` (at its tallest variant) is too tall to stand in
     ``cabinet``'s drawer: its top would wedge under the cabinet's top panel and jam the drawer."""
-    heights = [2 * obj.half_height] + [
-        2 * (v.size_high[0] if v.type == "ball" else v.size_high[-1]) for v in obj.variants
-    ]
+    heights = [2 * obj.half_height] + [2 * _half_height(v.type, v.size_high) for v in obj.variants]
     room = drawer_headroom(cabinet.size) - _DRAWER_MARGIN
     if max(heights) > room:
         raise ValueError(

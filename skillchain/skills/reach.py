@@ -126,9 +126,10 @@ class Reach(GoalSkill):
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         # Shaping stays <= 0 so that finishing beats hovering near the target.
-        terms = {"distance": -math.tanh(10.0 * self._distance(state))}
+        delta = self.target(state) - state.eef.pos
+        terms = {"distance": -math.tanh(10.0 * norm(delta))}
         if not self.p.oracle_descends_far:
-            terms["descent"] = descent_cost(state, self.target(state) - state.eef.pos)
+            terms["descent"] = descent_cost(state, delta)
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
