@@ -61,7 +61,6 @@ subtasks:
   - id: carry_leg0
     skill: carry
     bind: {object: leg0, to: top/socket3}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
     after: [lift_leg0]
   - id: insert_leg0
     skill: place
@@ -89,7 +88,6 @@ subtasks:
   - id: carry_leg1
     skill: carry
     bind: {object: leg1, to: top/socket2}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
     after: [lift_leg1]
   - id: insert_leg1
     skill: place

@@ -85,7 +85,6 @@ subtasks:
   - id: carry_leg0
     skill: carry
     bind: {object: leg0, to: top/socket3}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
     after: [lift_leg0]
   - id: insert_leg0
     skill: place
@@ -113,7 +112,6 @@ subtasks:
   - id: carry_leg1
     skill: carry
     bind: {object: leg1, to: top/socket2}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
     after: [lift_leg1]
   - id: insert_leg1
     skill: place
@@ -141,7 +139,6 @@ subtasks:
   - id: carry_leg2
     skill: carry
     bind: {object: leg2, to: top/socket0}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
     after: [lift_leg2]
   - id: insert_leg2
     skill: place
@@ -169,7 +166,6 @@ subtasks:
   - id: carry_leg3
     skill: carry
     bind: {object: leg3, to: top/socket1}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
     after: [lift_leg3]
   - id: insert_leg3
     skill: place

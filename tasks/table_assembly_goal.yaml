@@ -73,7 +73,6 @@ subtasks:
   - id: carry_leg3
     skill: carry
     bind: {object: leg3, to: top/socket1}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
   - id: grasp_leg3
     skill: grasp
     bind: {object: leg3}
@@ -118,7 +117,6 @@ subtasks:
   - id: carry_leg2
     skill: carry
     bind: {object: leg2, to: top/socket0}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
   # leg1 -> socket 2
   - id: grasp_leg1
     skill: grasp
@@ -133,7 +131,6 @@ subtasks:
   - id: carry_leg1
     skill: carry
     bind: {object: leg1, to: top/socket2}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
   - id: insert_leg1
     skill: place
     bind: {object: leg1, on: top/socket2}
@@ -152,7 +149,6 @@ subtasks:
   - id: carry_leg0
     skill: carry
     bind: {object: leg0, to: top/socket3}
-    params: {clearance_low: 0.03, clearance_high: 0.05, xy_tolerance: 0.015, z_tolerance: 0.02}
   - id: insert_leg0
     skill: place
     bind: {object: leg0, on: top/socket3}

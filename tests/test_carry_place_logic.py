@@ -130,11 +130,11 @@ def test_carry_reward_charges_a_descent_far_from_the_target_only() -> None:
     )
     sinking = _state((-0.1, 0.1, 0.95), eef_vel=(0.2, 0.0, -0.25))
     _, terms = held.reward(sinking)
-    assert terms["descent"] == pytest.approx(-0.5)  # 0.25 m/s down of the 0.5 that costs 1
-    assert "descent" not in straight.reward(sinking)[1]
-    assert held.reward(_state((-0.1, 0.1, 0.95), eef_vel=(0.2, 0.0, 0.0)))[1]["descent"] == 0.0
+    assert terms["travel"] == pytest.approx(-0.5)  # 0.25 m/s down of the 0.5 that costs 1
+    assert straight.reward(sinking)[1]["travel"] == 0.0
+    assert held.reward(_state((-0.1, 0.1, 0.95), eef_vel=(0.2, 0.0, 0.0)))[1]["travel"] == 0.0
     over = _state((0.12, 0.1, 0.95), eef_vel=(0.0, 0.0, -0.25))
-    assert held.reward(over)[1]["descent"] == 0.0  # over the target it may go down
+    assert held.reward(over)[1]["travel"] == 0.0  # over the target it may go down
 
 
 def test_carry_aim_offset_moves_the_carry_point_off_the_target() -> None:

@@ -252,7 +252,10 @@ def test_sites_joints_particles_and_the_scene_surface() -> None:
     scene = KinematicScene(spec)
     state = scene.reset(np.random.default_rng(0))
     assert dict(state.joints) == {"cabinet/drawer": 0.0}
-    assert set(state.sites) == {"cabinet/handle", "cabinet/inside"} | {f"top/socket{i}" for i in range(4)}
+    sockets = {f"top/socket{i}" for i in range(4)}
+    assert set(state.sites) == {"cabinet/handle", "cabinet/inside", "bowl/floor"} | sockets
+    floor = state.objects["bowl"].pos + [0.0, 0.0, -0.03 + bowl.floor_thickness]
+    assert state.sites["bowl/floor"] == pytest.approx(floor)
     c, s = math.cos(0.3), math.sin(0.3)
     inside = drawer_site_offsets(cabinet.size)["inside"]
     assert state.sites["cabinet/inside"] == pytest.approx(

@@ -39,7 +39,7 @@ def test_failure_when_object_is_pushed() -> None:
 def test_shaping_is_never_positive_and_success_pays() -> None:
     skill = _reach()
     far, terms = skill.reward(make_state(eef=(0.5, 0.5, 1.2), objects={"cube": CUBE}))
-    assert -1.0 <= far < 0 and set(terms) == {"distance", "descent"}
+    assert -1.0 <= far < 0 and set(terms) == {"distance", "travel"}
     target = tuple(np.array(CUBE) + [0, 0, 0.05])
     won, terms = skill.reward(make_state(eef=target, objects={"cube": CUBE}))
     assert won == pytest.approx(sum(terms.values())) and terms["success"] == 10.0
@@ -116,6 +116,34 @@ def test_oracle_holds_its_height_until_over_the_target_by_default() -> None:
 def test_reward_charges_a_descent_far_from_the_target() -> None:
     skill = _reach()
     sinking = make_state(eef=(-0.1, 0.2, 0.97), objects={"cube": CUBE}, eef_vel=(0.1, -0.1, -1.0))
-    assert skill.reward(sinking)[1]["descent"] == -1.0  # capped at one unit per step
+    assert skill.reward(sinking)[1]["travel"] == -1.0  # capped at one unit per step
     level = make_state(eef=(-0.1, 0.2, 0.97), objects={"cube": CUBE}, eef_vel=(0.1, -0.1, 0.0))
-    assert skill.reward(level)[1]["descent"] == 0.0
+    assert skill.reward(level)[1]["travel"] == 0.0
+
+
+def test_a_hand_far_under_the_target_climbs_before_it_travels() -> None:
+    skill = _reach()  # the target is at z 0.87
+    low_and_far = make_state(eef=(-0.2, 0.2, 0.77), objects={"cube": CUBE})  # 10 cm under, 36 cm away
+    a = skill.oracle(low_and_far)
+    assert a[2] > 0 and np.linalg.norm(a[:2]) <= a[2] + 1e-9  # rises at least as fast as it moves
+    sweeping = make_state(eef=(-0.2, 0.2, 0.77), objects={"cube": CUBE}, eef_vel=(0.3, -0.3, 0.1))
+    climbing = make_state(eef=(-0.2, 0.2, 0.77), objects={"cube": CUBE}, eef_vel=(0.05, -0.05, 0.3))
+    assert skill.reward(sweeping)[1]["travel"] < -0.5
+    assert skill.reward(climbing)[1]["travel"] == 0.0
+    just_under = make_state(eef=(-0.2, 0.2, 0.86), objects={"cube": CUBE}, eef_vel=(0.3, -0.3, 0.0))
+    assert skill.reward(just_under)[1]["travel"] == 0.0  # within 2 cm of the height: travel
+
+
+def test_success_needs_a_hand_that_has_nearly_stopped() -> None:
+    skill = _reach()
+    target = tuple(np.array(CUBE) + [0, 0, 0.05])
+    assert not skill.succeeded(make_state(eef=target, objects={"cube": CUBE}, eef_vel=(0.0, 0.0, -0.3)))
+    assert skill.succeeded(make_state(eef=target, objects={"cube": CUBE}, eef_vel=(0.0, 0.0, -0.1)))
+    free = Reach(
+        {"target": "cube"},
+        ReachParams(relative_to="center", max_speed=None),
+        50,
+        offset=np.array((0.0, 0.0, 0.05)),
+        object_start=np.array(CUBE),
+    )
+    assert free.succeeded(make_state(eef=target, objects={"cube": CUBE}, eef_vel=(0.0, 0.0, -0.3)))

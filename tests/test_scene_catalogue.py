@@ -56,7 +56,12 @@ def test_catalogue_scene_settles_without_warnings() -> None:
         beads = state.particles["beads"]
         assert beads.shape == (10, 3)
         assert np.all(np.hypot(*(beads[:, :2] - state.objects["cup"].pos[:2]).T) < 0.03)
-        assert set(state.sites) == {"cabinet/handle", "cabinet/inside"}
+        assert set(state.sites) == {"cabinet/handle", "cabinet/inside", "cup/floor", "bowl/floor"}
+        spec = SceneSpec.model_validate(KITCHENISH)
+        for name in ("cup", "bowl"):  # a container's floor site: the middle of its floor's top
+            o = next(o for o in spec.objects if o.name == name)
+            floor = state.objects[name].pos + [0.0, 0.0, -o.half_height + o.floor_thickness]
+            assert state.sites[f"{name}/floor"] == pytest.approx(floor, abs=1e-6)
     finally:
         scene.close()
 

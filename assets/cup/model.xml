@@ -2,6 +2,7 @@
   <worldbody>
 <body pos="0 0 0" name="cup_root">
   <joint type="free" name="cup_joint0" />
+  <site pos="0 0 -0.03" size="0.004" rgba="0 1 0 0" name="cup_floor" />
   <site type="sphere" group="0" pos="0 0 0" size="0.002 0.002 0.002" rgba="1 0 0 0" name="cup_default_site" />
   <geom quat="1 0 0 0" rgba="0.5 0 0 1" density="500.0" friction="1.0 0.03 0.0001" solref="0.02 1.0" solimp="0.9 0.95 0.001" condim="4" type="cylinder" size="0.03 0.0075" pos="0.0 0.0 -0.0375" group="0" name="cup_floor" />
   <geom quat="1 0 0 0" conaffinity="0" contype="0" mass="1e-8" rgba="0.85 0.85 0.9 1.0" type="cylinder" size="0.03 0.0075" pos="0.0 0.0 -0.0375" group="1" name="cup_floor_vis" />

@@ -143,8 +143,14 @@ class On(PredicateBase):
         return close and not state.pinched(self.object)
 
 
+_BOTTOM_UP = 0.005  # how far above its bottom face a load's point in a container is taken (m)
+
+
 class Inside(PredicateBase):
-    """``object``'s centre is within ``container``'s cylinder (footprint radius, bottom to top)."""
+    """``object`` stands in ``container``: the middle of its bottom face (5 mm up, along its own
+    axis) is within the container's cylinder (footprint radius, bottom to top) or its drawer.
+    The bottom, not the centre: a leg standing in a shallow bowl is in it, its centre above
+    the rim; a box resting on the rim is not."""
 
     type: Literal["inside"] = "inside"
     object: str
@@ -152,7 +158,9 @@ class Inside(PredicateBase):
     _object_fields = ("object", "container")
 
     def evaluate(self, state: WorldState) -> bool:
-        return bool(state.points_inside(state.objects[self.object].pos, self.container)[0])
+        obj = self.object
+        bottom = state.objects[obj].pos - (float(state.extents[obj][2]) - _BOTTOM_UP) * state.up_axis(obj)
+        return bool(state.points_inside(bottom, self.container)[0])
 
 
 class Near(PredicateBase):

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 DRAWER_JOINT = "drawer"
+"""Articulation name of a drawer cabinet, read as ``<object>/drawer``."""
 DRAWER_PANEL = 0.008
 """Half thickness (m) of a drawer cabinet's carcass panels."""
 DRAWER_BOX_PANEL = 0.005
@@ -63,11 +64,13 @@ def drawer_headroom(size: tuple[float, ...]) -> float:
     return size[2] - 2 * DRAWER_PANEL - drawer_floor_z(size)
 
 
-"""Articulation name of a drawer cabinet, read as ``<object>/drawer``."""
 SOCKETS = 4
+"""A table top has a leg socket near each corner: sites ``<top>/socket0`` … ``socket3``."""
 SOCKET_SITE = "socket"
 """The name of a table top's socket sites, before their number (``socket0``)."""
-"""A table top has a leg socket near each corner: sites ``<top>/socket0`` … ``socket3``."""
+FLOOR_SITE = "floor"
+"""A container's (cup, bowl) site at the middle of its floor's top: what a load placed on the
+container stands on (``<bowl>/floor``)."""
 
 
 @dataclass(frozen=True)
@@ -118,12 +121,14 @@ CATALOGUE: dict[str, ObjectKind] = {
             "cup",
             "an open-top cylinder of thin walls, pinched at its rim",
             ("outer radius (m)", "half height (m)"),
+            sites=(FLOOR_SITE,),
             container=True,
         ),
         ObjectKind(
             "bowl",
             "a wide open-top container, too wide for the hand",
             ("outer radius (m)", "half height (m)"),
+            sites=(FLOOR_SITE,),
             container=True,
         ),
         ObjectKind(

@@ -73,7 +73,7 @@ import numpy as np
 
 from skillchain.errors import SimulationError
 from skillchain.sim.action import ACTION_SCALE
-from skillchain.sim.catalogue import drawer_centre_z, drawer_floor_z, drawer_half_extents
+from skillchain.sim.catalogue import FLOOR_SITE, drawer_centre_z, drawer_floor_z, drawer_half_extents
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.snapshot import Snapshot
@@ -488,6 +488,9 @@ class KinematicScene:
                 joints[f"{obj.name}/{DRAWER_JOINT}"] = 0.0
                 for site, offset in drawer_site_offsets(obj.size).items():
                     sites[f"{obj.name}/{site}"] = self._pos[i] + _rotate(yaw, offset)
+            if obj.type in ("cup", "bowl"):
+                floor = (0.0, 0.0, -obj.half_height + obj.floor_thickness)
+                sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + _rotate(yaw, floor)
             if obj.type == "table_top":
                 for k, (sx, sy) in enumerate(obj.socket_offsets()):
                     sites[f"{obj.name}/socket{k}"] = self._pos[i] + _rotate(yaw, (sx, sy, obj.size[2]))

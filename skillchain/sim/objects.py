@@ -20,6 +20,7 @@ from skillchain.sim.catalogue import (
     DRAWER_BOX_PANEL,
     DRAWER_JOINT,
     DRAWER_PANEL,
+    FLOOR_SITE,
     drawer_centre_z,
     drawer_half_extents,
 )
@@ -91,6 +92,8 @@ def _container(spec: ObjectSpec) -> Any:
             (math.cos(a / 2), 0.0, 0.0, math.sin(a / 2)),
             f"wall{i}",
         )
+    floor_top = f"0 0 {-half_h + floor}"
+    sites = [{"name": FLOOR_SITE, "pos": floor_top, "size": "0.004", "rgba": "0 1 0 0"}]
     return CompositeObject(
         name=spec.name,
         total_size=[radius, radius, half_h],
@@ -106,6 +109,7 @@ def _container(spec: ObjectSpec) -> Any:
         # does not spin about the finger axis when it is tipped.
         geom_condims=[4] * len(geoms["types"]),
         geom_frictions=[(1.0, 0.03, 0.0001)] * len(geoms["types"]),
+        sites=sites,
     )
 
 

@@ -228,26 +228,46 @@ class GoalSkill(Skill):
 
 NEAR = 0.05
 """Horizontal distance (m) to a target within which reach and carry may descend onto it."""
-_DESCENT_SPEED = 0.5  # downward hand speed (m/s) that costs a full unit of reward per step
+CLIMB = 0.02
+"""Height (m) under the target beyond which reach and carry, still far from it, climb first."""
+_SPEED = 0.5  # hand speed (m/s) off the travel path that costs a full unit of reward per step
 
 
-def hold_height(error: np.ndarray) -> np.ndarray:
-    """The scripted travel of reach and carry from a displacement ``error`` to their target:
-    while farther than :data:`NEAR` horizontally, no descent (the height is held, or gained
-    when the target is higher), so that the hand passes over what stands between (a pulled-out
-    drawer's walls) instead of cutting a straight line through it."""
-    if norm(error[:2]) > NEAR and error[2] < 0.0:
+def hold_height(error: np.ndarray, descend_far: bool = False) -> np.ndarray:
+    """The scripted travel of reach and carry from a displacement ``error`` to their target.
+
+    While farther than :data:`NEAR` horizontally, the hand climbs at least as fast as it
+    travels while it is more than :data:`CLIMB` under the target's height (a hand starting
+    low would otherwise sweep through the object it reaches for, a 14 cm leg), and does not
+    descend (unless ``descend_far``), so that it passes over what stands between (a
+    pulled-out drawer's walls) instead of cutting a straight line through it.
+    """
+    if norm(error[:2]) <= NEAR:
+        return error
+    if error[2] > CLIMB:
+        xy = error[:2] * min(1.0, error[2] / norm(error[:2]))
+        return np.array([xy[0], xy[1], error[2]])
+    if error[2] < 0.0 and not descend_far:
         return np.array([error[0], error[1], 0.0])
     return error
 
 
-def descent_cost(state: WorldState, error: np.ndarray) -> float:
+def travel_cost(state: WorldState, error: np.ndarray, descend_far: bool = False) -> float:
     """Reward term (<= 0) that makes a learned reach or carry travel as :func:`hold_height`
-    does: the hand's downward speed while the target is farther than :data:`NEAR`
-    horizontally and lower (the distance term alone is shortest along a straight line)."""
-    if norm(error[:2]) <= NEAR or error[2] >= 0.0:
+    does (the distance term alone is shortest along a straight line): while the target is
+    farther than :data:`NEAR` horizontally, the hand's horizontal speed beyond its climbing
+    speed when more than :data:`CLIMB` under the target, and its downward speed when over it
+    (unless ``descend_far``)."""
+    if norm(error[:2]) <= NEAR:
         return 0.0
-    return -min(1.0, max(0.0, -float(state.eef_vel[2])) / _DESCENT_SPEED)
+    vel = state.eef_vel
+    if error[2] > CLIMB:
+        off = norm(vel[:2]) - max(0.0, float(vel[2]))
+    elif error[2] < 0.0 and not descend_far:
+        off = -float(vel[2])
+    else:
+        return 0.0
+    return -min(1.0, max(0.0, off) / _SPEED)
 
 
 def hand_features(state: WorldState, obj: str) -> np.ndarray:

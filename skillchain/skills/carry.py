@@ -9,19 +9,19 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from skillchain.geometry import norm
-from skillchain.sim.action import ACTION_SCALE
+from skillchain.sim.action import displacement_action
+from skillchain.sim.catalogue import FLOOR_SITE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import (
     CLOSE,
-    NEAR,
     PICKABLE,
     SKILLS,
     SUPPORTS,
     Skill,
     SkillParams,
-    descent_cost,
     hand_features,
     hold_height,
+    travel_cost,
 )
 from skillchain.specio import Range
 
@@ -79,6 +79,14 @@ def target_top(state: WorldState, obj: str) -> np.ndarray:
     if "/" in obj:
         return state.sites[obj]
     return state.objects[obj].pos + np.array([0.0, 0.0, float(state.extents[obj][2])])
+
+
+def support_point(state: WorldState, obj: str) -> np.ndarray:
+    """Where a load set down on ``obj`` comes to stand: the middle of the floor of a container
+    (a cup, a bowl: its ``floor`` site), otherwise :func:`target_top` (a carry passes over the
+    rim; a place goes down into the container)."""
+    floor = state.sites.get(f"{obj}/{FLOOR_SITE}")
+    return floor if floor is not None else target_top(state, obj)
 
 
 @SKILLS.register("carry")
@@ -157,9 +165,10 @@ class Carry(Skill):
 
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         e = self._error(state)
-        terms = {"distance": -math.tanh(10.0 * norm(e))}
-        if not self.p.oracle_descends_far:
-            terms["descent"] = descent_cost(state, e)
+        terms = {
+            "distance": -math.tanh(10.0 * norm(e)),
+            "travel": travel_cost(state, e, self.p.oracle_descends_far),
+        }
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -167,12 +176,8 @@ class Carry(Skill):
 
     def oracle(self, state: WorldState) -> np.ndarray:
         e = self._error(state)
-        # Rise first when far, so the load clears whatever stands between.
-        if norm(e[:2]) > NEAR and e[2] > 0.0:
-            e = np.array([e[0] * 0.5, e[1] * 0.5, e[2]])
-        elif not self.p.oracle_descends_far:
-            e = hold_height(e)
-        return np.clip(e / ACTION_SCALE, -self.p.oracle_speed, self.p.oracle_speed)
+        e = hold_height(e, self.p.oracle_descends_far)
+        return displacement_action(e, self.p.oracle_speed)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [CLOSE]])

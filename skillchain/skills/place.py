@@ -13,7 +13,7 @@ from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.catalogue import is_socket
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, PICKABLE, SKILLS, SUPPORTS, Skill, SkillParams, hand_features
-from skillchain.skills.carry import target_top
+from skillchain.skills.carry import support_point
 
 _HOVER = 0.05  # the oracle brings the load's bottom this far above the target (m) as it moves over
 _NEAR = 0.05  # horizontal distance (m) within which the oracle's approach is the final one
@@ -65,9 +65,9 @@ class Place(Skill):
     accepts = {"object": PICKABLE, "on": SUPPORTS}
     initiation = "the object is pinched and not tilted"
     termination = (
-        "succeeds with the object released, resting upright on the support within `xy_tolerance` "
-        "(with `clear` set, and the hand that far above its top); fails if it is released off the "
-        "support or tilted"
+        "succeeds with the object released, resting upright on the support (a container's floor) "
+        "within `xy_tolerance` (with `clear` set, and the hand that far above its top); fails if "
+        "it is released off the support or tilted"
     )
     params_model = PlaceParams
     obs_dim = 13
@@ -80,10 +80,11 @@ class Place(Skill):
         self.foot = params.foot if params.foot is not None else is_socket(self.on)
 
     def _gap(self, state: WorldState) -> np.ndarray:
-        """Target top centre − object bottom centre (or its foot, see ``foot``)."""
+        """Support point (the target's top, a container's floor) − object bottom centre (or its
+        foot, see ``foot``)."""
         h = float(state.extents[self.obj][2])
         down = state.up_axis(self.obj) if self.foot else np.array([0.0, 0.0, 1.0])
-        return target_top(state, self.on) - (state.objects[self.obj].pos - h * down)
+        return support_point(state, self.on) - (state.objects[self.obj].pos - h * down)
 
     def _tilted(self, state: WorldState) -> bool:
         return not state.upright(self.obj, self.p.max_tilt_deg)

@@ -10,9 +10,9 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.geometry import norm
-from skillchain.sim.action import ACTION_SCALE
+from skillchain.sim.action import displacement_action
 from skillchain.sim.world_state import WorldState
-from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams, descent_cost, hold_height
+from skillchain.skills.base import OPEN, SKILLS, GoalSkill, SkillParams, hold_height, travel_cost
 
 Vec3 = tuple[float, float, float]
 
@@ -27,6 +27,10 @@ class ReachParams(SkillParams):
         offset_shift: Added to the drawn offset: moves the whole target range (a curriculum
             dimension for target distance; far enough it leaves the arm's workspace).
         tolerance: Success radius (m).
+        max_speed: The hand must also be slower than this (m/s) to succeed: the next skill
+            (a grasp) starts from a hand that has nearly stopped, as the scripted reach leaves
+            it (~0.17 m/s); a learned reach that sped through its target at 0.3 m/s left the
+            grasp to overshoot into a leg's top. ``None``: no limit.
         max_displacement: The object moving farther than this (m) is a failure: reaching must
             not disturb the scene.
         oracle_gain: Proportional gain of the scripted controller.
@@ -34,7 +38,8 @@ class ReachParams(SkillParams):
             target horizontally (a straight line). False (the default): the scripted controller
             holds the height until over the target, and the reward charges a descent there (a
             straight line from a drawer's handle down to an object beside it catches the
-            pulled-out drawer and shoves it shut).
+            pulled-out drawer and shoves it shut). Either way a hand far under the target's
+            height climbs first (see :func:`~skillchain.skills.base.hold_height`).
     """
 
     # The default is the approach a grasp starts from, 2-6 cm over the middle of the object's
@@ -44,6 +49,7 @@ class ReachParams(SkillParams):
     offset_shift: Vec3 = (0.0, 0.0, 0.0)
     relative_to: Literal["center", "top"] = "top"
     tolerance: float = Field(0.02, gt=0.0)
+    max_speed: float | None = Field(0.2, gt=0.0)
     max_displacement: float = Field(0.03, gt=0.0)
     oracle_gain: float = Field(1.0, gt=0.0)
     oracle_descends_far: bool = False
@@ -64,7 +70,8 @@ class Reach(GoalSkill):
     initiation = "its target is in the scene"
     termination = (
         "succeeds with the hand within `tolerance` of a point drawn by offset_low..offset_high "
-        "from the target's centre or top; fails if the target is pushed more than `max_displacement`"
+        "from the target's centre or top, slower than `max_speed`; fails if the target is pushed "
+        "more than `max_displacement`"
     )
     params_model = ReachParams
     obs_dim = 7
@@ -118,7 +125,8 @@ class Reach(GoalSkill):
         return self.bindings["target"] in state.objects
 
     def succeeded(self, state: WorldState) -> bool:
-        return self._distance(state) < self.p.tolerance
+        slow = self.p.max_speed is None or norm(state.eef_vel) < self.p.max_speed
+        return self._distance(state) < self.p.tolerance and slow
 
     def failed(self, state: WorldState) -> bool:
         moved = state.objects[self.bindings["target"]].pos - self.object_start
@@ -127,9 +135,10 @@ class Reach(GoalSkill):
     def reward(self, state: WorldState) -> tuple[float, dict[str, float]]:
         # Shaping stays <= 0 so that finishing beats hovering near the target.
         delta = self.target(state) - state.eef.pos
-        terms = {"distance": -math.tanh(10.0 * norm(delta))}
-        if not self.p.oracle_descends_far:
-            terms["descent"] = descent_cost(state, delta)
+        terms = {
+            "distance": -math.tanh(10.0 * norm(delta)),
+            "travel": travel_cost(state, delta, self.p.oracle_descends_far),
+        }
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -140,9 +149,8 @@ class Reach(GoalSkill):
 
     def oracle(self, state: WorldState) -> np.ndarray:
         delta = self.target(state) - state.eef.pos
-        if not self.p.oracle_descends_far:
-            delta = hold_height(delta)
-        return np.clip(self.p.oracle_gain * delta / ACTION_SCALE, -1.0, 1.0)
+        delta = hold_height(delta, self.p.oracle_descends_far)
+        return displacement_action(self.p.oracle_gain * delta)
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.concatenate([np.clip(action, -1.0, 1.0), [OPEN]])
