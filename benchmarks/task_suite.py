@@ -12,7 +12,8 @@ Templates (each a chain of the shipped skills, or chains in a DAG):
 - ``pick_place``: an object of the catalogue (box, cylinder, cup, leg) onto a support (a pad, a
   block, a bowl);
 - ``stack2`` / ``stack3``: a box onto a bigger box, then (3) another onto it;
-- ``pour_place``: pour a cup's beads into a bowl, then stand the cup on a pad;
+- ``pour_place``: pour a cup's beads into a bowl (standing in pour's area, x -0.15..0.03 m,
+  y 0.05..0.20 m), then carry the cup to a pad and stand it there;
 - ``drawer_in`` / ``drawer_out``: open the drawer, put a box into it and close the drawer /
   open it and take a cup out of it onto a pad;
 - ``dag``: two objects onto two supports, two independent chains;
@@ -52,6 +53,10 @@ from skillchain.metrics import wilson_interval
 ROOT = Path(__file__).resolve().parents[1]
 AREA = ((-0.20, 0.15), (-0.25, 0.25))
 """The pick-and-place area (x, y relative to the table centre, m)."""
+POUR_AREA = ((-0.15, 0.03), (0.05, 0.2))
+"""Where pour's bowl may stand (``skills/pour.yaml``: the arm tips the cup away from itself). A
+bowl at the far edge of the pick-and-place area (x 0.16) is poured into, but leaves the elbow
+straight at its limit, where the next carry cannot steer the hand."""
 JITTER = 0.01  # each object's placement range: its drawn centre ± this
 GAP = 0.03  # free space between two objects' footprints (m)
 _HAND = 0.07  # more room beside a tall obstacle for the hand across a pinched object (m): nearer, it
@@ -102,10 +107,11 @@ def _place(
     taken: list[tuple[float, float, float]],
     inset: tuple[float, float] = (0.0, 0.0),
     margin: float = 0.0,
+    area: tuple[tuple[float, float], tuple[float, float]] = AREA,
 ) -> None:
-    """Gives each of ``objects`` a placement in :data:`AREA` (shrunk by ``inset`` on each
-    side), clear of ``taken`` (by ``margin`` more) and each other (rejection sampling)."""
-    (x0, x1), (y0, y1) = AREA
+    """Gives each of ``objects`` a placement in ``area`` (shrunk by ``inset`` on each side),
+    clear of ``taken`` (by ``margin`` more) and each other (rejection sampling)."""
+    (x0, x1), (y0, y1) = area
     for obj in objects:
         r = _radius(obj) + JITTER
         for _ in range(1000):
@@ -186,7 +192,9 @@ def pour_place(rng: np.random.Generator) -> Built:
     bowl = {"name": "bowl", "type": "bowl", "size": [rng.uniform(0.075, 0.09), rng.uniform(0.025, 0.035)]}
     bowl["density"] = 1500.0
     pad = _box("pad", rng, (0.04, 0.06), (0.005, 0.01))
-    _place(rng, [bowl, pad, cup], [])
+    taken: list[tuple[float, float, float]] = []
+    _place(rng, [bowl], taken, area=POUR_AREA)
+    _place(rng, [pad, cup], taken)
     chain = _chain("cup", "bowl")[:4]  # reach, grasp, lift, carry over the bowl
     chain.append(
         {
@@ -197,7 +205,20 @@ def pour_place(rng: np.random.Generator) -> Built:
         }
     )
     chain.append(
-        {"id": "place_cup", "skill": "place", "bind": {"object": "cup", "on": "pad"}, "after": ["pour_cup"]}
+        {
+            "id": "carry_to_pad",
+            "skill": "carry",
+            "bind": {"object": "cup", "to": "pad"},
+            "after": ["pour_cup"],
+        }
+    )
+    chain.append(
+        {
+            "id": "place_cup",
+            "skill": "place",
+            "bind": {"object": "cup", "on": "pad"},
+            "after": ["carry_to_pad"],
+        }
     )
     particles = {
         "particles": [

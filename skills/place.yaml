@@ -1,4 +1,5 @@
-# place(object, on): lower the held object onto the target, let go, leave it resting upright.
+# place(object, on): lower the held object onto the target (a pad, a block, or the floor of a
+# bowl), let go, leave it resting upright.
 # Starts where carry ends: over the target (furniture, and the cup over the counter), or, half
 # the time, 5–20 cm back toward the robot from it and up to 16 cm above it, with a wide cup
 # pinched by its rim or deeper, as pour leaves the cup in the kitchen (its bottom 12–17 cm above
@@ -40,6 +41,7 @@ scene:
       variants:
         - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01]}      # pads
         - {type: box, size_low: [0.035, 0.035, 0.015], size_high: [0.05, 0.05, 0.03]}   # blocks
+        - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035]}              # bowls: onto the floor
 start:
   # 70% of episodes start from terminal states of the shipped carry policy (the bank, made by
   # `skillchain bank place`), the rest from the oracle chain below with action noise.

@@ -223,3 +223,24 @@ def test_place_oracle_lifts_a_load_set_down_off_the_target_and_moves_it_over() -
     a = p.oracle(beside)
     assert a[0] < 0 and a[2] > 0 and a[3] > 0  # up, over, still holding
     assert p.oracle(_state((0.115, 0.1, 0.83)))[3] < 0  # 1.5 cm off: near enough, let go
+
+
+def test_place_on_a_bowl_goes_down_onto_its_floor_and_carry_stays_over_its_rim() -> None:
+    bowl = (0.1, 0.1, 0.83)  # 6 cm tall, its floor's top 6 mm over the table at 0.80
+    floor = np.array([0.1, 0.1, 0.806])
+
+    def in_bowl(z: float, fingers: tuple[bool, bool] = (False, False)):  # type: ignore[no-untyped-def]
+        return make_state(
+            eef=(0.1, 0.1, z + 0.05),
+            objects={"cube": (0.1, 0.1, z), "bowl": bowl},
+            object_vel={"cube": (0.0, 0.0, 0.0)},
+            finger_contacts={"cube": fingers, "bowl": (False, False)},
+            extents={"cube": (0.02, 0.02, 0.02), "bowl": (0.08, 0.08, 0.03)},
+            sites={"bowl/floor": tuple(floor)},
+        )
+
+    p = Place({"object": "cube", "on": "bowl"}, PlaceParams(), 80)
+    assert p.succeeded(in_bowl(0.806 + 0.02))  # resting on the floor
+    assert not p.succeeded(in_bowl(0.86 + 0.02))  # level with the rim: not in it
+    c = Carry({"object": "cube", "to": "bowl"}, CarryParams(), 60, clearance=0.05)
+    assert c.carry_point(in_bowl(0.9))[2] == pytest.approx(0.86 + 0.05 + 0.02)  # over the rim

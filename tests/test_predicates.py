@@ -97,6 +97,16 @@ def test_inside_container_footprint_and_height() -> None:
     assert not inside.evaluate(_state({"ball": (0.0, 0.0, TABLE_Z + 0.07), "bowl": bowl}, extents))
 
 
+def test_inside_goes_by_the_bottom_so_a_tall_load_standing_in_a_bowl_is_in_it() -> None:
+    bowl = (0.0, 0.0, TABLE_Z + 0.03)  # 6 cm tall
+    extents = {**EXTENTS, "leg": (0.015, 0.015, 0.07)}
+    inside = Inside(object="leg", container="bowl")
+    standing = (0.02, 0.0, TABLE_Z + 0.006 + 0.07)  # on the bowl's floor, its centre over the rim
+    assert inside.evaluate(_state({"leg": standing, "bowl": bowl}, extents))
+    on_rim = (0.02, 0.0, TABLE_Z + 0.06 + 0.07)  # its bottom level with the rim's top
+    assert not inside.evaluate(_state({"leg": on_rim, "bowl": bowl}, extents))
+
+
 def test_near_is_centre_distance() -> None:
     s = _state({"cup": (0.0, 0.0, 0.9), "pad": (0.03, 0.04, 0.9)}, EXTENTS)
     assert Near(object="cup", to="pad", distance=0.05).evaluate(s)
