@@ -182,6 +182,51 @@ def plot(results: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+AREA_SKILLS = ("reach", "grasp", "lift", "carry", "place", "pour", "open", "close")
+
+
+def training_areas() -> dict[str, dict[str, list[list[float]]]]:
+    """Per skill, the placement range (x, y) of every object of its training scene that is drawn
+    on the table, from its spec: where the skill was trained to work."""
+    areas: dict[str, dict[str, list[list[float]]]] = {}
+    for skill in AREA_SKILLS:
+        spec = load_skill_spec(Path("skills") / f"{skill}.yaml")
+        role = {name: r for r, name in spec.bind.items()}  # labelled by the role it is bound to
+        for o in spec.scene.objects:
+            p = o.placement
+            if p.on_table:
+                areas.setdefault(skill, {})[f"{role.get(o.name, o.name)} ({o.name})"] = [list(p.x), list(p.y)]
+    return areas
+
+
+def plot_areas(areas: dict[str, dict[str, list[list[float]]]], path: Path) -> None:
+    """Each skill's training placements as rectangles on the table, one panel per skill."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    fig, axes = plt.subplots(2, 4, figsize=(13, 6.2), layout="constrained", sharex=True, sharey=True)
+    colours = ("tab:red", "tab:blue", "tab:green")
+    for ax, (skill, objs) in zip(axes.flat, areas.items(), strict=False):
+        (x0, x1), (y0, y1) = AREA
+        ax.add_patch(Rectangle((y0, x0), y1 - y0, x1 - x0, fill=False, ls="--", color="grey"))
+        for c, (name, ((ax0, ax1), (ay0, ay1))) in zip(colours, objs.items(), strict=False):
+            ax.add_patch(Rectangle((ay0, ax0), ay1 - ay0, ax1 - ax0, alpha=0.3, color=c, label=name))
+        ax.set_xlim(-0.3, 0.3)
+        ax.set_ylim(-0.25, 0.25)
+        ax.set_title(skill, fontsize=10)
+        ax.legend(fontsize=7, loc="lower right")
+        ax.set_xlabel("y (m)")
+        ax.set_ylabel("x (m, away from the robot)")
+    fig.suptitle(
+        "Where each skill is trained (its scene's placement ranges; dashed: the pick-and-place area)"
+    )
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def table(results: list[dict[str, Any]], policy: str) -> str:
     """The markdown: per skill, the total and each kind pairing."""
     rows = []
@@ -201,7 +246,8 @@ def table(results: list[dict[str, Any]], policy: str) -> str:
         + "; kinds by size where a type serves twice (a box target 1 cm thick or less is a pad, "
         "thicker a block; a cylinder of radius <= 2 cm and half height >= 6 cm a table leg). "
         "Success per cell of the area, by where each role started: "
-        "[skill_coverage.png](skill_coverage.png).\n"
+        "[skill_coverage.png](skill_coverage.png); where each skill is trained, pour and the "
+        "drawer skills on smaller areas: [skill_areas.png](skill_areas.png).\n"
     )
 
 
@@ -226,6 +272,8 @@ def main() -> None:
         print(skill, f"{kept[skill]['success_rate']:.1%}", flush=True)
     results = [kept[s] for s in SKILLS if s in kept]
     plot(results, RESULTS / "skill_coverage.png")
+    areas = training_areas()
+    plot_areas(areas, RESULTS / "skill_areas.png")
     payload = {
         "benchmark": "skill_coverage",
         "policy": args.policy,
@@ -234,6 +282,7 @@ def main() -> None:
         "episodes": args.episodes,
         "area": AREA,
         "grid": GRID,
+        "training_areas": areas,
         "results": results,
     }
     write_results("skill_coverage", payload, "# Where the skills hold\n\n" + table(results, args.policy))

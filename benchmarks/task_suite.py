@@ -15,7 +15,7 @@ Templates (each a chain of the shipped skills, or chains in a DAG):
 - ``pour_place``: pour a cup's beads into a bowl (standing in pour's area, x -0.15..0.03 m,
   y 0.05..0.20 m), then carry the cup to a pad and stand it there;
 - ``drawer_in`` / ``drawer_out``: open the drawer, put a box into it and close the drawer /
-  open it and take a cup out of it onto a pad;
+  open it and take a cup out of it onto a support (a pad, a block, or into a bowl);
 - ``dag``: two objects onto two supports, two independent chains;
 - ``legs``: two legs into the sockets of an upside-down table top.
 
@@ -288,9 +288,10 @@ def drawer_out(rng: np.random.Generator) -> Built:
     }
     # In the front half of the drawer, as in the kitchen: reachable once it is pulled out.
     cup["placement"] = {"inside": "cabinet", "x": [-0.075, -0.06], "y": [-0.02, 0.02]}
-    pad = _box("pad", rng, (0.04, 0.06), (0.005, 0.01))
-    _place(rng, [pad], taken)
-    return [cabinet, cup, pad], [_open(), *_chain("cup", "pad", ["open_drawer"], _on(cup, pad))], {}
+    target = _support(rng, "target")  # a pad, a block or a bowl
+    _place(rng, [target], taken)
+    chain = _chain("cup", "target", ["open_drawer"], _on(cup, target))
+    return [cabinet, cup, target], [_open(), *chain], {}
 
 
 def dag(rng: np.random.Generator) -> Built:
@@ -384,14 +385,16 @@ def write_instance(template: str, suite_seed: int, k: int, root: Path) -> Path:
 
 def _evaluate(path: Path, policy: str, episodes: int, stream: int) -> dict[str, Any]:
     """``skillchain evaluate PATH --policy POLICY --episodes N --seed STREAM --json``, cached
-    beside the task file under a hash of its text and, for ``skills``, of the library's cards (a
-    changed instance or a retrained skill is evaluated again)."""
+    beside the task file under a hash of its text, of the package's code (the oracles, skills and
+    scenes) and, for ``skills``, of the library's cards: a changed instance, a changed oracle or
+    a retrained skill is evaluated again."""
     import hashlib
 
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_named
 
     text = path.read_bytes()
+    text += b"".join(f.read_bytes() for f in sorted((ROOT / "skillchain").rglob("*.py")))
     if policy == "skills":  # retrained skills invalidate the cache
         text += b"".join(c.read_bytes() for c in sorted((ROOT / "skills" / "library").glob("*/card.json")))
     digest = hashlib.sha256(text).hexdigest()[:8]

@@ -1,8 +1,8 @@
 # grasp(object): close the fingers on the object and raise it 2 cm without it slipping.
 # One policy for boxes, cups and table legs: the object's shape, size and density are redrawn
 # every 10 episodes (a model rebuild).
-# Starts where reach ends: the grip site above the object (reach run by its oracle in training;
-# by the shipped reach policy for chain-start evaluation).
+# Starts where reach ends: the grip site above the object (reach run by the shipped policy, from
+# a bank, or by its oracle in training; by the shipped reach policy for chain-start evaluation).
 skill: grasp
 bind:
   object: cube
@@ -41,7 +41,13 @@ scene:
         - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
         - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
 start:
-  type: chain
+  # 70% of episodes start from terminal states of the shipped reach policy (the bank, made by
+  # `skillchain bank grasp`), the rest from the oracle reach below with action noise: the
+  # learned reach leaves the hand 1-2 cm off and moving, and a grasp trained on the oracle's
+  # ends alone came down onto a far leg's top and tipped it (table_assembly, grasp_leg0 4%).
+  type: bank
+  bank: skills/banks/grasp.npz
+  bank_fraction: 0.7
   noise: 0.1
   chain:
     - skill: reach
