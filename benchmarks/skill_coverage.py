@@ -285,7 +285,11 @@ def main() -> None:
         "training_areas": areas,
         "results": results,
     }
-    write_results("skill_coverage", payload, "# Where the skills hold\n\n" + table(results, args.policy))
+    write_results(
+        "skill_coverage",
+        payload,
+        "## Where the skills hold: success by object kind x target kind\n\n" + table(results, args.policy),
+    )
 
 
 if __name__ == "__main__":
