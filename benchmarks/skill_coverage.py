@@ -4,8 +4,9 @@ the table's area.
 Each skill's held-out episodes (the card's: held-out stream, seed 0) are split by what they drew:
 the bound object's kind (box, cup-like cylinder, table leg, cup), the target's kind (pad, block,
 bowl) and where on the table the object stood and the target lay (a grid over the
-pick-and-place area, x -0.20..0.15 m, y -0.25..0.25 m of the table centre). The totals are the
-cards' held-out numbers, decomposed.
+pick-and-place area, x -0.20..0.15 m, y -0.25..0.25 m of the table centre). The seeds are the
+cards' held-out seeds, so the totals match the cards' numbers to an episode or so (the card's
+evaluation ran in the training process).
 
 Run: ``.venv/bin/python -m benchmarks.skill_coverage [--episodes 200] [--skills carry place]
 [--policy library|oracle] [--workers 2]``. Writes ``benchmarks/results/skill_coverage.{json,md}``
