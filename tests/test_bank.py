@@ -11,15 +11,20 @@ import yaml
 from skillchain.errors import CheckpointError
 from skillchain.skills.bank import StartBank, collect
 from skillchain.skills.env import SkillEnv
-from skillchain.skills.spec import load_skill_spec
+from skillchain.skills.spec import SkillSpec, load_skill_spec
 
 from .conftest import ROOT
 
 pytestmark = pytest.mark.mujoco
 
 
+def _chain_started(spec: SkillSpec) -> SkillSpec:
+    """``spec`` starting from its chain only (the shipped grasp also starts from a bank)."""
+    return spec.model_copy(update={"start": spec.start.model_copy(update={"type": "chain", "bank": None})})
+
+
 def test_bank_roundtrip_and_bank_start(tmp_path: Path) -> None:
-    spec = load_skill_spec(ROOT / "skills" / "grasp.yaml")
+    spec = _chain_started(load_skill_spec(ROOT / "skills" / "grasp.yaml"))
     snaps, failed = collect(spec, "oracle", 3, seed=0, progress=False)
     env = SkillEnv(spec)
     assert len(snaps) == 3 and failed >= 0

@@ -109,6 +109,8 @@ def test_the_reach_oracle_solves_skill_env_episodes() -> None:
 @pytest.mark.parametrize("skill", ["grasp", "lift"])
 def test_chain_started_skill_envs_succeed_with_the_oracles(skill: str) -> None:
     spec = load_skill_spec(ROOT / "skills" / f"{skill}.yaml")  # cubes, cups and legs, redrawn
+    # The chain alone (the shipped grasp also starts from a bank of MuJoCo snapshots).
+    spec = spec.model_copy(update={"start": spec.start.model_copy(update={"type": "chain", "bank": None})})
     env = SkillEnv(spec, scene=KinematicScene(spec.scene))
     _, info = env.reset(seed=0)
     assert info["start"] == "chain"
