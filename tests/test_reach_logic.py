@@ -12,10 +12,10 @@ from .conftest import make_state
 CUBE = (0.1, 0.0, 0.82)
 
 
-def _reach(offset: tuple[float, float, float] = (0.0, 0.0, 0.05)) -> Reach:
+def _reach(offset: tuple[float, float, float] = (0.0, 0.0, 0.05), **params: object) -> Reach:
     return Reach(
         {"target": "cube"},
-        ReachParams(relative_to="center"),
+        ReachParams(relative_to="center", **params),  # type: ignore[arg-type]
         50,
         offset=np.array(offset),
         object_start=np.array(CUBE),
@@ -103,13 +103,7 @@ def test_oracle_holds_its_height_until_over_the_target_by_default() -> None:
     assert a[2] == 0.0 and a[0] > 0 and a[1] < 0  # sideways only
     assert skill.oracle(make_state(eef=(0.11, 0.0, 0.97), objects={"cube": CUBE}))[2] < 0  # over it: down
     assert skill.oracle(make_state(eef=(-0.1, 0.2, 0.84), objects={"cube": CUBE}))[2] > 0  # below: up
-    straight = Reach(
-        {"target": "cube"},
-        ReachParams(relative_to="center", oracle_descends_far=True),
-        50,
-        offset=np.array((0.0, 0.0, 0.05)),
-        object_start=np.array(CUBE),
-    )
+    straight = _reach(oracle_descends_far=True)
     assert straight.oracle(high_and_far)[2] < 0
 
 
@@ -139,11 +133,5 @@ def test_success_needs_a_hand_that_has_nearly_stopped() -> None:
     target = tuple(np.array(CUBE) + [0, 0, 0.05])
     assert not skill.succeeded(make_state(eef=target, objects={"cube": CUBE}, eef_vel=(0.0, 0.0, -0.3)))
     assert skill.succeeded(make_state(eef=target, objects={"cube": CUBE}, eef_vel=(0.0, 0.0, -0.1)))
-    free = Reach(
-        {"target": "cube"},
-        ReachParams(relative_to="center", max_speed=None),
-        50,
-        offset=np.array((0.0, 0.0, 0.05)),
-        object_start=np.array(CUBE),
-    )
+    free = _reach(max_speed=None)
     assert free.succeeded(make_state(eef=target, objects={"cube": CUBE}, eef_vel=(0.0, 0.0, -0.3)))

@@ -488,9 +488,8 @@ class KinematicScene:
                 joints[f"{obj.name}/{DRAWER_JOINT}"] = 0.0
                 for site, offset in drawer_site_offsets(obj.size).items():
                     sites[f"{obj.name}/{site}"] = self._pos[i] + _rotate(yaw, offset)
-            if obj.type in ("cup", "bowl"):
-                floor = (0.0, 0.0, -obj.half_height + obj.floor_thickness)
-                sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + _rotate(yaw, floor)
+            if obj.type in ("cup", "bowl"):  # on its axis: the yaw does not move it
+                sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + np.array([0.0, 0.0, obj.floor_top])
             if obj.type == "table_top":
                 for k, (sx, sy) in enumerate(obj.socket_offsets()):
                     sites[f"{obj.name}/socket{k}"] = self._pos[i] + _rotate(yaw, (sx, sy, obj.size[2]))

@@ -92,8 +92,7 @@ def _container(spec: ObjectSpec) -> Any:
             (math.cos(a / 2), 0.0, 0.0, math.sin(a / 2)),
             f"wall{i}",
         )
-    floor_top = f"0 0 {-half_h + floor}"
-    sites = [{"name": FLOOR_SITE, "pos": floor_top, "size": "0.004", "rgba": "0 1 0 0"}]
+    sites = [{"name": FLOOR_SITE, "pos": f"0 0 {spec.floor_top}", "size": "0.004", "rgba": "0 1 0 0"}]
     return CompositeObject(
         name=spec.name,
         total_size=[radius, radius, half_h],

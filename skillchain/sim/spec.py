@@ -198,6 +198,11 @@ class ObjectSpec(FrozenModel):
         return 3.0 * self.wall
 
     @property
+    def floor_top(self) -> float:
+        """Height of the top of a container's floor over its centre (its ``floor`` site)."""
+        return -self.size[1] + self.floor_thickness
+
+    @property
     def inner_radius(self) -> float:
         """Radius of a container's opening (cup, bowl)."""
         return self.size[0] - self.wall
