@@ -53,10 +53,10 @@ from skillchain.metrics import wilson_interval
 ROOT = Path(__file__).resolve().parents[1]
 AREA = ((-0.20, 0.15), (-0.25, 0.25))
 """The pick-and-place area (x, y relative to the table centre, m)."""
-POUR_AREA = ((-0.15, 0.03), (0.05, 0.2))
-"""Where pour's bowl may stand (``skills/pour.yaml``: the arm tips the cup away from itself). A
-bowl at the far edge of the pick-and-place area (x 0.16) is poured into, but leaves the elbow
-straight at its limit, where the next carry cannot steer the hand."""
+POUR_AREA = ((-0.25, -0.15), (0.05, 0.2))
+"""Where pour's bowl may stand (``skills/pour.yaml``): tipping the cup away from itself swings
+the wrist out past the cup by the hand's length, so farther out the arm ends the pour stretched
+straight and cannot tip back."""
 JITTER = 0.01  # each object's placement range: its drawn centre ± this
 GAP = 0.03  # free space between two objects' footprints (m)
 _HAND = 0.07  # more room beside a tall obstacle for the hand across a pinched object (m): nearer, it

@@ -11,7 +11,7 @@ bind:
 params:
   fraction: 0.8
   upright_deg: 15.0
-max_steps: 150
+max_steps: 180   # the tip back is slow (TIP_BACK): the oracle takes 100-150 steps
 scene:
   sim_timestep: 0.005
   control_freq: 20
@@ -35,7 +35,10 @@ scene:
       size: [0.08, 0.03]
       rgba: [0.3, 0.45, 0.8, 1.0]
       density: 1500.0
-      placement: {x: [-0.15, 0.03], y: [0.05, 0.2]}   # the arm tips the cup away from itself: keep that in reach
+      # Tipping the cup away from itself swings the wrist out past the cup by the hand's length
+      # (~20 cm): with the bowl more than ~0.42 m from the robot's base (x > -0.15) the arm
+      # ends the pour stretched straight, and tipping back locks its elbow at the joint limit.
+      placement: {x: [-0.25, -0.15], y: [0.05, 0.2]}
       variants:
         - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035]}
   particles:

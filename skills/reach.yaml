@@ -28,6 +28,23 @@ scene:
         - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
         - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
         - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
+start:
+  # A robot whose initial joint noise leaves the hand high (0.4-0.5 m over the table) is rare
+  # under robot_init_noise 0.15, and the policy trained without such starts climbed away from a
+  # target 0.4 m below until it timed out (every task's failures on held-out seeds 2765934310
+  # and 3839490257). So 30% of episodes first take the hand 25-45 cm over the target's top,
+  # up to 15 cm aside (the oracle's reach).
+  type: chain
+  chain_fraction: 0.3
+  chain:
+    - skill: reach
+      bind: {target: cube}
+      params:
+        relative_to: top
+        offset_low: [-0.15, -0.15, 0.25]
+        offset_high: [0.15, 0.15, 0.45]
+        max_speed: null
+      max_steps: 60
 train:
   timesteps: 30000
   seed: 0

@@ -33,13 +33,13 @@ scene:
       size: [0.08, 0.03]
       rgba: [0.3, 0.45, 0.8, 1.0]
       density: 1500.0
-      placement: {x: [-0.12, 0.0], y: [0.11, 0.18]}
+      placement: {x: [-0.22, -0.16], y: [0.11, 0.18]}   # in pour's area (skills/pour.yaml)
     - name: counter
       type: box
       size: [0.06, 0.06, 0.005]
       rgba: [0.2, 0.6, 0.3, 1.0]
       density: 2000.0
-      placement: {x: [0.17, 0.2], y: [0.12, 0.2]}
+      placement: {x: [0.08, 0.12], y: [0.12, 0.2]}   # in carry's area (x <= 0.15)
   particles:
     - {name: beads, inside: cup, count: 10, radius: 0.005, density: 2500.0, friction: 0.2}
 subtasks:
@@ -91,6 +91,11 @@ subtasks:
         - {type: in_gripper, object: cup}
         - {type: upright, object: cup, max_tilt_deg: 15.0}   # so place can start
     after: [carry_cup]
+  - id: carry_to_counter
+    skill: carry
+    bind: {object: cup, to: counter}
+    # success: carry's own (the cup held over the counter)
+    after: [pour_beads]
   - id: place_cup
     skill: place
     bind: {object: cup, on: counter}
@@ -100,4 +105,4 @@ subtasks:
       of:
         - {type: on, object: cup, support: counter}
         - {type: upright, object: cup, max_tilt_deg: 20.0}
-    after: [pour_beads]
+    after: [carry_to_counter]

@@ -1,11 +1,12 @@
 # kitchen_goal: the kitchen (tasks/kitchen.yaml) given by its goal. The same scene and the same
-# seven subtasks, with no `after:`: the order is the high level's to find. The subtasks are
+# eight subtasks, with no `after:`: the order is the high level's to find. The subtasks are
 # listed in a shuffled order, drawn once: numpy.random.default_rng(2026).permutation(7) of the
-# kitchen's order. open_drawer and place_cup are persistent (done while their success holds);
+# kitchen's first seven (carry_to_counter, added when pour learned to end over the bowl, went in
+# before carry_cup: two carries of the cup, only one of which pour can follow). open_drawer and place_cup are persistent (done while their success holds);
 # reach_cup requires the drawer open, a physical precondition of its own object.
 # yaml-language-server: $schema=schema.json
 name: kitchen_goal
-description: The kitchen's seven subtasks with no order given; the goal says what must hold.
+description: The kitchen's eight subtasks with no order given; the goal says what must hold.
 scene:
   sim_timestep: 0.005
   control_freq: 20
@@ -34,13 +35,13 @@ scene:
       size: [0.08, 0.03]
       rgba: [0.3, 0.45, 0.8, 1.0]
       density: 1500.0
-      placement: {x: [-0.12, 0.0], y: [0.11, 0.18]}
+      placement: {x: [-0.22, -0.16], y: [0.11, 0.18]}   # in pour's area (skills/pour.yaml)
     - name: counter
       type: box
       size: [0.06, 0.06, 0.005]
       rgba: [0.2, 0.6, 0.3, 1.0]
       density: 2000.0
-      placement: {x: [0.17, 0.2], y: [0.12, 0.2]}
+      placement: {x: [0.08, 0.12], y: [0.12, 0.2]}   # in carry's area (x <= 0.15)
   particles:
     - {name: beads, inside: cup, count: 10, radius: 0.005, density: 2500.0, friction: 0.2}
 goal:
@@ -95,6 +96,10 @@ subtasks:
         - {type: on, object: cup, support: counter}
         - {type: upright, object: cup, max_tilt_deg: 20.0}
     persistent: true          # done while the cup stands on the counter
+  - id: carry_to_counter
+    skill: carry
+    bind: {object: cup, to: counter}
+    # success: carry's own (the cup held over the counter)
   - id: carry_cup
     skill: carry
     bind: {object: cup, to: bowl}

@@ -4,7 +4,10 @@
 # that running the subtasks in file order carries leg1 and leg0 over legs that already stand in
 # their sockets; within each leg the five subtasks are shuffled, drawn once with
 # numpy.random.default_rng(2026).permutation(5) for each leg in turn. The insertions are
-# persistent: done while the leg stands welded in its socket.
+# persistent: done while the leg stands welded in its socket. A carry requires its leg lifted
+# (its foot 12 cm up): carried from where the grasp leaves it, 2 cm up, a leg sweeps through the
+# legs still standing in the row (14 cm tall) and knocks them over. That is a physical
+# precondition on the carried leg, as the kitchen's drawer is open before the hand reaches in.
 # yaml-language-server: $schema=schema.json
 name: table_assembly_goal
 description: Insert four legs into an upside-down table top; no order given, the goal says what must hold.
@@ -73,6 +76,7 @@ subtasks:
   - id: carry_leg3
     skill: carry
     bind: {object: leg3, to: top/socket1}
+    requires: {type: lifted, object: leg3, height: 0.12}   # over the legs still standing (14 cm)
   - id: grasp_leg3
     skill: grasp
     bind: {object: leg3}
@@ -117,6 +121,7 @@ subtasks:
   - id: carry_leg2
     skill: carry
     bind: {object: leg2, to: top/socket0}
+    requires: {type: lifted, object: leg2, height: 0.12}   # over the legs still standing (14 cm)
   # leg1 -> socket 2
   - id: grasp_leg1
     skill: grasp
@@ -131,6 +136,7 @@ subtasks:
   - id: carry_leg1
     skill: carry
     bind: {object: leg1, to: top/socket2}
+    requires: {type: lifted, object: leg1, height: 0.12}   # over the legs still standing (14 cm)
   - id: insert_leg1
     skill: place
     bind: {object: leg1, on: top/socket2}
@@ -149,6 +155,7 @@ subtasks:
   - id: carry_leg0
     skill: carry
     bind: {object: leg0, to: top/socket3}
+    requires: {type: lifted, object: leg0, height: 0.12}   # over the legs still standing (14 cm)
   - id: insert_leg0
     skill: place
     bind: {object: leg0, on: top/socket3}

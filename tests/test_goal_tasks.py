@@ -136,9 +136,21 @@ def test_the_hand_leaving_an_object_undoes_its_chain_until_the_object_is_placed(
     assert done == set() and undone == ["reach_cube", "grasp_cube"]
     done, undone = graph.refresh({"reach_pad", "reach_cube"}, off, ran="reach_cube")
     assert done == {"reach_pad", "reach_cube"} and undone == []
-    # Once the cube is placed its chain is moot: it stays done.
+    # Once the cube is placed its chain is moot: it stays done, and the steps it skipped
+    # (grasp, lift) count as done with it.
     done, undone = graph.refresh({"reach_cube", "carry_cube", "place_cube"}, on, ran="reach_pad")
-    assert done == {"reach_cube", "carry_cube", "place_cube"} and undone == []
+    assert done == {"reach_cube", "grasp_cube", "lift_cube", "carry_cube", "place_cube"} and undone == []
+
+
+def test_an_object_where_it_must_be_needs_no_chain(tmp_path: Path) -> None:
+    graph = TaskGraph(_spec(tmp_path))
+    # Placed straight from the grasp (no lift, no carry run): the cube is on the pad, so lifting
+    # or carrying it would only undo that; every transient subtask on it counts as done.
+    done, undone = graph.refresh({"reach_cube", "grasp_cube"}, _on_pad(True), ran="place_cube")
+    assert done == {"reach_cube", "grasp_cube", "lift_cube", "carry_cube", "place_cube"} and undone == []
+    # Knocked off again, none of them is done: the chain runs again.
+    done, undone = graph.refresh(done, _on_pad(False))
+    assert done == set() and undone == ["place_cube", "carry_cube", "reach_cube", "grasp_cube", "lift_cube"]
 
 
 def test_a_failed_persistent_attempt_reruns_its_objects_chain(tmp_path: Path) -> None:

@@ -135,6 +135,6 @@ def test_kitchen_is_a_chain() -> None:
     from skillchain.graph.spec import load_task_spec
 
     g = TaskGraph(load_task_spec(ROOT / "tasks" / "kitchen.yaml"))
-    assert g.depth == len(g.ids) == 7
+    assert g.depth == len(g.ids) == 8
     assert g.available(set()) == ["open_drawer"]
-    assert g.max_steps("pour_beads") == 150  # skills/pour.yaml
+    assert g.max_steps("pour_beads") == 180  # skills/pour.yaml

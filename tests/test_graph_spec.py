@@ -108,7 +108,16 @@ def test_max_steps_default_from_the_skill_spec(tmp_path: Path) -> None:
 
 def test_shipped_kitchen_task_parses() -> None:
     spec = load_task_spec(ROOT / "tasks" / "kitchen.yaml")
-    assert [s.skill for s in spec.subtasks] == ["open", "reach", "grasp", "lift", "carry", "pour", "place"]
+    assert [s.skill for s in spec.subtasks] == [
+        "open",
+        "reach",
+        "grasp",
+        "lift",
+        "carry",
+        "pour",
+        "carry",
+        "place",
+    ]
     assert {"cabinet", "cup", "bowl", "counter"} <= {o.name for o in spec.scene.objects}
 
 
@@ -325,7 +334,7 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
 def test_cli_validate_good_task_and_skill() -> None:
     res = _cli("tasks/kitchen.yaml")
     assert res.returncode == 0, res.stderr
-    assert res.stdout.strip() == "tasks/kitchen.yaml: ok (7 subtasks, DAG depth 7)"
+    assert res.stdout.strip() == "tasks/kitchen.yaml: ok (8 subtasks, DAG depth 8)"
     res = _cli("skills/reach.yaml")
     assert res.returncode == 0 and res.stdout.startswith("skills/reach.yaml: ok (skill reach"), res.stderr
 

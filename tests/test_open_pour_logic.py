@@ -9,7 +9,7 @@ import numpy as np
 from skillchain.sim.world_state import Pose
 from skillchain.skills.close import Close, CloseParams
 from skillchain.skills.open import Open, OpenParams
-from skillchain.skills.pour import Pour, PourParams
+from skillchain.skills.pour import TIP_BACK, Pour, PourParams
 
 from .conftest import make_state
 
@@ -82,7 +82,7 @@ def test_close_oracle_approaches_pushes_then_rises() -> None:
     assert over_drawer[2] > 0 and over_drawer[0] == over_drawer[1] == 0.0
 
 
-def _cup_state(tilt_deg, beads, cup=(0.0, 0.0, 1.0), bowl=(0.05, 0.0, 0.83)):  # type: ignore[no-untyped-def]
+def _cup_state(tilt_deg, beads, cup=(0.0, 0.0, 1.0), bowl=(0.03, 0.0, 0.83)):  # type: ignore[no-untyped-def]
     t = math.radians(tilt_deg)  # about the world y axis: the cup top turns towards +x
     quat = np.array([math.cos(t / 2), 0.0, math.sin(t / 2), 0.0])
     return make_state(
@@ -108,6 +108,8 @@ def test_pour_counts_beads_in_each_container() -> None:
     poured = [(0.05, 0.0, 0.82)] * 9 + [(0.0, 0.0, 0.97)]
     assert p.shares(_cup_state(0, poured)) == (0.9, 0.1)
     assert p.succeeded(_cup_state(5, poured)) and not p.succeeded(_cup_state(40, poured))  # not upright
+    # Upright and poured, but 10 cm past the bowl: not back where the carry left the arm.
+    assert not p.succeeded(_cup_state(5, poured, cup=(0.15, 0.0, 1.0)))
     spilled = [(0.5, 0.5, 0.81)] * 3 + [(0.0, 0.0, 0.97)] * 7
     assert p.failed(_cup_state(0, spilled))
     flying = [(0.05, 0.0, 0.95)] * 3 + [(0.0, 0.0, 0.97)] * 7  # above the rim: may still land
@@ -120,7 +122,8 @@ def test_pour_tilt_sign_and_oracle_tips_then_rights() -> None:
     tip = p.oracle(_cup_state(10, [(0.0, 0.0, 0.97)] * 10))
     assert tip[3] > 0.3  # beads inside: tip further (gently while the tilt is small)
     back = p.oracle(_cup_state(100, [(0.05, 0.0, 0.82)] * 10))
-    assert back[3] < -0.5 and np.allclose(back[:3], 0.0)  # empty: tip back in place
+    # Empty: tip back, slowly (a fast turn swings the arm out), and return over the bowl (+x).
+    assert back[3] == -TIP_BACK and back[0] > 0.5 and abs(back[1]) < 1e-9
     ctrl = p.to_controller(np.array([0.0, 0.0, 0.0, 1.0, 0.0]))
     assert ctrl.shape == (7,) and np.allclose(ctrl[3:6], [0.0, 1.0, 0.0]) and ctrl[6] == 1.0
 

@@ -29,6 +29,29 @@ def test_success_inside_tolerance_only() -> None:
     assert not skill.succeeded(make_state(eef=tuple(target + [0.025, 0, 0]), objects={"cube": CUBE}))
 
 
+def test_cannot_start_holding_a_load_but_can_beside_an_articulation() -> None:
+    skill = _reach()
+    assert skill.can_start(make_state(objects={"cube": CUBE}))
+    holding = make_state(
+        objects={"cube": CUBE, "leg": (0.0, 0.0, 0.95)}, finger_contacts={"leg": (True, True)}
+    )
+    assert holding.held() == ["leg"] and not skill.can_start(holding)  # reach would drop the leg
+    # Fingers closed on a drawer's handle: the cabinet cannot drop, reach may go.
+    on_handle = make_state(
+        objects={"cube": CUBE, "cab": (0.2, 0.0, 0.87)},
+        finger_contacts={"cab": (True, True)},
+        joints={"cab/drawer": 0.15},
+    )
+    assert on_handle.held() == [] and skill.can_start(on_handle)
+    # Still touching a leg just welded into its socket: it cannot drop either.
+    welded = make_state(
+        objects={"cube": CUBE, "leg": (0.0, 0.0, 0.9)},
+        finger_contacts={"leg": (True, True)},
+        connections=[frozenset(("leg", "top"))],
+    )
+    assert welded.held() == [] and skill.can_start(welded)
+
+
 def test_failure_when_object_is_pushed() -> None:
     skill = _reach()
     moved = (CUBE[0] + 0.05, CUBE[1], CUBE[2])

@@ -39,6 +39,29 @@ def test_shipped_reach_spec_parses() -> None:
     assert spec.parsed_params().tolerance == pytest.approx(0.02)  # type: ignore[attr-defined]
 
 
+def test_a_chain_fraction_runs_the_chain_in_that_share_of_episodes_only(tmp_path: Path) -> None:
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from skillchain.skills.env import SkillEnv
+
+    spec = load_skill_spec(REACH)  # 30% of its episodes first take the hand high
+    assert spec.start.type == "chain" and spec.start.chain_fraction == pytest.approx(0.3)
+    env = SimpleNamespace(skill_spec=spec, _rng=np.random.default_rng(0))
+    skipped = [SkillEnv._skips_chain(env) for _ in range(2000)]  # type: ignore[arg-type]
+    assert 0.65 < np.mean(skipped) < 0.75
+    # Without it nothing is drawn: a spec's stream of starts is what it was before the option.
+    whole = spec.model_copy(update={"start": spec.start.model_copy(update={"chain_fraction": 1.0})})
+    env = SimpleNamespace(skill_spec=whole, _rng=np.random.default_rng(0))
+    assert not SkillEnv._skips_chain(env)  # type: ignore[arg-type]
+    assert env._rng.random() == np.random.default_rng(0).random()
+    # Only a chain start takes it.
+    bad = _mutated(tmp_path, "  type: chain\n", "  type: scene\n")
+    with pytest.raises(SpecError, match="chain_fraction < 1 is for type: chain"):
+        load_skill_spec(bad)
+
+
 def test_unknown_key_names_file_line_and_suggestion(tmp_path: Path) -> None:
     p = _mutated(tmp_path, "    gamma: 0.95", "    gama: 0.95")
     with pytest.raises(SpecError) as exc:
@@ -127,7 +150,9 @@ def test_chain_step_params_error_names_its_line(tmp_path: Path) -> None:
 
 
 def test_start_chain_needs_steps(tmp_path: Path) -> None:
-    p = _mutated(tmp_path, "train:", "start:\n  type: chain\ntrain:")
+    text = REACH.read_text()
+    start, train = text.index("\nstart:\n"), text.index("\ntrain:\n")
+    p = _write(tmp_path, text[:start] + "\nstart:\n  type: chain" + text[train:])
     with pytest.raises(SpecError, match="type: chain needs a non-empty chain"):
         load_skill_spec(p)
 

@@ -38,6 +38,7 @@ ADDED_SINCE = (
     ("train", "n_envs", 1),
     ("subtasks", "requires", None),
     ("subtasks", "persistent", False),
+    ("start", "chain_fraction", 1.0),
 )
 """Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults
 (a section that is a list: the key of each of its items)."""

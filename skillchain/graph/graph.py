@@ -15,8 +15,11 @@ the same object (the first object each binds) come undone with it, so the chain 
 can run again. And on an object that has persistent subtasks, a done transient subtask comes
 undone when a skill runs on another object (the hand went elsewhere: reach it again), unless
 every persistent subtask on its object holds (the object is where it must be: its chain is
-moot). On such an object, a failed attempt that left it out of the hand (a place that missed,
-a carry that dropped it) also undoes the done transient subtasks on it: wherever the object
+moot). While they all hold, the transient subtasks on that object count as done too, run or
+not: a leg placed straight from the grasp into its socket needs no lift or carry, and lifting
+a leg that stands welded in its socket would pull the table top up with it. On such an
+object, a failed attempt that left it out of the hand (a place that missed, a carry that
+dropped it) also undoes the done transient subtasks on it: wherever the object
 ended up, the chain must run again to move it. One that kept it in the hand (a place that met
 something in the way and timed out holding it) keeps them: the hand still has it. Objects
 without persistent subtasks (every ordered task shipped) keep sticky flags.
@@ -126,8 +129,9 @@ class TaskGraph:
         self, done: Set[str], state: WorldState, ran: str | None = None
     ) -> tuple[set[str], list[str]]:
         """Done-ness after ``state`` changed (see the module's docstring): every persistent
-        subtask is done iff its success holds now, and one that came undone takes the done
-        transient subtasks on its object with it.
+        subtask is done iff its success holds now, one that came undone takes the done
+        transient subtasks on its object with it, and while every persistent subtask on an
+        object holds, the transient ones on it count as done.
 
         Args:
             done: The subtasks done before the change.
@@ -159,6 +163,9 @@ class TaskGraph:
             # reruns. (Still in the hand, the chain holds: reaching a held object would fail.)
             undone.update(self._chain_on(out, here))
         out -= undone
+        for obj, holding in self._keepers.items():
+            if holding <= out:  # the object is where it must be: the chain that moves it is moot
+                out.update(t for t in self.ids if t not in self.persistent and self._object[t] == obj)
         if here is not None:
             for t in list(out):
                 keeps = self._keepers.get(self._object[t])

@@ -96,6 +96,14 @@ class WorldState:
         left, right = self.finger_contacts.get(obj, (False, False))
         return left and right
 
+    def held(self) -> list[str]:
+        """The objects the hand holds and would drop if it opened: pinched and free, i.e. not an
+        articulation (a cabinet whose handle the fingers close on has joints of its own,
+        ``"cabinet/drawer"``) and not welded to anything (a leg just set into its socket)."""
+        fixed = {name.split("/", 1)[0] for name in self.joints if "/" in name}
+        fixed.update(part for pair in self.connections for part in pair)
+        return [o for o in self.objects if o not in fixed and self.pinched(o)]
+
     def points_inside(self, points: np.ndarray, obj: str) -> np.ndarray:
         """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly
         tilted) frame: radius ``extents[0]``, between its bottom and its top; for a drawer

@@ -111,6 +111,8 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
                 state, source = self.scene.restore(options["snapshot"]), "snapshot"
             elif self.bank is not None and self._rng.random() < self.skill_spec.start.bank_fraction:
                 state, source = self.scene.restore(self.bank.sample(self._rng)), "bank"
+            elif self._skips_chain():
+                pass  # this episode starts where the scene's reset put it
             elif not self._run_chain():
                 self.chain_failures += 1
                 continue
@@ -155,6 +157,16 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
         self.scene.close()
 
     # -- helpers ---------------------------------------------------------------------------
+
+    def _skips_chain(self) -> bool:
+        """Whether this episode skips the chain (``chain_fraction``; no draw when it is 1, so
+        specs without it keep their streams)."""
+        start = self.skill_spec.start
+        return (
+            start.type == "chain"
+            and start.chain_fraction < 1.0
+            and self._rng.random() >= start.chain_fraction
+        )
 
     def _run_chain(self) -> bool:
         """Runs the preceding skills to success; False if one of them does not succeed."""

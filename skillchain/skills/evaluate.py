@@ -166,6 +166,8 @@ def chain_start_env(spec: SkillSpec, *, render: bool = False) -> SkillEnv:
         raise SpecError(f"{spec.skill}: start has no chain:, so there is no chain start to evaluate")
     actors = [library_actor(step.skill) for step in spec.start.chain]
     # Always the chain (never the bank), run by the shipped policies without action noise.
-    start = spec.start.model_copy(update={"type": "chain", "noise": 0.0, "bank": None, "bank_fraction": 1.0})
+    start = spec.start.model_copy(
+        update={"type": "chain", "noise": 0.0, "bank": None, "bank_fraction": 1.0, "chain_fraction": 1.0}
+    )
     quiet = spec.model_copy(update={"start": start})
     return SkillEnv(quiet, render=render, chain_actors=actors)

@@ -10,11 +10,22 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.geometry import norm
-from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
+from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE, displacement_action
 from skillchain.sim.spec import SceneSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams, hand_features
 from skillchain.skills.carry import target_top
+
+BACK_CLEARANCE = 0.04
+"""How high over the target's top the container's bottom returns after pouring (m): carry
+leaves it 3-7 cm over."""
+
+POUR_HEIGHT = 0.04
+"""How high over the target's top the scripted pour holds the container's opening (m)."""
+TIP_BACK = 0.2
+"""The fastest tip back (action units): at -1 (0.5 rad a step asked, some 0.06 turned) the
+orientation error outweighs the position error tenfold in the OSC's torques, and the arm swings
+the hand 20 cm away from the robot, elbow straight."""
 
 
 class PourParams(SkillParams):
@@ -24,6 +35,8 @@ class PourParams(SkillParams):
         fraction: Share of the particles that must end up in the target.
         upright_deg: To succeed, the container must be back within this tilt (so the next
             skill, e.g. place, can start).
+        back_tolerance: To succeed, the container's centre must also be back over the target's
+            centre within this horizontal distance (m), where the carry before it left the arm.
         pour_deg: How far the scripted controller tips the container.
         particles: Particle group to pour (default: every group of the scene).
     """
@@ -34,6 +47,7 @@ class PourParams(SkillParams):
     fraction: float = Field(0.8, gt=0.0, le=1.0)
     upright_deg: float = Field(15.0, gt=0.0, lt=90.0)
     pour_deg: float = Field(125.0, gt=45.0, le=170.0)
+    back_tolerance: float = Field(0.04, gt=0.0)
     particles: str | None = None
 
 
@@ -57,7 +71,8 @@ class Pour(Skill):
     initiation = "the cup is pinched, upright within 30°, and holds at least `fraction` of the particles"
     termination = (
         "succeeds with `fraction` of the particles in the target and the cup back upright within "
-        "`upright_deg`; fails if the cup drops out of the hand or more than 1 − `fraction` spill"
+        "`upright_deg`, over the target within `back_tolerance`; fails if the cup drops out of "
+        "the hand or more than 1 − `fraction` spill"
     )
     params_model = PourParams
     obs_dim = 19
@@ -144,7 +159,12 @@ class Pour(Skill):
             in_target >= self.p.fraction
             and state.pinched(self.cup)
             and state.upright(self.cup, self.p.upright_deg)
+            and self.back_offset(state) <= self.p.back_tolerance
         )
+
+    def back_offset(self, state: WorldState) -> float:
+        """Horizontal distance of the container's centre from where it returns (m)."""
+        return norm((self.back_point(state) - state.objects[self.cup].pos)[:2])
 
     def spilled(self, state: WorldState) -> float:
         """Share of the particles that fell past the target: outside both containers and lower
@@ -154,6 +174,12 @@ class Pour(Skill):
             return 0.0
         rim = state.objects[self.into].pos[2] + state.extents[self.into][2]
         return float((~in_target & ~in_cup & (pts[:, 2] < rim)).mean())
+
+    def back_point(self, state: WorldState) -> np.ndarray:
+        """Where the container's centre returns after pouring: over the target's centre, its
+        bottom :data:`BACK_CLEARANCE` over the target's top."""
+        lift = float(state.extents[self.cup][2]) + BACK_CLEARANCE
+        return target_top(state, self.into) + np.array([0.0, 0.0, lift])
 
     def mouth(self, state: WorldState) -> np.ndarray:
         """Centre of the container's opening."""
@@ -175,6 +201,8 @@ class Pour(Skill):
         }
         if in_target >= self.p.fraction:  # poured: now tip back
             terms["upright"] = -0.05 * abs(self.tilt(state)) / math.pi
+            back = norm(self.back_point(state) - state.objects[self.cup].pos)
+            terms["back"] = -0.05 * math.tanh(10.0 * back)
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -194,17 +222,23 @@ class Pour(Skill):
         goal = math.radians(self.p.pour_deg) if in_cup > 0.0 else 0.0
         # Keep the opening, not the centre, over the target and a few cm above its rim, a little
         # short of the middle: the beads leave the opening moving towards the spout side.
-        want = target_top(state, self.into) + np.array([0.0, 0.0, 0.04]) - 0.025 * self.spout
+        want = target_top(state, self.into) + np.array([0.0, 0.0, POUR_HEIGHT]) - 0.025 * self.spout
         move = (want - self.mouth(state)) / ACTION_SCALE
         if tilt < math.radians(60.0):
             move[2] = (self.hold_z - state.eef.pos[2]) / ACTION_SCALE
         if goal == 0.0:
-            move = np.zeros(3)  # poured: tip back in place
+            # Poured: tip back and bring the cup back over the target, where the carry left it.
+            # Tipped back in place, the hand's target creeps away with the turn (20 cm in 25
+            # steps) and the arm ends stretched straight, where no next skill can steer it.
+            back = self.back_point(state) - state.objects[self.cup].pos
+            move = displacement_action(back)
         turn = np.clip((goal - tilt) / ROTATION_SCALE, -1.0, 1.0)
         if goal > 0.0 and tilt < math.radians(30.0):
             turn = min(turn, 0.4)  # start gently: the rim pinch is shallow
         if goal > 0.0 and tilt > math.radians(80.0):
             turn = min(turn, 0.3)  # the beads start to run out: tip slower, so they fall in
+        if goal == 0.0:
+            turn = max(turn, -TIP_BACK)
         # Level the sideways lean (about the spout direction) that the hand's drift leaves; only
         # near upright, where the lean is what keeps the next skill from starting.
         lean = float(state.up_axis(self.cup) @ self.axis)

@@ -67,7 +67,7 @@ class Reach(GoalSkill):
     name = "reach"
     roles = ("target",)
     accepts = {"target": ("box", "cylinder", "ball", "cup", "bowl", "table_top")}
-    initiation = "its target is in the scene"
+    initiation = "its target is in the scene and the hand holds nothing (reach opens the hand)"
     termination = (
         "succeeds with the hand within `tolerance` of a point drawn by offset_low..offset_high "
         "from the target's centre or top, slower than `max_speed`; fails if the target is pushed "
@@ -122,7 +122,8 @@ class Reach(GoalSkill):
     # -- the option ------------------------------------------------------------------------
 
     def can_start(self, state: WorldState) -> bool:
-        return self.bindings["target"] in state.objects
+        # The hand opens as it moves: reaching with a load would drop it wherever it is.
+        return self.bindings["target"] in state.objects and not state.held()
 
     def succeeded(self, state: WorldState) -> bool:
         slow = self.p.max_speed is None or norm(state.eef_vel) < self.p.max_speed

@@ -116,7 +116,9 @@ class StartSpec(FrozenModel):
     library's policies for chain-start evaluation), and this skill starts where they end.
     ``bank``: a ``bank_fraction`` of episodes start from a snapshot drawn from the start-state
     bank ``bank`` (terminal states of the predecessors, made by ``skillchain bank``); the rest
-    start as ``chain`` would.
+    start as ``chain`` would. With ``type: chain``, ``chain_fraction`` < 1 runs the chain in that
+    share of episodes only; the rest start as ``scene`` would (a skill whose usual start is the
+    scene's, with some starts moved elsewhere first: ``reach`` from a hand held high).
     """
 
     type: Literal["scene", "chain", "bank"] = "scene"
@@ -124,9 +126,12 @@ class StartSpec(FrozenModel):
     noise: float = Field(0.0, ge=0.0, description="std of noise on the preceding skills' actions")
     bank: str | None = None
     bank_fraction: float = Field(1.0, ge=0.0, le=1.0)
+    chain_fraction: float = Field(1.0, gt=0.0, le=1.0)
 
     @model_validator(mode="after")
     def _consistent(self) -> StartSpec:
+        if self.chain_fraction < 1.0 and self.type != "chain":
+            raise ValueError("chain_fraction < 1 is for type: chain (a bank has bank_fraction)")
         if self.type == "chain" and not self.chain:
             raise ValueError("type: chain needs a non-empty chain:")
         if self.type == "scene" and (self.chain or self.bank):
