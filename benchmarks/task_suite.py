@@ -5,14 +5,15 @@ Run: ``.venv/bin/python -m benchmarks.task_suite [--instances 50] [--episodes 2]
 [--templates pick_place stack2 ...] [--policies oracle skills] [--shard K/N]``. With
 ``--shard K/N``, N processes (one per core) each evaluate every N-th instance into the cache
 beside the instance files; a last run without ``--shard`` gathers the cache and writes the
-results.
+results. ``--keep-other-templates`` keeps the rows of the templates not run this time from the
+results file as they are (each row says when it was measured), for re-measuring one template.
 
 Templates (each a chain of the shipped skills, or chains in a DAG):
 
 - ``pick_place``: an object of the catalogue (box, cylinder, cup, leg) onto a support (a pad, a
   block, a bowl);
 - ``stack2`` / ``stack3``: a box onto a bigger box, then (3) another onto it;
-- ``pour_place``: pour a cup's beads into a bowl (standing in pour's area, x -0.15..0.03 m,
+- ``pour_place``: pour a cup's beads into a bowl (standing in pour's area, x -0.25..-0.15 m,
   y 0.05..0.20 m), then carry the cup to a pad and stand it there;
 - ``drawer_in`` / ``drawer_out``: open the drawer, put a box into it and close the drawer /
   open it and take a cup out of it onto a support (a pad, a block, or into a bowl);
@@ -37,6 +38,7 @@ episodes.
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import json
 from collections import Counter
 from collections.abc import Callable
@@ -429,6 +431,11 @@ def main() -> None:
     ap.add_argument("--policies", nargs="+", default=["oracle", "skills"], choices=["oracle", "skills"])
     ap.add_argument("--root", type=Path, default=ROOT / "runs" / "suite")
     ap.add_argument("--shard", default="0/1", help="K/N: evaluate only instances k with k %% N == K")
+    ap.add_argument(
+        "--keep-other-templates",
+        action="store_true",
+        help="keep the results file's rows of templates not run now (each row dated)",
+    )
     args = ap.parse_args()
     shard, shards = (int(v) for v in args.shard.split("/"))
     jobs = [
@@ -462,13 +469,9 @@ def main() -> None:
 
 def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Namespace) -> None:
     """Writes the table, the failure counts, the JSON and the bar plot."""
-    table, failures, out = [], [], []
+    out: list[dict[str, Any]] = []
     for (s, t, p), r in rows.items():
         lo, hi = wilson_interval(r["successes"], r["episodes"])
-        rate = r["successes"] / r["episodes"]
-        table.append([t, p, s, f"{rate:.0%} ({lo:.0%}–{hi:.0%})", r["episodes"]])
-        top = ", ".join(f"{why} ×{n}" for why, n in r["failures"].most_common(4)) or "—"
-        failures.append([t, p, s, top])
         out.append(
             {
                 "template": t,
@@ -476,14 +479,28 @@ def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Nam
                 "suite_seed": s,
                 "episodes": r["episodes"],
                 "successes": r["successes"],
-                "full_success": rate,
+                "full_success": r["successes"] / r["episodes"],
                 "ci95": [lo, hi],
                 "failures": dict(r["failures"]),
             }
         )
+    today = dt.date.today().isoformat()
+    for row in out:
+        row["measured"] = today
+    if args.keep_other_templates and (RESULTS / "task_suite.json").exists():
+        before = json.loads((RESULTS / "task_suite.json").read_text())
+        kept = [r for r in before["rows"] if r["template"] not in args.templates]
+        for r in kept:
+            r.setdefault("measured", before["date"][:10])
+        order = list(TEMPLATES)
+        out = sorted(out + kept, key=lambda r: (order.index(r["template"]), r["policy"], r["suite_seed"]))
+    table = [
+        [r["template"], r["policy"], r["suite_seed"], _rate(r), r["episodes"], r["measured"]] for r in out
+    ]
+    failures = [[r["template"], r["policy"], r["suite_seed"], _top(r["failures"])] for r in out]
     text = "## Procedural task suite: graphs with no params, drawn over the workspace\n\n"
     text += md_table(
-        ["template", "policy", "suite (seed stream)", "full success (95% CI)", "episodes"], table
+        ["template", "policy", "suite (seed stream)", "full success (95% CI)", "episodes", "measured"], table
     )
     text += (
         f"\n{args.instances} instances per template, {args.episodes} episodes each; suite seed s "
@@ -501,6 +518,16 @@ def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Nam
         {"instances": args.instances, "episodes_per_instance": args.episodes, "rows": out},
         text,
     )
+
+
+def _rate(row: dict[str, Any]) -> str:
+    lo, hi = row["ci95"]
+    return f"{row['full_success']:.0%} ({lo:.0%}–{hi:.0%})"
+
+
+def _top(failures: dict[str, int]) -> str:
+    """The four commonest places failed episodes stopped."""
+    return ", ".join(f"{why} ×{n}" for why, n in Counter(failures).most_common(4)) or "—"
 
 
 def _plot(rows: list[dict[str, Any]], path: Path) -> None:

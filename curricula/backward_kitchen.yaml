@@ -1,4 +1,4 @@
-# Backward curriculum for the kitchen chain (7 subtasks): start at place_cup with the oracles
+# Backward curriculum for the kitchen chain (8 subtasks): start at place_cup with the oracles
 # playing everything before it, and move the start earlier as each stage is mastered. A
 # sliding window reacts sooner; a collapse below 20% moves the start back one stage
 # (Salimans & Chen 2018).

@@ -49,7 +49,7 @@ def test_unknown_skill_suggests() -> None:
 
 def test_malformed_spec_names_file_line_and_key(tmp_path: Path) -> None:
     bad = tmp_path / "reach.yaml"
-    bad.write_text((ROOT / "skills" / "reach.yaml").read_text().replace("max_steps:", "max_stpes:"))
+    bad.write_text((ROOT / "skills" / "reach.yaml").read_text().replace("max_steps:", "max_stpes:", 1))
     res = _run("eval-skill", str(bad))
     line = _one_line_error(res)
     assert res.returncode == 2

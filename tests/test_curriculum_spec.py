@@ -72,7 +72,7 @@ def test_backward_kitchen_spec_loads() -> None:
     assert isinstance(spec, BackwardSpec) and spec.task == "kitchen" and spec.stages is None
     assert spec.window_kind == "sliding" and spec.regress_below == pytest.approx(0.2)
     schedule = spec.schedule(rng=0, n_stages=len(_subtask_ids("kitchen")))
-    assert schedule.stage == 6 and schedule.regress_below == pytest.approx(0.2)
+    assert schedule.stage == 7 and schedule.regress_below == pytest.approx(0.2)
     with pytest.raises(CurriculumError, match="number of stages"):
         spec.schedule(rng=0)
 

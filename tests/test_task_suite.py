@@ -37,3 +37,41 @@ def test_an_oracle_episode_of_each_template_runs(template: str, tmp_path: Path) 
     assert episode["attempts"] and episode["attempts"][0]["subtask"] == load_task_spec(path).subtasks[0].id
     assert _evaluate(path, "oracle", 1, 0) == data  # cached beside the task file
     assert len(list(path.parent.glob(f"{path.stem}.oracle.*.json"))) == 1
+
+
+def test_a_partial_run_keeps_the_other_templates_rows_dated(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import argparse
+    import datetime
+    import json
+    from collections import Counter
+
+    import benchmarks.common
+    import benchmarks.task_suite as suite
+
+    monkeypatch.setattr(suite, "RESULTS", tmp_path)
+    monkeypatch.setattr(benchmarks.common, "RESULTS", tmp_path)
+    old = {"template": "pick_place", "policy": "oracle", "suite_seed": 0, "episodes": 4, "successes": 4}
+    old |= {"full_success": 1.0, "ci95": [0.5, 1.0], "failures": {}}
+    stale = {**old, "template": "pour_place", "successes": 1, "full_success": 0.25}
+    (tmp_path / "task_suite.json").write_text(
+        json.dumps({"date": "2026-12-01T00:00:00", "rows": [old, stale]})
+    )
+    rows = {
+        (0, "pour_place", "oracle"): {
+            "episodes": 4,
+            "successes": 3,
+            "failures": Counter({"carry: timeout": 1}),
+        }
+    }
+    args = argparse.Namespace(templates=["pour_place"], instances=2, episodes=2, keep_other_templates=True)
+    suite._report(rows, args)
+    out = json.loads((tmp_path / "task_suite.json").read_text())["rows"]
+    # pour_place is replaced by this run's measurement; pick_place is kept with its old date.
+    today = datetime.date.today().isoformat()
+    assert [(r["template"], r["successes"], r["measured"]) for r in out] == [
+        ("pick_place", 4, "2026-12-01"),
+        ("pour_place", 3, today),
+    ]
+    assert out[0]["measured"] == "2026-12-01" and "2026-12-01" in (tmp_path / "task_suite.md").read_text()
