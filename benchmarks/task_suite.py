@@ -5,8 +5,9 @@ Run: ``.venv/bin/python -m benchmarks.task_suite [--instances 50] [--episodes 2]
 [--templates pick_place stack2 ...] [--policies oracle skills] [--shard K/N]``. With
 ``--shard K/N``, N processes (one per core) each evaluate every N-th instance into the cache
 beside the instance files; a last run without ``--shard`` gathers the cache and writes the
-results. ``--keep-other-templates`` keeps the rows of the templates not run this time from the
-results file as they are (each row says when it was measured), for re-measuring one template.
+results. ``--keep-other-templates`` keeps the rows of the templates (and policies) not run this
+time from the results file as they are (each row says when it was measured), for re-measuring
+one template.
 
 Templates (each a chain of the shipped skills, or chains in a DAG):
 
@@ -434,7 +435,7 @@ def main() -> None:
     ap.add_argument(
         "--keep-other-templates",
         action="store_true",
-        help="keep the results file's rows of templates not run now (each row dated)",
+        help="keep the results file's rows of templates and policies not run now (each row dated)",
     )
     args = ap.parse_args()
     shard, shards = (int(v) for v in args.shard.split("/"))
@@ -484,14 +485,15 @@ def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Nam
                 "failures": dict(r["failures"]),
             }
         )
-    today = dt.date.today().isoformat()
+    now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M")
     for row in out:
-        row["measured"] = today
+        row["measured"] = now
     if args.keep_other_templates and (RESULTS / "task_suite.json").exists():
         before = json.loads((RESULTS / "task_suite.json").read_text())
-        kept = [r for r in before["rows"] if r["template"] not in args.templates]
+        ran = {(t, p) for t in args.templates for p in args.policies}
+        kept = [r for r in before["rows"] if (r["template"], r["policy"]) not in ran]
         for r in kept:
-            r.setdefault("measured", before["date"][:10])
+            r.setdefault("measured", before["date"][:16].replace("T", " "))
         order = list(TEMPLATES)
         out = sorted(out + kept, key=lambda r: (order.index(r["template"]), r["policy"], r["suite_seed"]))
     table = [
@@ -506,7 +508,8 @@ def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Nam
         f"\n{args.instances} instances per template, {args.episodes} episodes each; suite seed s "
         "draws the instances and is the held-out seed stream they run on. No subtask has `params` "
         "and only the last subtask of each chain a `success`: the outcome the task is for (`on`, "
-        "`inside`, `connected`).\n\n### Where the failed episodes stopped\n\n"
+        "`inside`, `connected`). *measured*: when the row was evaluated (UTC); a run over some "
+        "templates keeps the other rows as they were.\n\n### Where the failed episodes stopped\n\n"
     )
     text += md_table(
         ["template", "policy", "suite", "first subtask not done: its last attempt (episodes)"], failures

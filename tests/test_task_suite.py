@@ -65,13 +65,18 @@ def test_a_partial_run_keeps_the_other_templates_rows_dated(
             "failures": Counter({"carry: timeout": 1}),
         }
     }
-    args = argparse.Namespace(templates=["pour_place"], instances=2, episodes=2, keep_other_templates=True)
+    args = argparse.Namespace(
+        templates=["pour_place"], policies=["oracle"], instances=2, episodes=2, keep_other_templates=True
+    )
     suite._report(rows, args)
     out = json.loads((tmp_path / "task_suite.json").read_text())["rows"]
     # pour_place is replaced by this run's measurement; pick_place is kept with its old date.
-    today = datetime.date.today().isoformat()
-    assert [(r["template"], r["successes"], r["measured"]) for r in out] == [
+    today = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d")
+    assert [(r["template"], r["successes"], r["measured"][:10]) for r in out] == [
         ("pick_place", 4, "2026-12-01"),
         ("pour_place", 3, today),
     ]
-    assert out[0]["measured"] == "2026-12-01" and "2026-12-01" in (tmp_path / "task_suite.md").read_text()
+    assert (
+        out[0]["measured"] == "2026-12-01 00:00"
+        and "2026-12-01 00:00" in (tmp_path / "task_suite.md").read_text()
+    )
