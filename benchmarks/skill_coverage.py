@@ -216,9 +216,9 @@ def plot_areas(areas: dict[str, dict[str, list[list[float]]]], path: Path) -> No
         for c, (name, ((ax0, ax1), (ay0, ay1))) in zip(colours, objs.items(), strict=False):
             ax.add_patch(Rectangle((ay0, ax0), ay1 - ay0, ax1 - ax0, alpha=0.3, color=c, label=name))
         ax.set_xlim(-0.3, 0.3)
-        ax.set_ylim(-0.25, 0.25)
+        ax.set_ylim(-0.3, 0.25)
         ax.set_title(skill, fontsize=10)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper right")  # the far edge: every area lies lower
         ax.set_xlabel("y (m)")
         ax.set_ylabel("x (m, away from the robot)")
     fig.suptitle(

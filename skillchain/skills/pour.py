@@ -41,7 +41,7 @@ class PourParams(SkillParams):
         particles: Particle group to pour (default: every group of the scene).
     """
 
-    # An episode runs ~70-150 steps: the failure penalty must outweigh the shaping that failing
+    # An episode runs ~100-180 steps: the failure penalty must outweigh the shaping that failing
     # early cuts off (at most 0.25 per step), or SAC learns to drop the cup at once.
     failure_penalty: float = -50.0
     fraction: float = Field(0.8, gt=0.0, le=1.0)
