@@ -227,9 +227,9 @@ class Pour(Skill):
         if tilt < math.radians(60.0):
             move[2] = (self.hold_z - state.eef.pos[2]) / ACTION_SCALE
         if goal == 0.0:
-            # Poured: tip back and bring the cup back over the target, where the carry left it.
-            # Tipped back in place, the hand's target creeps away with the turn (20 cm in 25
-            # steps) and the arm ends stretched straight, where no next skill can steer it.
+            # Poured: tip back (slowly: TIP_BACK) and bring the cup back over the target, where
+            # the carry left the arm bent. Tipped back in place at full speed, the hand swung
+            # 20 cm away in 25 steps and the arm ended straight, where no next skill can steer.
             back = self.back_point(state) - state.objects[self.cup].pos
             move = displacement_action(back)
         turn = np.clip((goal - tilt) / ROTATION_SCALE, -1.0, 1.0)
