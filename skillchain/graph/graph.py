@@ -66,6 +66,11 @@ class TaskGraph:
         for sid in self.persistent:
             keepers.setdefault(self._object[sid], set()).add(sid)
         self._keepers = {obj: frozenset(ids) for obj, ids in keepers.items()}
+        transient: dict[str, set[str]] = {}  # object -> its transient subtasks
+        for sid in self.ids:
+            if sid not in self.persistent:
+                transient.setdefault(self._object[sid], set()).add(sid)
+        self._transient = {obj: frozenset(ids) for obj, ids in transient.items()}
         self.order: tuple[str, ...] = self._topological_order()
         self.depth: int = self._depth()
 
@@ -165,7 +170,7 @@ class TaskGraph:
         out -= undone
         for obj, holding in self._keepers.items():
             if holding <= out:  # the object is where it must be: the chain that moves it is moot
-                out.update(t for t in self.ids if t not in self.persistent and self._object[t] == obj)
+                out.update(self._transient.get(obj, frozenset()))
         if here is not None:
             for t in list(out):
                 keeps = self._keepers.get(self._object[t])
@@ -192,7 +197,7 @@ class TaskGraph:
 
     def _chain_on(self, done: Set[str], obj: str) -> set[str]:
         """The done transient subtasks acting on ``obj``: the chain that moved it."""
-        return {t for t in done if t not in self.persistent and self._object[t] == obj}
+        return set(self._transient.get(obj, frozenset()) & done)
 
     def object_of(self, sid: str) -> str:
         """The object subtask ``sid`` acts on (its skill's first role; a site's object)."""

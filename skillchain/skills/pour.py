@@ -159,12 +159,8 @@ class Pour(Skill):
             in_target >= self.p.fraction
             and state.pinched(self.cup)
             and state.upright(self.cup, self.p.upright_deg)
-            and self.back_offset(state) <= self.p.back_tolerance
+            and norm(self.back_error(state)[:2]) <= self.p.back_tolerance
         )
-
-    def back_offset(self, state: WorldState) -> float:
-        """Horizontal distance of the container's centre from where it returns (m)."""
-        return norm((self.back_point(state) - state.objects[self.cup].pos)[:2])
 
     def spilled(self, state: WorldState) -> float:
         """Share of the particles that fell past the target: outside both containers and lower
@@ -175,11 +171,11 @@ class Pour(Skill):
         rim = state.objects[self.into].pos[2] + state.extents[self.into][2]
         return float((~in_target & ~in_cup & (pts[:, 2] < rim)).mean())
 
-    def back_point(self, state: WorldState) -> np.ndarray:
-        """Where the container's centre returns after pouring: over the target's centre, its
-        bottom :data:`BACK_CLEARANCE` over the target's top."""
+    def back_error(self, state: WorldState) -> np.ndarray:
+        """From the container's centre to where it returns after pouring: over the target's
+        centre, its bottom :data:`BACK_CLEARANCE` over the target's top (m)."""
         lift = float(state.extents[self.cup][2]) + BACK_CLEARANCE
-        return target_top(state, self.into) + np.array([0.0, 0.0, lift])
+        return target_top(state, self.into) + np.array([0.0, 0.0, lift]) - state.objects[self.cup].pos
 
     def mouth(self, state: WorldState) -> np.ndarray:
         """Centre of the container's opening."""
@@ -201,8 +197,7 @@ class Pour(Skill):
         }
         if in_target >= self.p.fraction:  # poured: now tip back
             terms["upright"] = -0.05 * abs(self.tilt(state)) / math.pi
-            back = norm(self.back_point(state) - state.objects[self.cup].pos)
-            terms["back"] = -0.05 * math.tanh(10.0 * back)
+            terms["back"] = -0.05 * math.tanh(10.0 * norm(self.back_error(state)))
         return self.with_outcome(state, terms)
 
     def observe(self, state: WorldState) -> np.ndarray:
@@ -230,8 +225,7 @@ class Pour(Skill):
             # Poured: tip back (slowly: TIP_BACK) and bring the cup back over the target, where
             # the carry left the arm bent. Tipped back in place at full speed, the hand swung
             # 20 cm away in 25 steps and the arm ended straight, where no next skill can steer.
-            back = self.back_point(state) - state.objects[self.cup].pos
-            move = displacement_action(back)
+            move = displacement_action(self.back_error(state))
         turn = np.clip((goal - tilt) / ROTATION_SCALE, -1.0, 1.0)
         if goal > 0.0 and tilt < math.radians(30.0):
             turn = min(turn, 0.4)  # start gently: the rim pinch is shallow
