@@ -386,6 +386,11 @@ def write_instance(template: str, suite_seed: int, k: int, root: Path) -> Path:
     return path
 
 
+_CODE = b"".join(f.read_bytes() for f in sorted((ROOT / "skillchain").rglob("*.py")))
+"""The package's code as it was when this process started, which is the code that runs (an
+edit during a long run must not label results of the old code with the new one's hash)."""
+
+
 def _evaluate(path: Path, policy: str, episodes: int, stream: int) -> dict[str, Any]:
     """``skillchain evaluate PATH --policy POLICY --episodes N --seed STREAM --json``, cached
     beside the task file under a hash of its text, of the package's code (the oracles, skills and
@@ -396,8 +401,7 @@ def _evaluate(path: Path, policy: str, episodes: int, stream: int) -> dict[str, 
     from skillchain.seeding import Stream, seeds
     from skillchain.tasks.evaluate import evaluate_named
 
-    text = path.read_bytes()
-    text += b"".join(f.read_bytes() for f in sorted((ROOT / "skillchain").rglob("*.py")))
+    text = path.read_bytes() + _CODE
     if policy == "skills":  # retrained skills invalidate the cache
         text += b"".join(c.read_bytes() for c in sorted((ROOT / "skills" / "library").glob("*/card.json")))
     digest = hashlib.sha256(text).hexdigest()[:8]

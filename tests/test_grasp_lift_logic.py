@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from skillchain.sim.world_state import WorldState
 from skillchain.skills.grasp import DEEP_DEPTH, RIM_DEPTH, Grasp, GraspParams
-from skillchain.skills.lift import Lift, LiftParams
+from skillchain.skills.lift import MAX_HEIGHT, MIN_HEIGHT, OVER, Lift, LiftParams, clearing_height
 
 from .conftest import make_state
 
@@ -96,7 +97,7 @@ def test_grasp_initiation_needs_open_empty_hand() -> None:
 
 
 def test_lift_success_failure_and_oracle() -> None:
-    lift = Lift({"object": "cube"}, LiftParams(), 40, support_z=CUBE[2], start_xy=np.array(CUBE[:2]))
+    lift = Lift({"object": "cube"}, LiftParams(), 40, CUBE[2], np.array(CUBE[:2]), height=0.15)
     high = (0.0, 0.0, CUBE[2] + 0.16)
     assert lift.succeeded(_state(eef=high, cube=high, fingers=(True, True)))
     assert not lift.succeeded(_state(eef=high, cube=high, fingers=(False, True)))
@@ -112,6 +113,47 @@ def test_lift_oracle_rises_straight_up_from_where_it_started() -> None:
     drifted = (CUBE[0] - 0.02, CUBE[1], CUBE[2] + 0.05)  # the OSC let the hand slide 2 cm to -x
     a = lift.oracle(_state(eef=drifted, cube=drifted, fingers=(True, True)))
     assert a[0] > 0 and a[1] == 0.0 and a[2] > 0  # back over the start while rising
+
+
+def _scene(post_height: float, *, drawer: bool = False) -> WorldState:
+    """A 4 cm cube just grasped (2 cm up) beside a standing post ``post_height`` tall (a leg),
+    and, with ``drawer``, a cabinet 40 cm tall with a drawer joint."""
+    table = 0.8
+    lifted = (0.0, 0.0, table + 0.02 + 0.02)
+    objects = {"cube": lifted, "post": (0.1, 0.0, table + post_height / 2)}
+    extents = {"cube": (0.02, 0.02, 0.02), "post": (0.015, 0.015, post_height / 2)}
+    joints = {}
+    if drawer:
+        objects["cabinet"] = (-0.2, 0.2, table + 0.2)
+        extents["cabinet"] = (0.1, 0.1, 0.2)
+        joints["cabinet/drawer"] = 0.0
+    return make_state(
+        eef=lifted, objects=objects, extents=extents, joints=joints, finger_contacts={"cube": (True, True)}
+    )
+
+
+def test_automatic_lift_clears_the_tallest_free_object_and_no_less_than_the_minimum() -> None:
+    short, tall = _scene(0.08), _scene(0.20)
+    assert clearing_height(short, "cube", 0.02) == MIN_HEIGHT  # an 8 cm post is cleared anyway
+    # The cube's bottom rests on the table (0.8); lifted, it must pass OVER above the 20 cm post.
+    assert clearing_height(tall, "cube", 0.02) == pytest.approx(0.20 + OVER)
+    assert clearing_height(_scene(0.60), "cube", 0.02) == MAX_HEIGHT  # out of reach: capped
+    # A drawer cabinet is furniture the carry goes into, not over.
+    assert clearing_height(_scene(0.08, drawer=True), "cube", 0.02) == MIN_HEIGHT
+    rng = np.random.default_rng(0)
+    auto = Lift.for_episode({"object": "cube"}, LiftParams(), 40, tall, rng)
+    assert auto.height == pytest.approx(0.20 + OVER)
+    fixed = Lift.for_episode({"object": "cube"}, LiftParams(height=0.1), 40, tall, rng)
+    assert fixed.height == 0.1  # an explicit height is kept as given
+    # Raised to MIN_HEIGHT above its support, the cube is not done next to the tall post.
+    up = (0.0, 0.0, 0.8 + 0.02 + MIN_HEIGHT)
+    state = make_state(
+        eef=up,
+        objects={"cube": up},
+        extents={"cube": (0.02, 0.02, 0.02)},
+        finger_contacts={"cube": (True, True)},
+    )
+    assert not auto.succeeded(state) and fixed.succeeded(state)
 
 
 def test_grasp_depth_range_draws_each_episode_and_moves_the_grasp_point() -> None:

@@ -64,6 +64,12 @@ def drawer_headroom(size: tuple[float, ...]) -> float:
     return size[2] - 2 * DRAWER_PANEL - drawer_floor_z(size)
 
 
+CYLINDER_TORSIONAL_FRICTION = 0.03
+"""Torsional friction (m, six times MuJoCo's default) a cylinder's contacts get unless its spec
+says otherwise: pinched, it touches the fingers' flat pads along two lines only, and with point
+contacts and no torsional friction it pivots freely about the pinch axis (a wide cylinder swung
+20° in the hand and was let go tilted; a box's faces touch the pads in patches and hold)."""
+
 SOCKETS = 4
 """A table top has a leg socket near each corner: sites ``<top>/socket0`` … ``socket3``."""
 SOCKET_SITE = "socket"

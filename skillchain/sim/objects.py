@@ -46,11 +46,11 @@ def object_model(spec: ObjectSpec, workdir: Path) -> Any:
     if spec.type in ("box", "cylinder", "ball"):
         cls = {"box": BoxObject, "cylinder": CylinderObject, "ball": BallObject}[spec.type]
         model = cls(name=spec.name, size=list(spec.size), rgba=list(spec.rgba), density=spec.density)
-        if spec.torsional_friction is not None:
+        if spec.torsion > 0.0:
             for geom in model.get_obj().iter("geom"):
                 if geom.get("group") == "0":  # collision geoms only
                     geom.set("condim", "4")
-                    geom.set("friction", f"1 {spec.torsional_friction} 0.0001")
+                    geom.set("friction", f"1 {spec.torsion} 0.0001")
         return model
     if spec.type in ("cup", "bowl"):
         return _container(spec)

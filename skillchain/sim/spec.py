@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import BaseModel, Field, field_validator, model_validator
 
 from skillchain.registry import Registry
-from skillchain.sim.catalogue import CATALOGUE, SOCKETS, drawer_headroom
+from skillchain.sim.catalogue import CATALOGUE, CYLINDER_TORSIONAL_FRICTION, SOCKETS, drawer_headroom
 from skillchain.specio import FrozenModel, Range, spec_hash
 
 
@@ -107,9 +107,11 @@ class ObjectSpec(FrozenModel):
     drawer_travel: float = Field(0.2, gt=0.0, description="how far a drawer pulls out (m)")
     torsional_friction: float | None = Field(
         None,
-        gt=0.0,
+        ge=0.0,
         description="box/cylinder/ball: contacts get condim 4 with this torsional friction (m), so a "
-        "pinched part does not swing about the finger axis",
+        "pinched part does not swing about the finger axis; 0 turns it off. Default: "
+        f"{CYLINDER_TORSIONAL_FRICTION} for a cylinder (the fingers' pads touch it along two lines, "
+        "about which it would otherwise pivot freely), none for a box or ball",
     )
     socket_radius: float = Field(0.028, gt=0.0, description="inner radius of a table top's leg sockets (m)")
     socket_inset: float = Field(0.06, gt=0.0, description="socket centres' distance from the top's edges (m)")
@@ -159,6 +161,13 @@ class ObjectSpec(FrozenModel):
                 f"{list(self.size)}"
             )
         return self
+
+    @property
+    def torsion(self) -> float:
+        """The torsional friction its contacts get (m; 0: none, condim 3)."""
+        if self.torsional_friction is not None:
+            return self.torsional_friction
+        return CYLINDER_TORSIONAL_FRICTION if self.type == "cylinder" else 0.0
 
     @property
     def half_height(self) -> float:

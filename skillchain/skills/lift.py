@@ -18,16 +18,48 @@ class LiftParams(SkillParams):
 
     Attributes:
         height: How far above its support (its resting height at the start of grasping, m)
-            the object must be. The default, 15 cm, clears what a carry may pass over: a 14 cm
-            leg standing in its socket, a drawer's walls.
+            the object must be. Unset (the default): automatic, at least 15 cm (over a drawer's
+            walls and a 14 cm leg standing in its socket) and higher where something taller
+            stands on the table: the object's bottom 5 cm over the highest top of every other
+            free object, so that the carry after it passes over them (at most 30 cm).
         lifted: How far the object is already up when lift starts (grasp raises it by this
             much); the support is taken to be that far below the object's starting height.
         max_tilt_deg: The object turning further than this in the hand is a failure.
     """
 
-    height: float = Field(0.15, gt=0.0)
+    height: float | None = Field(None, gt=0.0)
     lifted: float = Field(0.02, ge=0.0)
     max_tilt_deg: float = Field(45.0, gt=0.0, le=90.0)
+
+
+MIN_HEIGHT = 0.15
+"""The least height (m) of an automatic lift."""
+
+OVER = 0.05
+"""How far (m) an automatic lift takes the load's bottom over the highest other top."""
+
+MAX_HEIGHT = 0.30
+"""The most an automatic lift raises the load (m): higher, the arm stretches out of reach."""
+
+
+def top_z(state: WorldState, obj: str) -> float:
+    """The highest point (world z, m) of object ``obj``, upright or tilted (its bounding box)."""
+    up = state.up_axis(obj)
+    half = state.extents[obj]
+    lean = math.sqrt(max(0.0, 1.0 - float(up[2]) ** 2))
+    return float(state.objects[obj].pos[2] + abs(up[2]) * half[2] + lean * max(half[:2]))
+
+
+def clearing_height(state: WorldState, load: str, lifted: float) -> float:
+    """The automatic lift height of ``load`` (m, above its support): its bottom :data:`OVER`
+    above the highest top of every other free object (not an articulation such as a drawer
+    cabinet, whose walls :data:`MIN_HEIGHT` clears), at least :data:`MIN_HEIGHT`, at most
+    :data:`MAX_HEIGHT`. A skill cannot see the carry's path, so it clears the whole table."""
+    fixed = {name.split("/", 1)[0] for name in state.joints if "/" in name}
+    tops = [top_z(state, o) for o in state.objects if o != load and o not in fixed]
+    rest_bottom = float(state.objects[load].pos[2] - state.extents[load][2]) - lifted
+    need = max(tops, default=-math.inf) + OVER - rest_bottom
+    return min(MAX_HEIGHT, max(MIN_HEIGHT, need))
 
 
 @SKILLS.register("lift")
@@ -44,7 +76,8 @@ class Lift(Skill):
     accepts = {"object": PICKABLE}
     initiation = "the object is pinched and upright"
     termination = (
-        "succeeds with the object still pinched and raised to `height`; fails if it drops out of "
+        "succeeds with the object still pinched and raised to `height` (by default high enough "
+        "that its bottom clears everything standing on the table); fails if it drops out of "
         "the hand or tips"
     )
     params_model = LiftParams
@@ -58,11 +91,13 @@ class Lift(Skill):
         max_steps: int,
         support_z: float,
         start_xy: np.ndarray,
+        height: float,
     ) -> None:
         super().__init__(bindings, params, max_steps)
         self.p: LiftParams = params
         self.obj = bindings["object"]
         self.support_z = support_z
+        self.height = height  # params.height, or the automatic one for this scene
         self.start_xy = start_xy  # the oracle rises straight up from here
 
     @classmethod
@@ -75,11 +110,16 @@ class Lift(Skill):
         rng: np.random.Generator,
     ) -> Lift:
         assert isinstance(params, LiftParams)
-        support = float(state.objects[bindings["object"]].pos[2]) - params.lifted
-        return cls(bindings, params, max_steps, support_z=support, start_xy=state.eef.pos[:2].copy())
+        obj = bindings["object"]
+        support = float(state.objects[obj].pos[2]) - params.lifted
+        height = params.height
+        if height is None:
+            height = clearing_height(state, obj, params.lifted)
+        start_xy = state.eef.pos[:2].copy()
+        return cls(bindings, params, max_steps, support_z=support, start_xy=start_xy, height=height)
 
     def _to_go(self, state: WorldState) -> float:
-        return float(self.support_z + self.p.height - state.objects[self.obj].pos[2])
+        return float(self.support_z + self.height - state.objects[self.obj].pos[2])
 
     def can_start(self, state: WorldState) -> bool:
         return state.pinched(self.obj) and state.upright(self.obj, self.p.max_tilt_deg)
