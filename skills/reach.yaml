@@ -28,21 +28,34 @@ scene:
         - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
         - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
         - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
+    # Where the previous skill left the hand: just over an object set down elsewhere (a tall
+    # leg, its top 20 cm up, or a low box). Only the start chain uses it.
+    - name: last
+      type: box
+      size: [0.02, 0.02, 0.02]
+      rgba: [0.3, 0.3, 0.8, 1.0]
+      placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+      variants:
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
 start:
-  # A robot whose initial joint noise leaves the hand high (0.4-0.5 m over the table) is rare
-  # under robot_init_noise 0.15, and the policy trained without such starts climbed away from a
-  # target 0.4 m below until it timed out (every task's failures on held-out seeds 2765934310
-  # and 3839490257). So 30% of episodes first take the hand 25-45 cm over the target's top,
-  # up to 15 cm aside (the oracle's reach).
+  # Half the episodes first take the hand somewhere a predecessor leaves it: just over
+  # another object anywhere on the table (2-30 cm). Low, it is where a place ends (the hand 2 cm over what
+  # it let go): a policy trained without such starts dived across the table from there, and
+  # swept the leg it had just stood up, or climbed too late to clear a 16 cm leg it reached for
+  # (task suite dag, 4 of 100 episodes). High, it is a robot whose initial joint noise leaves
+  # the hand 0.4-0.5 m over the table: without those, the policy climbed away from a target
+  # 0.4 m below until it timed out (held-out seeds 2765934310 and 3839490257).
   type: chain
-  chain_fraction: 0.3
+  chain_fraction: 0.5
   chain:
     - skill: reach
-      bind: {target: cube}
+      bind: {target: last}
       params:
         relative_to: top
-        offset_low: [-0.15, -0.15, 0.25]
-        offset_high: [0.15, 0.15, 0.45]
+        offset_low: [-0.02, -0.02, 0.02]
+        offset_high: [0.02, 0.02, 0.30]
         max_speed: null
       max_steps: 60
 train:

@@ -197,3 +197,25 @@ def test_a_leaning_leg_is_not_connected() -> None:
         assert not state.connections  # type: ignore[attr-defined]
     finally:
         scene.close()
+
+
+def test_a_cylinder_gets_torsional_friction_unless_its_spec_says_otherwise(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from skillchain.sim.catalogue import CYLINDER_TORSIONAL_FRICTION
+    from skillchain.sim.objects import object_model
+    from skillchain.sim.spec import ObjectSpec
+
+    def collision(**fields: object) -> list[tuple[str | None, str | None]]:
+        spec = ObjectSpec.model_validate({"name": "part", **fields})
+        geoms = object_model(spec, tmp_path).get_obj().iter("geom")
+        return [(g.get("condim"), g.get("friction")) for g in geoms if g.get("group") == "0"]
+
+    # A pinched cylinder touches the pads along two lines: torsional friction, or it pivots.
+    cylinder = collision(type="cylinder", size=[0.03, 0.05])
+    assert cylinder and all(c == ("4", f"1 {CYLINDER_TORSIONAL_FRICTION} 0.0001") for c in cylinder)
+    assert all(
+        c == ("4", "1 0.01 0.0001")
+        for c in collision(type="cylinder", size=[0.03, 0.05], torsional_friction=0.01)
+    )
+    off = collision(type="cylinder", size=[0.03, 0.05], torsional_friction=0.0)
+    box = collision(type="box", size=[0.02, 0.02, 0.02])
+    assert all(c[0] != "4" for c in off + box)  # turned off; a box's faces hold by themselves

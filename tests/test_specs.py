@@ -46,11 +46,11 @@ def test_a_chain_fraction_runs_the_chain_in_that_share_of_episodes_only(tmp_path
 
     from skillchain.skills.env import SkillEnv
 
-    spec = load_skill_spec(REACH)  # 30% of its episodes first take the hand high
-    assert spec.start.type == "chain" and spec.start.chain_fraction == pytest.approx(0.3)
+    spec = load_skill_spec(REACH)  # half its episodes first take the hand over another object
+    assert spec.start.type == "chain" and spec.start.chain_fraction == pytest.approx(0.5)
     env = SimpleNamespace(skill_spec=spec, _rng=np.random.default_rng(0))
     skipped = [SkillEnv._skips_chain(env) for _ in range(2000)]  # type: ignore[arg-type]
-    assert 0.65 < np.mean(skipped) < 0.75
+    assert 0.45 < np.mean(skipped) < 0.55
     # Without it nothing is drawn: a spec's stream of starts is what it was before the option.
     whole = spec.model_copy(update={"start": spec.start.model_copy(update={"chain_fraction": 1.0})})
     env = SimpleNamespace(skill_spec=whole, _rng=np.random.default_rng(0))
