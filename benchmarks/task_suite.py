@@ -417,11 +417,14 @@ def _evaluate(path: Path, policy: str, episodes: int, stream: int) -> dict[str, 
 
 def _where_it_failed(task: dict[str, Any], episode: dict[str, Any]) -> str:
     """The skill of the first subtask (in file order) not done when a failed episode ended,
-    and how its last attempt ended (``place: timeout``)."""
+    and how its first try ended (``carry: failure``): what went wrong. The retries after a
+    dropped load only say that they could not start."""
     for sub in task["subtasks"]:
         if not episode["done"][sub["id"]]:
             tries = [a for a in episode["attempts"] if a["subtask"] == sub["id"]]
-            how = tries[-1]["outcome"] if tries else "never started"
+            how = tries[0]["outcome"] if tries else "never started"
+            if tries and tries[0]["success"]:
+                how = "undone later"  # it succeeded, then a later skill undid it
             return f"{sub['skill']}: {how}"
     return "none"  # (a success has every subtask done)
 
@@ -516,7 +519,7 @@ def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Nam
         "templates keeps the other rows as they were.\n\n### Where the failed episodes stopped\n\n"
     )
     text += md_table(
-        ["template", "policy", "suite", "first subtask not done: its last attempt (episodes)"], failures
+        ["template", "policy", "suite", "first subtask not done: its first try (episodes)"], failures
     )
     text += "\n![success per template](task_suite.png)\n"
     _plot(out, RESULTS / "task_suite.png")
