@@ -92,7 +92,8 @@ def test_the_reach_oracle_solves_skill_env_episodes() -> None:
     spec = load_skill_spec(ROOT / "skills" / "reach.yaml")
     env = SkillEnv(spec, scene=KinematicScene(spec.scene))
     obs, info = env.reset(seed=0)
-    assert info["start"] == "reset" and env.observation_space.contains(obs)
+    # Half of reach's episodes first take the hand over another object (a chain start).
+    assert info["start"] in ("reset", "chain") and env.observation_space.contains(obs)
     for _ in range(spec.max_steps):
         obs, _, terminated, truncated, info = env.step(env.oracle_action())
         if terminated or truncated:
