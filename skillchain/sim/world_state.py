@@ -100,9 +100,13 @@ class WorldState:
         """The objects the hand holds and would drop if it opened: pinched and free, i.e. not an
         articulation (a cabinet whose handle the fingers close on has joints of its own,
         ``"cabinet/drawer"``) and not welded to anything (a leg just set into its socket)."""
-        fixed = {name.split("/", 1)[0] for name in self.joints if "/" in name}
+        fixed = self.articulated()
         fixed.update(part for pair in self.connections for part in pair)
         return [o for o in self.objects if o not in fixed and self.pinched(o)]
+
+    def articulated(self) -> set[str]:
+        """The objects with joints of their own (a drawer cabinet: ``"cabinet/drawer"``)."""
+        return {name.split("/", 1)[0] for name in self.joints if "/" in name}
 
     def points_inside(self, points: np.ndarray, obj: str) -> np.ndarray:
         """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly

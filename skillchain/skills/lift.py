@@ -55,7 +55,7 @@ def clearing_height(state: WorldState, load: str, lifted: float) -> float:
     above the highest top of every other free object (not an articulation such as a drawer
     cabinet, whose walls :data:`MIN_HEIGHT` clears), at least :data:`MIN_HEIGHT`, at most
     :data:`MAX_HEIGHT`. A skill cannot see the carry's path, so it clears the whole table."""
-    fixed = {name.split("/", 1)[0] for name in state.joints if "/" in name}
+    fixed = state.articulated()
     tops = [top_z(state, o) for o in state.objects if o != load and o not in fixed]
     rest_bottom = float(state.objects[load].pos[2] - state.extents[load][2]) - lifted
     need = max(tops, default=-math.inf) + OVER - rest_bottom
