@@ -11,7 +11,8 @@ evaluation ran in the training process).
 Run: ``.venv/bin/python -m benchmarks.skill_coverage [--episodes 200] [--skills carry place]
 [--policy library|oracle] [--workers 2]``. Writes ``benchmarks/results/skill_coverage.{json,md}``
 and ``skill_coverage.png`` (success per grid cell, one row of panels per skill); with
-``--skills`` the other skills' earlier results are kept.
+``--skills`` the other skills' earlier results are kept. ``--seed N`` (N > 0) draws a fresh
+stream of held-out seeds and writes ``skill_coverage_seedN.{json,md,png}`` beside them.
 """
 
 from __future__ import annotations
@@ -228,7 +229,7 @@ def plot_areas(areas: dict[str, dict[str, list[list[float]]]], path: Path) -> No
     plt.close(fig)
 
 
-def table(results: list[dict[str, Any]], policy: str) -> str:
+def table(results: list[dict[str, Any]], policy: str, seed: int = 0, name: str = "skill_coverage") -> str:
     """The markdown: per skill, the total and each kind pairing."""
     rows = []
     for r in results:
@@ -242,12 +243,14 @@ def table(results: list[dict[str, Any]], policy: str) -> str:
     head = md_table(["skill", "drawn", "episodes", "success (95% CI)"], rows)
     return (
         head
-        + "\n\nHeld-out episodes of each skill's own env (stream 0, the card's), run by "
+        + "\n\nHeld-out episodes of each skill's own env ("
+        + ("stream 0, the card's" if seed == 0 else f"seed {seed} of the held-out stream, not the card's")
+        + "), run by "
         + ("the shipped policy" if policy == "library" else policy)
         + "; kinds by size where a type serves twice (a box target 1 cm thick or less is a pad, "
         "thicker a block; a cylinder of radius <= 2 cm and half height >= 6 cm a table leg). "
         "Success per cell of the area, by where each role started: "
-        "[skill_coverage.png](skill_coverage.png); where each skill is trained, pour and the "
+        f"[{name}.png]({name}.png); where each skill is trained, pour and the "
         "drawer skills on smaller areas: [skill_areas.png](skill_areas.png).\n"
     )
 
@@ -261,7 +264,9 @@ def main() -> None:
     ap.add_argument("--policy", default="library", help="'library' (the shipped policy) or 'oracle'")
     ap.add_argument("--workers", type=int, default=1, help="parallel workers (Ray when > 1)")
     args = ap.parse_args()
-    earlier = RESULTS / "skill_coverage.json"
+    # Stream 0 is the cards' held-out stream; any other is a fresh one, written beside it.
+    name = "skill_coverage" if args.seed == 0 else f"skill_coverage_seed{args.seed}"
+    earlier = RESULTS / f"{name}.json"
     kept: dict[str, dict[str, Any]] = {}
     if earlier.exists() and set(args.skills) != set(SKILLS):
         kept = {r["skill"]: r for r in json.loads(earlier.read_text())["results"]}
@@ -272,7 +277,7 @@ def main() -> None:
         kept[skill] = summarise(skill, list(mapped.results))
         print(skill, f"{kept[skill]['success_rate']:.1%}", flush=True)
     results = [kept[s] for s in SKILLS if s in kept]
-    plot(results, RESULTS / "skill_coverage.png")
+    plot(results, RESULTS / f"{name}.png")
     areas = training_areas()
     plot_areas(areas, RESULTS / "skill_areas.png")
     payload = {
@@ -286,11 +291,10 @@ def main() -> None:
         "training_areas": areas,
         "results": results,
     }
-    write_results(
-        "skill_coverage",
-        payload,
-        "## Where the skills hold: success by object kind x target kind\n\n" + table(results, args.policy),
-    )
+    title = "Where the skills hold: success by object kind x target kind"
+    if args.seed:
+        title += f" (a fresh held-out stream, seed {args.seed})"
+    write_results(name, payload, f"## {title}\n\n" + table(results, args.policy, args.seed, name))
 
 
 if __name__ == "__main__":

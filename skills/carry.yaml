@@ -3,6 +3,8 @@
 # the pick-and-place area (x -0.20..0.15, y -0.25..0.25 m of the table centre); the target is a
 # pad, a block or a bowl. The load travels over the target before it goes down (the oracle's
 # path, and a reward term): a straight line catches a drawer's wall going into or out of it.
+# A third object stands anywhere on the table, as the objects of a task do: lift's automatic
+# height clears it, so carry starts 15-30 cm up, and passes over it.
 skill: carry
 bind:
   object: cube
@@ -39,7 +41,20 @@ scene:
         - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01]}      # pads
         - {type: box, size_low: [0.035, 0.035, 0.015], size_high: [0.05, 0.05, 0.03]}   # blocks
         - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035]}              # bowls
+    # Something else standing on the table: a low box, a cup, or a leg whose top is 12-20 cm up.
+    # Only the automatic lift height of the start chain (and the path) sees it.
+    - name: stand
+      type: box
+      size: [0.02, 0.02, 0.02]
+      rgba: [0.3, 0.3, 0.8, 1.0]
+      placement: {x: [-0.2, 0.15], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
+      variants:
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
 start:
+  # Trained behind a 10 cm lift (carry-hold-s0), the policy flew off from the 17-21 cm lifts
+  # over standing legs (the task suite's legs: its carry timeouts).
   type: chain
   noise: 0.1
   chain:
@@ -54,9 +69,9 @@ start:
       bind: {object: cube}
       params: {depth: 0.03, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
       max_steps: 60
-    - skill: lift
+    - skill: lift           # the automatic height: over the standing object, 15-30 cm
       bind: {object: cube}
-      params: {height: 0.10, lifted: 0.02}
+      params: {lifted: 0.02}
       max_steps: 40
 train:
   timesteps: 30000

@@ -1,10 +1,10 @@
-# lift(object): raise the held object 10 cm above its support without dropping it.
+# lift(object): raise the held object above its support without dropping it: by the automatic
+# height, 15-30 cm, its bottom 5 cm over whatever else stands on the table.
 # Starts where grasp ends (reach → grasp, by their oracles in training).
 skill: lift
 bind:
   object: cube
 params:
-  height: 0.10
   lifted: 0.02
 max_steps: 40
 scene:
@@ -19,6 +19,18 @@ scene:
       rgba: [0.85, 0.25, 0.2, 1.0]
       placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
       density_range: [200.0, 800.0]
+      variants:
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
+    # Something else standing on the table: a low box, a cup, or a leg whose top is 12-20 cm up,
+    # which sets the automatic height. Trained at 10 cm only (lift-s0), the policy drifted 8 cm
+    # sideways over a 21 cm lift over standing legs (task suite legs), out of carry's area.
+    - name: stand
+      type: box
+      size: [0.02, 0.02, 0.02]
+      rgba: [0.3, 0.3, 0.8, 1.0]
+      placement: {x: [-0.2, 0.2], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
       variants:
         - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
         - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups

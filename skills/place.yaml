@@ -95,6 +95,9 @@ train:
   # place-clear-s0 (clear, the object and the target anywhere in the area, pads and blocks,
   # the bank rebuilt with the hold-height carry): cloned 90% on validation, 50% after 2,500
   # online steps; the step-5,000 model shipped: 97.0% held-out. 14.2 min.
+  # place-rim-s0 (the oracle moves over a container 3 cm above its rim, not 5 cm above its
+  # floor, which is the rim of a 6 cm bowl: a leg's foot caught it and was knocked out of the
+  # pinch; the bank rebuilt behind the lift and carry trained over standing objects).
   timesteps: 7500
   seed: 0
   demos: 120

@@ -244,3 +244,27 @@ def test_place_on_a_bowl_goes_down_onto_its_floor_and_carry_stays_over_its_rim()
     assert not p.succeeded(in_bowl(0.86 + 0.02))  # level with the rim: not in it
     c = Carry({"object": "cube", "to": "bowl"}, CarryParams(), 60, clearance=0.05)
     assert c.carry_point(in_bowl(0.9))[2] == pytest.approx(0.86 + 0.05 + 0.02)  # over the rim
+
+
+def test_place_oracle_brings_a_load_over_a_bowls_rim_not_through_it() -> None:
+    bowl = (0.1, 0.1, 0.83)  # 6 cm tall: its rim at 0.86, its floor's top at 0.806
+    ext = {"cube": (0.02, 0.02, 0.02), "bowl": (0.08, 0.08, 0.03), "pad": (0.05, 0.05, 0.005)}
+
+    def beside(target: str, bottom: float):  # type: ignore[no-untyped-def]
+        z = bottom + 0.02  # the cube's centre
+        return make_state(
+            eef=(-0.05, 0.1, z),
+            objects={"cube": (-0.05, 0.1, z), "bowl": bowl, "pad": (0.1, 0.1, 0.805)},
+            finger_contacts={"cube": (True, True)},
+            extents=ext,
+            sites={"bowl/floor": (0.1, 0.1, 0.806)},
+        )
+
+    into = Place({"object": "cube", "on": "bowl"}, PlaceParams(), 80)
+    # 15 cm off, the bottom 6 cm over the floor (5 cm is the hover over a pad) and at the rim:
+    # it rises to 3 cm over the rim before it goes in (at 5 cm over the floor a leg's foot
+    # caught the rim and was knocked out of the pinch).
+    assert into.oracle(beside("bowl", 0.866))[2] > 0
+    assert into.oracle(beside("bowl", 0.895))[2] < 0  # 3.5 cm over the rim: down to 3
+    onto = Place({"object": "cube", "on": "pad"}, PlaceParams(), 80)
+    assert onto.oracle(beside("pad", 0.866))[2] < 0  # 5.6 cm over a pad: down to 5

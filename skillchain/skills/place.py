@@ -13,9 +13,10 @@ from skillchain.sim.action import ACTION_SCALE
 from skillchain.sim.catalogue import is_socket
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, OPEN, PICKABLE, SKILLS, SUPPORTS, Skill, SkillParams, hand_features
-from skillchain.skills.carry import support_point
+from skillchain.skills.carry import support_point, target_top
 
 _HOVER = 0.05  # the oracle brings the load's bottom this far above the target (m) as it moves over
+_RIM_CLEAR = 0.03  # ... and at least this far above a container's rim
 _NEAR = 0.05  # horizontal distance (m) within which the oracle's approach is the final one
 _TIP_MARGIN = 0.5  # the oracle straightens a load tilted past this share of its tipping tan
 _SWING = 0.05  # speed (m/s) of the load against the hand above which it counts as swinging
@@ -174,7 +175,7 @@ class Place(Skill):
             # target, since a stretching arm rises or sinks unless told otherwise (20 cm up,
             # short of a far pad; down to the table beside the kitchen's counter). Near: the
             # height is held (a rise there sets a loosely pinched wide cup swinging).
-            z = -drop if over else (g[2] + _HOVER if far else max(0.0, 0.01 - drop))
+            z = -drop if over else (g[2] + self._hover(state) if far else max(0.0, 0.01 - drop))
             step = np.clip(2 * np.array([g[0], g[1], z]) / ACTION_SCALE, -1, 1) * [1, 1, 0.5]
             step[:2] *= 0.5 if far else 1.0
             return np.concatenate([step, [CLOSE]])
@@ -187,6 +188,15 @@ class Place(Skill):
         # and a fingertip still rests against it (a wide cup at the gripper's limit): the finger
         # slides off as the hand rises.
         return np.array([0.0, 0.0, 0.3, OPEN])
+
+    def _hover(self, state: WorldState) -> float:
+        """Height (m) of the load's bottom over the support point while the oracle moves over.
+
+        Over a container the support point is its floor: 5 cm over a bowl's floor is its rim,
+        and a leg's foot brought in at that height caught the rim and was knocked out of the pinch.
+        """
+        rim = float(target_top(state, self.on)[2] - support_point(state, self.on)[2])
+        return max(_HOVER, rim + _RIM_CLEAR) if rim > 0.0 else _HOVER
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.clip(action, -1.0, 1.0)
