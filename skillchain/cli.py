@@ -453,6 +453,14 @@ def train_task_cmd(
         int | None,
         typer.Option(min=1, help="Budget in the algorithm's steps (decisions; control steps for flat-sac)."),
     ] = None,
+    low_level_steps: Annotated[
+        int | None,
+        typer.Option(
+            min=1,
+            help="Budget in low-level control steps, whatever acts (a high level's skills, flat SAC); "
+            "a curriculum's fast-forward steps count in.",
+        ),
+    ] = None,
     actors: Annotated[
         str, typer.Option(help="Who runs a chosen skill: 'skills' (shipped policies), 'mixed', 'oracle'.")
     ] = "skills",
@@ -534,8 +542,8 @@ def train_task_cmd(
         if task is None:
             raise SpecError("give a task spec (tasks/<name>.yaml) or --resume RUN")
         task_spec = load_task_spec(task)
-        if timesteps is None and hours is None:
-            raise SpecError("give a budget: --timesteps N or --hours H")
+        if timesteps is None and hours is None and low_level_steps is None:
+            raise SpecError("give a budget: --timesteps N, --hours H or --low-level-steps N")
         if n_envs > 1 and (curriculum is not None or algo == "flat-sac"):
             raise SpecError(
                 f"--n-envs {n_envs}: for ppo and maskable-ppo without --curriculum (the backward "
@@ -558,7 +566,12 @@ def train_task_cmd(
             resume=True,
             options=options,
             options_given=chosen,
-            extend={"timesteps": timesteps, "hours": hours, "target_success": target_success},
+            extend={
+                "timesteps": timesteps,
+                "hours": hours,
+                "low_level_steps": low_level_steps,
+                "target_success": target_success,
+            },
             command=_command_line(),
             force=force,
         )
@@ -572,6 +585,7 @@ def train_task_cmd(
             timesteps=timesteps,
             hours=hours,
             target_success=target_success,
+            low_level_steps=low_level_steps,
             curriculum=str(curriculum.resolve()) if curriculum is not None else None,
             hparams=overrides,
             controller_impl=task_spec.scene.controller_impl,

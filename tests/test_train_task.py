@@ -131,6 +131,22 @@ def test_flat_sac_runs_and_reports(tmp_path: Path) -> None:
     assert checkpoints.candidates(run / "checkpoints")[0].state["low_level_steps"] == 120
 
 
+@pytest.mark.mujoco
+def test_a_low_level_budget_stops_a_high_level_at_its_control_steps(tmp_path: Path) -> None:
+    run = tmp_path / "low"
+    args = _train_args(run, 1)
+    i = args.index("--timesteps")
+    args[i : i + 2] = ["--low-level-steps", "150"]  # no decision budget: control steps decide
+    res = subprocess.run(_cli(*args), cwd=REPO, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "low-level budget of 150 control steps spent" in res.stdout
+    state = checkpoints.candidates(run / "checkpoints")[0].state
+    # It stops at the first decision whose skill run crosses the budget: past it by less than
+    # one skill's step limit.
+    assert 150 <= state["low_level_steps"] < 150 + 100
+    assert json.loads((run / "config.json").read_text())["low_level_steps"] == 150
+
+
 @pytest.mark.parametrize(
     ("args", "code", "message"),
     [

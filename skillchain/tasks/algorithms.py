@@ -133,6 +133,10 @@ class TaskRunConfig(FrozenModel):
         timesteps: Budget in the algorithm's steps (decisions for PPO, control steps for flat
             SAC), or None for a wall-time budget only.
         hours: Wall-time budget (across resumes), or None.
+        low_level_steps: Budget in low-level control steps (the skills' steps for a high level,
+            the learner's own for flat SAC), the backward curriculum's fast-forward steps
+            counted in; or None. The same number makes a high level and a flat learner
+            comparable.
         target_success: Stop once an evaluation's full-task success reaches this.
         curriculum: Path of a ``curricula/*.yaml`` backward curriculum, or None.
         hparams: Hyperparameters that differ from the algorithm's defaults
@@ -154,6 +158,7 @@ class TaskRunConfig(FrozenModel):
     timesteps: int | None
     hours: float | None
     target_success: float | None
+    low_level_steps: int | None = Field(None, ge=1)
     curriculum: str | None = None
     hparams: dict[str, Any] = Field(default_factory=dict)
     controller_impl: str = "robosuite"
@@ -169,6 +174,10 @@ class TaskRunConfig(FrozenModel):
                 f"--n-envs > 1 is for the on-policy algorithms (ppo, maskable-ppo), not {self.algo}"
             )
         return self
+
+    def has_budget(self) -> bool:
+        """Whether any budget is set (``timesteps``, ``hours`` or ``low_level_steps``)."""
+        return any(b is not None for b in (self.timesteps, self.hours, self.low_level_steps))
 
     @property
     def algorithm(self) -> Algorithm:

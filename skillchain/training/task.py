@@ -16,7 +16,9 @@ A run lives in one :class:`~skillchain.training.run.Run` folder
 - ``tb/``: tensorboard; ``model.zip``, ``report.md``, ``final.json`` and ``curve.png`` at the end.
 
 Budgets: ``timesteps`` counts the algorithm's own steps (high-level decisions for PPO, in whole
-rollouts of ``n_steps``; control steps for flat SAC); ``hours`` counts wall time across resumes.
+rollouts of ``n_steps``; control steps for flat SAC); ``hours`` counts wall time across resumes;
+``low_level_steps`` counts control steps whatever acts (a high level's skills, a flat learner),
+with the backward curriculum's fast-forward steps, and stops at the first step past it.
 On-policy runs checkpoint between rollouts (a partial rollout is lost on a kill, as it would be
 anyway). Low-level control steps are counted for every algorithm and reported next to the
 decisions. The algorithms and their default hyperparameters are
@@ -244,6 +246,11 @@ class TaskTraining:
             self.best.offer({"step": row["step"], "success_rate": row["full_success"]})
         return row
 
+    def spent_low_level(self) -> int:
+        """Control steps the run has simulated: its envs' and the curriculum's fast-forward."""
+        ff = self.starts.fast_forward_steps if self.starts is not None else 0
+        return int(self.counter.low_level_steps + ff)
+
     def stop(self, model: Any, because: str) -> bool:
         """Stops training with a checkpoint; returns False (SB3's "stop")."""
         self.stopped_because = because
@@ -276,29 +283,42 @@ class TaskTraining:
 
 
 class ProgressBar(BaseCallback):
-    """A tqdm bar over the step budget, or with a wall-time budget only, over its seconds (so
-    its ETA is the budget's end), with the steps and the last validation success beside it."""
+    """A tqdm bar over the step budget; without one, over the low-level budget's control steps,
+    or with a wall-time budget only, over its seconds (so its ETA is the budget's end); with the
+    steps and the last validation success beside it."""
 
     def __init__(self, t: TaskTraining, start: int) -> None:
         super().__init__()
         self.t = t
         config = t.config
-        self.by_time = config.timesteps is None and config.hours is not None
+        self.by = "steps"
+        if config.timesteps is None:
+            self.by = "low_level" if config.low_level_steps is not None else "time"
+        total, initial, unit = {
+            "steps": (config.timesteps, start, "step"),
+            "low_level": (config.low_level_steps, t.spent_low_level(), "control step"),
+            "time": (round((config.hours or 0.0) * 3600), round(t.run.clock.total()), "s"),
+        }[self.by]
         self.bar = tqdm(
-            total=round((config.hours or 0.0) * 3600) if self.by_time else config.timesteps,
-            initial=round(t.run.clock.total()) if self.by_time else start,
-            unit="s" if self.by_time else "step",
+            total=total,
+            initial=initial,
+            unit=unit,
             desc=f"train-task {config.algo}",
             disable=not t.options.progress,
             dynamic_ncols=True,
             mininterval=1.0,
         )
 
+    def _now(self) -> int:
+        """Where the bar should stand (in its unit)."""
+        if self.by == "steps":
+            return int(self.model.num_timesteps)
+        if self.by == "low_level":
+            return self.t.spent_low_level()
+        return round(self.t.run.clock.total())
+
     def _on_step(self) -> bool:
-        if self.by_time:
-            self.bar.update(max(0, round(self.t.run.clock.total()) - self.bar.n))
-        else:
-            self.bar.update(self.training_env.num_envs)
+        self.bar.update(max(0, self._now() - self.bar.n))
         steps, low = int(self.model.num_timesteps), self.t.counter.low_level_steps
         self.bar.set_postfix(steps=steps, low_level=low, success=self.t.last_success, refresh=False)
         return True
@@ -367,6 +387,23 @@ class WallBudget(BaseCallback):
             return False
         if hours is not None and t.run.clock.total() >= hours * 3600:
             return t.stop(self.model, f"time budget of {hours} h spent")
+        return True
+
+
+class LowLevelBudget(BaseCallback):
+    """Stops once the run's ``low_level_steps`` are spent: the training envs' control steps plus
+    the backward curriculum's fast-forward steps (simulation the learner paid for)."""
+
+    def __init__(self, t: TaskTraining) -> None:
+        super().__init__()
+        self.t = t
+
+    def _on_step(self) -> bool:
+        t, budget = self.t, self.t.config.low_level_steps
+        if t.stopped_because is not None:
+            return False
+        if budget is not None and t.spent_low_level() >= budget:
+            return t.stop(self.model, f"low-level budget of {budget:,} control steps spent")
         return True
 
 
@@ -464,7 +501,8 @@ def train_task(
         options: Evaluation and checkpoint cadence (saved in ``options.json``).
         options_given: With ``resume``: the options asked for now; the others are the run's
             saved ones (None: all of ``options`` were asked for).
-        extend: With ``resume``: new budgets (``timesteps``, ``hours``, ``target_success``).
+        extend: With ``resume``: new budgets (``timesteps``, ``hours``, ``low_level_steps``,
+            ``target_success``).
         command: How the run was invoked (the CLI passes its command line).
         force: Take over the run folder's lock left by another host.
 
@@ -493,8 +531,8 @@ def train_task(
         if options_given is not None:
             options = options.resumed(run_dir, options_given)
     assert config is not None
-    if config.timesteps is None and config.hours is None:
-        raise SpecError("give a budget: --timesteps N or --hours H")
+    if not config.has_budget():
+        raise SpecError("give a budget: --timesteps N, --hours H or --low-level-steps N")
     if resume:
         run.write_config(config)  # with the extended budgets
     else:
@@ -541,11 +579,12 @@ def train_task(
     t = TaskTraining(run, config, options, counter, starts, task)
     t.best = run.best_model(model) if options.keep_best else None
     start = int(model.num_timesteps)
-    total = config.timesteps if config.timesteps is not None else 10**12  # wall time decides
+    # Without a step budget, the wall-time or the low-level budget's callback stops the run.
+    total = config.timesteps if config.timesteps is not None else 10**12
     callbacks: list[BaseCallback] = [ProgressBar(t, start)]
     if starts is not None:
         callbacks.append(CurriculumLog(t, starts))
-    callbacks += [PeriodicTaskEval(t), WallBudget(t), TimedCheckpoint(t)]
+    callbacks += [PeriodicTaskEval(t), WallBudget(t), LowLevelBudget(t), TimedCheckpoint(t)]
     if start < total:
         model.learn(
             total_timesteps=total - start,
