@@ -100,7 +100,7 @@ train:
   # pinch; the bank rebuilt behind the lift and carry trained over standing objects).
   timesteps: 7500
   seed: 0
-  demos: 120
+  demos: 200             # 9 (load x support) kinds: about 22 demos of each
   demo_noise: 0.2
   bc_steps: 10000
   bc_weight: 2.0

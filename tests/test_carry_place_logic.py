@@ -242,6 +242,10 @@ def test_place_on_a_bowl_goes_down_onto_its_floor_and_carry_stays_over_its_rim()
     p = Place({"object": "cube", "on": "bowl"}, PlaceParams(), 80)
     assert p.succeeded(in_bowl(0.806 + 0.02))  # resting on the floor
     assert not p.succeeded(in_bowl(0.86 + 0.02))  # level with the rim: not in it
+    # the policy sees the rim 5.4 cm over the floor (a bowl's floor looks like a pad without it)
+    assert p.observe(in_bowl(0.9))[-1] == pytest.approx(0.86 - 0.806, abs=1e-6)
+    on_pad = Place({"object": "cube", "on": "pad"}, PlaceParams(), 80)
+    assert on_pad.observe(_state((0.1, 0.1, 0.9)))[-1] == 0.0
     c = Carry({"object": "cube", "to": "bowl"}, CarryParams(), 60, clearance=0.05)
     assert c.carry_point(in_bowl(0.9))[2] == pytest.approx(0.86 + 0.05 + 0.02)  # over the rim
 
@@ -268,3 +272,20 @@ def test_place_oracle_brings_a_load_over_a_bowls_rim_not_through_it() -> None:
     assert into.oracle(beside("bowl", 0.895))[2] < 0  # 3.5 cm over the rim: down to 3
     onto = Place({"object": "cube", "on": "pad"}, PlaceParams(), 80)
     assert onto.oracle(beside("pad", 0.866))[2] < 0  # 5.6 cm over a pad: down to 5
+
+
+def test_place_keeps_the_hand_opening_once_the_load_is_set_down() -> None:
+    p = Place({"object": "cube", "on": "pad"}, PlaceParams(), 60)
+    close = np.array([0.0, 0.0, 0.0, 1.0])
+    resting = (0.1, 0.1, 0.81 + 0.02)
+    # set down, one finger still touching: a close is turned into an open, the motion kept
+    moved = np.array([0.3, -0.2, 0.5, 1.0])
+    assert list(p.command(moved, _state(resting, fingers=(True, False)))) == [0.3, -0.2, 0.5, -1.0]
+    # in the air, off the target or tilted: the policy's close stands
+    assert p.command(close, _state((0.1, 0.1, 0.9)))[3] == 1.0
+    assert p.command(close, _state(resting, vel=(0.0, 0.3, 0.0)))[3] == -1.0  # shaken where it stands
+    assert p.command(close, _state((0.3, 0.1, 0.83)))[3] == 1.0
+    assert p.command(close, _state(resting, lean=30.0))[3] == 1.0  # tilted: it may pivot it up
+    # other skills pass the action through to the controller
+    c = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)
+    assert list(c.command(close, _state(resting))) == list(c.to_controller(close))

@@ -138,6 +138,12 @@ class Skill(ABC):
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         """Maps a policy action to the robot controller's ``[dx, dy, dz, gripper]``."""
 
+    def command(self, action: np.ndarray, state: WorldState) -> np.ndarray:
+        """The controller command for ``action`` taken in ``state``: :meth:`to_controller`,
+        unless a skill rules out a command in some states (``place`` keeps the hand opening
+        once its load stands on the target)."""
+        return self.to_controller(action)
+
     def with_outcome(self, state: WorldState, terms: dict[str, float]) -> tuple[float, dict[str, float]]:
         """Adds the success bonus or the failure penalty to shaping ``terms``; returns the sum."""
         if self.succeeded(state):

@@ -134,7 +134,7 @@ class SkillEnv(RngCheckpoint, gym.Env[Any, np.ndarray]):
 
     def step(self, action: np.ndarray) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         skill = self._require_skill()
-        state = self.scene.step(skill.to_controller(np.asarray(action, dtype=np.float64)))
+        state = self.scene.step(skill.command(np.asarray(action, dtype=np.float64), self.scene.state))
         self._steps += 1
         reward, terms = skill.reward(state)
         # Skill.with_outcome marks success/failure in the terms: the predicates run once a step.

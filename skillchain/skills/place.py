@@ -55,8 +55,9 @@ class PlaceParams(SkillParams):
 class Place(Skill):
     """Set the held object down on the target and let go.
 
-    Observation (13): target top − object bottom (3), object centre − grip site (3), object half
-    extents (3), finger opening (1), left/right finger contact (2), object speed (1). Action (4):
+    Observation (14): target top − object bottom (3), object centre − grip site (3), object half
+    extents (3), finger opening (1), left/right finger contact (2), object speed (1), the
+    height of the target's rim over that support point (1; 0 but for a container). Action (4):
     grip-site displacement scaled by 5 cm, and the gripper command.
     """
 
@@ -71,7 +72,7 @@ class Place(Skill):
         "it is released off the support or tilted"
     )
     params_model = PlaceParams
-    obs_dim = 13
+    obs_dim = 14
     action_dim = 4
 
     def __init__(self, bindings: Mapping[str, str], params: PlaceParams, max_steps: int) -> None:
@@ -93,12 +94,17 @@ class Place(Skill):
     def can_start(self, state: WorldState) -> bool:
         return state.pinched(self.obj) and not self._tilted(state)
 
-    def succeeded(self, state: WorldState) -> bool:
+    def _set_down(self, state: WorldState) -> bool:
+        """Whether the load stands upright on the target (its bottom within ``rest_gap`` of the
+        support, its centre within ``xy_tolerance``): all that is left is to let go."""
         g = self._gap(state)
         on = norm(g[:2]) < self.p.xy_tolerance and -self.p.rest_gap <= g[2] <= 0.005
+        return bool(on and not self._tilted(state))
+
+    def succeeded(self, state: WorldState) -> bool:
         released = not any(state.finger_contacts.get(self.obj, (False, False)))
         resting = norm(state.object_vel[self.obj]) < self.p.max_speed
-        return bool(on and released and resting and not self._tilted(state) and self._clear(state))
+        return bool(released and resting and self._set_down(state) and self._clear(state))
 
     def _clear(self, state: WorldState) -> bool:
         """Whether the hand is ``clear`` above the object's top (always, without ``clear``)."""
@@ -126,7 +132,10 @@ class Place(Skill):
 
     def observe(self, state: WorldState) -> np.ndarray:
         speed = norm(state.object_vel[self.obj])
-        return np.concatenate([self._gap(state), hand_features(state, self.obj), [speed]]).astype(np.float32)
+        # Without the rim a bowl's floor looked like a pad: the policy brought a leg's foot in
+        # low, caught the rim and pushed the bowl across the table.
+        extra = np.array([speed, self._rim(state)])
+        return np.concatenate([self._gap(state), hand_features(state, self.obj), extra]).astype(np.float32)
 
     def oracle(self, state: WorldState) -> np.ndarray:
         g = self._gap(state)
@@ -195,8 +204,23 @@ class Place(Skill):
         Over a container the support point is its floor: 5 cm over a bowl's floor is its rim,
         and a leg's foot brought in at that height caught the rim and was knocked out of the pinch.
         """
-        rim = float(target_top(state, self.on)[2] - support_point(state, self.on)[2])
+        rim = self._rim(state)
         return max(_HOVER, rim + _RIM_CLEAR) if rim > 0.0 else _HOVER
+
+    def _rim(self, state: WorldState) -> float:
+        """Height (m) of the target's top over its support point: a container's rim over its
+        floor, 0 for a flat support."""
+        return max(0.0, float(target_top(state, self.on)[2] - support_point(state, self.on)[2]))
 
     def to_controller(self, action: np.ndarray) -> np.ndarray:
         return np.clip(action, -1.0, 1.0)
+
+    def command(self, action: np.ndarray, state: WorldState) -> np.ndarray:
+        """As :meth:`to_controller`, but with the load set down the hand only opens: the
+        learned policy opened there and then closed again on a leg one finger still touched,
+        which shot it out of a bowl at 2 m/s (the oracle never closes there). Not only at rest:
+        a leg rubbed by one opening finger shook at 1 m/s where it stood."""
+        out = self.to_controller(action)
+        if self._set_down(state):
+            out[3] = OPEN
+        return out

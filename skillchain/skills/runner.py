@@ -49,7 +49,7 @@ def run_skill(
         action = actor(skill, state)
         if noise > 0:
             action = np.clip(action + noise * rng.standard_normal(action.shape), -1.0, 1.0)
-        state = scene.step(skill.to_controller(action))
+        state = scene.step(skill.command(action, state))
         if on_step is not None:
             on_step(state)
         if state.sim_unstable:  # a diverged simulation ends the run as a failure

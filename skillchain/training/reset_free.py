@@ -197,7 +197,7 @@ class ResetFreeTrainer:
                 action = np.clip(
                     skill.oracle(state) + noise * self.rng.standard_normal(self.cls.action_dim), -1, 1
                 )
-                state = self.scene.step(skill.to_controller(action))
+                state = self.scene.step(skill.command(action, state))
                 if skill.succeeded(state):
                     break
             obs, reached = self._reset_obs(state), self.goal.reached(state)
@@ -269,7 +269,7 @@ class ResetFreeTrainer:
         stores the transition in ``buffers`` (and, with ``share``, in the forward policy's
         buffer with the forward reward); returns the new state, its reset observation and
         whether the scene is back at an initial state (the goal is read once per step)."""
-        state = self.scene.step(self.forward.to_controller(action.astype(np.float64)))
+        state = self.scene.step(self.forward.command(action.astype(np.float64), self.scene.state))
         offset = self.goal.offset(state)
         nxt = self._reset_obs(state, offset)
         reached = self.goal.reached(state)
@@ -296,7 +296,7 @@ class ResetFreeTrainer:
             if self._reset_critic_ready() and lnt_abort(self.reset_q(state, action), self.q_min):
                 self.counters.aborts += 1
                 break  # no `done`: the episode was cut short, not ended
-            state = self.scene.step(skill.to_controller(action.astype(np.float64)))
+            state = self.scene.step(skill.command(action.astype(np.float64), state))
             reward, terms = skill.reward(state)
             steps += 1
             ended = "success" in terms or "failure" in terms
