@@ -13,23 +13,24 @@ from skillchain.versions import machine, package_versions
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-def write_results(name: str, payload: dict[str, Any], table: str) -> None:
-    """Writes ``results/<name>.json`` (payload plus machine and versions) and ``results/<name>.md``."""
-    RESULTS.mkdir(parents=True, exist_ok=True)
+def write_results(name: str, payload: dict[str, Any], table: str, folder: Path = RESULTS) -> None:
+    """Writes ``<folder>/<name>.json`` (payload plus machine and versions) and
+    ``<folder>/<name>.md`` (``folder``: ``benchmarks/results/`` unless a test's)."""
+    folder.mkdir(parents=True, exist_ok=True)
     meta = {
         "benchmark": name,
         "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "machine": machine(),
         "versions": package_versions(),
     }
-    (RESULTS / f"{name}.json").write_text(json.dumps({**meta, **payload}, indent=2) + "\n")
+    (folder / f"{name}.json").write_text(json.dumps({**meta, **payload}, indent=2) + "\n")
     m = meta["machine"]
     footer = (
         f"\n_Machine: {m['platform']}, {m['cpus']} CPUs; "
         + ", ".join(f"{k} {v}" for k, v in meta["versions"].items())
         + f"; {meta['date']}._\n"
     )
-    (RESULTS / f"{name}.md").write_text(table.rstrip() + "\n" + footer)
+    (folder / f"{name}.md").write_text(table.rstrip() + "\n" + footer)
 
 
 def md_table(header: list[str], rows: list[list[Any]]) -> str:

@@ -64,8 +64,8 @@ def shared_order(sequences: Sequence[Sequence[str]], agreement: float) -> list[s
         order.append(sid)
 
 
-def recorded_order(path: Path, agreement: float, subtasks: Sequence[str]) -> list[str]:
-    """:func:`shared_order` of the successes recorded in the evaluation JSON at ``path``.
+def recorded_sequences(path: Path, subtasks: Sequence[str]) -> list[list[str]]:
+    """:func:`success_sequences` of the evaluation JSON at ``path``.
 
     Raises:
         CurriculumError: The file is unreadable, records another task's subtasks, or no
@@ -81,4 +81,17 @@ def recorded_order(path: Path, agreement: float, subtasks: Sequence[str]) -> lis
         raise CurriculumError(
             f"{path} records the subtasks {sorted(recorded)}, not the task's {sorted(subtasks)}"
         )
-    return shared_order(success_sequences(per_episode), agreement)
+    sequences = success_sequences(per_episode)
+    if not sequences:
+        raise CurriculumError(f"{path}: no successful episode recorded: nothing to order the subtasks by")
+    return sequences
+
+
+def recorded_order(path: Path, agreement: float, subtasks: Sequence[str]) -> list[str]:
+    """:func:`shared_order` of the successes recorded in the evaluation JSON at ``path``.
+
+    Raises:
+        CurriculumError: The file is unreadable, records another task's subtasks, or no
+            success.
+    """
+    return shared_order(recorded_sequences(path, subtasks), agreement)

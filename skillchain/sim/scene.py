@@ -396,6 +396,25 @@ class Scene:
         quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
         data.set_joint_qpos(self._object_joint[obj.name], np.concatenate([pos, quat]))
 
+    def full_action(self, controller_action: np.ndarray) -> np.ndarray:
+        """The controller's whole action vector that :meth:`step` would apply now for
+        ``controller_action``: in an OSC_POSE scene a 4-vector gets the rotation that holds the
+        hand upright (``hold_upright``) or none. A flat learner acts in this space, so an
+        oracle's 4-vector is recorded as this.
+
+        Raises:
+            SimulationError: An action of another length than the controller's (or 4).
+        """
+        if self._pose_control and len(controller_action) == 4:
+            rotation = self._upright_rotation() if self.spec.hold_upright else self._no_rotation
+            return np.concatenate([controller_action[:3], rotation, controller_action[3:]])
+        if len(controller_action) != self.action_dim:
+            raise SimulationError(
+                f"controller action of length {len(controller_action)}; {self.spec.controller} takes "
+                f"{self.action_dim}"
+            )
+        return controller_action
+
     def step(self, controller_action: np.ndarray) -> WorldState:
         """Applies one controller action for one control step.
 
@@ -404,14 +423,7 @@ class Scene:
                 ``[dx, dy, dz, rx, ry, rz, gripper]`` (axis-angle rotation); a 4-vector in an
                 OSC_POSE scene rotates by nothing. All in [-1, 1].
         """
-        if self._pose_control and len(controller_action) == 4:
-            rotation = self._upright_rotation() if self.spec.hold_upright else self._no_rotation
-            controller_action = np.concatenate([controller_action[:3], rotation, controller_action[3:]])
-        elif len(controller_action) != self.action_dim:
-            raise SimulationError(
-                f"controller action of length {len(controller_action)}; {self.spec.controller} takes "
-                f"{self.action_dim}"
-            )
+        controller_action = self.full_action(controller_action)
         before = self._instabilities()
         if self._control is not None:
             self._control.step(controller_action)

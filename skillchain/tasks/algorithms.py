@@ -46,10 +46,19 @@ class PPOParams(FrozenModel):
 
 ENV_PARAMS = ("completion_bonus", "step_cost")
 """Hyperparameters that shape the high-level env's reward rather than the learner."""
+FLAT_ENV_PARAMS = ("completion_bonus", "reward_scale")
+"""Hyperparameters of the flat baseline that shape its env's reward."""
 
 
 class FlatSACParams(FrozenModel):
-    """SAC's hyperparameters for the flat baseline (SB3 names)."""
+    """SAC's hyperparameters for the flat baseline (SB3 names), its reward and its oracle
+    demonstrations.
+
+    The demonstrations are whole tasks played by the oracles in the flat env (their actions
+    are the controller commands the skills' oracles give, with the hand's rotation filled in),
+    seeded into the replay buffer, cloned for ``bc_steps`` before online training and kept in
+    a buffer of their own for a Q-filtered BC term (``bc_weight``), as the skills are trained.
+    """
 
     model_config = ConfigDict(allow_inf_nan=False)
 
@@ -58,6 +67,32 @@ class FlatSACParams(FrozenModel):
     batch_size: int = Field(256, ge=1)
     gamma: float = Field(0.99, gt=0, le=1)
     net_arch: tuple[int, ...] = (256, 256)
+    reward_scale: float = Field(1.0, gt=0)
+    """Multiplies the flat env's reward (+1 per subtask done, the completion bonus)."""
+    completion_bonus: float = Field(5.0, ge=0)
+    """The flat env's reward for completing the task."""
+    demo_transitions: int = Field(0, ge=0)
+    """Oracle transitions collected before training (0: none, plain SAC)."""
+    demo_noise: float = Field(0.1, ge=0)
+    """Std of the Gaussian noise on the oracle's controller commands."""
+    demo_order_from: str | None = None
+    """An evaluation JSON (``skillchain evaluate --json``, e.g. a shipped high level's
+    ``final.json``) whose successful episodes give the orders the demonstrations play the
+    subtasks in (one drawn per demonstration); None: the task file's order."""
+    bc_steps: int = Field(0, ge=0)
+    """Behaviour-cloning steps on the demonstrations before online training."""
+    bc_weight: float = Field(0.0, ge=0)
+    """Weight of the Q-filtered BC term on the demonstrations in every actor update."""
+
+    SB3_EXCLUDE: ClassVar[tuple[str, ...]] = (
+        "reward_scale",
+        "completion_bonus",
+        "demo_transitions",
+        "demo_noise",
+        "demo_order_from",
+        "bc_steps",
+    )
+    """Fields that are not SB3's (the env's reward, the demonstrations)."""
 
 
 @dataclass(frozen=True)
@@ -84,12 +119,17 @@ class Algorithm:
     params: type[FrozenModel]
     default_eval_every: int
 
-    def make(self, env: Any, hparams: FrozenModel, *, seed: int, tensorboard: Path | None) -> Any:
-        """A fresh model on ``env`` with ``hparams`` (an instance of :attr:`params`)."""
-        kwargs = {k: v for k, v in hparams.model_dump().items() if k not in ENV_PARAMS}
+    def make(
+        self, env: Any, hparams: FrozenModel, *, seed: int, tensorboard: Path | None, cls: Any = None
+    ) -> Any:
+        """A fresh model on ``env`` with ``hparams`` (an instance of :attr:`params`), of
+        ``cls`` (a subclass of :attr:`sb3_class` that takes more keywords) or the SB3 class."""
+        skip = set(ENV_PARAMS) | set(getattr(hparams, "SB3_EXCLUDE", ()))
+        kwargs = {k: v for k, v in hparams.model_dump().items() if k not in skip}
         kwargs["policy_kwargs"] = {"net_arch": list(kwargs.pop("net_arch"))}
         log = str(tensorboard) if tensorboard is not None else None
-        return self.sb3_class()("MlpPolicy", env, tensorboard_log=log, seed=seed, device="cpu", **kwargs)
+        cls = cls or self.sb3_class()
+        return cls("MlpPolicy", env, tensorboard_log=log, seed=seed, device="cpu", **kwargs)
 
 
 def _maskable_ppo() -> Any:

@@ -1,15 +1,17 @@
 """``TaskEnv``: a whole task as one low-level gymnasium env (the flat baseline's env).
 
 Actions are the scene's controller commands (``[dx, dy, dz, gripper]``, or with OSC_POSE
-``[dx, dy, dz, rx, ry, rz, gripper]``); the observation is task-level state; the reward is +1 for
-each newly completed subtask and a bonus when all are done. Subtasks complete in DAG order:
-one is checked only once its ``after`` subtasks are done, by its success predicate (or its
-skill's own test, with the skill bound when the subtask becomes available).
+``[dx, dy, dz, rx, ry, rz, gripper]``); the observation is what the high level sees of the task
+plus the arm's joint positions; the reward is +1 for each newly completed subtask and a bonus
+when all are done. Subtasks complete in DAG order: one is checked only once its ``after``
+subtasks are done, by its success predicate (or its skill's own test, with the skill bound
+when the subtask becomes available). An episode may start late in the task (a backward
+curriculum's start), as the high level's do.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence, Set
+from collections.abc import Mapping, Sequence, Set
 from pathlib import Path
 from typing import Any, SupportsFloat
 
@@ -18,11 +20,14 @@ import numpy as np
 
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
-from skillchain.paths import TASKS_DIR
+from skillchain.paths import SKILLS_DIR, TASKS_DIR
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.scene import Scene
 from skillchain.sim.world_state import WorldState
+from skillchain.skills.actors import Actor
 from skillchain.skills.base import SKILLS, Skill
+from skillchain.tasks.executor import ActorKind
+from skillchain.tasks.prefix import PrefixPlayer
 
 
 def task_features(
@@ -40,6 +45,34 @@ def task_features(
     parts.append([state.joints[j] for j in joints])
     parts.append([float(d) for d in done])
     return np.clip(np.concatenate(parts), -10.0, 10.0).astype(np.float32)
+
+
+def binding_pairs(task: TaskSpec) -> list[tuple[str, str]]:
+    """The distinct (object, target) pairs the subtasks of ``task`` bind (declaration order,
+    skill role order): ``carry leg0 → top/socket3`` gives ``("leg0", "top/socket3")``."""
+    pairs: list[tuple[str, str]] = []
+    for sub in task.subtasks:
+        bound = [sub.bind[r] for r in SKILLS.get(sub.skill).roles]
+        pairs += [(bound[0], b) for b in bound[1:] if (bound[0], b) not in pairs]
+    return pairs
+
+
+def _point(state: WorldState, name: str) -> np.ndarray:
+    """World position of a bound name: a site (``"top/socket3"``) or an object's centre."""
+    site = state.sites.get(name)
+    return site if site is not None else state.objects[name].pos
+
+
+def binding_features(
+    state: WorldState, objects: Sequence[str], pairs: Sequence[tuple[str, str]]
+) -> list[np.ndarray | list[float]]:
+    """What the high level sees beyond :func:`task_features`, save its tries: per object,
+    whether both fingers pinch it (1), and per pair of :func:`binding_pairs`, target position
+    − object position (3)."""
+    return [
+        [float(state.pinched(o)) for o in objects],
+        *(_point(state, b) - _point(state, a) for a, b in pairs),
+    ]
 
 
 def task_info(graph: TaskGraph, done: Set[str], state: WorldState | None = None) -> dict[str, Any]:
@@ -64,12 +97,16 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
         task: A task spec, or the path of one.
         completion_bonus: Extra reward when every subtask is done.
         step_cost: Reward per control step (negative: a small cost).
+        reward_scale: Multiplies every reward (the flat learner's tuned scale).
+        library: The skill library whose policies play a prefix with ``skills`` actors.
         render: Build an offscreen renderer.
 
-    ``info`` carries ``subtasks`` (completion flag per subtask id), ``completed`` (their count)
-    and ``is_success`` (all done, or the goal predicate holds). Reward per step: +1 per subtask
-    done, −1 per persistent subtask undone (and the transients it takes along), the bonus on
-    completion, plus ``step_cost``.
+    Observation: :func:`task_features` and :func:`binding_features` over every object (what the
+    high level sees, but its tries, which have no meaning here), then the arm's joint
+    positions. ``info`` carries ``subtasks`` (completion flag per subtask id), ``completed``
+    (their count) and ``is_success`` (all done, or the goal predicate holds). Reward per step:
+    +1 per subtask done, −1 per persistent subtask undone (and the transients it takes along),
+    the bonus on completion, plus ``step_cost``; all times ``reward_scale``.
     """
 
     metadata = {"render_modes": ["rgb_array"]}
@@ -80,6 +117,8 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
         *,
         completion_bonus: float = 5.0,
         step_cost: float = 0.0,
+        reward_scale: float = 1.0,
+        library: Path | None = None,
         render: bool = False,
     ) -> None:
         self.task = task if isinstance(task, TaskSpec) else load_task_spec(Path(task))
@@ -88,15 +127,20 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = "rgb_array" if render else None
         self.completion_bonus = completion_bonus
         self.step_cost = step_cost
+        self.reward_scale = reward_scale
         self.horizon = sum(self.graph.max_steps(s) for s in self.graph.ids)
         self._params = {s.id: s.parsed_params() for s in self.task.subtasks}
         self._objects = [o.name for o in self.task.scene.objects]
+        self._pairs = binding_pairs(self.task)
+        self.prefix = PrefixPlayer(self.task, self.graph, self._params, library or SKILLS_DIR / "library")
+        """Plays a start's prefix (and the flat learner's oracle demonstrations)."""
         self._rng = np.random.default_rng()
         self._done: set[str] = set()
         self._bound: dict[str, Skill] = {}
         self._steps = 0
         state = self.scene.reset(self._rng, reseeded=True)
         self._joint_names = [n for n in state.joints if "/" in n]
+        self._arm_joints = [n for n in state.joints if "/" not in n]  # robot0_joint1…
         dim = len(self._features(state))
         self.observation_space = gym.spaces.Box(-10.0, 10.0, shape=(dim,), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(self.scene.action_dim,), dtype=np.float32)
@@ -104,24 +148,52 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
     # -- observation -----------------------------------------------------------------------
 
     def _features(self, state: WorldState) -> np.ndarray:
-        """See :func:`task_features` (over every object of the scene)."""
+        """See the class docstring."""
         done = [s in self._done for s in self.graph.ids]
-        return task_features(state, self._objects, self._joint_names, done)
+        parts = [
+            task_features(state, self._objects, self._joint_names, done),
+            *binding_features(state, self._objects, self._pairs),
+            [state.joints[j] for j in self._arm_joints],
+        ]
+        return np.clip(np.concatenate(parts), -10.0, 10.0).astype(np.float32)
+
+    def actors_of(self, kind: ActorKind | None) -> Mapping[str, Actor]:
+        """The actors that play a start's prefix (None: the oracles); a curriculum asks for
+        them up front, so a missing policy fails at once."""
+        return self.prefix.actors_of(kind)
 
     # -- gymnasium API ---------------------------------------------------------------------
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts an episode from the scene's start distribution, or later in the task.
+
+        Args:
+            seed: Reseeds the env's generator.
+            options: As :meth:`~skillchain.tasks.high_level.HighLevelEnv.reset`'s: ``{"start":
+                TaskStart}`` starts from that snapshot with its subtasks done; ``{"prefix": (id,
+                …), "prefix_actors": kind, "prefix_tries": n}`` first plays those subtasks
+                (oracles by default). After a prefix, ``info`` has the ``start`` reached and
+                the ``fast_forward_steps`` it took.
+
+        Raises:
+            SimulationError: If no attempt at the prefix completes it.
+        """
         super().reset(seed=seed)
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        state = self.scene.reset(self._rng, reseeded=seed is not None)
-        self._done, _ = self.graph.refresh(set(), state)
+        options = options or {}
+        begun = self.prefix.begin(self.scene, options, self._rng, reseeded=seed is not None)
+        state, self._done, start, played = begun.state, begun.done, begun.start, begun.played
+        prefix = options.get("prefix")
         self._bound = {}
         self._steps = 0
         self._bind_available(state)
-        return self._features(state), self._info(state)
+        info = self._info(state)
+        if prefix is not None:
+            info.update(start=start, fast_forward_steps=played)
+        return self._features(state), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         state = self.scene.step(np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0))
@@ -129,7 +201,7 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
         if state.sim_unstable:  # MuJoCo reset a diverged simulation: the episode ends here
             return (
                 self._features(state),
-                self.step_cost,
+                self.step_cost * self.reward_scale,
                 False,
                 True,
                 {**self._info(state), "sim_unstable": True},
@@ -148,6 +220,7 @@ class TaskEnv(RngCheckpoint, gym.Env[np.ndarray, np.ndarray]):
         # +1 per subtask done, -1 per subtask undone: knocking a part off and redoing it earns nothing.
         gained, lost = len(self._done - before), len(before - self._done)
         reward = gained - lost + (self.completion_bonus if complete and gained else 0.0) + self.step_cost
+        reward *= self.reward_scale
         truncated = not complete and self._steps >= self.horizon
         return self._features(state), reward, complete, truncated, self._info(state)
 

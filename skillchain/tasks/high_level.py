@@ -19,7 +19,6 @@ Importing :mod:`skillchain.tasks` registers every shipped task as ``skillchain/<
 
 from __future__ import annotations
 
-import functools
 from collections import Counter
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -28,7 +27,7 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
-from skillchain.errors import SimulationError, SpecError, UsageError
+from skillchain.errors import SpecError, UsageError
 from skillchain.graph.graph import TaskGraph
 from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import Attempt, Outcome
@@ -40,16 +39,9 @@ from skillchain.sim.spec import ObjectSpec
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.actors import Actor
 from skillchain.skills.base import SKILLS, Skill
-from skillchain.skills.runner import ChainStep, SkillRun, run_chain
-from skillchain.tasks.env import TASKS_DIR, task_features, task_info
+from skillchain.tasks.env import TASKS_DIR, binding_features, binding_pairs, task_features, task_info
 from skillchain.tasks.executor import ActorKind, attempt_subtask, task_actors
-from skillchain.tasks.start import TaskStart
-
-
-def _point(state: WorldState, name: str) -> np.ndarray:
-    """World position of a bound name: a site (``"top/socket3"``) or an object's centre."""
-    site = state.sites.get(name)
-    return site if site is not None else state.objects[name].pos
+from skillchain.tasks.prefix import PrefixPlayer
 
 
 class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
@@ -163,8 +155,8 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         """Every skill run of the current episode, in order."""
         self.on_step: Callable[[WorldState], None] | None = None
         """Called with every low-level state while a skill runs (e.g. to film an episode)."""
-        self._library = skills_dir / "library" if library is None else Path(library)
-        self._prefix_actors: dict[str, dict[str, Actor]] = {}  # by actor kind, built on first use
+        lib = skills_dir / "library" if library is None else Path(library)
+        self._prefix = PrefixPlayer(self.task, self.graph, self._params, lib, default=self.actors)
         state = self.scene.reset(self._rng, reseeded=True)
         self._joints = [n for n in state.joints if "/" in n]  # articulations, as in TaskEnv
         self.feature_names = self._feature_names()
@@ -179,11 +171,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         """Every object of the scene (scene order: one no subtask binds may still be in the
         way, as a box occupying a pad), and the distinct (object, target) pairs the subtasks
         bind (declaration order, skill role order)."""
-        pairs: list[tuple[str, str]] = []
-        for sub in self.task.subtasks:
-            bound = [sub.bind[r] for r in SKILLS.get(sub.skill).roles]
-            pairs += [(bound[0], b) for b in bound[1:] if (bound[0], b) not in pairs]
-        return [o.name for o in self.task.scene.objects], pairs
+        return [o.name for o in self.task.scene.objects], binding_pairs(self.task)
 
     def _feature_names(self) -> list[str]:
         names = ["gripper.x", "gripper.y", "gripper.z", "gripper.opening"]
@@ -201,8 +189,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         done = [s in self._done for s in self.subtask_ids]
         allowed = [1 + self.graph.subtask(s).retries for s in self.subtask_ids]
         extra = [
-            [float(state.pinched(o)) for o in self._objects],
-            *(_point(state, b) - _point(state, a) for a, b in self._pairs),
+            *binding_features(state, self._objects, self._pairs),
             [self._tries[s] / n for s, n in zip(self.subtask_ids, allowed, strict=True)],
         ]
         base = task_features(state, self._objects, self._joints, done)
@@ -299,19 +286,9 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         options = options or {}
-        start: TaskStart | None = options.get("start")
+        begun = self._prefix.begin(self.scene, options, self._rng, reseeded=seed is not None)
+        state, self._done, start, played = begun.state, begun.done, begun.start, begun.played
         prefix = options.get("prefix")
-        played = 0
-        if start is None and prefix is not None:
-            start, played = self._play(
-                tuple(prefix), options.get("prefix_actors"), int(options.get("prefix_tries", 1))
-            )
-        if start is None:
-            state = self.scene.reset(self._rng, reseeded=seed is not None)
-            self._done, _ = self.graph.refresh(set(), state)
-        else:
-            state = self.scene.restore(start.snapshot)
-            self._done, _ = self.graph.refresh(set(start.done), state)
         self._tries = Counter()
         self._decisions = 0
         self._extra_decisions = 0
@@ -340,55 +317,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         Raises:
             CheckpointError: A shipped policy of ``kind`` is missing or stale.
         """
-        if kind is None:
-            return self.actors
-        if kind not in self._prefix_actors:
-            self._prefix_actors[kind] = task_actors(self.task, kind, self._library)[0]
-        return self._prefix_actors[kind]
-
-    def _play(self, prefix: tuple[str, ...], kind: ActorKind | None, tries: int) -> tuple[TaskStart, int]:
-        """Plays ``prefix`` from fresh resets until one attempt completes it (at most ``tries``).
-
-        Returns:
-            The start it reached and the control steps every attempt took together.
-        """
-        actors, steps = self.actors_of(kind), 0
-        for _ in range(tries):
-            start, used = self._fast_forward(prefix, actors)
-            steps += used
-            if start is not None:
-                return start, steps
-        raise SimulationError(
-            f"playing the subtasks {', '.join(prefix)} of {self.task.name!r} failed {tries} times in a "
-            f"row (actors: {kind or 'the env default'}); check that the task's oracle chain succeeds"
-        )
-
-    def _fast_forward(
-        self, prefix: tuple[str, ...], actors: Mapping[str, Actor]
-    ) -> tuple[TaskStart | None, int]:
-        """Plays ``prefix`` in order from a fresh reset (with the subtasks' retries).
-
-        Returns:
-            The start reached (None if a subtask of the prefix was not done) and the control
-            steps it took.
-        """
-        self.scene.reset(self._rng, reseeded=False)
-        chain = [self._chain_step(sid, actors) for sid in prefix]
-        played = run_chain(self.scene, chain, self._rng)
-        if not played.completed:
-            return None, played.steps
-        return TaskStart(self.scene.snapshot(), frozenset(prefix)), played.steps
-
-    def _chain_step(self, sid: str, actors: Mapping[str, Actor]) -> ChainStep:
-        """Subtask ``sid`` as a step of a chain: done when its success predicate holds."""
-        sub = self.graph.subtask(sid)
-
-        def done(state: WorldState, skill: Skill, _run: SkillRun) -> bool:
-            return self.graph.succeeded(sid, state, skill)
-
-        cls = SKILLS.get(sub.skill)
-        bind = functools.partial(cls.for_episode, sub.bind, self._params[sid], self.graph.max_steps(sid))
-        return ChainStep(bind=bind, actor=actors[sub.skill], tries=1 + sub.retries, done=done)
+        return self._prefix.actors_of(kind)
 
     def step(self, action: int | np.integer) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         """Runs subtask ``action`` (when the mask allows it) to its skill's termination."""

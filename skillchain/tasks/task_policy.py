@@ -24,7 +24,7 @@ from skillchain.metrics import TaskEpisode
 from skillchain.paths import REPO, TASKS_DIR, repo_path
 from skillchain.sim.spec import ControllerImpl, with_controller_impl
 from skillchain.sim.world_state import WorldState
-from skillchain.tasks.algorithms import ENV_PARAMS, MODEL_FILE, TaskRunConfig
+from skillchain.tasks.algorithms import ENV_PARAMS, FLAT_ENV_PARAMS, MODEL_FILE, TaskRunConfig
 from skillchain.tasks.env import TaskEnv
 from skillchain.tasks.high_level import HighLevelEnv
 from skillchain.tasks.recovery import Disturbance
@@ -43,7 +43,8 @@ def make_env(
     path = repo_path(config.task)  # shipped configs name the task relative to the repository
     task = with_controller_impl(load_task_spec(path), controller_impl) if controller_impl else path
     if not config.algorithm.high_level:
-        return TaskEnv(task, render=render)
+        hp = config.hyperparameters().model_dump()
+        return TaskEnv(task, render=render, **{k: hp[k] for k in FLAT_ENV_PARAMS})
 
     hp = config.hyperparameters().model_dump()
     reward = {k: hp[k] for k in ENV_PARAMS if hp.get(k) is not None}

@@ -48,11 +48,13 @@ from skillchain.metrics import summarise
 from skillchain.paths import repo_path
 from skillchain.report import plot_task_run, subtask_table
 from skillchain.seeding import Stream, generator, seeds
-from skillchain.tasks.algorithms import MODEL_FILE, TaskRunConfig
+from skillchain.tasks.algorithms import MODEL_FILE, FlatSACParams, TaskRunConfig
 from skillchain.tasks.task_policy import TaskPolicy, make_env, run_task_episodes
 from skillchain.training.run import Run
 
 BANK_FILE = "curriculum_bank.npz"
+DEMO_BUFFER_FILE = "demo_buffer.pkl"
+DEMOS_FILE = "demos.json"
 CURRICULUM_LOG = "curriculum.jsonl"
 OPTIONS_FILE = "options.json"
 
@@ -267,6 +269,10 @@ class TaskTraining:
             model.save(folder / MODEL_FILE)
             if config.algorithm.off_policy:
                 model.save_replay_buffer(folder / "replay_buffer.pkl")
+            if getattr(model, "demo_buffer", None) is not None:
+                from stable_baselines3.common.save_util import save_to_pkl
+
+                save_to_pkl(folder / DEMO_BUFFER_FILE, model.demo_buffer)
             if self.starts is not None:
                 self.starts.save_banks(folder / BANK_FILE, scene.content_hash())
 
@@ -439,8 +445,7 @@ def _curriculum(config: TaskRunConfig, task: TaskSpec) -> BackwardStarts | None:
     """The run's backward curriculum (None without one).
 
     Raises:
-        SpecError: A curriculum of another kind (ALP-GMM drives ``train-skill``), or one with
-            an algorithm that does not act in the high-level env.
+        SpecError: A curriculum of another kind (ALP-GMM drives ``train-skill``).
     """
     if config.curriculum is None:
         return None
@@ -450,9 +455,41 @@ def _curriculum(config: TaskRunConfig, task: TaskSpec) -> BackwardStarts | None:
         raise SpecError(
             f"{config.curriculum}: train-task runs backward curricula (type: backward), not {spec.type}"
         )
-    if not config.algorithm.high_level:
-        raise SpecError("--curriculum: the backward curriculum starts high-level episodes; use a PPO algo")
     return BackwardStarts(spec, task, generator(Stream.CURRICULUM, config.seed))
+
+
+def _learner_class(config: TaskRunConfig) -> Any:
+    """The class a run's model is made and resumed with: DemoSAC for the flat baseline (its
+    BC term on the demonstrations), else the algorithm's SB3 class."""
+    if config.algo == "flat-sac":
+        from skillchain.training.demo_sac import DemoSAC
+
+        return DemoSAC
+    return config.algorithm.sb3_class()
+
+
+def _seed_demonstrations(model: Any, config: TaskRunConfig, run: Run) -> None:
+    """Puts the flat baseline's oracle demonstrations (``demo_transitions``) into its replay
+    buffer and its demonstration buffer, runs ``bc_steps`` of BC + TD pretraining, and writes
+    what they were to ``<run>/demos.json``."""
+    hp = config.hyperparameters()
+    assert isinstance(hp, FlatSACParams)
+    if hp.demo_transitions == 0:
+        return
+    from skillchain.training.flat_demos import add_task_demonstrations, demo_orders
+    from skillchain.training.pretrain import pretrain_from_demos
+
+    env = make_env(config)
+    order_from = repo_path(hp.demo_order_from) if hp.demo_order_from is not None else None
+    orders = demo_orders(env, order_from)
+    buffers = [model.replay_buffer, model.make_demo_buffer(hp.demo_transitions)]
+    stats: dict[str, Any] = add_task_demonstrations(
+        env, buffers, hp.demo_transitions, orders, hp.demo_noise, generator(Stream.DEMOS, config.seed)
+    )
+    env.close()
+    stats |= pretrain_from_demos(model, hp.bc_steps, hp.batch_size)
+    stats["orders"] = len(orders)
+    write_atomic(run.folder / DEMOS_FILE, json.dumps(stats, indent=2) + "\n")
 
 
 def _init_weights(model: Any, source: Path, config: TaskRunConfig) -> None:
@@ -558,9 +595,13 @@ def train_task(
     if resume:
 
         def load(ckpt: Any) -> Any:
-            model = algorithm.sb3_class().load(ckpt.path / MODEL_FILE, env=train_env, device="cpu")
+            model = _learner_class(config).load(ckpt.path / MODEL_FILE, env=train_env, device="cpu")
             if algorithm.off_policy:
                 model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
+            if (ckpt.path / DEMO_BUFFER_FILE).exists():
+                from stable_baselines3.common.save_util import load_from_pkl
+
+                model.demo_buffer = load_from_pkl(ckpt.path / DEMO_BUFFER_FILE)
             return model
 
         model, ckpt = run.load(load)
@@ -572,10 +613,16 @@ def train_task(
         run.say_resumed()
     else:
         model = algorithm.make(
-            train_env, config.hyperparameters(), seed=config.seed, tensorboard=run.tensorboard_dir
+            train_env,
+            config.hyperparameters(),
+            seed=config.seed,
+            tensorboard=run.tensorboard_dir,
+            cls=_learner_class(config),
         )
         if config.init_from is not None:
             _init_weights(model, Path(config.init_from), config)
+        if isinstance(config.hyperparameters(), FlatSACParams):
+            _seed_demonstrations(model, config, run)
     t = TaskTraining(run, config, options, counter, starts, task)
     t.best = run.best_model(model) if options.keep_best else None
     start = int(model.num_timesteps)

@@ -1,0 +1,387 @@
+"""The ablation table: flat vs hierarchical, with and without the backward curriculum.
+
+Run: ``.venv/bin/python -m benchmarks.ablation [--tasks kitchen_goal table_assembly_goal]
+[--conditions ...] [--seeds 0 1 2] [--budget 200000] [--workers 2]``. For each goal task, four
+conditions with the same budget of low-level control steps per run (the backward curriculum's
+fast-forward steps counted in), each a ``skillchain sweep`` of ``train-task`` runs under
+``runs/ablation/`` (resumable seed by seed: a finished run is skipped, an unfinished one resumes
+from its checkpoint):
+
+- ``flat_sac``: SAC on the task's flat env (one action per control step, +1 per subtask done);
+- ``flat_sac_backward``: the same with the task's backward curriculum;
+- ``hl``: the MaskablePPO high level, the shipped skills as actors;
+- ``hl_backward``: the same with the backward curriculum.
+
+The flat learner gets a fair chance: the high level's observation plus the arm's joints; as
+many oracle transitions as the hierarchy's skills were trained with (their cards'
+demonstrations and DAgger labels), of whole tasks played by the oracles, in its replay buffer,
+cloned before training and in a Q-filtered BC term; and a reward scale tuned first
+(``--reward-scales``: one short run per scale, seed 0, a quarter of the budget, the scale with
+the most subtasks done on held-out episodes kept). The hierarchy's skill-training steps are
+listed apart. Each run's policy is evaluated on ``--final-episodes`` held-out episodes.
+
+Writes ``benchmarks/results/ablation.{json,md,png}``: per (task, condition) each seed's full
+success, mean subtasks, low-level steps and wall time; success vs low-level steps per condition
+(mean and band over seeds), a panel per task; the published numbers of the reference write-up
+beside ours; and the compute to the solved furniture task, from the cards and the shipped
+high level's report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from benchmarks.common import RESULTS, md_table, repo_relative, sweep, write_results
+
+ROOT = Path(__file__).resolve().parents[1]
+TASKS = ("kitchen_goal", "table_assembly_goal")
+CONDITIONS = ("flat_sac", "flat_sac_backward", "hl", "hl_backward")
+PUBLISHED = {
+    "source": "the reference write-up's multi-step post (IKEA furniture assembly, full-task success)",
+    "conditions": ["flat SAC", "SAC + curriculum", "hierarchical", "hierarchical + curriculum", "+ HER"],
+    "rows": {"table LACK": [5, 32, 58, 71, 78], "chair": [1, 18, 42, 55, 62], "shelf": [0, 8, 25, 38, 45]},
+    "t_star": "T-STAR: 0.90 ± 0.07 on a four-leg table, ~200M env steps on 16 workers, 200 demos per subtask",
+}
+FLAT_BC = {"bc_steps": 5000, "bc_weight": 1.0, "demo_noise": 0.1}
+"""The flat learner's use of its demonstrations, as the skills' (their cards: 5,000-10,000 BC
+steps, BC weight 1-2)."""
+
+
+def skills_of(task: str) -> list[str]:
+    """The distinct skills a task's subtasks use."""
+    from skillchain.graph.spec import load_task_spec
+
+    return sorted({s.skill for s in load_task_spec(ROOT / "tasks" / f"{task}.yaml").subtasks})
+
+
+def cards(task: str) -> dict[str, dict[str, Any]]:
+    """The library cards of a task's skills."""
+    return {
+        s: json.loads((ROOT / "skills" / "library" / s / "card.json").read_text()) for s in skills_of(task)
+    }
+
+
+def oracle_transitions(task: str) -> int:
+    """The oracle transitions the hierarchy's skills were trained with: demonstrations and
+    DAgger labels, from their cards."""
+    return sum(
+        int(c["demo_transitions"]) + int(c.get("dagger_transitions") or 0) for c in cards(task).values()
+    )
+
+
+def skill_steps(task: str) -> int:
+    """The env steps the shipped skills of a task trained for (their cards)."""
+    return sum(int(c["env_steps"]) for c in cards(task).values())
+
+
+def flat_hparams(task: str, scale: float, root: Path, demos: int | None = None) -> Path:
+    """Writes the flat learner's hyperparameters for ``task`` at reward ``scale`` (``demos``
+    oracle transitions; None: :func:`oracle_transitions`); returns the file."""
+    path = root / "hparams" / f"{task}-flat-r{scale:g}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fields = {
+        "demo_transitions": oracle_transitions(task) if demos is None else demos,
+        "demo_order_from": f"tasks/policies/{task}-maskable-ppo/final.json",
+        "reward_scale": scale,
+        **FLAT_BC,
+    }
+    path.write_text("".join(f"{k}: {v}\n" for k, v in fields.items()))
+    return path
+
+
+def condition_args(task: str, condition: str, args: argparse.Namespace, flat: Path) -> dict[str, Any]:
+    """The ``train-task`` options of one condition (every run of it shares them)."""
+    common = {
+        "task": f"tasks/{task}.yaml",
+        "low_level_steps": args.budget,
+        "final_episodes": args.final_episodes,
+        "checkpoint_minutes": 5.0,
+        "eval_episodes": args.eval_episodes,
+    }
+    if condition.startswith("flat_sac"):
+        out = {**common, "algo": "flat-sac", "hparams": repo_relative(flat), "eval_every": args.budget // 8}
+    else:
+        out = {
+            **common,
+            "algo": "maskable-ppo",
+            "actors": "skills",
+            "hparams": "tasks/hparams/completion_bonus_1.yaml",
+            "eval_every": args.hl_eval_every,
+        }
+    if condition.endswith("_backward"):
+        out["curriculum"] = f"curricula/backward_{task}.yaml"
+    return out
+
+
+def _rows(run_dir: Path) -> list[dict[str, Any]]:
+    path = run_dir / "eval.jsonl"
+    return [json.loads(ln) for ln in path.read_text().splitlines() if ln] if path.exists() else []
+
+
+def seed_result(run: Any) -> dict[str, Any]:
+    """One finished run's row: held-out full success, mean subtasks, the low-level steps it
+    spent (fast-forward included), its wall time and its validation curve."""
+    from skillchain import checkpoints
+
+    final = json.loads((run.folder / "final.json").read_text())
+    state = checkpoints.candidates(run.folder / "checkpoints")[0].state
+    curriculum = state.get("curriculum") or {}
+    ff = int(curriculum.get("fast_forward_steps", 0))
+    curve = [
+        {
+            "low_level_steps": r["low_level_steps"] + r.get("fast_forward_steps", 0),
+            "full_success": r["full_success"],
+            "mean_completed": r["mean_completed"],
+        }
+        for r in _rows(run.folder)
+    ]
+    return {
+        "seed": run.seed,
+        "full_success": final["chain_success"],
+        "mean_subtasks": final["mean_completed"],
+        "episodes": final["episodes"],
+        "low_level_steps": int(state["low_level_steps"]) + ff,
+        "fast_forward_steps": ff,
+        "wall_time_s": round(float(state.get("wall_time_s", 0.0)), 1),
+        "run_dir": repo_relative(run.folder),
+        "curve": curve,
+    }
+
+
+def tune_reward_scale(task: str, args: argparse.Namespace, root: Path) -> dict[str, Any]:
+    """Short flat runs (seed 0, a quarter of the budget), one per reward scale; the scale with
+    the most held-out subtasks done (ties: full success, then the smaller scale) is kept."""
+    files = {s: flat_hparams(task, s, root, args.demos) for s in args.reward_scales}
+    quarter = argparse.Namespace(**{**vars(args), "budget": args.budget // 4})
+    base = condition_args(task, "flat_sac", quarter, files[args.reward_scales[0]])
+    base.pop("hparams")
+    runs = sweep(
+        f"{task}-flat_sac-tune",
+        "train-task",
+        base,
+        {"hparams": [repo_relative(f) for f in files.values()]},
+        [0],
+        root=root,
+        workers=args.workers,
+    )
+    tried = []
+    for scale, f in files.items():
+        run = next(r for r in runs if r.point["hparams"] == repo_relative(f))
+        res = seed_result(run)
+        tried.append({"reward_scale": scale, **{k: res[k] for k in ("full_success", "mean_subtasks")}})
+    best = max(tried, key=lambda t: (t["mean_subtasks"], t["full_success"], -t["reward_scale"]))
+    return {"budget": quarter.budget, "tried": tried, "chosen": best["reward_scale"]}
+
+
+def summary(seeds: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean and spread over seeds."""
+    full = [s["full_success"] for s in seeds]
+    return {
+        "mean_full_success": float(np.mean(full)) if full else None,
+        "std_full_success": float(np.std(full)) if full else None,
+        "mean_subtasks": float(np.mean([s["mean_subtasks"] for s in seeds])) if seeds else None,
+    }
+
+
+def plot(rows: list[dict[str, Any]], path: Path) -> None:
+    """Validation success vs low-level steps: mean and band (min-max) over seeds, one curve
+    per condition, a panel per task."""
+    tasks = sorted({r["task"] for r in rows}, key=lambda t: TASKS.index(t) if t in TASKS else 99)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(6.0 * len(tasks), 4.2), squeeze=False)
+    colors = dict(zip(CONDITIONS, ("tab:gray", "tab:orange", "tab:blue", "tab:green"), strict=True))
+    for ax, task in zip(axes[0], tasks, strict=True):
+        for row in (r for r in rows if r["task"] == task):
+            curves = [s["curve"] for s in row["seeds"] if s["curve"]]
+            if not curves:
+                continue
+            grid = np.linspace(0, max(c[-1]["low_level_steps"] for c in curves), 60)
+            # Each seed's curve held at its last value (a run evaluated less often, or stopped).
+            ys = np.array(
+                [
+                    np.interp(grid, [p["low_level_steps"] for p in c], [p["full_success"] for p in c])
+                    for c in curves
+                ]
+            )
+            color = colors.get(row["condition"], "k")
+            ax.plot(grid, ys.mean(axis=0), color=color, label=f"{row['condition']} ({len(curves)} seeds)")
+            ax.fill_between(grid, ys.min(axis=0), ys.max(axis=0), color=color, alpha=0.15)
+        ax.set_title(task)
+        ax.set_xlabel("low-level control steps (fast-forward included)")
+        ax.set_ylim(-0.02, 1.02)
+        ax.legend(loc="center right", fontsize=8)
+    axes[0][0].set_ylabel("validation full-task success")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def compute_to_solved(task: str) -> dict[str, Any]:
+    """CPU-hours to the solved task, skills plus high level: each shipped skill's training
+    (its card's wall time, one process on this machine), and the shipped high level's training
+    (its report's wall time, and its oracle-actor warm start's when the folder has one).
+    Retrains that were not shipped, banks and DAgger labelling outside the cards are counted
+    where a card or report names them; run folders are not kept in the repository."""
+    per_skill = {s: float(c["wall_time_s"]) / 3600 for s, c in cards(task).items()}
+    hl_dir = ROOT / "tasks" / "policies" / f"{task}-maskable-ppo"
+    hl: dict[str, float] = {}
+    for name, folder in (("high level", hl_dir), ("high level warm start (oracle actors)", hl_dir / "init")):
+        report = folder / "report.md"
+        if report.exists():
+            line = next(ln for ln in report.read_text().splitlines() if ln.startswith("- wall time:"))
+            hl[name] = float(line.split(":")[1].split("min")[0]) / 60
+    total = sum(per_skill.values()) + sum(hl.values())
+    return {
+        "task": task,
+        "skills_cpu_h": {k: round(v, 3) for k, v in per_skill.items()},
+        "high_level_cpu_h": {k: round(v, 3) for k, v in hl.items()},
+        "total_cpu_h": round(total, 2),
+        "not_counted": (
+            "retrains that were not shipped, the start banks' predecessor runs and the oracle checks: "
+            "their run folders are not kept in the repository (runs/ is not committed)"
+        ),
+    }
+
+
+def table(payload: dict[str, Any]) -> str:
+    """The markdown of the results."""
+    out = ["## Ablation: flat vs hierarchical, with and without the backward curriculum", ""]
+    header = ["task", "condition", "seeds", "full success (mean ± std)", "per seed", "mean subtasks",
+              "low-level steps / run", "wall time / run", "skill-training steps (apart)"]  # fmt: skip
+    rows = []
+    for r in payload["rows"]:
+        s = r["summary"]
+        per = ", ".join(f"{x['full_success']:.0%}" for x in r["seeds"])
+        steps = max((x["low_level_steps"] for x in r["seeds"]), default=0)
+        wall = np.mean([x["wall_time_s"] for x in r["seeds"]]) / 60 if r["seeds"] else 0.0
+        mean = (
+            "—"
+            if s["mean_full_success"] is None
+            else f"{s['mean_full_success']:.1%} ± {s['std_full_success']:.1%}"
+        )
+        subtasks = "—" if s["mean_subtasks"] is None else f"{s['mean_subtasks']:.2f}"
+        skill = f"{r['skill_steps']:,}" if r["skill_steps"] else "—"
+        cells = [r["task"], f"`{r['condition']}`", len(r["seeds"]), mean, per, subtasks]
+        rows.append([*cells, f"{steps:,}", f"{wall:.0f} min", skill])
+    out += [md_table(header, rows), ""]
+    for task, t in payload.get("tuning", {}).items():
+        tried = ", ".join(
+            f"{x['reward_scale']:g}: {x['mean_subtasks']:.2f} subtasks, {x['full_success']:.0%}"
+            for x in t["tried"]
+        )
+        at = f"{t['budget']:,} steps (seed 0)"
+        out.append(f"- `{task}` flat reward scale tried at {at}: {tried}; kept {t['chosen']:g}.")
+    for task, n in payload.get("oracle_transitions", {}).items():
+        out.append(
+            f"- `{task}`: the flat learner's oracle transitions: {n:,} (the skills' cards: demos + DAgger)."
+        )
+    pub = payload["published"]
+    out += ["", f"**Theirs, on their tasks** ({pub['source']}):", ""]
+    out.append(
+        md_table(
+            ["task", *pub["conditions"]], [[k, *[f"{v}%" for v in vals]] for k, vals in pub["rows"].items()]
+        )
+    )
+    out += [
+        "",
+        pub["t_star"] + ".",
+        "",
+        "**Compute to the solved furniture task** (CPU-hours on this machine):",
+        "",
+    ]
+    for c in payload["compute"]:
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in {**c["skills_cpu_h"], **c["high_level_cpu_h"]}.items())
+        out.append(
+            f"- `{c['task']}`: **{c['total_cpu_h']:.2f} CPU-h** ({parts}); not counted: {c['not_counted']}."
+        )
+    out += ["", "![success vs low-level steps](ablation.png)", "", payload["cost"]]
+    return "\n".join(out) + "\n"
+
+
+def main() -> None:
+    """Runs (or resumes) every condition's sweep and writes the table and plot."""
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--tasks", nargs="+", default=list(TASKS), choices=list(TASKS))
+    ap.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--budget", type=int, default=200_000, help="low-level control steps per run")
+    ap.add_argument("--reward-scales", type=float, nargs="+", default=[1.0, 10.0])
+    ap.add_argument("--final-episodes", type=int, default=100, help="held-out episodes per run")
+    ap.add_argument("--eval-episodes", type=int, default=5, help="validation episodes per evaluation")
+    ap.add_argument(
+        "--hl-eval-every", type=int, default=500, help="decisions between a high level's evaluations"
+    )
+    ap.add_argument("--workers", type=int, default=1, help="training runs at a time (Ray)")
+    ap.add_argument("--root", type=Path, default=ROOT / "runs" / "ablation")
+    ap.add_argument("--demos", type=int, help="the flat learner's oracle transitions (default: the cards')")
+    ap.add_argument("--results", type=Path, default=RESULTS, help="where ablation.{json,md,png} go")
+    args = ap.parse_args()
+    path = args.results / "ablation.json"
+    earlier = json.loads(path.read_text()) if path.exists() else {}
+    kept = {
+        (r["task"], r["condition"]): r
+        for r in earlier.get("rows", [])
+        if earlier.get("budget") == args.budget
+    }
+    tuning: dict[str, Any] = dict(earlier.get("tuning", {}))
+    for task in args.tasks:
+        flat = None
+        if any(c.startswith("flat_sac") for c in args.conditions):
+            if len(args.reward_scales) > 1:
+                tuning[task] = tune_reward_scale(task, args, args.root)
+                scale = tuning[task]["chosen"]
+            else:
+                scale = args.reward_scales[0]
+            flat = flat_hparams(task, scale, args.root, args.demos)
+        for condition in args.conditions:
+            runs = sweep(
+                f"{task}-{condition}",
+                "train-task",
+                condition_args(task, condition, args, flat or Path("none")),
+                {},
+                args.seeds,
+                root=args.root,
+                workers=args.workers,
+            )
+            seeds = [seed_result(r) for r in runs]
+            kept[(task, condition)] = {
+                "task": task,
+                "condition": condition,
+                "seeds": seeds,
+                "summary": summary(seeds),
+                "skill_steps": skill_steps(task) if condition.startswith("hl") else 0,
+            }
+            print(task, condition, kept[(task, condition)]["summary"], flush=True)
+    rows = sorted(kept.values(), key=lambda r: (TASKS.index(r["task"]), CONDITIONS.index(r["condition"])))
+    payload = {
+        "budget": args.budget,
+        "seeds": args.seeds,
+        "final_episodes": args.final_episodes,
+        "rows": rows,
+        "tuning": tuning,
+        "oracle_transitions": {t: oracle_transitions(t) if args.demos is None else args.demos for t in TASKS},
+        "published": PUBLISHED,
+        "compute": [compute_to_solved("table_assembly_goal")],
+        "cost": (
+            f"{args.budget:,} low-level control steps per run (the backward curriculum's fast-forward "
+            f"steps counted in), seeds {args.seeds}, full success over {args.final_episodes} held-out "
+            f"episodes (seed stream HELD_OUT 0); validation every {args.budget // 8:,} control steps (flat) "
+            f"or {args.hl_eval_every} decisions (high level) on {args.eval_episodes} episodes. Run folders: "
+            f"`{repo_relative(args.root)}/<task>-<condition>/base-s<seed>`."
+        ),
+    }
+    args.results.mkdir(parents=True, exist_ok=True)
+    plot(rows, args.results / "ablation.png")
+    write_results("ablation", payload, table(payload), args.results)
+
+
+if __name__ == "__main__":
+    main()

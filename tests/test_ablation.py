@@ -1,0 +1,42 @@
+"""``benchmarks/ablation.py``: a tiny run of every condition (one seed, a few hundred control
+steps) completes and writes a well-formed row; run again, it skips the finished runs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.mujoco
+@pytest.mark.timeout(1500)
+def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp_path: Path) -> None:
+    cmd = [
+        sys.executable, "-m", "benchmarks.ablation", "--tasks", "table_assembly_goal", "--seeds", "0",
+        "--budget", "200", "--reward-scales", "1", "--demos", "60", "--final-episodes", "1",
+        "--eval-episodes", "1", "--hl-eval-every", "4", "--root", str(tmp_path / "runs"),
+        "--results", str(tmp_path / "results"),
+    ]  # fmt: skip
+    first = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr[-2000:]
+    data = json.loads((tmp_path / "results" / "ablation.json").read_text())
+    assert [r["condition"] for r in data["rows"]] == ["flat_sac", "flat_sac_backward", "hl", "hl_backward"]
+    for row in data["rows"]:
+        (seed,) = row["seeds"]
+        assert seed["seed"] == 0 and 0.0 <= seed["full_success"] <= 1.0 and seed["episodes"] == 1
+        assert seed["low_level_steps"] >= 200 and seed["wall_time_s"] > 0 and seed["curve"]
+        backward = row["condition"].endswith("_backward")
+        assert (seed["fast_forward_steps"] > 0) == backward  # the curriculum's steps are counted
+    assert (tmp_path / "results" / "ablation.png").stat().st_size > 0
+    assert "Theirs, on their tasks" in (tmp_path / "results" / "ablation.md").read_text()
+    finals = sorted((tmp_path / "runs").glob("*/base-s0/final.json"))
+    assert len(finals) == 4
+    stamps = [f.stat().st_mtime_ns for f in finals]
+    again = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert [f.stat().st_mtime_ns for f in finals] == stamps  # finished runs are not run again
