@@ -13,9 +13,11 @@ from skillchain.versions import machine, package_versions
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-def write_results(name: str, payload: dict[str, Any], table: str, folder: Path = RESULTS) -> None:
+def write_results(name: str, payload: dict[str, Any], table: str, folder: Path | None = None) -> None:
     """Writes ``<folder>/<name>.json`` (payload plus machine and versions) and
-    ``<folder>/<name>.md`` (``folder``: ``benchmarks/results/`` unless a test's)."""
+    ``<folder>/<name>.md`` (``folder``: :data:`RESULTS`, read when called, so that a test can
+    point it elsewhere)."""
+    folder = RESULTS if folder is None else folder
     folder.mkdir(parents=True, exist_ok=True)
     meta = {
         "benchmark": name,

@@ -5,9 +5,9 @@ Run: ``.venv/bin/python -m benchmarks.task_suite [--instances 50] [--episodes 2]
 [--templates pick_place stack2 ...] [--policies oracle skills] [--shard K/N]``. With
 ``--shard K/N``, N processes (one per core) each evaluate every N-th instance into the cache
 beside the instance files; a last run without ``--shard`` gathers the cache and writes the
-results. ``--keep-other-templates`` keeps the rows of the templates (and policies) not run this
-time from the results file as they are (each row says when it was measured), for re-measuring
-one template.
+results. ``--keep-other-templates`` keeps the rows of the templates, policies and suites not
+run this time from the results file as they are (each row says when it was measured), for
+re-measuring one template or adding a suite.
 
 Templates (each a chain of the shipped skills, or chains in a DAG):
 
@@ -442,7 +442,7 @@ def main() -> None:
     ap.add_argument(
         "--keep-other-templates",
         action="store_true",
-        help="keep the results file's rows of templates and policies not run now (each row dated)",
+        help="keep the results file's rows of templates, policies and suites not run now (each row dated)",
     )
     args = ap.parse_args()
     shard, shards = (int(v) for v in args.shard.split("/"))
@@ -497,12 +497,12 @@ def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Nam
         row["measured"] = now
     if args.keep_other_templates and (RESULTS / "task_suite.json").exists():
         before = json.loads((RESULTS / "task_suite.json").read_text())
-        ran = {(t, p) for t in args.templates for p in args.policies}
-        kept = [r for r in before["rows"] if (r["template"], r["policy"]) not in ran]
+        ran = {(t, p, s) for t in args.templates for p in args.policies for s in args.suite_seeds}
+        kept = [r for r in before["rows"] if (r["template"], r["policy"], r["suite_seed"]) not in ran]
         for r in kept:
             r.setdefault("measured", before["date"][:16].replace("T", " "))
         order = list(TEMPLATES)
-        out = sorted(out + kept, key=lambda r: (order.index(r["template"]), r["policy"], r["suite_seed"]))
+        out = sorted(out + kept, key=lambda r: (r["suite_seed"], order.index(r["template"]), r["policy"]))
     table = [
         [r["template"], r["policy"], r["suite_seed"], _rate(r), r["episodes"], r["measured"]] for r in out
     ]
@@ -516,7 +516,7 @@ def _report(rows: dict[tuple[int, str, str], dict[str, Any]], args: argparse.Nam
         "draws the instances and is the held-out seed stream they run on. No subtask has `params` "
         "and only the last subtask of each chain a `success`: the outcome the task is for (`on`, "
         "`inside`, `connected`). *measured*: when the row was evaluated (UTC); a run over some "
-        "templates keeps the other rows as they were.\n\n### Where the failed episodes stopped\n\n"
+        "templates or suites keeps the other rows as they were.\n\n### Where the failed episodes stopped\n\n"
     )
     text += md_table(
         ["template", "policy", "suite", "first subtask not done: its first try (episodes)"], failures

@@ -55,8 +55,9 @@ def test_a_partial_run_keeps_the_other_templates_rows_dated(
     old = {"template": "pick_place", "policy": "oracle", "suite_seed": 0, "episodes": 4, "successes": 4}
     old |= {"full_success": 1.0, "ci95": [0.5, 1.0], "failures": {}}
     stale = {**old, "template": "pour_place", "successes": 1, "full_success": 0.25}
+    other_suite = {**stale, "suite_seed": 1, "successes": 2, "full_success": 0.5}
     (tmp_path / "task_suite.json").write_text(
-        json.dumps({"date": "2026-12-01T00:00:00", "rows": [old, stale]})
+        json.dumps({"date": "2026-12-01T00:00:00", "rows": [old, stale, other_suite]})
     )
     rows = {
         (0, "pour_place", "oracle"): {
@@ -66,15 +67,22 @@ def test_a_partial_run_keeps_the_other_templates_rows_dated(
         }
     }
     args = argparse.Namespace(
-        templates=["pour_place"], policies=["oracle"], instances=2, episodes=2, keep_other_templates=True
+        templates=["pour_place"],
+        policies=["oracle"],
+        suite_seeds=[0],
+        instances=2,
+        episodes=2,
+        keep_other_templates=True,
     )
     suite._report(rows, args)
     out = json.loads((tmp_path / "task_suite.json").read_text())["rows"]
-    # pour_place is replaced by this run's measurement; pick_place is kept with its old date.
+    # pour_place of suite 0 is replaced by this run's measurement; pick_place and pour_place of
+    # suite 1 (not run now) are kept with their old date.
     today = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d")
-    assert [(r["template"], r["successes"], r["measured"][:10]) for r in out] == [
-        ("pick_place", 4, "2026-12-01"),
-        ("pour_place", 3, today),
+    assert [(r["template"], r["suite_seed"], r["successes"], r["measured"][:10]) for r in out] == [
+        ("pick_place", 0, 4, "2026-12-01"),
+        ("pour_place", 0, 3, today),
+        ("pour_place", 1, 2, "2026-12-01"),
     ]
     assert (
         out[0]["measured"] == "2026-12-01 00:00"

@@ -139,7 +139,8 @@ def test_a_low_level_budget_stops_a_high_level_at_its_control_steps(tmp_path: Pa
     args[i : i + 2] = ["--low-level-steps", "150"]  # no decision budget: control steps decide
     res = subprocess.run(_cli(*args), cwd=REPO, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    assert "low-level budget of 150 control steps spent" in res.stdout
+    # The console wraps its summary at the terminal's width (a long tmp path moves the breaks).
+    assert "low-level budget of 150 control steps spent" in " ".join(res.stdout.split())
     state = checkpoints.candidates(run / "checkpoints")[0].state
     # It stops at the first decision whose skill run crosses the budget: past it by less than
     # one skill's step limit.
