@@ -39,7 +39,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("task_chains_skills_no_params", "python -m benchmarks.task_chains --policy skills --no-params"),
     (
         "task_suite",
-        "python -m benchmarks.task_suite --instances 50 --episodes 2 --suite-seeds 0 1",
+        "python -m benchmarks.task_suite --instances 50 --episodes 2 --suite-seeds 0 1 2",
     ),
     ("high_level", "python -m benchmarks.high_level RUN [RUN ...]"),
     ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
