@@ -4,8 +4,9 @@ Run: ``.venv/bin/python -m benchmarks.ablation [--tasks kitchen_goal table_assem
 [--conditions ...] [--seeds 0 1 2] [--budget 200000] [--workers 2]``. For each goal task, four
 conditions with the same budget of low-level control steps per run (the backward curriculum's
 fast-forward steps counted in), each a ``skillchain sweep`` of ``train-task`` runs under
-``runs/ablation/`` (resumable seed by seed: a finished run is skipped, an unfinished one resumes
-from its checkpoint):
+``runs/ablation/`` (resumable seed by seed: a seed already in the results file is not run again,
+even with its run folder gone; a finished run is skipped, an unfinished one resumes from its
+checkpoint; the results are written after every condition):
 
 - ``flat_sac``: SAC on the task's flat env (one action per control step, +1 per subtask done);
 - ``flat_sac_backward``: the same with the task's backward curriculum;
@@ -179,7 +180,12 @@ def tune_reward_scale(task: str, args: argparse.Namespace, root: Path) -> dict[s
         res = seed_result(run)
         tried.append({"reward_scale": scale, **{k: res[k] for k in ("full_success", "mean_subtasks")}})
     best = max(tried, key=lambda t: (t["mean_subtasks"], t["full_success"], -t["reward_scale"]))
-    return {"budget": quarter.budget, "tried": tried, "chosen": best["reward_scale"]}
+    return {
+        "budget": quarter.budget,
+        "scales": list(args.reward_scales),
+        "tried": tried,
+        "chosen": best["reward_scale"],
+    }
 
 
 def summary(seeds: list[dict[str, Any]]) -> dict[str, Any]:
@@ -336,22 +342,30 @@ def main() -> None:
         flat = None
         if any(c.startswith("flat_sac") for c in args.conditions):
             if len(args.reward_scales) > 1:
-                tuning[task] = tune_reward_scale(task, args, args.root)
+                same = tuning.get(task, {}).get("scales") == args.reward_scales
+                if not same:  # tuned once per scale list (run folders may be gone by now)
+                    tuning[task] = tune_reward_scale(task, args, args.root)
+                    write(args, kept, tuning)
                 scale = tuning[task]["chosen"]
             else:
                 scale = args.reward_scales[0]
             flat = flat_hparams(task, scale, args.root, args.demos)
         for condition in args.conditions:
-            runs = sweep(
-                f"{task}-{condition}",
-                "train-task",
-                condition_args(task, condition, args, flat or Path("none")),
-                {},
-                args.seeds,
-                root=args.root,
-                workers=args.workers,
-            )
-            seeds = [seed_result(r) for r in runs]
+            row = kept.get((task, condition))
+            have = {s["seed"]: s for s in row["seeds"]} if row is not None else {}
+            todo = [s for s in args.seeds if s not in have]
+            if todo:  # seeds already in the results file are not run again
+                runs = sweep(
+                    f"{task}-{condition}",
+                    "train-task",
+                    condition_args(task, condition, args, flat or Path("none")),
+                    {},
+                    todo,
+                    root=args.root,
+                    workers=args.workers,
+                )
+                have |= {r.seed: seed_result(r) for r in runs}
+            seeds = [have[s] for s in sorted(have)]
             kept[(task, condition)] = {
                 "task": task,
                 "condition": condition,
@@ -360,6 +374,14 @@ def main() -> None:
                 "skill_steps": skill_steps(task) if condition.startswith("hl") else 0,
             }
             print(task, condition, kept[(task, condition)]["summary"], flush=True)
+            write(args, kept, tuning)  # after every condition: a session cut short keeps the rest
+    write(args, kept, tuning)
+
+
+def write(
+    args: argparse.Namespace, kept: dict[tuple[str, str], dict[str, Any]], tuning: dict[str, Any]
+) -> None:
+    """Writes ``ablation.{json,md,png}`` from the rows so far."""
     rows = sorted(kept.values(), key=lambda r: (TASKS.index(r["task"]), CONDITIONS.index(r["condition"])))
     payload = {
         "budget": args.budget,

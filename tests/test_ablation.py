@@ -4,6 +4,7 @@ steps) completes and writes a well-formed row; run again, it skips the finished 
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -40,3 +41,10 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
     again = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr[-2000:]
     assert [f.stat().st_mtime_ns for f in finals] == stamps  # finished runs are not run again
+    # Seeds already in the results file are not run again even when their run folders are gone
+    # (a new checkout keeps no runs/).
+    shutil.rmtree(tmp_path / "runs")
+    third = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    assert third.returncode == 0, third.stderr[-2000:]
+    assert not (tmp_path / "runs" / "table_assembly_goal-hl").exists()
+    assert json.loads((tmp_path / "results" / "ablation.json").read_text())["rows"] == data["rows"]
