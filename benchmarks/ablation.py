@@ -381,7 +381,18 @@ def main() -> None:
 def write(
     args: argparse.Namespace, kept: dict[tuple[str, str], dict[str, Any]], tuning: dict[str, Any]
 ) -> None:
-    """Writes ``ablation.{json,md,png}`` from the rows so far."""
+    """Writes ``ablation.{json,md,png}`` from the rows so far, merged with the seeds another
+    invocation wrote into the file meanwhile (two may run side by side, a core each)."""
+    path = args.results / "ablation.json"
+    if path.exists():
+        on_disk = json.loads(path.read_text())
+        for r in on_disk.get("rows", []) if on_disk.get("budget") == args.budget else []:
+            mine = kept.setdefault((r["task"], r["condition"]), r)
+            seeds = {s["seed"]: s for s in r["seeds"]} | {s["seed"]: s for s in mine["seeds"]}
+            mine["seeds"] = [seeds[k] for k in sorted(seeds)]
+            mine["summary"] = summary(mine["seeds"])
+        for task, t in on_disk.get("tuning", {}).items():
+            tuning.setdefault(task, t)
     rows = sorted(kept.values(), key=lambda r: (TASKS.index(r["task"]), CONDITIONS.index(r["condition"])))
     payload = {
         "budget": args.budget,
