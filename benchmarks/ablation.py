@@ -99,8 +99,11 @@ def flat_hparams(task: str, scale: float, root: Path, demos: int | None = None) 
     return path
 
 
-def condition_args(task: str, condition: str, args: argparse.Namespace, flat: Path) -> dict[str, Any]:
-    """The ``train-task`` options of one condition (every run of it shares them)."""
+def condition_args(
+    task: str, condition: str, args: argparse.Namespace, flat: Path | None = None
+) -> dict[str, Any]:
+    """The ``train-task`` options of one condition (every run of it shares them); ``flat``:
+    the flat learner's hyperparameters file (the flat conditions need one)."""
     common = {
         "task": f"tasks/{task}.yaml",
         "low_level_steps": args.budget,
@@ -109,6 +112,7 @@ def condition_args(task: str, condition: str, args: argparse.Namespace, flat: Pa
         "eval_episodes": args.eval_episodes,
     }
     if condition.startswith("flat_sac"):
+        assert flat is not None, "the flat conditions need their hyperparameters file"
         out = {**common, "algo": "flat-sac", "hparams": repo_relative(flat), "eval_every": args.budget // 8}
     else:
         out = {
@@ -358,7 +362,7 @@ def main() -> None:
                 runs = sweep(
                     f"{task}-{condition}",
                     "train-task",
-                    condition_args(task, condition, args, flat or Path("none")),
+                    condition_args(task, condition, args, flat),
                     {},
                     todo,
                     root=args.root,

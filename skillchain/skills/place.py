@@ -204,8 +204,7 @@ class Place(Skill):
         Over a container the support point is its floor: 5 cm over a bowl's floor is its rim,
         and a leg's foot brought in at that height caught the rim and was knocked out of the pinch.
         """
-        rim = self._rim(state)
-        return max(_HOVER, rim + _RIM_CLEAR) if rim > 0.0 else _HOVER
+        return max(_HOVER, self._rim(state) + _RIM_CLEAR)  # a flat support (rim 0): _HOVER
 
     def _rim(self, state: WorldState) -> float:
         """Height (m) of the target's top over its support point: a container's rim over its

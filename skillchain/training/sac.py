@@ -103,7 +103,12 @@ def save_sac(model: Any, folder: Path) -> None:
 
 def load_sac(spec: SkillSpec, folder: Path, env: Any) -> Any:
     """Reads what :func:`save_sac` wrote, for ``env``."""
-    model = sac_class(spec).load(folder / "model.zip", env=env, device="cpu")
+    return load_sac_as(sac_class(spec), folder, env)
+
+
+def load_sac_as(cls: Any, folder: Path, env: Any) -> Any:
+    """Reads what :func:`save_sac` wrote into a model of ``cls`` (SAC or DemoSAC), for ``env``."""
+    model = cls.load(folder / "model.zip", env=env, device="cpu")
     model.load_replay_buffer(folder / "replay_buffer.pkl")
     if isinstance(model, DemoSAC):
         model.demo_buffer = load_from_pkl(folder / "demo_buffer.pkl")

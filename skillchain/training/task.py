@@ -51,9 +51,9 @@ from skillchain.seeding import Stream, generator, seeds
 from skillchain.tasks.algorithms import MODEL_FILE, FlatSACParams, TaskRunConfig
 from skillchain.tasks.task_policy import TaskPolicy, make_env, run_task_episodes
 from skillchain.training.run import Run
+from skillchain.training.sac import load_sac_as, save_sac
 
 BANK_FILE = "curriculum_bank.npz"
-DEMO_BUFFER_FILE = "demo_buffer.pkl"
 DEMOS_FILE = "demos.json"
 CURRICULUM_LOG = "curriculum.jsonl"
 OPTIONS_FILE = "options.json"
@@ -266,13 +266,10 @@ class TaskTraining:
         config, scene = self.config, self.task.scene
 
         def write(folder: Path) -> None:
-            model.save(folder / MODEL_FILE)
-            if config.algorithm.off_policy:
-                model.save_replay_buffer(folder / "replay_buffer.pkl")
-            if getattr(model, "demo_buffer", None) is not None:
-                from stable_baselines3.common.save_util import save_to_pkl
-
-                save_to_pkl(folder / DEMO_BUFFER_FILE, model.demo_buffer)
+            if config.algorithm.off_policy:  # flat SAC: its buffers too, as a skill's SAC
+                save_sac(model, folder)
+            else:
+                model.save(folder / MODEL_FILE)
             if self.starts is not None:
                 self.starts.save_banks(folder / BANK_FILE, scene.content_hash())
 
@@ -380,34 +377,21 @@ class PeriodicTaskEval(BaseCallback):
         return True
 
 
-class WallBudget(BaseCallback):
-    """Stops once the run's ``hours`` (across resumes) are spent."""
+class Budgets(BaseCallback):
+    """Stops once the run's ``hours`` (across resumes) or its ``low_level_steps`` are spent:
+    the training envs' control steps plus the backward curriculum's fast-forward steps
+    (simulation the learner paid for)."""
 
     def __init__(self, t: TaskTraining) -> None:
         super().__init__()
         self.t = t
 
     def _on_step(self) -> bool:
-        t, hours = self.t, self.t.config.hours
+        t, hours, budget = self.t, self.t.config.hours, self.t.config.low_level_steps
         if t.stopped_because is not None:
             return False
         if hours is not None and t.run.clock.total() >= hours * 3600:
             return t.stop(self.model, f"time budget of {hours} h spent")
-        return True
-
-
-class LowLevelBudget(BaseCallback):
-    """Stops once the run's ``low_level_steps`` are spent: the training envs' control steps plus
-    the backward curriculum's fast-forward steps (simulation the learner paid for)."""
-
-    def __init__(self, t: TaskTraining) -> None:
-        super().__init__()
-        self.t = t
-
-    def _on_step(self) -> bool:
-        t, budget = self.t, self.t.config.low_level_steps
-        if t.stopped_because is not None:
-            return False
         if budget is not None and t.spent_low_level() >= budget:
             return t.stop(self.model, f"low-level budget of {budget:,} control steps spent")
         return True
@@ -595,14 +579,9 @@ def train_task(
     if resume:
 
         def load(ckpt: Any) -> Any:
-            model = _learner_class(config).load(ckpt.path / MODEL_FILE, env=train_env, device="cpu")
             if algorithm.off_policy:
-                model.load_replay_buffer(ckpt.path / "replay_buffer.pkl")
-            if (ckpt.path / DEMO_BUFFER_FILE).exists():
-                from stable_baselines3.common.save_util import load_from_pkl
-
-                model.demo_buffer = load_from_pkl(ckpt.path / DEMO_BUFFER_FILE)
-            return model
+                return load_sac_as(_learner_class(config), ckpt.path, train_env)
+            return algorithm.sb3_class().load(ckpt.path / MODEL_FILE, env=train_env, device="cpu")
 
         model, ckpt = run.load(load)
         counter.load_counter_state(ckpt.state)
@@ -621,7 +600,7 @@ def train_task(
         )
         if config.init_from is not None:
             _init_weights(model, Path(config.init_from), config)
-        if isinstance(config.hyperparameters(), FlatSACParams):
+        if config.algo == "flat-sac":
             _seed_demonstrations(model, config, run)
     t = TaskTraining(run, config, options, counter, starts, task)
     t.best = run.best_model(model) if options.keep_best else None
@@ -631,7 +610,7 @@ def train_task(
     callbacks: list[BaseCallback] = [ProgressBar(t, start)]
     if starts is not None:
         callbacks.append(CurriculumLog(t, starts))
-    callbacks += [PeriodicTaskEval(t), WallBudget(t), LowLevelBudget(t), TimedCheckpoint(t)]
+    callbacks += [PeriodicTaskEval(t), Budgets(t), TimedCheckpoint(t)]
     if start < total:
         model.learn(
             total_timesteps=total - start,
