@@ -42,10 +42,19 @@ ADDED_SINCE = (
 )
 """Fields (section, key) added after ``shipped_specs.json`` was recorded, with their defaults
 (a section that is a list: the key of each of its items)."""
-NESTED_ADDED_SINCE = (("placement", "on", []),)
+NESTED_ADDED_SINCE = (
+    ("placement", "on", []),
+    ("objects", "door_opening", 0.1),
+    ("objects", "spout_reach", 0.16),
+    ("particles", "source", None),
+    ("particles", "rate", 10.0),
+    ("particles", "open_above", 0.5),
+    ("particles", "speed", 0.2),
+)
+"""Fields added since, in every mapping held under a key (``placement``), or in every item of a
+list held under it (``objects``), at any depth."""
 TOP_ADDED_SINCE = (("order_from", None), ("agreement", 0.8), ("stage_at", "subtask"), ("decisions", None))
 """Top-level fields added since (a backward curriculum's recorded play order and stages)."""
-"""Fields added since, in every mapping held under a key (``placement``) at any depth."""
 
 
 def _drop_added(mine: object, theirs: object) -> None:
@@ -57,9 +66,16 @@ def _drop_added(mine: object, theirs: object) -> None:
         return
     for holder, key, default in NESTED_ADDED_SINCE:
         inner, recorded = mine.get(holder), theirs.get(holder)
-        at_default = isinstance(inner, dict) and inner.get(key, object()) == default
-        if at_default and isinstance(recorded, dict) and key not in recorded:
-            del inner[key]  # type: ignore[union-attr]
+        # A holder is a mapping (placement) or a list of them (a scene's objects).
+        pairs = (
+            zip(inner, recorded, strict=False)
+            if isinstance(inner, list) and isinstance(recorded, list)
+            else [(inner, recorded)]
+        )
+        for item, was in pairs:
+            at_default = isinstance(item, dict) and item.get(key, object()) == default
+            if at_default and isinstance(was, dict) and key not in was:
+                del item[key]  # type: ignore[union-attr]
     for k, v in mine.items():
         _drop_added(v, theirs.get(k))
 

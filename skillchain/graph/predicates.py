@@ -20,7 +20,7 @@ from skillchain import geometry
 from skillchain.sim.world_state import WorldState
 from skillchain.specio import FrozenModel, Loc
 
-RefKind = Literal["object", "particles", "joint"]
+RefKind = Literal["object", "container", "particles", "joint"]
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,8 @@ class Reference:
 
     Attributes:
         loc: Path of the field inside the predicate (``("of", 1, "object")``).
-        kind: What the name must be: a scene ``object``, a ``particles`` group, or a ``joint``.
+        kind: What the name must be: a scene ``object``, a ``container`` (an object that holds
+            particles: a cup or bowl), a ``particles`` group, or a ``joint``.
         name: The name.
     """
 
@@ -89,7 +90,7 @@ class PredicateBase(FrozenModel, ABC):
         ``cabinet/drawer`` counts as its object ``cabinet``; particle groups are not objects)."""
         names = set()
         for ref in self.references():
-            if ref.kind == "object":
+            if ref.kind in ("object", "container"):
                 names.add(ref.name)
             elif ref.kind == "joint" and "/" in ref.name:
                 names.add(ref.name.split("/", 1)[0])
@@ -105,6 +106,20 @@ class JointAbove(PredicateBase):
 
     def evaluate(self, state: WorldState) -> bool:
         return bool(state.joints[self.joint] >= self.value)
+
+    def references(self) -> Iterator[Reference]:
+        yield Reference(("joint",), "joint", self.joint)
+
+
+class JointBelow(PredicateBase):
+    """A named joint (``faucet/valve``) is at most ``value`` (shut again)."""
+
+    type: Literal["joint_below"] = "joint_below"
+    joint: str
+    value: float
+
+    def evaluate(self, state: WorldState) -> bool:
+        return bool(state.joints[self.joint] <= self.value)
 
     def references(self) -> Iterator[Reference]:
         yield Reference(("joint",), "joint", self.joint)
@@ -218,6 +233,25 @@ class ParticlesIn(PredicateBase):
         return float(state.points_inside(pts, self.container).mean()) >= self.fraction
 
 
+class Filled(PredicateBase):
+    """Container ``container`` (a cup or bowl) is at least ``fraction`` full: the particles
+    inside it (of ``group``, or of every group) over the count that fills it to the brim,
+    computed from its volume (:meth:`WorldState.fill`), not from how many the scene holds."""
+
+    type: Literal["filled"] = "filled"
+    container: str
+    fraction: float = Field(0.8, gt=0.0, le=1.0)
+    group: str | None = None
+
+    def evaluate(self, state: WorldState) -> bool:
+        return state.fill(self.container, self.group) >= self.fraction
+
+    def references(self) -> Iterator[Reference]:
+        yield Reference(("container",), "container", self.container)
+        if self.group is not None:
+            yield Reference(("group",), "particles", self.group)
+
+
 class Connected(PredicateBase):
     """Parts ``a`` and ``b`` are joined (``state.connections``: the welds the scene has made)."""
 
@@ -296,6 +330,7 @@ class Not(PredicateBase):
 
 Predicate = Annotated[
     JointAbove
+    | JointBelow
     | InGripper
     | On
     | Inside
@@ -303,6 +338,7 @@ Predicate = Annotated[
     | Lifted
     | Upright
     | ParticlesIn
+    | Filled
     | Connected
     | AllOf
     | AnyOf

@@ -21,8 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from skillchain.graph.spec import TaskSpec
+from skillchain.sim.catalogue import FLOOR_SITE, REVOLUTE_TYPES
 from skillchain.sim.kinematic import drawer_site_offsets
 from skillchain.sim.reachability import ReachMap
+from skillchain.sim.revolute import HINGE_TURN
+from skillchain.sim.revolute import hinge_of as revolute_hinge
+from skillchain.sim.revolute import site_offsets as revolute_site_offsets
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.skills.open import OpenParams
 from skillchain.specio import Loc
@@ -67,8 +71,12 @@ def _anchors(scene: SceneSpec, obj: ObjectSpec, depth: int = 0) -> list[tuple[fl
         for hx, hy, hz in _anchors(scene, host, depth + 1):
             if p.on:
                 base = (hx, hy, hz + 2 * host.half_height)
-            elif host.type == "drawer_cabinet":
-                floor = drawer_site_offsets(host.size)["inside"]
+            elif host.type in ("drawer_cabinet", "hinged_cabinet"):
+                floor = (
+                    drawer_site_offsets(host.size)["inside"]
+                    if host.type == "drawer_cabinet"
+                    else revolute_site_offsets(host)[FLOOR_SITE]
+                )
                 base = (hx + floor[0], hy + floor[1], hz + host.half_height + floor[2])
             else:  # a bowl's floor
                 base = (hx, hy, hz + host.floor_thickness)
@@ -96,6 +104,18 @@ def _targets(spec: TaskSpec) -> Iterator[tuple[str, int, list[tuple[float, float
                 if site == "inside":  # pulled out as far as open pulls it
                     off[0] -= min(owner.drawer_travel, OpenParams().threshold)
                 what = f"site {name!r}" if site else f"the handle of {name!r}"
+                pts = [(x + off[0], y + off[1], z + owner.half_height + off[2]) for x, y, z in anchors]
+            elif owner.type in REVOLUTE_TYPES and site in ("", "handle"):
+                # The pin, along its arc from shut to as far as the skills turn it.
+                hinge = revolute_hinge(owner)
+                offs = [hinge.pin_at(a) for a in np.linspace(0.0, HINGE_TURN, 4)]
+                what = f"the handle of {owner_name!r}"
+                pts = [
+                    (x + o[0], y + o[1], z + owner.half_height + o[2]) for x, y, z in anchors for o in offs
+                ]
+            elif owner.type in REVOLUTE_TYPES:
+                off = revolute_site_offsets(owner)[site]
+                what = f"site {name!r}"
                 pts = [(x + off[0], y + off[1], z + owner.half_height + off[2]) for x, y, z in anchors]
             elif site:  # a table top's socket, on its upward face
                 k = int(site.removeprefix("socket"))

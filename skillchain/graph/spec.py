@@ -24,7 +24,7 @@ from skillchain.errors import SkillchainError
 from skillchain.graph.predicates import PREDICATE_TYPES, TRANSIENT_TYPES, Predicate, PredicateBase, Reference
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
-from skillchain.sim.catalogue import DRAWER_JOINT
+from skillchain.sim.catalogue import joint_names
 from skillchain.sim.spec import SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.specio import (
@@ -212,17 +212,18 @@ def _binding_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[Lo
 def _reference_problem(ref: Reference, scene: SceneSpec) -> str | None:
     objects = [o.name for o in scene.objects]
     groups = [p.name for p in scene.particles]
-    if ref.kind == "object" and ref.name not in objects:
+    if ref.kind in ("object", "container") and ref.name not in objects:
         hint = f"; {ref.name!r} is a particle group (particles_in takes it)" if ref.name in groups else ""
         return _registry("object", objects).unknown_message(ref.name) + hint
+    if ref.kind == "container":
+        kind = scene.object(ref.name).type
+        if kind not in ("cup", "bowl"):
+            return f"{ref.name!r} is a {kind}, not a container that particles fill: name a cup or bowl"
     if ref.kind == "particles" and ref.name not in groups:
         hint = f"; {ref.name!r} is an object, not a particle group" if ref.name in objects else ""
         return _registry("particle group", groups).unknown_message(ref.name) + hint
     if ref.kind == "joint":
-        joints = [
-            *ARM_JOINTS,
-            *(f"{o.name}/{DRAWER_JOINT}" for o in scene.objects if o.type == "drawer_cabinet"),
-        ]
+        joints = [*ARM_JOINTS, *(j for o in scene.objects for j in joint_names(o.name, o.type))]
         if ref.name not in joints:
             return _registry("joint", joints).unknown_message(ref.name)
     return None

@@ -19,9 +19,10 @@ from skillchain.sim.objects import (
     HANDLE_REACH,
     SOCKET_HEIGHT,
     SOCKET_WALL,
-    drawer_cabinet_mjcf,
+    articulated_mjcf,
     object_model,
 )
+from skillchain.sim.revolute import DOOR_RANGE, LEVER_LENGTH, PIN_HEIGHT, VALVE_RANGE
 from skillchain.sim.spec import ObjectSpec
 
 ASSETS = Path("assets")
@@ -51,6 +52,30 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
         "An open-top bowl, built like the cup (1.5 cm floor, sixteen 5 mm walls). `size` is [outer "
         "radius, half height].",
     ),
+    "hinged_cabinet": (
+        ObjectSpec(name="cabinet", type="hinged_cabinet", size=(0.1, 0.12, 0.06), rgba=(0.55, 0.4, 0.3, 1.0)),
+        "A low cabinet of five panels (bottom, back, two sides, and a top over its back part only; "
+        "16 mm thick) bolted to the table, with an L-shaped door on a hinge joint `door` at its "
+        f"front-left corner (0 = shut, + = swung open towards −x, range 0–{DOOR_RANGE:g} rad): a front "
+        "panel and a flap lying just above the carcass over its front `door_opening` (10 cm). Shut, "
+        "the flap covers the front part; swung out past ~1.2 rad it uncovers it, so an object "
+        "standing there is reached from above with the hand pointing down. The handle is a pin "
+        f"({PIN_HEIGHT * 100:.0f} cm tall) on the flap near the free edge, pushed round the hinge. "
+        "Sites: `handle` (the pin's middle) and `hinge` (the axis at the pin's height), both on the "
+        "door, and `floor` (the middle of the floor under the opening). `mesh_object.stl` and "
+        "`mesh_door.stl` (trimesh) are the visuals; collision is the primitives.",
+    ),
+    "faucet": (
+        ObjectSpec(name="faucet", type="faucet", size=(0.03, 0.03, 0.2), rgba=(0.7, 0.72, 0.75, 1.0)),
+        "A faucet bolted to the table: a column, a spout arm at its top reaching `spout_reach` "
+        "(16 cm) towards −x with a nozzle pointing down (site `spout`: the outlet's middle), and a "
+        f"valve box on the column's +y side carrying a lever on a hinge joint `valve` (0 = shut, "
+        f"the lever pointing +y; + = turned anticlockwise seen from above, towards −x; range "
+        f"0–{VALVE_RANGE:g} rad). The lever ends {LEVER_LENGTH * 100:.0f} cm from its hinge in a pin "
+        "the hand pushes round (sites `handle` and `hinge`). A particle group with `source:` the "
+        "faucet flows from the spout while the valve is open (skillchain/sim/flow.py). "
+        "`mesh_object.stl` and `mesh_lever.stl` (trimesh) are the visuals; collision is the primitives.",
+    ),
     "table_top": (
         ObjectSpec(
             name="top",
@@ -74,6 +99,8 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
 }
 
 _MESHED = ("table_top", "table_leg")
+_MESHED_BODIES = ("hinged_cabinet", "faucet")
+"""Articulated assets: one visual mesh per body (the fixed part, the door or lever)."""
 
 
 def _mesh(spec: ObjectSpec) -> Any:
@@ -92,9 +119,56 @@ def _mesh(spec: ObjectSpec) -> Any:
     return trimesh.util.concatenate(parts)
 
 
+def _primitive_mesh(geom: ET.Element) -> Any:
+    """The trimesh of one MJCF box or cylinder geom, placed where the geom is in its body."""
+    import trimesh
+
+    size = [float(v) for v in geom.get("size", "").split()]
+    if geom.get("type") == "box":
+        mesh = trimesh.creation.box(extents=[2 * v for v in size])
+    else:
+        mesh = trimesh.creation.cylinder(radius=size[0], height=2 * size[1], sections=32)
+    mesh.apply_translation([float(v) for v in geom.get("pos", "0 0 0").split()])
+    return mesh
+
+
+def _with_body_meshes(xml: str, out: Path) -> str:
+    """``xml`` with a visual mesh per body (``mesh_<body>.stl``, the union of the body's
+    primitives, written into ``out``) and the primitives moved to group 3 (collision only,
+    hidden in MuJoCo's viewer by default)."""
+    import trimesh
+
+    root = ET.fromstring(xml)
+    asset = ET.Element("asset")
+    for body in root.iter("body"):
+        geoms = [g for g in body.findall("geom") if g.get("type") in ("box", "cylinder")]
+        if not geoms:
+            continue
+        name = body.get("name", "")
+        trimesh.util.concatenate([_primitive_mesh(g) for g in geoms]).export(out / f"mesh_{name}.stl")
+        ET.SubElement(asset, "mesh", name=f"{name}_mesh", file=f"mesh_{name}.stl")
+        for g in geoms:
+            g.set("group", "3")
+        ET.SubElement(
+            body,
+            "geom",
+            type="mesh",
+            mesh=f"{name}_mesh",
+            group="1",
+            contype="0",
+            conaffinity="0",
+            rgba=geoms[0].get("rgba", "0.5 0.5 0.5 1"),
+            mass="1e-8",
+        )
+    root.insert(1, asset)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
 def _mjcf(spec: ObjectSpec, workdir: Path, meshed: bool) -> str:
-    if spec.type == "drawer_cabinet":
-        return drawer_cabinet_mjcf(spec.size, spec.rgba, spec.drawer_travel)
+    if spec.fixed:
+        xml = articulated_mjcf(spec)
+        return _with_body_meshes(xml, workdir) if spec.type in _MESHED_BODIES else xml
     body = object_model(spec, workdir).get_obj()
     asset = ""
     if meshed:
@@ -137,7 +211,11 @@ def write(root: Path = ASSETS) -> list[Path]:
             f"- Default size (`size:` in a scene spec): [{half}] m.\n"
             f"- Origin: the centre of the bounding box; it rests on the table with its bottom at "
             f"z = −{spec.half_height:g} m.\n"
-            f"- Collision: box, cylinder and capsule primitives only; the same geoms are drawn.\n"
+            + (
+                "- Collision: box and cylinder primitives (group 3); the meshes are drawn.\n"
+                if folder in _MESHED_BODIES
+                else "- Collision: box, cylinder and capsule primitives only; the same geoms are drawn.\n"
+            )
         )
         written.append(out)
     return written

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from skillchain.sim.revolute import DOOR_JOINT, DOOR_RANGE, VALVE_JOINT, VALVE_RANGE
+
 DRAWER_JOINT = "drawer"
 """Articulation name of a drawer cabinet, read as ``<object>/drawer``."""
 DRAWER_PANEL = 0.008
@@ -147,6 +149,24 @@ CATALOGUE: dict[str, ObjectKind] = {
             container=True,
         ),
         ObjectKind(
+            "hinged_cabinet",
+            "a low cabinet whose door (a front panel and a flap over the front of its top) swings "
+            "open towards the robot about its front-left corner",
+            ("carcass half depth x (m)", "half width y (m)", "half height z (m)"),
+            sites=("handle", "hinge", FLOOR_SITE),
+            joints=(JointKind(DOOR_JOINT, "hinge", f"0 (shut) to {DOOR_RANGE:g} (rad)"),),
+            fixed=True,
+            container=True,
+        ),
+        ObjectKind(
+            "faucet",
+            "a column with a spout reaching towards the robot and a lever beside it (the valve)",
+            ("column half x (m)", "column half y (m)", "column half height z (m)"),
+            sites=("handle", "hinge", "spout"),
+            joints=(JointKind(VALVE_JOINT, "hinge", f"0 (shut) to {VALVE_RANGE:g} (rad)"),),
+            fixed=True,
+        ),
+        ObjectKind(
             "table_top",
             "a slab lying upside down with a leg socket (a ring) near each corner",
             ("half x (m)", "half y (m)", "half z (m)"),
@@ -155,6 +175,16 @@ CATALOGUE: dict[str, ObjectKind] = {
     )
 }
 """Every object type, by name."""
+
+
+def joint_names(obj: str, obj_type: str) -> list[str]:
+    """The articulations of object ``obj`` of type ``obj_type``, as predicates read them
+    (``cabinet/drawer``)."""
+    return [f"{obj}/{j.name}" for j in CATALOGUE[obj_type].joints]
+
+
+REVOLUTE_TYPES = tuple(t for t, k in CATALOGUE.items() if any(j.kind == "hinge" for j in k.joints))
+"""The types whose articulation turns about a hinge (what ``open_hinge`` and ``close_hinge`` move)."""
 
 
 def site_kind(owner_type: str, site: str) -> str:

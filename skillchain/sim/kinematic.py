@@ -73,9 +73,16 @@ import numpy as np
 
 from skillchain.errors import SimulationError
 from skillchain.sim.action import ACTION_SCALE
-from skillchain.sim.catalogue import FLOOR_SITE, drawer_centre_z, drawer_floor_z, drawer_half_extents
+from skillchain.sim.catalogue import (
+    CATALOGUE,
+    FLOOR_SITE,
+    drawer_centre_z,
+    drawer_floor_z,
+    drawer_half_extents,
+)
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
+from skillchain.sim.revolute import site_offsets as revolute_site_offsets
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -161,6 +168,12 @@ class KinematicScene:
     def __init__(self, spec: SceneSpec, *, seed: int | None = None, response: float = HAND_RESPONSE) -> None:
         if not 0.0 < response <= 1.0:
             raise ValueError(f"response must be in (0, 1], got {response}")
+        water = [g.name for g in spec.particles if g.source is not None]
+        if water:
+            raise SimulationError(
+                f"particles {water[0]!r} flow from a faucet: the kinematic stand-in does not model "
+                "water; use skillchain.sim.scene.Scene"
+            )
         self.spec = spec
         self.seed = seed
         self.response = response
@@ -201,6 +214,7 @@ class KinematicScene:
                 particle_offsets(objects[self._index[g.inside]], g.radius, g.count),
             )
             for g in self.spec.particles
+            if g.inside is not None  # water is refused at construction
         }
         self._held = -1
 
@@ -278,6 +292,8 @@ class KinematicScene:
         host_yaw = _yaw_of(self._quat[h])
         if host.type == "drawer_cabinet":
             floor = self._pos[h] + _rotate(host_yaw, drawer_site_offsets(host.size)["inside"])
+        elif host.type == "hinged_cabinet":
+            floor = self._pos[h] + _rotate(host_yaw, revolute_site_offsets(host)[FLOOR_SITE])
         else:  # a bowl
             floor = self._pos[h] - np.array([0.0, 0.0, host.half_height - host.floor_thickness])
         p = obj.placement
@@ -365,6 +381,9 @@ class KinematicScene:
         if obj.type == "drawer_cabinet":
             inside = self._pos[j] + _rotate(_yaw_of(self._quat[j]), drawer_site_offsets(obj.size)["inside"])
             return [float(inside[2]), top]
+        if obj.type == "hinged_cabinet":
+            floor = self._pos[j] + _rotate(_yaw_of(self._quat[j]), revolute_site_offsets(obj)[FLOOR_SITE])
+            return [float(floor[2]), top]
         return [top]
 
     def _support(self, i: int) -> tuple[float, str]:
@@ -488,6 +507,10 @@ class KinematicScene:
                 joints[f"{obj.name}/{DRAWER_JOINT}"] = 0.0
                 for site, offset in drawer_site_offsets(obj.size).items():
                     sites[f"{obj.name}/{site}"] = self._pos[i] + _rotate(yaw, offset)
+            for name, offset in revolute_site_offsets(obj).items():
+                sites[f"{obj.name}/{name}"] = self._pos[i] + _rotate(yaw, offset)
+            for joint in CATALOGUE[obj.type].joints:
+                joints.setdefault(f"{obj.name}/{joint.name}", 0.0)  # never moved here
             if obj.type in ("cup", "bowl"):  # on its axis: the yaw does not move it
                 sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + np.array([0.0, 0.0, obj.floor_top])
             if obj.type == "table_top":

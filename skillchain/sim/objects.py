@@ -3,7 +3,8 @@
 Primitives (box, cylinder, ball) are robosuite's generated objects. Containers (``cup``,
 ``bowl``) are one rigid body of box walls around a disc floor, so a gripper pinches the outer
 wall and particles stay inside. The ``drawer_cabinet`` is an articulated, fixed asset written as
-MJCF by :func:`drawer_cabinet_mjcf` (``assets/drawer_cabinet/`` holds the default one).
+MJCF by :func:`drawer_cabinet_mjcf` (``assets/drawer_cabinet/`` holds the default one); the
+``hinged_cabinet`` and the ``faucet`` by :mod:`skillchain.sim.revolute`.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from skillchain.sim.catalogue import (
     drawer_centre_z,
     drawer_half_extents,
 )
+from skillchain.sim.revolute import faucet_mjcf, hinged_cabinet_mjcf
 from skillchain.sim.spec import ObjectSpec, ParticlesSpec
 
 CONTAINER_WALLS = 16  # box geoms around a container's circumference
@@ -57,8 +59,19 @@ def object_model(spec: ObjectSpec, workdir: Path) -> Any:
     if spec.type == "table_top":
         return _table_top(spec)
     path = workdir / f"{spec.name}.xml"
-    path.write_text(drawer_cabinet_mjcf(spec.size, spec.rgba, spec.drawer_travel))
+    path.write_text(articulated_mjcf(spec))
     return MujocoXMLObject(str(path), name=spec.name, joints=None, obj_type="all")
+
+
+def articulated_mjcf(spec: ObjectSpec) -> str:
+    """MJCF of a fixed, articulated object of the catalogue (a cabinet or a faucet)."""
+    if spec.type == "drawer_cabinet":
+        return drawer_cabinet_mjcf(spec.size, spec.rgba, spec.drawer_travel)
+    if spec.type == "hinged_cabinet":
+        return hinged_cabinet_mjcf(spec.size, spec.rgba, spec.door_opening)
+    if spec.type == "faucet":
+        return faucet_mjcf(spec.size, spec.rgba, spec.spout_reach)
+    raise SimulationError(f"object {spec.name!r}: no model for type {spec.type!r}")
 
 
 def _container(spec: ObjectSpec) -> Any:
@@ -263,6 +276,10 @@ def particle_model(group: ParticlesSpec, index: int) -> Any:
     )
     for geom in ball.get_obj().iter("geom"):
         geom.set("priority", "1")
+    if group.source is not None:
+        # Compiled weightless, so MuJoCo computes gravity compensation at all (it skips it when
+        # no body has any); the flow parks and releases it (skillchain.sim.flow).
+        ball.get_obj().set("gravcomp", "1")
     return ball
 
 

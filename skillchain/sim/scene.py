@@ -21,13 +21,14 @@ from skillchain.sim import mujoco_log, robosuite_setup
 from skillchain.sim import objects as objects_lib
 from skillchain.sim import snapshot as snapshots
 from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
-from skillchain.sim.catalogue import DRAWER_JOINT
+from skillchain.sim.catalogue import CATALOGUE, FLOOR_SITE
 from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
 from skillchain.sim.fast_control import FastControl
+from skillchain.sim.flow import Flow
 from skillchain.sim.objects import object_model, particle_model, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.snapshot import Snapshot
-from skillchain.sim.spec import ObjectSpec, SceneSpec
+from skillchain.sim.spec import ObjectSpec, ParticlesSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
 
 
@@ -265,9 +266,9 @@ class Scene:
         site_names: list[str] = []
         self._site_ids: list[int] = []
         for o in self.env.objects:
-            if o.type == "drawer_cabinet":
-                joint_names.append(f"{o.name}/{DRAWER_JOINT}")
-                qpos_idx.append(int(sim.model.get_joint_qpos_addr(f"{o.name}_{DRAWER_JOINT}")))
+            for joint in CATALOGUE[o.type].joints:
+                joint_names.append(f"{o.name}/{joint.name}")
+                qpos_idx.append(int(sim.model.get_joint_qpos_addr(f"{o.name}_{joint.name}")))
             for site in o.site_names():  # the catalogue's sites, compiled as "<object>_<site>"
                 site_names.append(site)
                 self._site_ids.append(sim.model.site_name2id(site.replace("/", "_")))
@@ -277,6 +278,9 @@ class Scene:
         ]
         self._arm_joints = joint_names
         self._arm_qpos_idx = np.array(qpos_idx)
+        self._flows = [self._flow(g) for g in self.spec.particles if g.source is not None]
+        self._volumes = {o.name: o.inner_volume for o in self.env.objects if o.type in ("cup", "bowl")}
+        self._particle_volumes = {g.name: 4.0 / 3.0 * math.pi * g.radius**3 for g in self.spec.particles}
         self._site_names = site_names
         self.table_top = np.array([0.0, 0.0, self.spec.table.height])
         self._extents = {o.name: np.array(o.half_extents) for o in self.env.objects}
@@ -296,6 +300,21 @@ class Scene:
         self._warning_counts = sim.data._data.warning.number  # a view: MuJoCo counts into it
         # A rebuild makes a new MjData and new robosuite controllers: bind the fast path anew.
         self._control = FastControl(self.env) if self.spec.controller_impl == "fast" else None
+
+    def _flow(self, group: ParticlesSpec) -> Flow:
+        """The reservoir of a particle group that flows from a faucet."""
+        sim, faucet = self.env.sim, str(group.source)
+        valve = next(j.name for j in CATALOGUE["faucet"].joints)
+        return Flow(
+            self._model,
+            sim.data._data,
+            group,
+            self._particle_bodies[group.name],
+            int(sim.model.get_joint_qpos_addr(f"{faucet}_{valve}")),
+            int(sim.model.site_name2id(f"{faucet}_spout")),
+            park=np.array(sim.data.xpos[self._object_body[faucet]]),
+            control_dt=1.0 / self.spec.control_freq,
+        )
 
     # -- episode control -------------------------------------------------------------------
 
@@ -353,7 +372,11 @@ class Scene:
                 self._place_inside(obj, rng)
             elif obj.placement.on:
                 self._place_on(obj, rng)
+        for flow in self._flows:
+            flow.park()
         for group in self.spec.particles:
+            if group.inside is None:
+                continue  # water: parked in its faucet above
             host = next(o for o in self.env.objects if o.name == group.inside)
             qpos = self.env.sim.data.get_joint_qpos(self._object_joint[host.name])
             for joint, offset in zip(
@@ -367,8 +390,9 @@ class Scene:
         """Stands ``obj`` on its host's floor, offset in the host's frame (hosts are upright)."""
         host = next(o for o in self.env.objects if o.name == obj.placement.inside)
         data = self.env.sim.data
-        if host.type == "drawer_cabinet":
-            floor = np.array(data.site_xpos[self.env.sim.model.site_name2id(f"{host.name}_inside")])
+        if host.type in ("drawer_cabinet", "hinged_cabinet"):
+            site = "inside" if host.type == "drawer_cabinet" else FLOOR_SITE
+            floor = np.array(data.site_xpos[self.env.sim.model.site_name2id(f"{host.name}_{site}")])
         else:  # a bowl, already on the table
             pos = data.get_joint_qpos(self._object_joint[host.name])[:3]
             floor = pos - np.array([0.0, 0.0, host.half_height - host.floor_thickness])
@@ -431,6 +455,8 @@ class Scene:
             self.env.step(controller_action)
         # MuJoCo resets a diverged simulation and counts it: the step's state is not physics.
         self._unstable = self._instabilities() > before
+        if any([flow.advance() for flow in self._flows]):
+            self.env.sim.forward()  # a particle just left a spout: its pose is new
         state = self._refresh()
         if self._weld_ids and self._connect(state):
             self.env.sim.forward()
@@ -507,12 +533,14 @@ class Scene:
         """A restorable copy of the current physics and controller state (and object variants)."""
         snap = snapshots.take(self.env)
         objects = tuple(o.model_dump(mode="json") for o in self.env.objects)
-        return dataclasses.replace(snap, objects=objects)
+        return dataclasses.replace(snap, objects=objects, flows=tuple(f.state() for f in self._flows))
 
     def restore(self, snap: Snapshot) -> WorldState:
         """Restores ``snap`` and returns the state it holds (rebuilding for other variants)."""
         if snap.objects and list(snap.objects) != [o.model_dump(mode="json") for o in self.env.objects]:
             self._rebuild_with([ObjectSpec.model_validate(o) for o in snap.objects])
+        for flow, state in zip(self._flows, snap.flows, strict=True):
+            flow.restore(state)
         snapshots.restore(self.env, snap)
         self._unstable = False
         return self._refresh()
@@ -548,6 +576,8 @@ class Scene:
             if self._site_ids
             else {},
             sim_unstable=self._unstable,
+            volumes=self._volumes,
+            particle_volumes=self._particle_volumes,
             connections=frozenset(
                 frozenset((c.part, c.to))
                 for c, weld in zip(self.spec.connections, self._weld_ids, strict=True)

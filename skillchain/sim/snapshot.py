@@ -27,6 +27,8 @@ class Snapshot:
             moves 0.2 per step towards the command, so a closed hand restored without it
             restarts from wherever the env's gripper last was and opens for a few steps: 5 of
             40 table legs slipped out of the fingers on the first step after such a restore.
+        flows: Every faucet flow's ``(released, clock)`` (:meth:`skillchain.sim.flow.Flow.state`):
+            which particles have left the reservoir is in the model, not in MuJoCo's state.
     """
 
     physics: np.ndarray
@@ -34,6 +36,7 @@ class Snapshot:
     env_timestep: int
     objects: tuple[dict[str, Any], ...] = ()
     grippers: tuple[np.ndarray, ...] = ()
+    flows: tuple[tuple[int, float], ...] = ()
 
 
 def _part_controllers(env: Any) -> list[Any]:

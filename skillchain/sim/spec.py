@@ -9,6 +9,7 @@ from pydantic import BaseModel, Field, field_validator, model_validator
 
 from skillchain.registry import Registry
 from skillchain.sim.catalogue import CATALOGUE, CYLINDER_TORSIONAL_FRICTION, SOCKETS, drawer_headroom
+from skillchain.sim.revolute import cabinet_headroom, faucet_footprint
 from skillchain.specio import FrozenModel, Range, spec_hash
 
 
@@ -57,9 +58,15 @@ class PlacementSpec(FrozenModel):
         return self.inside is None and not self.on
 
 
-ObjectType = Literal["box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet", "table_top"]
+ObjectType = Literal[
+    "box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet", "hinged_cabinet", "faucet", "table_top"
+]
 """The catalogue's types (:data:`~skillchain.sim.catalogue.CATALOGUE`, which describes each)."""
 _SIZE_LEN = {t: len(k.size) for t, k in CATALOGUE.items()}
+BOXY_TYPES = ("box", "drawer_cabinet", "hinged_cabinet", "faucet", "table_top")
+"""Types whose ``size`` is half extents ``[x, y, z]``."""
+HOSTS = ("drawer_cabinet", "hinged_cabinet", "bowl")
+"""Types an object may be placed ``inside:``."""
 FIXED_TYPES = frozenset(t for t, k in CATALOGUE.items() if k.fixed)
 """Object types bolted to the table: posed when the model is built, not at every reset."""
 
@@ -92,8 +99,11 @@ class ObjectSpec(FrozenModel):
     ``size`` follows robosuite: box half-extents ``[x, y, z]``; cylinder ``[radius, half_height]``;
     ball ``[radius]``; cup and bowl (open-top containers) ``[outer radius, half_height]``;
     drawer_cabinet the carcass half-extents ``[x (depth), y, z]``, bolted to the table with its
-    drawer opening towards the robot (−x); table_top the slab's half-extents ``[x, y, z]``,
-    lying upside down with a shallow leg socket (a ring) near each corner of its upward face.
+    drawer opening towards the robot (−x); hinged_cabinet the same, its door swinging out
+    towards the robot about its front-left corner; faucet its column's half-extents, the spout
+    reaching towards −x (:mod:`skillchain.sim.revolute`); table_top the slab's half-extents
+    ``[x, y, z]``, lying upside down with a shallow leg socket (a ring) near each corner of its
+    upward face.
 
     With ``variants``, every rebuild of the scene (``resample_every``) draws one variant
     uniformly and a size uniformly in its range (and a density in ``density_range``);
@@ -105,6 +115,10 @@ class ObjectSpec(FrozenModel):
     size: tuple[float, ...]
     wall: float = Field(0.005, gt=0.0, description="wall thickness of a cup or bowl (m)")
     drawer_travel: float = Field(0.2, gt=0.0, description="how far a drawer pulls out (m)")
+    door_opening: float = Field(
+        0.1, gt=0.0, description="hinged_cabinet: depth of the front part its top leaves uncovered (m)"
+    )
+    spout_reach: float = Field(0.16, gt=0.0, description="faucet: how far its spout reaches out (m)")
     torsional_friction: float | None = Field(
         None,
         ge=0.0,
@@ -177,7 +191,7 @@ class ObjectSpec(FrozenModel):
     @property
     def half_extents(self) -> tuple[float, float, float]:
         """Half sizes along the object's own x, y, z axes (upright)."""
-        if self.type in ("box", "drawer_cabinet", "table_top"):
+        if self.type in BOXY_TYPES:
             return (self.size[0], self.size[1], self.size[2])
         if self.type in ("cylinder", "cup", "bowl"):
             return (self.size[0], self.size[0], self.size[1])
@@ -186,7 +200,9 @@ class ObjectSpec(FrozenModel):
     @property
     def horizontal_radius(self) -> float:
         """Radius of the object's footprint circle (for collision-free placement)."""
-        if self.type in ("box", "drawer_cabinet", "table_top"):
+        if self.type == "faucet":
+            return faucet_footprint(self.size)
+        if self.type in BOXY_TYPES:
             return float((self.size[0] ** 2 + self.size[1] ** 2) ** 0.5)
         return self.size[0]
 
@@ -216,22 +232,46 @@ class ObjectSpec(FrozenModel):
         """Radius of a container's opening (cup, bowl)."""
         return self.size[0] - self.wall
 
+    @property
+    def inner_volume(self) -> float:
+        """What a container (cup, bowl) holds up to its brim (m³): its opening's area times the
+        height from its floor's top to its rim."""
+        return float(np.pi * self.inner_radius**2 * (self.size[1] - self.floor_top))
+
 
 class ParticlesSpec(FrozenModel):
-    """Small balls that start inside a container (what ``pour`` moves).
+    """Small balls: beads that start inside a container (what ``pour`` moves), or water that
+    a faucet's spout lets out while its valve is open.
 
     Attributes:
         name: Group name; the balls are bodies ``<name>0``, ``<name>1``, …
         inside: The container (a cup or bowl object) they start in.
+        source: A faucet object whose reservoir holds them: each reset parks them out of the
+            world (no contacts, no weight), and while the faucet's valve is open past
+            ``open_above`` they leave its spout one at a time, ``rate`` per second, at
+            ``speed`` downwards, until the reservoir is empty (:mod:`skillchain.sim.flow`).
     """
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
-    inside: str
+    inside: str | None = None
+    source: str | None = None
     count: int = Field(8, ge=1, le=64)
     radius: float = Field(0.007, gt=0.0)
     density: float = Field(1000.0, gt=0.0)
     friction: float = Field(0.1, gt=0.0, description="sliding friction of the balls against anything")
     rgba: tuple[float, float, float, float] = (0.9, 0.75, 0.1, 1.0)
+    rate: float = Field(10.0, gt=0.0, description="source: particles per second while the valve is open")
+    open_above: float = Field(0.5, gt=0.0, description="source: the valve angle (rad) past which it flows")
+    speed: float = Field(0.2, ge=0.0, description="source: the particles' downward speed at the spout (m/s)")
+
+    @model_validator(mode="after")
+    def _one_origin(self) -> ParticlesSpec:
+        if (self.inside is None) == (self.source is None):
+            raise ValueError(
+                f"particles {self.name!r}: give inside: (a container they start in) or source: "
+                "(a faucet they flow from), one of the two"
+            )
+        return self
 
 
 class ConnectionSpec(FrozenModel):
@@ -302,17 +342,15 @@ class SceneSpec(FrozenModel):
         names = [o.name for o in self.objects] + [p.name for p in self.particles]
         for o in self.objects:
             host = next((h for h in self.objects if h.name == o.placement.inside), None)
-            if o.placement.inside is not None and (
-                host is None or host.type not in ("drawer_cabinet", "bowl")
-            ):
+            if o.placement.inside is not None and (host is None or host.type not in HOSTS):
                 raise ValueError(
-                    f"object {o.name!r}: placement inside: must name a drawer_cabinet or bowl object, "
-                    f"got {o.placement.inside!r}"
+                    f"object {o.name!r}: placement inside: must name a {', '.join(HOSTS[:-1])} or "
+                    f"{HOSTS[-1]} object, got {o.placement.inside!r}"
                 )
             if host is not None and host.placement.inside is not None:
                 raise ValueError(f"object {o.name!r}: its host {host.name!r} is itself placed inside another")
-            if host is not None and host.type == "drawer_cabinet":
-                _fits_in_drawer(o, host)
+            if host is not None and host.type in ("drawer_cabinet", "hinged_cabinet"):
+                _fits_in_cabinet(o, host)
             for name in o.placement.on:
                 box = by_name.get(name)
                 if box is None or box.type != "box" or not box.placement.on_table or box.variants:
@@ -323,6 +361,18 @@ class SceneSpec(FrozenModel):
                 if o.fixed:
                     raise ValueError(f"object {o.name!r}: a fixed object cannot stand on another")
         for p in self.particles:
+            if p.source is not None:
+                faucet = by_name.get(p.source)
+                if faucet is None or faucet.type != "faucet":
+                    raise ValueError(
+                        f"particles {p.name!r}: source: must name a faucet object, got {p.source!r}"
+                    )
+                if p.rate > self.control_freq:
+                    raise ValueError(
+                        f"particles {p.name!r}: rate {p.rate:g}/s is above control_freq "
+                        f"({self.control_freq:g}): at most one particle leaves the spout per control step"
+                    )
+                continue
             host = next((o for o in self.objects if o.name == p.inside), None)
             if host is None or host.type not in ("cup", "bowl"):
                 raise ValueError(
@@ -352,16 +402,19 @@ M = TypeVar("M", bound=BaseModel)
 _DRAWER_MARGIN = 0.003  # room (m) left over an object standing in a drawer as it slides shut
 
 
-def _fits_in_drawer(obj: ObjectSpec, cabinet: ObjectSpec) -> None:
+def _fits_in_cabinet(obj: ObjectSpec, cabinet: ObjectSpec) -> None:
     """Raises ValueError when ``obj`` (at its tallest variant) is too tall to stand in
-    ``cabinet``'s drawer: its top would wedge under the cabinet's top panel and jam the drawer."""
+    ``cabinet``: in a drawer, its top would wedge under the cabinet's top panel and jam the
+    drawer; behind a door, under the door's flap and jam the door."""
     heights = [2 * obj.half_height] + [2 * _half_height(v.type, v.size_high) for v in obj.variants]
-    room = drawer_headroom(cabinet.size) - _DRAWER_MARGIN
+    drawer = cabinet.type == "drawer_cabinet"
+    room = (drawer_headroom(cabinet.size) if drawer else cabinet_headroom(cabinet.size)) - _DRAWER_MARGIN
     if max(heights) > room:
+        where, jam = ("the drawer", "the drawer") if drawer else ("behind the door", "the door")
         raise ValueError(
             f"object {obj.name!r} is {max(heights) * 100:.1f} cm tall, but at most {room * 100:.1f} cm "
-            f"stands in the drawer of {cabinet.name!r} (its top would wedge under the cabinet's top and jam "
-            f"the drawer): make the object shorter or the cabinet taller (its size z)"
+            f"stands {where} of {cabinet.name!r} (its top would wedge under the cabinet's top and jam "
+            f"{jam}): make the object shorter or the cabinet taller (its size z)"
         )
 
 

@@ -14,6 +14,10 @@ import numpy as np
 from skillchain import geometry
 from skillchain.sim.catalogue import in_drawer
 
+FILL_PACKING = 0.55
+"""The share of a container's volume balls take when they fill it to the brim (random loose
+packing of equal balls is ~0.55-0.60; fewer in a narrow cup, whose wall leaves gaps)."""
+
 
 @dataclass(frozen=True)
 class Pose:
@@ -56,6 +60,8 @@ class WorldState:
         connections: Pairs of parts welded together (furniture connections made so far).
         sim_unstable: The control step that led here diverged (MuJoCo reset the simulation):
             the state is not the physics' and the episode should end.
+        volumes: What every container (cup, bowl) holds up to its brim (m³), by name.
+        particle_volumes: The volume of one particle of every group (m³), by group name.
     """
 
     step: int
@@ -73,6 +79,8 @@ class WorldState:
     sites: dict[str, np.ndarray] = field(default_factory=dict)
     connections: frozenset[frozenset[str]] = field(default_factory=frozenset)
     sim_unstable: bool = False
+    volumes: Mapping[str, float] = field(default_factory=dict)
+    particle_volumes: Mapping[str, float] = field(default_factory=dict)
 
     def upright(self, obj: str, max_tilt_deg: float) -> bool:
         """Whether object ``obj``'s own z axis is within ``max_tilt_deg`` of vertical."""
@@ -126,6 +134,18 @@ class WorldState:
         local = (np.atleast_2d(points) - self.objects[obj].pos) @ rot  # rows: rot.T @ (p - c)
         r, h = self.extents[obj][0], self.extents[obj][2]
         return np.asarray((np.hypot(local[:, 0], local[:, 1]) < r) & (np.abs(local[:, 2]) < h))
+
+    def fill(self, container: str, group: str | None = None) -> float:
+        """How full container ``container`` is: the volume of the particles (of ``group``, or
+        of every group) inside it over the volume they take filling it to the brim
+        (:data:`FILL_PACKING` of its own volume). Can pass 1 when they heap over the rim."""
+        groups = [group] if group is not None else list(self.particles)
+        taken = sum(
+            int(self.points_inside(self.particles[g], container).sum()) * self.particle_volumes[g]
+            for g in groups
+            if len(self.particles[g])
+        )
+        return float(taken / (FILL_PACKING * self.volumes[container]))
 
     def in_contact(self, body_a: str, body_b: str) -> bool:
         """Whether bodies ``body_a`` and ``body_b`` touch."""

@@ -52,6 +52,7 @@ class StartBank:
             controllers=np.array(json.dumps(controllers)),
             objects=np.array(json.dumps([list(s.objects) for s in self.snapshots])),
             grippers=np.array(json.dumps([[g.tolist() for g in s.grippers] for s in self.snapshots])),
+            flows=np.array(json.dumps([[list(f) for f in s.flows] for s in self.snapshots])),
             meta=np.array(json.dumps({"scene_hash": self.scene_hash, "source": self.source})),
         )
         tmp.replace(path)
@@ -70,6 +71,7 @@ class StartBank:
                 objects = json.loads(str(f["objects"]))
                 meta = json.loads(str(f["meta"]))
                 grippers = json.loads(str(f["grippers"])) if "grippers" in f else None
+                flows = json.loads(str(f["flows"])) if "flows" in f else [[] for _ in steps]
         except FileNotFoundError:
             raise CheckpointError(f"no start bank at {path}; make one with: skillchain bank SKILL") from None
         except (OSError, ValueError, KeyError) as exc:
@@ -91,8 +93,11 @@ class StartBank:
                 env_timestep=int(n),
                 objects=tuple(objs),
                 grippers=tuple(np.asarray(g) for g in grip),
+                flows=tuple((int(r), float(c)) for r, c in flow),
             )
-            for p, n, ctrl, objs, grip in zip(physics, steps, controllers, objects, grippers, strict=True)
+            for p, n, ctrl, objs, grip, flow in zip(
+                physics, steps, controllers, objects, grippers, flows, strict=True
+            )
         )
         return cls(snaps, meta["scene_hash"], meta["source"])
 

@@ -33,6 +33,7 @@ from skillchain.graph.spec import TaskSpec, load_task_spec
 from skillchain.metrics import Attempt, Outcome
 from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
+from skillchain.sim.catalogue import CATALOGUE
 from skillchain.sim.placement import free_spot
 from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.spec import ObjectSpec
@@ -375,9 +376,10 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             ("pulled out of the hand", o) for o in self._objects if state.pinched(o) and not specs[o].fixed
         ]
         hosts = {
-            g.inside
-            for g in self.task.scene.particles
-            if state.points_inside(state.particles[g.name], g.inside).any()
+            o
+            for o, spec in specs.items()
+            if CATALOGUE[spec.type].container
+            and any(state.points_inside(pts, o).any() for pts in state.particles.values() if len(pts))
         }
         return [(k, o) for k, o in out if o not in hosts]
 
