@@ -125,7 +125,11 @@ scene:
   sim_timestep: 0.005
   controller: OSC_POSE
   objects:
-    - {name: faucet, type: faucet, size: [0.03, 0.03, 0.2], spout_reach: 0.2, placement: {x: [0.28, 0.28], y: [0.15, 0.15]}}
+    - name: faucet
+      type: faucet
+      size: [0.03, 0.03, 0.2]
+      spout_reach: 0.2
+      placement: {x: [0.28, 0.28], y: [0.15, 0.15]}
     - {name: counter, type: box, size: [0.06, 0.06, 0.005], placement: {x: [0.062, 0.062], y: [0.15, 0.15]}}
     - {name: mug, type: cup, size: [0.03, 0.045], placement: {on: counter}}
   particles:
