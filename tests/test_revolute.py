@@ -44,15 +44,14 @@ CUP_INSIDE = {
 FAUCET = {
     "name": "faucet",
     "type": "faucet",
-    "size": [0.03, 0.03, 0.2],
-    "spout_reach": 0.2,
+    "size": [0.03, 0.03, 0.25],
     "placement": {"x": [0.28, 0.28], "y": [0.15, 0.15]},
 }
 COUNTER = {
     "name": "counter",
     "type": "box",
     "size": [0.06, 0.06, 0.005],
-    "placement": {"x": [0.062, 0.062], "y": [0.15, 0.15]},
+    "placement": {"x": [0.102, 0.102], "y": [0.15, 0.15]},
 }
 MUG = {"name": "mug", "type": "cup", "size": [0.03, 0.045], "placement": {"on": "counter"}}
 WATER = {"name": "water", "source": "faucet", "count": 12, "radius": 0.008, "rate": 10.0}
@@ -127,10 +126,9 @@ scene:
   objects:
     - name: faucet
       type: faucet
-      size: [0.03, 0.03, 0.2]
-      spout_reach: 0.2
+      size: [0.03, 0.03, 0.25]
       placement: {x: [0.28, 0.28], y: [0.15, 0.15]}
-    - {name: counter, type: box, size: [0.06, 0.06, 0.005], placement: {x: [0.062, 0.062], y: [0.15, 0.15]}}
+    - {name: counter, type: box, size: [0.06, 0.06, 0.005], placement: {x: [0.102, 0.102], y: [0.15, 0.15]}}
     - {name: mug, type: cup, size: [0.03, 0.045], placement: {on: counter}}
   particles:
     - {name: water, source: faucet, count: 12, radius: 0.008}
@@ -194,7 +192,7 @@ def test_the_kinematic_stand_in_has_the_sites_but_refuses_water() -> None:
 @pytest.mark.mujoco
 def test_the_assets_compile_alone_with_their_joint_limits() -> None:
     door = mujoco.MjModel.from_xml_string(hinged_cabinet_mjcf((0.1, 0.12, 0.06), (0.5, 0.4, 0.3, 1.0), 0.1))
-    lever = mujoco.MjModel.from_xml_string(faucet_mjcf((0.03, 0.03, 0.2), (0.7, 0.7, 0.75, 1.0), 0.16))
+    lever = mujoco.MjModel.from_xml_string(faucet_mjcf((0.03, 0.03, 0.25), (0.7, 0.7, 0.75, 1.0), 0.16))
     for model, name, top in ((door, "door", DOOR_RANGE), (lever, "valve", VALVE_RANGE)):
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         assert model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE and model.jnt_limited[j]

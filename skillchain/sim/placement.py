@@ -27,7 +27,7 @@ def draw_table_placements(
     Raises:
         SimulationError: If an object finds no free place in :data:`PLACEMENT_TRIES` draws.
     """
-    placed = [(*o.pose[:2], o.horizontal_radius) for o in objects if o.fixed and o.pose]
+    placed = [circle for o in objects if o.fixed and o.pose for circle in _footprint(o)]
     out: dict[str, tuple[float, float, float]] = {}
     for obj in objects:
         if obj.fixed or not obj.placement.on_table:
@@ -42,6 +42,14 @@ def draw_table_placements(
         placed.append((spot[0], spot[1], obj.horizontal_radius))
         out[obj.name] = spot
     return out
+
+
+def _footprint(obj: ObjectSpec) -> list[tuple[float, float, float]]:
+    """A fixed object's footprint circles on the table, at its pose."""
+    assert obj.pose is not None
+    x, y, yaw = obj.pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in obj.footprint()]
 
 
 def free_spot(

@@ -11,10 +11,12 @@ the skills, so the three cannot drift apart.
   front-left corner. Shut, the flap covers the opening; swung out past ~1.2 rad it uncovers it,
   and an object standing inside the front part can be reached from above. The pin stands on
   the flap near the free edge.
-- ``faucet``: a column with a spout arm at its top reaching towards the robot (−x) and a
-  nozzle pointing down; beside the column a low valve box carries the lever, whose hinge is
-  the valve. Water (a particle group with ``source:`` the faucet) leaves the nozzle while the
-  valve is open (:mod:`skillchain.sim.flow`).
+- ``faucet``: a tall column with a spout arm at its top reaching towards the robot (−x) and
+  a nozzle pointing down, high enough for the hand and wrist to set a cup down below it (the
+  Panda's wrist reaches ~30 cm over its grip site); in front of the column and 15 cm to its
+  +y side a low valve box carries the lever, whose hinge is the valve, where the robot reaches
+  it without passing the column. Water (a particle group with ``source:`` the faucet) leaves
+  the nozzle while the valve is open (:mod:`skillchain.sim.flow`).
 """
 
 from __future__ import annotations
@@ -44,8 +46,12 @@ PIN_HEIGHT = 0.04
 """Height (m) of the pin over the flap or lever it stands on."""
 PIN_INSET = 0.025
 """Distance (m) of a door's pin from the door's free edge."""
-VALVE_BOX = (0.03, 0.035, 0.04)
+VALVE_BOX = (0.03, 0.03, 0.04)
 """Half extents (m) of a faucet's valve box, beside the column on its +y side."""
+VALVE_OFFSET = 0.15
+"""Distance (m) along +y from a faucet column's axis to its lever's hinge. The Panda's palm is
+21 cm wide across its fingers: a lever any nearer the tall column and the palm hits the column
+while the fingers push the pin."""
 LEVER_LENGTH = 0.07
 """Distance (m) from a faucet lever's hinge to its pin."""
 LEVER_LIFT = 0.008
@@ -156,11 +162,16 @@ def hinged_cabinet_mjcf(size: tuple[float, ...], rgba: tuple[float, ...], openin
 
 def faucet_hinge(size: tuple[float, ...]) -> Hinge:
     """The lever's hinge and pin of a faucet whose column has half extents ``size``."""
-    _, hy, hz = size[:3]
-    _, by, bz = VALVE_BOX
-    top = -hz + 2 * bz + CLEARANCE
+    x, y = valve_box_centre(size)
+    top = -size[2] + 2 * VALVE_BOX[2] + CLEARANCE
     pin_z = top + LEVER_LIFT + PIN_HEIGHT / 2
-    return Hinge(axis=np.array([0.0, hy + by, pin_z]), pin=np.array([0.0, hy + by + LEVER_LENGTH, pin_z]))
+    return Hinge(axis=np.array([x, y, pin_z]), pin=np.array([x, y + LEVER_LENGTH, pin_z]))
+
+
+def valve_box_centre(size: tuple[float, ...]) -> tuple[float, float]:
+    """Where a faucet's valve box stands (x, y from the column's axis): against the plane of
+    the column's front face, :data:`VALVE_OFFSET` to its +y side."""
+    return -size[0] - VALVE_BOX[0], VALVE_OFFSET
 
 
 def spout_exit(size: tuple[float, ...], reach: float) -> np.ndarray:
@@ -169,11 +180,12 @@ def spout_exit(size: tuple[float, ...], reach: float) -> np.ndarray:
     return np.array([-hx - reach + SPOUT_ARM, 0.0, hz - 2 * SPOUT_ARM - 2 * NOZZLE])
 
 
-def faucet_footprint(size: tuple[float, ...]) -> float:
-    """Radius (m) of the circle round the column's centre that holds the column and the valve
-    box (the spout overhangs what stands below it, so it is left out)."""
+def faucet_footprint(size: tuple[float, ...]) -> list[tuple[float, float, float]]:
+    """Circles ``(x, y, radius)`` in the faucet's frame that hold what stands on the table: the
+    column and the valve box (the spout overhangs what stands below it, so it is left out)."""
     hx, hy, _ = size[:3]
-    return float(math.hypot(max(hx, VALVE_BOX[0]), hy + 2 * VALVE_BOX[1]))
+    bx, by = valve_box_centre(size)
+    return [(0.0, 0.0, math.hypot(hx, hy)), (bx, by, math.hypot(VALVE_BOX[0], VALVE_BOX[1]))]
 
 
 def faucet_mjcf(size: tuple[float, ...], rgba: tuple[float, ...], reach: float) -> str:
@@ -195,7 +207,7 @@ def faucet_mjcf(size: tuple[float, ...], rgba: tuple[float, ...], reach: float) 
         _box("column", (0, 0, 0), (hx, hy, hz), col),
         _box("arm", (-hx - reach / 2, 0, hz - a), (reach / 2, a, a), col),
         _box("nozzle", (outlet[0], 0, hz - 2 * a - NOZZLE), (a, a, NOZZLE), col),
-        _box("valve_box", (0, hy + by, -hz + bz), (bx, by, bz), col),
+        _box("valve_box", (*valve_box_centre(size), -hz + bz), (bx, by, bz), col),
     ]
     hinge = faucet_hinge(size)
     ax, ay, az = hinge.axis

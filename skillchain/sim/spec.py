@@ -79,9 +79,12 @@ def _half_height(kind: str, size: tuple[float, ...]) -> float:
 class VariantSpec(FrozenModel):
     """One shape an object may take when the scene is rebuilt: a type and a size range."""
 
-    type: Literal["box", "cylinder", "ball", "cup", "bowl"]
+    type: Literal["box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet", "hinged_cabinet", "faucet"]
     size_low: tuple[float, ...]
     size_high: tuple[float, ...]
+    placement: PlacementSpec | None = None
+    """Where this variant goes (None: the object's own ``placement``): a door and a faucet, say,
+    each where the robot can work it."""
 
     @model_validator(mode="after")
     def _sizes(self) -> VariantSpec:
@@ -155,13 +158,21 @@ class ObjectSpec(FrozenModel):
         if not self.varies and not (self.fixed and self.pose is None):
             return self
         update: dict[str, object] = {"variants": (), "density_range": None}
-        if self.fixed:
+        if self.fixed and not self.variants:
             p = self.placement
             update["pose"] = (float(rng.uniform(*p.x)), float(rng.uniform(*p.y)), float(rng.uniform(*p.yaw)))
         if self.variants:
             v = self.variants[int(rng.integers(len(self.variants)))]
             update["type"] = v.type
             update["size"] = tuple(float(x) for x in rng.uniform(v.size_low, v.size_high))
+            p = v.placement or self.placement
+            update["placement"] = p
+            if self.fixed:  # its pose in its own variant's ranges
+                update["pose"] = (
+                    float(rng.uniform(*p.x)),
+                    float(rng.uniform(*p.y)),
+                    float(rng.uniform(*p.yaw)),
+                )
         if self.density_range is not None:
             update["density"] = float(rng.uniform(*self.density_range))
         return self.model_copy(update=update)
@@ -173,6 +184,13 @@ class ObjectSpec(FrozenModel):
             raise ValueError(
                 f"object {self.name!r}: a {self.type} takes {want} positive size values, got "
                 f"{list(self.size)}"
+            )
+        mixed = [v.type for v in self.variants if (v.type in FIXED_TYPES) != self.fixed]
+        if mixed:
+            what = "bolted to the table" if self.fixed else "free"
+            raise ValueError(
+                f"object {self.name!r}: a {self.type} is {what}, a {mixed[0]} variant is not: the "
+                "variants of one object are all fixed (cabinets, faucets) or all free"
             )
         return self
 
@@ -201,10 +219,18 @@ class ObjectSpec(FrozenModel):
     def horizontal_radius(self) -> float:
         """Radius of the object's footprint circle (for collision-free placement)."""
         if self.type == "faucet":
-            return faucet_footprint(self.size)
+            return faucet_footprint(self.size)[0][2]  # the column; see footprint()
         if self.type in BOXY_TYPES:
             return float((self.size[0] ** 2 + self.size[1] ** 2) ** 0.5)
         return self.size[0]
+
+    def footprint(self) -> list[tuple[float, float, float]]:
+        """Circles ``(x, y, radius)`` in the object's own frame that hold its footprint on the
+        table (placement keeps other objects out of them): one round its centre of
+        :attr:`horizontal_radius`, or a faucet's column and valve box."""
+        if self.type == "faucet":
+            return faucet_footprint(self.size)
+        return [(0.0, 0.0, self.horizontal_radius)]
 
     def site_names(self) -> tuple[str, ...]:
         """Named points of this object that skills may bind to (``"<object>/<site>"``)."""

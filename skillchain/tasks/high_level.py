@@ -429,7 +429,12 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         for o, spec in specs.items():
             if o != name:
                 at = state.objects[o].pos - state.table_top
-                others.append((float(at[0]), float(at[1]), spec.horizontal_radius))
+                w, z = state.objects[o].quat[0], state.objects[o].quat[3]
+                c, s = 1 - 2 * z * z, 2 * w * z  # the cosine and sine of its yaw
+                others += [
+                    (float(at[0] + c * dx - s * dy), float(at[1] + s * dx + c * dy), r)
+                    for dx, dy, r in spec.footprint()
+                ]
         return free_spot(xs, ys, own.yaw, specs[name].horizontal_radius, others, rng)
 
     def scene_objects(self) -> list[ObjectSpec]:
