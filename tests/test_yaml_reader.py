@@ -50,6 +50,7 @@ NESTED_ADDED_SINCE = (
     ("particles", "rate", 10.0),
     ("particles", "open_above", 0.5),
     ("particles", "speed", 0.2),
+    ("variants", "placement", None),
 )
 """Fields added since, in every mapping held under a key (``placement``), or in every item of a
 list held under it (``objects``), at any depth."""
