@@ -41,18 +41,24 @@ start:
       params: {threshold: 1.3, clear: 0.02}
       max_steps: 120
 train:
-  timesteps: 40000
+  # The recipe of place and pour: clone many oracle demos well, let the critics learn the cloned
+  # policy's values before the actor moves, keep the BC term comparable to the Q term, and ship
+  # the best validation model.
+  timesteps: 10000
   seed: 0
-  demos: 40
+  demos: 120             # doors and faucets of drawn sizes and poses: about 60 of each
   demo_noise: 0.2
-  bc_steps: 2000
-  bc_weight: 1.0
+  bc_steps: 10000
+  bc_weight: 2.0
+  critic_warmup: 5000
+  q_normalize: true
+  select: best
   sac:
     gamma: 0.95
     ent_coef: auto_0.05
     learning_starts: 0
     net_arch: [256, 256]
   eval_every: 2500
-  eval_episodes: 20
+  eval_episodes: 30
   checkpoint_every: 2500
   final_eval_episodes: 200
