@@ -31,7 +31,7 @@ scene:
         - type: faucet
           size_low: [0.025, 0.025, 0.22]
           size_high: [0.035, 0.035, 0.27]
-          placement: {x: [0.12, 0.19], y: [-0.3, -0.12], yaw: [-0.25, 0.25]}
+          placement: {x: [0.19, 0.26], y: [-0.3, -0.12], yaw: [-0.25, 0.25]}
 train:
   # The recipe of place and pour: clone many oracle demos well, let the critics learn the cloned
   # policy's values before the actor moves, keep the BC term comparable to the Q term, and ship

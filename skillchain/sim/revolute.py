@@ -13,8 +13,8 @@ the skills, so the three cannot drift apart.
   the flap near the free edge.
 - ``faucet``: a tall column with a spout arm at its top reaching towards the robot (−x) and
   a nozzle pointing down, high enough for the hand and wrist to set a cup down below it (the
-  Panda's wrist reaches ~30 cm over its grip site); in front of the column and 15 cm to its
-  +y side a low valve box carries the lever, whose hinge is the valve, where the robot reaches
+  Panda's wrist reaches ~30 cm over its grip site); 6 cm in front of the column and 15 cm to
+  its +y side a low valve box carries the lever, whose hinge is the valve, where the robot reaches
   it without passing the column. Water (a particle group with ``source:`` the faucet) leaves
   the nozzle while the valve is open (:mod:`skillchain.sim.flow`).
 """
@@ -52,6 +52,10 @@ VALVE_OFFSET = 0.15
 """Distance (m) along +y from a faucet column's axis to its lever's hinge. The Panda's palm is
 21 cm wide across its fingers: a lever any nearer the tall column and the palm hits the column
 while the fingers push the pin."""
+VALVE_AHEAD = 0.06
+"""Gap (m) between a faucet column's front face and its valve box: the lever comes nearer the
+robot than the column, where the arm reaches down to it (the column itself stands back, behind
+the cup under its spout)."""
 LEVER_LENGTH = 0.07
 """Distance (m) from a faucet lever's hinge to its pin."""
 LEVER_LIFT = 0.008
@@ -169,9 +173,9 @@ def faucet_hinge(size: tuple[float, ...]) -> Hinge:
 
 
 def valve_box_centre(size: tuple[float, ...]) -> tuple[float, float]:
-    """Where a faucet's valve box stands (x, y from the column's axis): against the plane of
-    the column's front face, :data:`VALVE_OFFSET` to its +y side."""
-    return -size[0] - VALVE_BOX[0], VALVE_OFFSET
+    """Where a faucet's valve box stands (x, y from the column's axis): :data:`VALVE_AHEAD` in
+    front of the column's front face, :data:`VALVE_OFFSET` to its +y side."""
+    return -size[0] - VALVE_AHEAD - VALVE_BOX[0], VALVE_OFFSET
 
 
 def spout_exit(size: tuple[float, ...], reach: float) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from skillchain.skills import carry as _carry  # noqa: F401  (registers the skill)
 from skillchain.skills import close as _close  # noqa: F401
+from skillchain.skills import fill as _fill  # noqa: F401
 from skillchain.skills import grasp as _grasp  # noqa: F401
 from skillchain.skills import hinge as _hinge  # noqa: F401
 from skillchain.skills import lift as _lift  # noqa: F401

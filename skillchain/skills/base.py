@@ -65,6 +65,9 @@ class Skill(ABC):
     """Per role, the kinds it may bind: catalogue types (``cup``) and, for a site role, site
     kinds (``table_top/socket``, :func:`~skillchain.sim.catalogue.site_kind`); a role not
     listed takes any object."""
+    scripted: ClassVar[bool] = False
+    """A skill with nothing to learn (``fill`` waits): its policy is its oracle, and the
+    library ships no network for it."""
     initiation: ClassVar[str] = ""
     """When it may start, in words (``skillchain skills show``)."""
     termination: ClassVar[str] = ""

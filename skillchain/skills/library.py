@@ -19,7 +19,7 @@ from skillchain.checkpoints import copy_atomic, write_atomic
 from skillchain.errors import CheckpointError
 from skillchain.metrics import SkillEvalResult
 from skillchain.paths import LIBRARY
-from skillchain.skills.actors import Actor, policy_actor
+from skillchain.skills.actors import Actor, oracle_actor, policy_actor
 from skillchain.skills.base import SKILLS, skill_spaces
 from skillchain.skills.spec import SkillSpec, resolve_skill_spec
 from skillchain.specio import FrozenModel
@@ -150,11 +150,14 @@ def load_policy(folder: Path, spec: SkillSpec, env: Spaces | gym.Env[Any, Any]) 
 
 
 def library_actor(skill: str, library: Path = LIBRARY) -> Actor:
-    """The shipped policy of ``skill`` as an actor, checked against ``skills/<skill>.yaml``.
+    """The shipped policy of ``skill`` as an actor, checked against ``skills/<skill>.yaml`` (a
+    scripted skill's oracle: it ships none).
 
     Raises:
         CheckpointError: If the policy is missing or does not match its spec.
     """
+    if SKILLS.get(skill).scripted:
+        return oracle_actor  # nothing was learned: the scripted controller is the policy
     spec, _ = resolve_skill_spec(skill)
     obs, act = skill_spaces(SKILLS.get(skill), spec.train.her is not None)
     model, _ = load_policy(library / skill, spec, Spaces(obs, act))

@@ -39,7 +39,8 @@ ACTOR_KINDS: tuple[str, ...] = ("oracle", "skills", "mixed")
 def task_actors(
     spec: TaskSpec, kind: ActorKind, library: Path = LIBRARY
 ) -> tuple[dict[str, Actor], dict[str, str]]:
-    """An actor per skill the task uses, and where each comes from (``"policy"``/``"oracle"``).
+    """An actor per skill the task uses, and where each comes from (``"policy"``/``"oracle"``,
+    or ``"scripted"`` for a skill with nothing to learn).
 
     Args:
         spec: The task.
@@ -59,7 +60,8 @@ def task_actors(
         return {n: oracle_actor for n in names}, dict.fromkeys(names, "oracle")
     if kind == "skills":
         try:
-            return {n: library_actor(n, library) for n in names}, dict.fromkeys(names, "policy")
+            origin = {n: "scripted" if SKILLS.get(n).scripted else "policy" for n in names}
+            return {n: library_actor(n, library) for n in names}, origin
         except CheckpointError as exc:
             raise CheckpointError(
                 f"{exc} (task {spec.name!r}; actors='mixed' runs the oracle where no policy is shipped)"
@@ -71,7 +73,7 @@ def task_actors(
     for n in names:
         has_policy = (library / n / POLICY_FILE).exists()
         actors[n] = library_actor(n, library) if has_policy else oracle_actor
-        sources[n] = "policy" if has_policy else "oracle"
+        sources[n] = "scripted" if SKILLS.get(n).scripted else "policy" if has_policy else "oracle"
     return actors, sources
 
 

@@ -28,6 +28,7 @@ from skillchain.errors import CheckpointError, CurriculumError, SpecError
 from skillchain.metrics import SkillEvalResult
 from skillchain.seeding import Stream
 from skillchain.skills.actors import policy_actor
+from skillchain.skills.base import SKILLS
 from skillchain.skills.env import SkillEnv
 from skillchain.skills.evaluate import chain_start_env, run_episodes
 from skillchain.skills.library import POLICY_FILE, Card, HeldOut
@@ -238,6 +239,11 @@ def train_skill(
     """
     import torch
 
+    if SKILLS.get(spec.skill).scripted:
+        raise SpecError(
+            f"{spec_path}: {spec.skill!r} is scripted (nothing to learn: its policy is its oracle); "
+            f"measure it with: skillchain eval-skill {spec.skill} --policy oracle"
+        )
     torch.set_num_threads(1)  # faster than 2 threads for these small networks (measured)
     hint = f"skillchain train-skill {spec.skill} --run-dir RUN"
     if resume:
