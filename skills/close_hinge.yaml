@@ -23,14 +23,14 @@ scene:
       type: hinged_cabinet
       size: [0.1, 0.12, 0.06]
       rgba: [0.55, 0.4, 0.3, 1.0]
-      placement: {x: [0.1, 0.2], y: [-0.25, 0.0], yaw: [-0.3, 0.3]}
+      placement: {x: [0.1, 0.2], y: [-0.25, 0.25], yaw: [-0.3, 0.3]}
       variants:
         - {type: hinged_cabinet, size_low: [0.09, 0.11, 0.05], size_high: [0.11, 0.13, 0.065]}
-        # The faucet further back and off the robot's middle: its spout, 45-55 cm up, reaches
+        # The faucet further back and off the robot's middle: its spout, 45-60 cm up, reaches
         # 16 cm towards the robot, at the height of the wrist.
         - type: faucet
           size_low: [0.025, 0.025, 0.22]
-          size_high: [0.035, 0.035, 0.27]
+          size_high: [0.035, 0.035, 0.3]
           placement: {x: [0.19, 0.26], y: [-0.3, -0.12], yaw: [-0.25, 0.25]}
 start:
   type: chain
