@@ -43,7 +43,7 @@ start:
 train:
   # The recipe of place and pour: clone many oracle demos well, let the critics learn the cloned
   # policy's values before the actor moves, keep the BC term comparable to the Q term, and ship
-  # the best validation model.
+  # the best validation model. close-hinge-s0: 100% held-out (200), 3.8 min.
   timesteps: 10000
   seed: 0
   demos: 120             # doors and faucets of drawn sizes and poses: about 60 of each

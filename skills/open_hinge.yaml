@@ -35,13 +35,18 @@ scene:
 train:
   # The recipe of place and pour: clone many oracle demos well, let the critics learn the cloned
   # policy's values before the actor moves, keep the BC term comparable to the Q term, and ship
-  # the best validation model.
+  # the best validation model. open-hinge-s0 (120 demos, no DAgger): 93.0% held-out; its misses
+  # were doors left at ~0.4 rad, the hand beside the pin off its push point: DAgger labels
+  # such states of the clone's own episodes.
   timesteps: 10000
   seed: 0
-  demos: 120             # doors and faucets of drawn sizes and poses: about 60 of each
+  demos: 160             # doors and faucets of drawn sizes and poses: about 80 of each
   demo_noise: 0.2
   bc_steps: 10000
   bc_weight: 2.0
+  dagger_rounds: 3
+  dagger_episodes: 30
+  dagger_bc_steps: 3000
   critic_warmup: 5000
   q_normalize: true
   select: best

@@ -64,6 +64,12 @@ def test_oracle_solves_nine_of_ten_seeds(env: SkillEnv) -> None:
 @pytest.mark.mujoco
 def test_shipped_policy_loads_and_acts(env: SkillEnv) -> None:
     folder = LIBRARY / env.skill_spec.skill
+    if env.skill_cls.scripted:  # nothing learned, nothing shipped: the oracle is the policy
+        from skillchain.skills.actors import oracle_actor
+        from skillchain.skills.library import library_actor
+
+        assert library_actor(env.skill_spec.skill) is oracle_actor and not folder.exists()
+        return
     if not (folder / "policy.zip").exists():
         pytest.skip(f"{env.skill_spec.skill} is not shipped yet")
     model, card = load_policy(folder, env.skill_spec, env)

@@ -1,0 +1,34 @@
+"""The write-up's kitchen (tasks/kitchen_faucet.yaml): the oracle chain fills the cup from the
+faucet and carries it, full, to the table; the goal variant loads with the same scene."""
+
+from __future__ import annotations
+
+import pytest
+
+from skillchain.graph.spec import load_task_spec
+from skillchain.tasks.executor import ChainExecutor, task_actors
+
+from .conftest import ROOT
+
+
+def test_the_goal_variant_is_the_same_scene_with_no_order() -> None:
+    ordered = load_task_spec(ROOT / "tasks" / "kitchen_faucet.yaml")
+    goal = load_task_spec(ROOT / "tasks" / "kitchen_faucet_goal.yaml")
+    assert goal.scene == ordered.scene
+    assert [s.id for s in goal.subtasks] == [s.id for s in ordered.subtasks]
+    assert all(not s.after for s in goal.subtasks) and goal.goal is not None
+    assert task_actors(goal, "mixed")[1]["fill"] == "scripted"
+
+
+@pytest.mark.mujoco
+def test_the_oracle_chain_fills_the_cup_and_carries_it_to_the_table() -> None:
+    spec = load_task_spec(ROOT / "tasks" / "kitchen_faucet.yaml")
+    ex = ChainExecutor(spec, task_actors(spec, "oracle")[0])
+    try:
+        for seed in (1, 2):
+            ep = ex.run(seed=seed)
+            assert ep.completed == len(spec.subtasks), (seed, [a for a in ep.attempts if not a.success])
+            state = ex.scene.state
+            assert state.fill("cup") >= 0.7 and state.joints["faucet/valve"] <= 0.1
+    finally:
+        ex.close()
