@@ -19,7 +19,7 @@ scene:
       type: hinged_cabinet
       size: [0.1, 0.12, 0.06]
       rgba: [0.55, 0.4, 0.3, 1.0]
-      placement: {x: [0.11, 0.15], y: [0.16, 0.2], yaw: [-0.1, 0.1]}
+      placement: {x: [0.11, 0.15], y: [0.18, 0.22], yaw: [-0.1, 0.1]}
     # In the front part, towards the free side of the door: the flap's corner stays over the
     # hinge side when the door is open.
     - name: cup
@@ -45,10 +45,14 @@ scene:
       size: [0.06, 0.06, 0.005]
       rgba: [0.3, 0.45, 0.8, 1.0]
       density: 2000.0
-      placement: {x: [-0.1, -0.06], y: [-0.02, 0.02]}
+      # Clear of the open door: the palm, 21 cm wide, came to rest on the door's flap 1.6 cm
+      # before the cup reached a tray nearer the cabinet (5 of 40 episodes).
+      placement: {x: [-0.06, -0.03], y: [-0.08, -0.06]}
   particles:
-    # 1 cm balls: 19 fill the cup to its brim (by its volume: skillchain/sim/world_state.py).
-    - {name: water, source: faucet, count: 24, radius: 0.01, density: 1000.0, rate: 6.0, open_above: 1.0}
+    # 1 cm balls: 19 fill the cup to its brim (by its volume: skillchain/sim/world_state.py), and the
+    # reservoir holds no more: the valve stays open while the hand goes to shut it, and 24 heaped
+    # over the rim, where the water met the palm and the cup hung 1.6 cm over the tray (3 of 40).
+    - {name: water, source: faucet, count: 19, radius: 0.01, density: 1000.0, rate: 6.0, open_above: 1.0}
 subtasks:
   - id: open_cabinet
     skill: open_hinge
@@ -113,7 +117,12 @@ subtasks:
   - id: close_faucet
     skill: close_hinge
     bind: {articulated: faucet}
-    success: {type: joint_below, joint: faucet/valve, value: 0.1}
+    # Shut after the filling (shut alone holds from the start, before anything flowed).
+    success:
+      type: all_of
+      of:
+        - {type: joint_below, joint: faucet/valve, value: 0.1}
+        - {type: filled, container: cup, fraction: 0.8}
     after: [fill_cup]
   - id: reach_full_cup
     skill: reach

@@ -48,6 +48,8 @@ def test_registered_ids_and_check_env() -> None:
         "skillchain/StoolHL-v0",
         "skillchain/DrawerToTableHL-v0",
         "skillchain/DrawerStashHL-v0",
+        "skillchain/KitchenFaucetHL-v0",
+        "skillchain/KitchenFaucetGoalHL-v0",
         "skillchain/KitchenGoalHL-v0",
         "skillchain/TableAssemblyGoalHL-v0",
         "skillchain/FreePadGoalHL-v0",

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from skillchain.errors import SimulationError, SpecError
+from skillchain.errors import SpecError
 from skillchain.graph.predicates import Filled, JointBelow
 from skillchain.graph.spec import load_task_spec
 from skillchain.sim.kinematic import KinematicScene
@@ -177,11 +177,10 @@ def test_a_misspelt_revolute_joint_suggests_the_right_one(tmp_path: Path) -> Non
     assert "unknown joint 'faucet/valv'; did you mean 'faucet/valve'?" in msg
 
 
-def test_the_kinematic_stand_in_has_the_sites_but_refuses_water() -> None:
-    with pytest.raises(SimulationError, match="does not model water"):
-        KinematicScene(_scene())
-    dry = KinematicScene(_scene(particles=[]))
-    state = dry.reset(np.random.default_rng(0))
+def test_the_kinematic_stand_in_has_the_sites_and_its_water_never_flows() -> None:
+    scene = KinematicScene(_scene())
+    state = scene.reset(np.random.default_rng(0))
+    assert np.allclose(state.particles["water"], state.objects["faucet"].pos)  # in the column
     assert state.joints["cabinet/door"] == 0.0 and state.joints["faucet/valve"] == 0.0
     assert {"cabinet/handle", "cabinet/hinge", "cabinet/floor", "faucet/spout"} <= set(state.sites)
 

@@ -44,18 +44,20 @@ What is modelled:
   cabinet's top or its (closed) drawer's floor.
 - **Readings.** ``eef_vel`` and ``object_vel`` are the last step's displacement over the control
   period; ``extents`` and ``table_top`` as in the real scene; ``joints`` holds the articulations
-  only (``<cabinet>/drawer``, always 0); ``sites`` the drawer's ``handle`` and ``inside`` (drawer
-  closed) and a table top's ``socket0…3``; ``particles`` ride rigidly in their container, at the
-  positions the real scene starts them at; ``contacts`` has each finger with the pinched object
-  and each resting object with its support, in robosuite's body names (``<object>_main``,
-  ``table``, ``gripper0_right_leftfinger``/``rightfinger``).
+  only (``<cabinet>/drawer``, ``<cabinet>/door``, ``<faucet>/valve``, always 0); ``sites`` the
+  drawer's ``handle`` and ``inside`` (drawer closed), a hinged cabinet's or faucet's sites (joint
+  at 0) and a table top's ``socket0…3``; ``particles`` ride rigidly in their container, at the
+  positions the real scene starts them at, and a faucet's water waits in its column;
+  ``contacts`` has each finger with the pinched object and each resting object with its
+  support, in robosuite's body names (``<object>_main``, ``table``,
+  ``gripper0_right_leftfinger``/``rightfinger``).
 
 What is not: dynamics of any kind besides the fall (no forces, masses, friction, tipping,
 sliding, or swinging in the pinch); collisions (the hand and a held object pass through other
 objects, so nothing is ever pushed and the skills' "moved the object" failures never fire); a
 pinch centring the object between the fingers; object rotation (objects keep their yaw and
 stay upright, also in the hand); hand rotation (``pour`` cannot tip); drawers (the joint stays
-at 0, so ``open`` cannot succeed); furniture connections (never made, so ``place`` into a
+at 0, so ``open`` cannot succeed; nor can ``open_hinge``); water (it never flows); furniture connections (never made, so ``place`` into a
 socket never connects); pouring (particles never leave their container); objects riding on or
 in a carried object (they stay, then fall once it has left); arm joints (absent from
 ``joints``); one finger touching alone; the arm's reach; and rendering
@@ -168,12 +170,6 @@ class KinematicScene:
     def __init__(self, spec: SceneSpec, *, seed: int | None = None, response: float = HAND_RESPONSE) -> None:
         if not 0.0 < response <= 1.0:
             raise ValueError(f"response must be in (0, 1], got {response}")
-        water = [g.name for g in spec.particles if g.source is not None]
-        if water:
-            raise SimulationError(
-                f"particles {water[0]!r} flow from a faucet: the kinematic stand-in does not model "
-                "water; use skillchain.sim.scene.Scene"
-            )
         self.spec = spec
         self.seed = seed
         self.response = response
@@ -214,7 +210,11 @@ class KinematicScene:
                 particle_offsets(objects[self._index[g.inside]], g.radius, g.count),
             )
             for g in self.spec.particles
-            if g.inside is not None  # water is refused at construction
+            if g.inside is not None
+        }
+        # Water never flows here: it waits in its faucet's column (where the real scene parks it).
+        self._water = {
+            g.name: (self._index[str(g.source)], g.count) for g in self.spec.particles if g.source is not None
         }
         self._held = -1
 
@@ -528,7 +528,10 @@ class KinematicScene:
             finger_contacts={n: (i == held, i == held) for i, n in enumerate(names)},
             table_top=self.table_top,
             extents=self._extents,
-            particles={g: self._pos[h] + off for g, (h, off) in self._particle_offsets.items()},
+            particles={
+                **{g: self._pos[h] + off for g, (h, off) in self._particle_offsets.items()},
+                **{g: np.tile(self._pos[h], (n, 1)) for g, (h, n) in self._water.items()},
+            },
             sites=sites,
             connections=frozenset(),
         )
