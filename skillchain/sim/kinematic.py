@@ -56,9 +56,9 @@ What is not: dynamics of any kind besides the fall (no forces, masses, friction,
 sliding, or swinging in the pinch); collisions (the hand and a held object pass through other
 objects, so nothing is ever pushed and the skills' "moved the object" failures never fire); a
 pinch centring the object between the fingers; object rotation (objects keep their yaw and
-stay upright, also in the hand); hand rotation (``pour`` cannot tip); drawers (the joint stays
-at 0, so ``open`` cannot succeed; nor can ``open_hinge``); water (it never flows); furniture connections (never made, so ``place`` into a
-socket never connects); pouring (particles never leave their container); objects riding on or
+stay upright, also in the hand); hand rotation (``pour`` cannot tip); drawers, doors and
+levers (the joints stay at 0, so ``open`` and ``open_hinge`` cannot succeed); water (it never
+flows); furniture connections (never made, so ``place`` into a socket never connects); pouring (particles never leave their container); objects riding on or
 in a carried object (they stay, then fall once it has left); arm joints (absent from
 ``joints``); one finger touching alone; the arm's reach; and rendering
 (:meth:`KinematicScene.render` returns a black frame of the asked size). On the shipped tasks,
