@@ -59,8 +59,9 @@ pinch centring the object between the fingers; object rotation (objects keep the
 stay upright, also in the hand); hand rotation (``pour`` cannot tip); drawers, doors and
 levers (the joints stay at 0, so ``open`` and ``open_hinge`` cannot succeed); water (it never
 flows); furniture connections (never made, so ``place`` into a socket never connects);
-pouring (particles never leave their container); objects riding on or in a carried object (they stay, then fall once it has left); arm joints (absent from
-``joints``); one finger touching alone; the arm's reach; and rendering
+pouring (particles never leave their container); objects riding on or in a carried object
+(they stay, then fall once it has left); arm joints (absent from ``joints``); one finger
+touching alone; the arm's reach; and rendering
 (:meth:`KinematicScene.render` returns a black frame of the asked size). On the shipped tasks,
 the oracle chain gets through every reach, grasp, lift and carry of ``stool`` and
 ``table_assembly`` and stops at the first insertion (no weld) and at ``open_drawer``.
