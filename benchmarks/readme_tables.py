@@ -22,6 +22,7 @@ PAGE = REPO / "docs" / "results.md"
 COMMAND = "python -m benchmarks.readme_tables"
 SECTIONS: tuple[tuple[str, str], ...] = (
     ("sim_throughput", "python -m benchmarks.sim_throughput"),
+    ("faucet_scene", "python -m benchmarks.faucet_scene --workers 2"),
     ("controller_equivalence", "python -m benchmarks.controller_equivalence"),
     ("fast_control_success", "python -m benchmarks.fast_control_success"),
     ("train_speed", "python -m benchmarks.train_speed"),
