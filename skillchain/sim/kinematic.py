@@ -44,21 +44,24 @@ What is modelled:
   cabinet's top or its (closed) drawer's floor.
 - **Readings.** ``eef_vel`` and ``object_vel`` are the last step's displacement over the control
   period; ``extents`` and ``table_top`` as in the real scene; ``joints`` holds the articulations
-  only (``<cabinet>/drawer``, always 0); ``sites`` the drawer's ``handle`` and ``inside`` (drawer
-  closed) and a table top's ``socket0…3``; ``particles`` ride rigidly in their container, at the
-  positions the real scene starts them at; ``contacts`` has each finger with the pinched object
-  and each resting object with its support, in robosuite's body names (``<object>_main``,
-  ``table``, ``gripper0_right_leftfinger``/``rightfinger``).
+  only (``<cabinet>/drawer``, ``<cabinet>/door``, ``<faucet>/valve``, always 0); ``sites`` the
+  drawer's ``handle`` and ``inside`` (drawer closed), a hinged cabinet's or faucet's sites (joint
+  at 0) and a table top's ``socket0…3``; ``particles`` ride rigidly in their container, at the
+  positions the real scene starts them at, and a faucet's water waits in its column;
+  ``contacts`` has each finger with the pinched object and each resting object with its
+  support, in robosuite's body names (``<object>_main``, ``table``,
+  ``gripper0_right_leftfinger``/``rightfinger``).
 
 What is not: dynamics of any kind besides the fall (no forces, masses, friction, tipping,
 sliding, or swinging in the pinch); collisions (the hand and a held object pass through other
 objects, so nothing is ever pushed and the skills' "moved the object" failures never fire); a
 pinch centring the object between the fingers; object rotation (objects keep their yaw and
-stay upright, also in the hand); hand rotation (``pour`` cannot tip); drawers (the joint stays
-at 0, so ``open`` cannot succeed); furniture connections (never made, so ``place`` into a
-socket never connects); pouring (particles never leave their container); objects riding on or
-in a carried object (they stay, then fall once it has left); arm joints (absent from
-``joints``); one finger touching alone; the arm's reach; and rendering
+stay upright, also in the hand); hand rotation (``pour`` cannot tip); drawers, doors and
+levers (the joints stay at 0, so ``open`` and ``open_hinge`` cannot succeed); water (it never
+flows); furniture connections (never made, so ``place`` into a socket never connects);
+pouring (particles never leave their container); objects riding on or in a carried object
+(they stay, then fall once it has left); arm joints (absent from ``joints``); one finger
+touching alone; the arm's reach; and rendering
 (:meth:`KinematicScene.render` returns a black frame of the asked size). On the shipped tasks,
 the oracle chain gets through every reach, grasp, lift and carry of ``stool`` and
 ``table_assembly`` and stops at the first insertion (no weld) and at ``open_drawer``.
@@ -73,9 +76,16 @@ import numpy as np
 
 from skillchain.errors import SimulationError
 from skillchain.sim.action import ACTION_SCALE
-from skillchain.sim.catalogue import FLOOR_SITE, drawer_centre_z, drawer_floor_z, drawer_half_extents
+from skillchain.sim.catalogue import (
+    CATALOGUE,
+    FLOOR_SITE,
+    drawer_centre_z,
+    drawer_floor_z,
+    drawer_half_extents,
+)
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
+from skillchain.sim.revolute import site_offsets as revolute_site_offsets
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -201,6 +211,11 @@ class KinematicScene:
                 particle_offsets(objects[self._index[g.inside]], g.radius, g.count),
             )
             for g in self.spec.particles
+            if g.inside is not None
+        }
+        # Water never flows here: it waits in its faucet's column (where the real scene parks it).
+        self._water = {
+            g.name: (self._index[str(g.source)], g.count) for g in self.spec.particles if g.source is not None
         }
         self._held = -1
 
@@ -278,6 +293,8 @@ class KinematicScene:
         host_yaw = _yaw_of(self._quat[h])
         if host.type == "drawer_cabinet":
             floor = self._pos[h] + _rotate(host_yaw, drawer_site_offsets(host.size)["inside"])
+        elif host.type == "hinged_cabinet":
+            floor = self._pos[h] + _rotate(host_yaw, revolute_site_offsets(host)[FLOOR_SITE])
         else:  # a bowl
             floor = self._pos[h] - np.array([0.0, 0.0, host.half_height - host.floor_thickness])
         p = obj.placement
@@ -365,6 +382,9 @@ class KinematicScene:
         if obj.type == "drawer_cabinet":
             inside = self._pos[j] + _rotate(_yaw_of(self._quat[j]), drawer_site_offsets(obj.size)["inside"])
             return [float(inside[2]), top]
+        if obj.type == "hinged_cabinet":
+            floor = self._pos[j] + _rotate(_yaw_of(self._quat[j]), revolute_site_offsets(obj)[FLOOR_SITE])
+            return [float(floor[2]), top]
         return [top]
 
     def _support(self, i: int) -> tuple[float, str]:
@@ -488,6 +508,10 @@ class KinematicScene:
                 joints[f"{obj.name}/{DRAWER_JOINT}"] = 0.0
                 for site, offset in drawer_site_offsets(obj.size).items():
                     sites[f"{obj.name}/{site}"] = self._pos[i] + _rotate(yaw, offset)
+            for name, offset in revolute_site_offsets(obj).items():
+                sites[f"{obj.name}/{name}"] = self._pos[i] + _rotate(yaw, offset)
+            for joint in CATALOGUE[obj.type].joints:
+                joints.setdefault(f"{obj.name}/{joint.name}", 0.0)  # never moved here
             if obj.type in ("cup", "bowl"):  # on its axis: the yaw does not move it
                 sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + np.array([0.0, 0.0, obj.floor_top])
             if obj.type == "table_top":
@@ -505,7 +529,10 @@ class KinematicScene:
             finger_contacts={n: (i == held, i == held) for i, n in enumerate(names)},
             table_top=self.table_top,
             extents=self._extents,
-            particles={g: self._pos[h] + off for g, (h, off) in self._particle_offsets.items()},
+            particles={
+                **{g: self._pos[h] + off for g, (h, off) in self._particle_offsets.items()},
+                **{g: np.tile(self._pos[h], (n, 1)) for g, (h, n) in self._water.items()},
+            },
             sites=sites,
             connections=frozenset(),
         )
