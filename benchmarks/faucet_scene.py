@@ -228,8 +228,9 @@ def main() -> None:
         "process, one run after another. *Tunnelled*: left the cup below its rim; *missed*: "
         "released and not in the cup at the end.\n\n"
         f"**Stability**: {stable['episodes']} episodes of the fill skill env (open_hinge's and fill's "
-        f"oracles, seed stream {stable['seed_stream']}): {stable['warnings_total']} MuJoCo warnings "
-        f"{stable['warnings'] or ''}, {stable['unstable_episodes']} unstable episodes; fill succeeded in "
+        f"oracles, seed stream {stable['seed_stream']}): {stable['warnings_total']} MuJoCo warnings"
+        f"{' ' + str(stable['warnings']) if stable['warnings'] else ''}, {stable['unstable_episodes']} "
+        "unstable episodes; fill succeeded in "
         f"{stable['success_rate']:.1%}.\n\n![speed against the water](faucet_scene.png)\n"
     )
     args.results.mkdir(parents=True, exist_ok=True)
