@@ -398,9 +398,11 @@ def write(
         for task, t in on_disk.get("tuning", {}).items():
             tuning.setdefault(task, t)
     rows = sorted(kept.values(), key=lambda r: (TASKS.index(r["task"]), CONDITIONS.index(r["condition"])))
+    # The seeds in the table (several invocations may have written it), not this one's.
+    all_seeds = sorted({s["seed"] for r in rows for s in r["seeds"]})
     payload = {
         "budget": args.budget,
-        "seeds": args.seeds,
+        "seeds": all_seeds,
         "final_episodes": args.final_episodes,
         "rows": rows,
         "tuning": tuning,
@@ -409,7 +411,7 @@ def write(
         "compute": [compute_to_solved("table_assembly_goal")],
         "cost": (
             f"{args.budget:,} low-level control steps per run (the backward curriculum's fast-forward "
-            f"steps counted in), seeds {args.seeds}, full success over {args.final_episodes} held-out "
+            f"steps counted in), seeds {all_seeds}, full success over {args.final_episodes} held-out "
             f"episodes (seed stream HELD_OUT 0); validation every {args.budget // 8:,} control steps (flat) "
             f"or {args.hl_eval_every} decisions (high level) on {args.eval_episodes} episodes. Run folders: "
             f"`{repo_relative(args.root)}/<task>-<condition>/base-s<seed>`."
