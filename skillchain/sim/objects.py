@@ -25,6 +25,7 @@ from skillchain.sim.catalogue import (
     drawer_centre_z,
     drawer_half_extents,
 )
+from skillchain.sim.mjcf import GEOM, INDENT, box, fixed_asset, shades
 from skillchain.sim.revolute import faucet_mjcf, hinged_cabinet_mjcf
 from skillchain.sim.spec import ObjectSpec, ParticlesSpec
 
@@ -194,14 +195,7 @@ def drawer_cabinet_mjcf(
     dz = drawer_centre_z(size)
     reach, handle_r, handle_half = HANDLE_REACH, HANDLE_RADIUS, min(0.06, dhy - 0.01)
     hxpos = -dhx - reach  # handle bar, in drawer coordinates
-    c = " ".join(f"{v:g}" for v in rgba)
-    d = " ".join(f"{min(1.0, v * 0.6 + 0.4):g}" for v in rgba[:3]) + " 1"
-    g = 'group="0" solref="0.01 1" solimp="0.95 0.99 0.001" friction="1 0.005 0.0001"'
-
-    def box(name: str, pos: tuple[float, float, float], half: tuple[float, float, float], colour: str) -> str:
-        p = " ".join(f"{v:.5g}" for v in pos)
-        s = " ".join(f"{v:.5g}" for v in half)
-        return f'<geom name="{name}" type="box" pos="{p}" size="{s}" rgba="{colour}" density="500" {g}/>'
+    c, d = shades(rgba)
 
     carcass = [
         box("floor", (0, 0, -hz + t), (hx, hy, t), c),
@@ -233,29 +227,16 @@ def drawer_cabinet_mjcf(
             d,
         ),
         f'<geom name="handle" type="capsule" fromto="{hxpos:.5g} {-handle_half:.5g} 0 {hxpos:.5g} '
-        f'{handle_half:.5g} 0" size="{handle_r}" rgba="0.2 0.2 0.2 1" density="500" {g}/>',
+        f'{handle_half:.5g} 0" size="{handle_r}" rgba="0.2 0.2 0.2 1" {GEOM}/>',
     ]
-    indent = "\n          "
-    return f"""<mujoco model="drawer_cabinet">
-  <worldbody>
-    <body>
-      <body name="object">
-        {indent.join(carcass)}
-        <body name="drawer" pos="{cx:.5g} 0 {dz:.5g}">
+    body = f"""<body name="drawer" pos="{cx:.5g} 0 {dz:.5g}">
           <joint name="{DRAWER_JOINT}" type="slide" axis="-1 0 0" range="0 {travel:g}" limited="true"
                  damping="5" frictionloss="0.5" armature="0.01"/>
-          {indent.join(drawer)}
+          {INDENT.join(drawer)}
           <site name="handle" pos="{hxpos:.5g} 0 0" size="0.004" rgba="1 0 0 0"/>
           <site name="inside" pos="0 0 {-dhz + 2 * dt:.5g}" size="0.004" rgba="0 1 0 0"/>
-        </body>
-      </body>
-      <site name="bottom_site" pos="0 0 {-hz:g}" size="0.005" rgba="0 0 0 0"/>
-      <site name="top_site" pos="0 0 {hz:g}" size="0.005" rgba="0 0 0 0"/>
-      <site name="horizontal_radius_site" pos="{hx:g} {hy:g} 0" size="0.005" rgba="0 0 0 0"/>
-    </body>
-  </worldbody>
-</mujoco>
-"""
+        </body>"""
+    return fixed_asset("drawer_cabinet", carcass, body, size)
 
 
 def particle_model(group: ParticlesSpec, index: int) -> Any:

@@ -27,7 +27,7 @@ def draw_table_placements(
     Raises:
         SimulationError: If an object finds no free place in :data:`PLACEMENT_TRIES` draws.
     """
-    placed = [circle for o in objects if o.fixed and o.pose for circle in _footprint(o)]
+    placed = [circle for o in objects if o.fixed and o.pose for circle in footprint_at(o, *o.pose)]
     out: dict[str, tuple[float, float, float]] = {}
     for obj in objects:
         if obj.fixed or not obj.placement.on_table:
@@ -44,10 +44,9 @@ def draw_table_placements(
     return out
 
 
-def _footprint(obj: ObjectSpec) -> list[tuple[float, float, float]]:
-    """A fixed object's footprint circles on the table, at its pose."""
-    assert obj.pose is not None
-    x, y, yaw = obj.pose
+def footprint_at(obj: ObjectSpec, x: float, y: float, yaw: float) -> list[tuple[float, float, float]]:
+    """Object ``obj``'s footprint circles ``(x, y, radius)`` on the table, standing at ``x, y``
+    (table frame) turned by ``yaw``."""
     c, s = math.cos(yaw), math.sin(yaw)
     return [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in obj.footprint()]
 

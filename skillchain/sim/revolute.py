@@ -27,6 +27,8 @@ from typing import Protocol
 
 import numpy as np
 
+from skillchain.sim.mjcf import INDENT, box, cylinder, fixed_asset, shades
+
 DOOR_JOINT = "door"
 """Articulation name of a hinged cabinet's door, read as ``<object>/door`` (rad, 0 shut)."""
 VALVE_JOINT = "valve"
@@ -90,6 +92,30 @@ class Hinge:
         return self.axis + np.array([c * dx - s * dy, s * dx + c * dy, dz])
 
 
+def _hinged_body(
+    body: str,
+    at: str,
+    joint: str,
+    top: float,
+    damping: float,
+    geoms: list[str],
+    pin: tuple[float, float],
+    pin_z: float,
+    sites: str,
+) -> str:
+    """The moving part: a body at ``at`` turning on a vertical hinge ``joint`` (0 to ``top``
+    rad) with its ``geoms``, the ``handle`` site at the pin and the ``hinge`` site on the axis
+    (both at ``pin_z``), then ``sites`` of the fixed part."""
+    return f"""<body name="{body}" pos="{at}">
+          <joint name="{joint}" type="hinge" axis="0 0 1" range="0 {top:g}" limited="true"
+                 damping="{damping:g}" frictionloss="0.05" armature="0.01"/>
+          {INDENT.join(geoms)}
+          <site name="handle" pos="{pin[0]:.5g} {pin[1]:.5g} {pin_z:.5g}" size="0.004" rgba="1 0 0 0"/>
+          <site name="hinge" pos="0 0 {pin_z:.5g}" size="0.004" rgba="1 0 0 0"/>
+        </body>
+        {sites}"""
+
+
 # -- hinged cabinet ------------------------------------------------------------------------------
 
 
@@ -129,36 +155,28 @@ def hinged_cabinet_mjcf(size: tuple[float, ...], rgba: tuple[float, ...], openin
     t, c = PANEL, CLEARANCE
     hinge = door_hinge(size, opening)
     ax, ay = hinge.axis[:2]
-    col, door_col = _colours(rgba)
+    col, door_col = shades(rgba)
     carcass = [
-        _box("floor", (0, 0, -hz + t), (hx, hy, t), col),
-        _box("back", (hx - t, 0, 0), (t, hy, hz), col),
-        _box("left", (0, -hy + t, 0), (hx, t, hz), col),
-        _box("right", (0, hy - t, 0), (hx, t, hz), col),
-        _box("top", (opening / 2, 0, hz - t), (hx - opening / 2, hy, t), col),
+        box("floor", (0, 0, -hz + t), (hx, hy, t), col),
+        box("back", (hx - t, 0, 0), (t, hy, hz), col),
+        box("left", (0, -hy + t, 0), (hx, t, hz), col),
+        box("right", (0, hy - t, 0), (hx, t, hz), col),
+        box("top", (opening / 2, 0, hz - t), (hx - opening / 2, hy, t), col),
     ]
     # Door coordinates: origin on the hinge axis at the carcass's mid height.
     px, py, _ = hinge.pin - hinge.axis
     pz = float(hinge.pin[2])
     door = [
-        _box("d_front", (-t - c, hy, c), (t, hy - c, hz - c), door_col),
-        _box("d_flap", (opening / 2, hy, hz + c + t), (opening / 2 - c, hy - c, t), door_col),
-        _cylinder("d_pin", (px, py, hz + c + 2 * t + PIN_HEIGHT / 2), PIN_RADIUS, PIN_HEIGHT / 2),
+        box("d_front", (-t - c, hy, c), (t, hy - c, hz - c), door_col),
+        box("d_flap", (opening / 2, hy, hz + c + t), (opening / 2 - c, hy - c, t), door_col),
+        cylinder("d_pin", (px, py, hz + c + 2 * t + PIN_HEIGHT / 2), PIN_RADIUS, PIN_HEIGHT / 2),
     ]
     floor = cabinet_floor(size, opening)
-    return _wrap(
-        "hinged_cabinet",
-        carcass,
-        f"""<body name="door" pos="{ax:.5g} {ay:.5g} 0">
-          <joint name="{DOOR_JOINT}" type="hinge" axis="0 0 1" range="0 {DOOR_RANGE:g}" limited="true"
-                 damping="0.5" frictionloss="0.05" armature="0.01"/>
-          {_INDENT.join(door)}
-          <site name="handle" pos="{px:.5g} {py:.5g} {pz:.5g}" size="0.004" rgba="1 0 0 0"/>
-          <site name="hinge" pos="0 0 {pz:.5g}" size="0.004" rgba="1 0 0 0"/>
-        </body>
-        <site name="floor" pos="{floor[0]:.5g} 0 {floor[2]:.5g}" size="0.004" rgba="0 1 0 0"/>""",
-        size,
+    sites = f'<site name="floor" pos="{floor[0]:.5g} 0 {floor[2]:.5g}" size="0.004" rgba="0 1 0 0"/>'
+    door_body = _hinged_body(
+        "door", f"{ax:.5g} {ay:.5g} 0", DOOR_JOINT, DOOR_RANGE, 0.5, door, (px, py), pz, sites
     )
+    return fixed_asset("hinged_cabinet", carcass, door_body, size)
 
 
 # -- faucet --------------------------------------------------------------------------------------
@@ -204,40 +222,40 @@ def faucet_mjcf(size: tuple[float, ...], rgba: tuple[float, ...], reach: float) 
     """
     hx, hy, hz = size[:3]
     bx, by, bz = VALVE_BOX
-    col, _ = _colours(rgba)
+    col, _ = shades(rgba)
     a = SPOUT_ARM
     outlet = spout_exit(size, reach)
     fixed = [
-        _box("column", (0, 0, 0), (hx, hy, hz), col),
-        _box("arm", (-hx - reach / 2, 0, hz - a), (reach / 2, a, a), col),
-        _box("nozzle", (outlet[0], 0, hz - 2 * a - NOZZLE), (a, a, NOZZLE), col),
-        _box("valve_box", (*valve_box_centre(size), -hz + bz), (bx, by, bz), col),
+        box("column", (0, 0, 0), (hx, hy, hz), col),
+        box("arm", (-hx - reach / 2, 0, hz - a), (reach / 2, a, a), col),
+        box("nozzle", (outlet[0], 0, hz - 2 * a - NOZZLE), (a, a, NOZZLE), col),
+        box("valve_box", (*valve_box_centre(size), -hz + bz), (bx, by, bz), col),
     ]
     hinge = faucet_hinge(size)
     ax, ay, az = hinge.axis
     base = az - PIN_HEIGHT / 2 - LEVER_LIFT  # the lever body's origin: on the valve box's top
     lever_col = "0.25 0.25 0.28 1"
     lever = [
-        _cylinder("l_hub", (0, 0, LEVER_LIFT), 0.012, LEVER_LIFT, lever_col),
-        _box("l_bar", (0, LEVER_LENGTH / 2, LEVER_LIFT), (0.006, LEVER_LENGTH / 2, 0.005), lever_col),
-        _cylinder(
+        cylinder("l_hub", (0, 0, LEVER_LIFT), 0.012, LEVER_LIFT, lever_col),
+        box("l_bar", (0, LEVER_LENGTH / 2, LEVER_LIFT), (0.006, LEVER_LENGTH / 2, 0.005), lever_col),
+        cylinder(
             "l_pin", (0, LEVER_LENGTH, LEVER_LIFT + PIN_HEIGHT / 2), PIN_RADIUS, PIN_HEIGHT / 2, lever_col
         ),
     ]
     pin_z = LEVER_LIFT + PIN_HEIGHT / 2
-    return _wrap(
-        "faucet",
-        fixed,
-        f"""<body name="lever" pos="{ax:.5g} {ay:.5g} {base:.5g}">
-          <joint name="{VALVE_JOINT}" type="hinge" axis="0 0 1" range="0 {VALVE_RANGE:g}" limited="true"
-                 damping="0.3" frictionloss="0.05" armature="0.01"/>
-          {_INDENT.join(lever)}
-          <site name="handle" pos="0 {LEVER_LENGTH:.5g} {pin_z:.5g}" size="0.004" rgba="1 0 0 0"/>
-          <site name="hinge" pos="0 0 {pin_z:.5g}" size="0.004" rgba="1 0 0 0"/>
-        </body>
-        <site name="spout" pos="{outlet[0]:.5g} 0 {outlet[2]:.5g}" size="0.004" rgba="0 0 1 0"/>""",
-        size,
+    sites = f'<site name="spout" pos="{outlet[0]:.5g} 0 {outlet[2]:.5g}" size="0.004" rgba="0 0 1 0"/>'
+    lever_body = _hinged_body(
+        "lever",
+        f"{ax:.5g} {ay:.5g} {base:.5g}",
+        VALVE_JOINT,
+        VALVE_RANGE,
+        0.3,
+        lever,
+        (0.0, LEVER_LENGTH),
+        pin_z,
+        sites,
     )
+    return fixed_asset("faucet", fixed, lever_body, size)
 
 
 class _Revolute(Protocol):
@@ -281,48 +299,3 @@ def site_offsets(obj: _Revolute) -> dict[str, np.ndarray]:
         hinge = faucet_hinge(obj.size)
         return {"handle": hinge.pin, "hinge": hinge.axis, "spout": spout_exit(obj.size, obj.spout_reach)}
     return {}
-
-
-# -- MJCF helpers --------------------------------------------------------------------------------
-
-_INDENT = "\n          "
-_GEOM = 'group="0" solref="0.01 1" solimp="0.95 0.99 0.001" friction="1 0.005 0.0001" density="500"'
-
-
-def _colours(rgba: tuple[float, ...]) -> tuple[str, str]:
-    base = " ".join(f"{v:g}" for v in rgba)
-    light = " ".join(f"{min(1.0, v * 0.6 + 0.4):g}" for v in rgba[:3]) + " 1"
-    return base, light
-
-
-def _box(name: str, pos: tuple[float, ...], half: tuple[float, ...], colour: str) -> str:
-    p = " ".join(f"{v:.5g}" for v in pos)
-    s = " ".join(f"{v:.5g}" for v in half)
-    return f'<geom name="{name}" type="box" pos="{p}" size="{s}" rgba="{colour}" {_GEOM}/>'
-
-
-def _cylinder(
-    name: str, pos: tuple[float, ...], radius: float, half: float, colour: str = "0.2 0.2 0.2 1"
-) -> str:
-    p = " ".join(f"{v:.5g}" for v in pos)
-    size = f"{radius:.5g} {half:.5g}"
-    return f'<geom name="{name}" type="cylinder" pos="{p}" size="{size}" rgba="{colour}" {_GEOM}/>'
-
-
-def _wrap(model: str, fixed: list[str], moving: str, size: tuple[float, ...]) -> str:
-    hx, hy, hz = size[:3]
-    return f"""<mujoco model="{model}">
-  <compiler angle="radian"/>
-  <worldbody>
-    <body>
-      <body name="object">
-        {_INDENT.join(fixed)}
-        {moving}
-      </body>
-      <site name="bottom_site" pos="0 0 {-hz:g}" size="0.005" rgba="0 0 0 0"/>
-      <site name="top_site" pos="0 0 {hz:g}" size="0.005" rgba="0 0 0 0"/>
-      <site name="horizontal_radius_site" pos="{hx:g} {hy:g} 0" size="0.005" rgba="0 0 0 0"/>
-    </body>
-  </worldbody>
-</mujoco>
-"""

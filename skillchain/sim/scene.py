@@ -27,6 +27,7 @@ from skillchain.sim.fast_control import FastControl
 from skillchain.sim.flow import Flow
 from skillchain.sim.objects import object_model, particle_model, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
+from skillchain.sim.revolute import VALVE_JOINT
 from skillchain.sim.snapshot import Snapshot
 from skillchain.sim.spec import ObjectSpec, ParticlesSpec, SceneSpec
 from skillchain.sim.world_state import Pose, WorldState
@@ -304,13 +305,12 @@ class Scene:
     def _flow(self, group: ParticlesSpec) -> Flow:
         """The reservoir of a particle group that flows from a faucet."""
         sim, faucet = self.env.sim, str(group.source)
-        valve = next(j.name for j in CATALOGUE["faucet"].joints)
         return Flow(
             self._model,
             sim.data._data,
             group,
             self._particle_bodies[group.name],
-            int(sim.model.get_joint_qpos_addr(f"{faucet}_{valve}")),
+            int(sim.model.get_joint_qpos_addr(f"{faucet}_{VALVE_JOINT}")),
             int(sim.model.site_name2id(f"{faucet}_spout")),
             park=np.array(sim.data.xpos[self._object_body[faucet]]),
             control_dt=1.0 / self.spec.control_freq,

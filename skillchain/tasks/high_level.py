@@ -19,6 +19,7 @@ Importing :mod:`skillchain.tasks` registers every shipped task as ``skillchain/<
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -34,7 +35,7 @@ from skillchain.metrics import Attempt, Outcome
 from skillchain.paths import SKILLS_DIR
 from skillchain.seeding import RngCheckpoint
 from skillchain.sim.catalogue import CATALOGUE
-from skillchain.sim.placement import free_spot
+from skillchain.sim.placement import footprint_at, free_spot
 from skillchain.sim.scene import Scene, SceneLike
 from skillchain.sim.spec import ObjectSpec
 from skillchain.sim.world_state import WorldState
@@ -430,11 +431,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             if o != name:
                 at = state.objects[o].pos - state.table_top
                 w, z = state.objects[o].quat[0], state.objects[o].quat[3]
-                c, s = 1 - 2 * z * z, 2 * w * z  # the cosine and sine of its yaw
-                others += [
-                    (float(at[0] + c * dx - s * dy), float(at[1] + s * dx + c * dy), r)
-                    for dx, dy, r in spec.footprint()
-                ]
+                others += footprint_at(spec, float(at[0]), float(at[1]), 2.0 * math.atan2(z, w))
         return free_spot(xs, ys, own.yaw, specs[name].horizontal_radius, others, rng)
 
     def scene_objects(self) -> list[ObjectSpec]:
