@@ -53,6 +53,8 @@ def test_registered_ids_and_check_env() -> None:
         "skillchain/KitchenGoalHL-v0",
         "skillchain/TableAssemblyGoalHL-v0",
         "skillchain/FreePadGoalHL-v0",
+        "skillchain/ChairAssemblyHL-v0",
+        "skillchain/ShelfAssemblyHL-v0",
     }
     assert gym.spec("skillchain/StoolHL-v0").kwargs["actors"] == "skills"
     e = gym.make("skillchain/StoolHL-v0", actors="oracle")

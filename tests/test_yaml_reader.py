@@ -51,6 +51,9 @@ NESTED_ADDED_SINCE = (
     ("particles", "open_above", 0.5),
     ("particles", "speed", 0.2),
     ("variants", "placement", None),
+    ("objects", "sockets", None),
+    ("objects", "pegs", []),
+    ("connections", "max_yaw_deg", None),
 )
 """Fields added since, in every mapping held under a key (``placement``), or in every item of a
 list held under it (``objects``), at any depth."""

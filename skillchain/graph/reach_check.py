@@ -117,11 +117,10 @@ def _targets(spec: TaskSpec) -> Iterator[tuple[str, int, list[tuple[float, float
                 off = revolute_site_offsets(owner)[site]
                 what = f"site {name!r}"
                 pts = [(x + off[0], y + off[1], z + owner.half_height + off[2]) for x, y, z in anchors]
-            elif site:  # a table top's socket, on its upward face
-                k = int(site.removeprefix("socket"))
-                sx, sy = owner.socket_offsets()[k]
+            elif site.startswith("socket"):  # a table top's socket, on its upward face (a ledge over it)
+                sx, sy, sz = owner.socket_site(int(site.removeprefix("socket")))
                 what = f"site {name!r}"
-                pts = [(x + sx, y + sy, z + 2 * owner.half_height) for x, y, z in anchors]
+                pts = [(x + sx, y + sy, z + owner.half_height + sz) for x, y, z in anchors]
             else:
                 what = repr(name)
                 pts = [(x, y, z + 2 * owner.half_height) for x, y, z in anchors]

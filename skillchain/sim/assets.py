@@ -13,17 +13,11 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
-from skillchain.sim.objects import (
-    DRAWER_WALL,
-    HANDLE_RADIUS,
-    HANDLE_REACH,
-    SOCKET_HEIGHT,
-    SOCKET_WALL,
-    articulated_mjcf,
-    object_model,
-)
+from skillchain.sim.catalogue import PEG_LENGTH
+from skillchain.sim.furniture import SOCKET_HEIGHT, pegged_box_pieces, table_top_pieces
+from skillchain.sim.objects import DRAWER_WALL, HANDLE_RADIUS, HANDLE_REACH, articulated_mjcf, object_model
 from skillchain.sim.revolute import DOOR_RANGE, LEVER_LENGTH, PIN_HEIGHT, VALVE_RANGE
-from skillchain.sim.spec import ObjectSpec
+from skillchain.sim.spec import ObjectSpec, SocketSpec
 
 ASSETS = Path("assets")
 
@@ -86,10 +80,64 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
             socket_inset=0.05,
         ),
         "A table top lying upside down: a slab with a leg socket near each corner of its upward "
-        "face, each a ring of eight low box walls (1.2 cm high). Sites `socket0`…`socket3` (corners "
+        f"face, each a ring of eight low box walls ({SOCKET_HEIGHT * 100:.1f} cm high). Sites "
+        "`socket0`…`socket3` (corners "
         "−x−y, +x−y, +x+y, −x+y) mark the socket centres on the slab's face; a scene's "
         "`connections:` weld a leg there. One free body. `mesh.stl` (trimesh) is the visual; "
         "collision is the primitives.",
+    ),
+    "chair_seat": (
+        ObjectSpec(
+            name="seat",
+            type="table_top",
+            size=(0.1, 0.1, 0.012),
+            rgba=(0.7, 0.55, 0.38, 1.0),
+            sockets=(
+                SocketSpec(at=(-0.065, -0.065), size=(0.022,)),
+                SocketSpec(at=(0.065, -0.065), size=(0.022,)),
+                SocketSpec(at=(0.065, 0.04), size=(0.022,)),
+                SocketSpec(at=(-0.065, 0.04), size=(0.022,)),
+                SocketSpec(at=(0.0, 0.083), shape="slot", size=(0.07, 0.009)),
+            ),
+        ),
+        "A chair seat lying upside down: a table top whose `sockets:` list four rings for the legs "
+        "and a slot along its rear (+y) edge for the backrest's bottom edge (four low walls round "
+        "a rectangle, as high as the rings). Sites `socket0`…`socket4`. One free body.",
+    ),
+    "shelf_base": (
+        ObjectSpec(
+            name="base",
+            type="table_top",
+            size=(0.13, 0.05, 0.012),
+            rgba=(0.62, 0.5, 0.36, 1.0),
+            sockets=(
+                SocketSpec(at=(-0.09, 0.0), shape="slot", size=(0.009, 0.038)),
+                SocketSpec(at=(0.09, 0.0), shape="slot", size=(0.009, 0.038)),
+                SocketSpec(at=(0.0, 0.0), shape="ledge", height=0.05),
+                SocketSpec(at=(0.0, 0.0), shape="ledge", height=0.11),
+            ),
+        ),
+        "A shelf's base: a table top with a slot near each x end for a side panel, and two ledges "
+        "(sites over the middle of the base, nothing on the slab) where boards come to rest on the "
+        "side panels' pegs. Sites `socket0`…`socket3`. One free body.",
+    ),
+    "side_panel": (
+        ObjectSpec(
+            name="side",
+            type="box",
+            size=(0.006, 0.03, 0.09),
+            rgba=(0.66, 0.52, 0.36, 1.0),
+            pegs=(0.08,),
+        ),
+        "A shelf's side panel: a box with a row of pegs 8 cm up (small boxes sticking "
+        f"{PEG_LENGTH * 100:.0f} cm out of both x faces, two a row), for boards to rest on. One free "
+        "body.",
+    ),
+    "rack": (
+        ObjectSpec(name="rack", type="rack", size=(0.009, 0.04, 0.012), rgba=(0.35, 0.35, 0.38, 1.0)),
+        "A rack bolted to the table that holds a panel upright: a base plate and four walls round "
+        "a slot (`size` is the slot's inner half extents and the walls' half height). Site `floor`: "
+        "the plate's top in the middle of the slot, where a panel placed `inside:` the rack stands.",
     ),
     "table_leg": (
         ObjectSpec(name="leg", type="cylinder", size=(0.015, 0.07), rgba=(0.8, 0.65, 0.45, 1.0)),
@@ -98,24 +146,24 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
     ),
 }
 
-_MESHED = ("table_top", "table_leg")
-_MESHED_BODIES = ("hinged_cabinet", "faucet")
+_MESHED = ("table_top", "chair_seat", "shelf_base", "side_panel", "table_leg")
+_MESHED_BODIES = ("hinged_cabinet", "faucet", "rack")
 """Articulated assets: one visual mesh per body (the fixed part, the door or lever)."""
 
 
 def _mesh(spec: ObjectSpec) -> Any:
-    """A trimesh visual of a furniture part (slab with socket rings, or a leg)."""
+    """A trimesh visual of a furniture part (a slab with its sockets, a pegged panel, or a leg)."""
     import trimesh
 
     if spec.type == "cylinder":
         return trimesh.creation.cylinder(radius=spec.size[0], height=2 * spec.size[1], sections=48)
-    hx, hy, hz = spec.size
-    parts = [trimesh.creation.box(extents=(2 * hx, 2 * hy, 2 * hz))]
-    r_in = spec.socket_radius
-    for sx, sy in spec.socket_offsets():
-        ring = trimesh.creation.annulus(r_min=r_in, r_max=r_in + 2 * SOCKET_WALL, height=SOCKET_HEIGHT)
-        ring.apply_translation((sx, sy, hz + SOCKET_HEIGHT / 2))
-        parts.append(ring)
+    pieces = table_top_pieces(spec) if spec.type == "table_top" else pegged_box_pieces(spec)
+    parts = []
+    for p in pieces:
+        mesh = trimesh.creation.box(extents=[2 * v for v in p.half])
+        mesh.apply_transform(trimesh.transformations.rotation_matrix(p.yaw, (0, 0, 1)))
+        mesh.apply_translation(p.pos)
+        parts.append(mesh)
     return trimesh.util.concatenate(parts)
 
 

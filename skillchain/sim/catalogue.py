@@ -73,7 +73,27 @@ contacts and no torsional friction it pivots freely about the pinch axis (a wide
 20° in the hand and was let go tilted; a box's faces touch the pads in patches and hold)."""
 
 SOCKETS = 4
-"""A table top has a leg socket near each corner: sites ``<top>/socket0`` … ``socket3``."""
+"""A table top has by default a leg socket near each corner: sites ``<top>/socket0`` …
+``socket3`` (its ``sockets:`` may list others: rings, slots for panels, ledges for boards)."""
+PEG_LENGTH = 0.02
+"""How far (m) the pegs of a box with ``pegs:`` stick out of its x faces."""
+PEG_HALF = (0.004, 0.004)
+"""A peg's half extents across (y) and up (z) (m)."""
+PEG_INSET = 0.012
+"""Distance (m) of a row's two pegs from the box's y edges."""
+RACK_WALL = 0.006
+"""Half thickness (m) of a rack's walls, round the slot its size gives."""
+RACK_PLATE = 0.003
+"""Half thickness (m) of a rack's base plate."""
+
+
+def rack_half_extents(size: tuple[float, ...]) -> tuple[float, float, float]:
+    """Half extents of a rack's bounding box for its ``size`` (the slot's inner half extents and
+    the walls' half height): the walls round the slot, on the base plate."""
+    ix, iy, hz = size[:3]
+    return ix + 2 * RACK_WALL, iy + 2 * RACK_WALL, hz + RACK_PLATE
+
+
 SOCKET_SITE = "socket"
 """The name of a table top's socket sites, before their number (``socket0``)."""
 FLOOR_SITE = "floor"
@@ -168,9 +188,17 @@ CATALOGUE: dict[str, ObjectKind] = {
         ),
         ObjectKind(
             "table_top",
-            "a slab lying upside down with a leg socket (a ring) near each corner",
+            "a slab lying upside down with a leg socket (a ring) near each corner, or the sockets "
+            "its sockets: list (rings, slots for panels, ledges for boards)",
             ("half x (m)", "half y (m)", "half z (m)"),
             sites=tuple(f"{SOCKET_SITE}{i}" for i in range(SOCKETS)),
+        ),
+        ObjectKind(
+            "rack",
+            "a low frame bolted to the table that holds a panel upright in its slot",
+            ("slot inner half x (m)", "slot inner half y (m)", "walls' half height (m)"),
+            sites=(FLOOR_SITE,),
+            fixed=True,
         ),
     )
 }

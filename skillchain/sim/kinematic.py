@@ -83,6 +83,7 @@ from skillchain.sim.catalogue import (
     drawer_floor_z,
     drawer_half_extents,
 )
+from skillchain.sim.furniture import rack_floor_z
 from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.revolute import site_offsets as revolute_site_offsets
@@ -295,6 +296,8 @@ class KinematicScene:
             floor = self._pos[h] + _rotate(host_yaw, drawer_site_offsets(host.size)["inside"])
         elif host.type == "hinged_cabinet":
             floor = self._pos[h] + _rotate(host_yaw, revolute_site_offsets(host)[FLOOR_SITE])
+        elif host.type == "rack":
+            floor = self._pos[h] + np.array([0.0, 0.0, rack_floor_z(host.size)])
         else:  # a bowl
             floor = self._pos[h] - np.array([0.0, 0.0, host.half_height - host.floor_thickness])
         p = obj.placement
@@ -385,6 +388,8 @@ class KinematicScene:
         if obj.type == "hinged_cabinet":
             floor = self._pos[j] + _rotate(_yaw_of(self._quat[j]), revolute_site_offsets(obj)[FLOOR_SITE])
             return [float(floor[2]), top]
+        if obj.type == "rack":
+            return [z + rack_floor_z(obj.size), top]
         return [top]
 
     def _support(self, i: int) -> tuple[float, str]:
@@ -515,8 +520,12 @@ class KinematicScene:
             if obj.type in ("cup", "bowl"):  # on its axis: the yaw does not move it
                 sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + np.array([0.0, 0.0, obj.floor_top])
             if obj.type == "table_top":
-                for k, (sx, sy) in enumerate(obj.socket_offsets()):
-                    sites[f"{obj.name}/socket{k}"] = self._pos[i] + _rotate(yaw, (sx, sy, obj.size[2]))
+                for k in range(len(obj.socket_specs())):
+                    sites[f"{obj.name}/socket{k}"] = self._pos[i] + _rotate(yaw, obj.socket_site(k))
+            if obj.type == "rack":
+                sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + np.array(
+                    [0.0, 0.0, rack_floor_z(obj.size)]
+                )
         self._state = WorldState(
             step=self._steps,
             eef=Pose(pos=self._eef.copy(), quat=DOWN.copy()),

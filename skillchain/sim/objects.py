@@ -25,6 +25,7 @@ from skillchain.sim.catalogue import (
     drawer_centre_z,
     drawer_half_extents,
 )
+from skillchain.sim.furniture import Piece, pegged_box_pieces, rack_mjcf, table_top_pieces
 from skillchain.sim.mjcf import GEOM, INDENT, box, fixed_asset, shades
 from skillchain.sim.revolute import faucet_mjcf, hinged_cabinet_mjcf
 from skillchain.sim.spec import ObjectSpec, ParticlesSpec
@@ -46,6 +47,8 @@ def object_model(spec: ObjectSpec, workdir: Path) -> Any:
     """
     from robosuite.models.objects import BallObject, BoxObject, CylinderObject, MujocoXMLObject
 
+    if spec.type == "box" and spec.pegs:
+        return _pegged_box(spec)
     if spec.type in ("box", "cylinder", "ball"):
         cls = {"box": BoxObject, "cylinder": CylinderObject, "ball": BallObject}[spec.type]
         model = cls(name=spec.name, size=list(spec.size), rgba=list(spec.rgba), density=spec.density)
@@ -65,13 +68,15 @@ def object_model(spec: ObjectSpec, workdir: Path) -> Any:
 
 
 def articulated_mjcf(spec: ObjectSpec) -> str:
-    """MJCF of a fixed, articulated object of the catalogue (a cabinet or a faucet)."""
+    """MJCF of a fixed object of the catalogue (a cabinet, a faucet, a rack)."""
     if spec.type == "drawer_cabinet":
         return drawer_cabinet_mjcf(spec.size, spec.rgba, spec.drawer_travel)
     if spec.type == "hinged_cabinet":
         return hinged_cabinet_mjcf(spec.size, spec.rgba, spec.door_opening)
     if spec.type == "faucet":
         return faucet_mjcf(spec.size, spec.rgba, spec.spout_reach)
+    if spec.type == "rack":
+        return rack_mjcf(spec.size, spec.rgba)
     raise SimulationError(f"object {spec.name!r}: no model for type {spec.type!r}")
 
 
@@ -126,48 +131,45 @@ def _container(spec: ObjectSpec) -> Any:
     )
 
 
-SOCKET_WALL = 0.004  # half thickness of a socket ring's walls (m)
-SOCKET_HEIGHT = 0.012  # height of a socket ring above the slab (m)
-
-
-def _table_top(spec: ObjectSpec) -> Any:
-    """A slab with a ring of eight low box walls around each socket, one free body.
-
-    Sites ``socket0`` … ``socket3`` mark the socket centres on the slab's upward face.
-    """
+def _composite(spec: ObjectSpec, pieces: list[Piece], total: tuple[float, float, float], **extra: Any) -> Any:
+    """One free body of box ``pieces`` (robosuite's composite object)."""
     from robosuite.models.objects import CompositeObject
 
-    hx, hy, hz = spec.size
-    r = spec.socket_radius + SOCKET_WALL
-    n = 8
-    half_w = r * math.sin(math.pi / n) * 1.1
-    types, sizes, names = ["box"], [(hx, hy, hz)], ["slab"]
-    locs: list[tuple[float, ...]] = [(0.0, 0.0, 0.0)]
-    quats: list[tuple[float, ...]] = [(1.0, 0.0, 0.0, 0.0)]
-    sites = []
-    for k, (sx, sy) in enumerate(spec.socket_offsets()):
-        for i in range(n):
-            a = 2 * math.pi * i / n
-            types.append("box")
-            sizes.append((SOCKET_WALL, half_w, SOCKET_HEIGHT / 2))
-            locs.append((sx + r * math.cos(a), sy + r * math.sin(a), hz + SOCKET_HEIGHT / 2))
-            quats.append((math.cos(a / 2), 0.0, 0.0, math.sin(a / 2)))
-            names.append(f"ring{k}_{i}")
-        sites.append({"name": f"socket{k}", "pos": f"{sx} {sy} {hz}", "size": "0.004", "rgba": "0 1 0 0"})
     return CompositeObject(
         name=spec.name,
-        # The bounding box includes the rings, so robosuite's bottom offset stays the slab's.
-        total_size=[hx, hy, hz],
-        geom_types=types,
-        geom_sizes=sizes,
-        geom_locations=locs,
-        geom_quats=quats,
-        geom_names=names,
+        total_size=list(total),
+        geom_types=["box"] * len(pieces),
+        geom_sizes=[p.half for p in pieces],
+        geom_locations=[p.pos for p in pieces],
+        geom_quats=[p.quat for p in pieces],
+        geom_names=[p.name for p in pieces],
         rgba=list(spec.rgba),
         density=spec.density,
         locations_relative_to_center=True,
-        sites=sites,
+        **extra,
     )
+
+
+def _table_top(spec: ObjectSpec) -> Any:
+    """A slab with the low walls of its rings and slots, one free body (:mod:`skillchain.sim.furniture`).
+
+    Sites ``socket0``, ``socket1``, … mark the sockets on the slab's upward face (a ledge: over it).
+    """
+    sites = []
+    for k in range(len(spec.socket_specs())):
+        x, y, z = spec.socket_site(k)
+        sites.append({"name": f"socket{k}", "pos": f"{x} {y} {z}", "size": "0.004", "rgba": "0 1 0 0"})
+    # The bounding box is the slab's, so robosuite's bottom offset stays the slab's.
+    return _composite(spec, table_top_pieces(spec), spec.half_extents, sites=sites)
+
+
+def _pegged_box(spec: ObjectSpec) -> Any:
+    """A box with rows of pegs on its x faces (a shelf's side panel), one free body."""
+    extra: dict[str, Any] = {}
+    if spec.torsion > 0.0:
+        n = len(pegged_box_pieces(spec))
+        extra = {"geom_condims": [4] * n, "geom_frictions": [(1.0, spec.torsion, 0.0001)] * n}
+    return _composite(spec, pegged_box_pieces(spec), spec.half_extents, **extra)
 
 
 DRAWER_WALL = 0.03

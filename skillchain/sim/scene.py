@@ -107,8 +107,8 @@ def _scene_env_class() -> type:
             for c in self.scene_spec.connections:
                 part, part_model = by_name[c.part]
                 top, top_model = by_name[c.to]
-                sx, sy = top.socket_offsets()[c.socket]
-                z = top.size[2] + part.half_height
+                sx, sy, sz = top.socket_site(c.socket)
+                z = sz + part.half_height
                 ET.SubElement(
                     self.model.equality,
                     "weld",
@@ -390,7 +390,7 @@ class Scene:
         """Stands ``obj`` on its host's floor, offset in the host's frame (hosts are upright)."""
         host = next(o for o in self.env.objects if o.name == obj.placement.inside)
         data = self.env.sim.data
-        if host.type in ("drawer_cabinet", "hinged_cabinet"):
+        if host.fixed:  # a cabinet's drawer or floor, a rack's plate
             site = "inside" if host.type == "drawer_cabinet" else FLOOR_SITE
             floor = np.array(data.site_xpos[self.env.sim.model.site_name2id(f"{host.name}_{site}")])
         else:  # a bowl, already on the table
@@ -510,7 +510,8 @@ class Scene:
                 continue
             bottom = state.objects[c.part].pos - state.extents[c.part][2] * state.up_axis(c.part)
             gap = float(np.linalg.norm(bottom - state.sites[f"{c.to}/socket{c.socket}"]))
-            if gap < c.distance and float(state.up_axis(c.part) @ state.up_axis(c.to)) > c.min_cos:
+            square = c.max_yaw_deg is None or state.yaw_between(c.part, c.to) <= c.max_yaw_deg
+            if gap < c.distance and float(state.up_axis(c.part) @ state.up_axis(c.to)) > c.min_cos and square:
                 data.eq_active[weld] = 1
                 made = True
         return made

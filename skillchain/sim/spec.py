@@ -8,7 +8,14 @@ import numpy as np
 from pydantic import BaseModel, Field, field_validator, model_validator
 
 from skillchain.registry import Registry
-from skillchain.sim.catalogue import CATALOGUE, CYLINDER_TORSIONAL_FRICTION, SOCKETS, drawer_headroom
+from skillchain.sim.catalogue import (
+    CATALOGUE,
+    CYLINDER_TORSIONAL_FRICTION,
+    PEG_LENGTH,
+    SOCKET_SITE,
+    drawer_headroom,
+    rack_half_extents,
+)
 from skillchain.sim.revolute import cabinet_headroom, faucet_footprint
 from skillchain.specio import FrozenModel, Range, spec_hash
 
@@ -59,13 +66,22 @@ class PlacementSpec(FrozenModel):
 
 
 ObjectType = Literal[
-    "box", "cylinder", "ball", "cup", "bowl", "drawer_cabinet", "hinged_cabinet", "faucet", "table_top"
+    "box",
+    "cylinder",
+    "ball",
+    "cup",
+    "bowl",
+    "drawer_cabinet",
+    "hinged_cabinet",
+    "faucet",
+    "table_top",
+    "rack",
 ]
 """The catalogue's types (:data:`~skillchain.sim.catalogue.CATALOGUE`, which describes each)."""
 _SIZE_LEN = {t: len(k.size) for t, k in CATALOGUE.items()}
-BOXY_TYPES = ("box", "drawer_cabinet", "hinged_cabinet", "faucet", "table_top")
+BOXY_TYPES = ("box", "drawer_cabinet", "hinged_cabinet", "faucet", "table_top", "rack")
 """Types whose ``size`` is half extents ``[x, y, z]``."""
-HOSTS = ("drawer_cabinet", "hinged_cabinet", "bowl")
+HOSTS = ("drawer_cabinet", "hinged_cabinet", "rack", "bowl")
 """Types an object may be placed ``inside:``."""
 FIXED_TYPES = frozenset(t for t, k in CATALOGUE.items() if k.fixed)
 """Object types bolted to the table: posed when the model is built, not at every reset."""
@@ -73,6 +89,8 @@ FIXED_TYPES = frozenset(t for t, k in CATALOGUE.items() if k.fixed)
 
 def _half_height(kind: str, size: tuple[float, ...]) -> float:
     """Half the vertical extent of an upright object of type ``kind`` and ``size``."""
+    if kind == "rack":
+        return rack_half_extents(size)[2]
     return size[-1] if kind != "ball" else size[0]
 
 
@@ -93,6 +111,37 @@ class VariantSpec(FrozenModel):
             raise ValueError(f"a {self.type} variant takes {want} values in size_low and size_high")
         if any(lo <= 0 or lo > hi for lo, hi in zip(self.size_low, self.size_high, strict=True)):
             raise ValueError("variant sizes must satisfy 0 < size_low <= size_high")
+        return self
+
+
+class SocketSpec(FrozenModel):
+    """One place on a table top (a furniture part's base) where a part goes in.
+
+    Attributes:
+        at: Its centre ``(x, y)`` from the slab's centre (m).
+        shape: ``ring``: a round socket, a ring of low walls (``size``: its inner radius; none
+            given: the object's ``socket_radius``); ``slot``: a rectangular one for a panel,
+            four low walls (``size``: its inner half extents ``[x, y]``); ``ledge``: nothing on
+            the slab, a point ``height`` over its face where a part comes to rest on something
+            else (a board on the pegs of two side panels standing in slots).
+        size: See ``shape``.
+        height: A ledge's height over the slab's face (m); rings and slots are on the face.
+    """
+
+    at: tuple[float, float]
+    shape: Literal["ring", "slot", "ledge"] = "ring"
+    size: tuple[float, ...] = ()
+    height: float = Field(0.0, ge=0.0)
+
+    @model_validator(mode="after")
+    def _shape(self) -> SocketSpec:
+        want = {"ring": (0, 1), "slot": (2,), "ledge": (0,)}[self.shape]
+        if len(self.size) not in want:
+            raise ValueError(f"a {self.shape} socket takes {' or '.join(map(str, want))} size values")
+        if any(v <= 0 for v in self.size):
+            raise ValueError("socket sizes must be positive")
+        if (self.shape == "ledge") != (self.height > 0):
+            raise ValueError("a ledge needs a height over the face; rings and slots sit on it (height 0)")
         return self
 
 
@@ -132,6 +181,16 @@ class ObjectSpec(FrozenModel):
     )
     socket_radius: float = Field(0.028, gt=0.0, description="inner radius of a table top's leg sockets (m)")
     socket_inset: float = Field(0.06, gt=0.0, description="socket centres' distance from the top's edges (m)")
+    sockets: tuple[SocketSpec, ...] | None = Field(
+        None,
+        description="table_top: its sockets, rings, slots and ledges (sites socket0, socket1, ... in "
+        "order); default a ring near each corner (socket_radius, socket_inset)",
+    )
+    pegs: tuple[float, ...] = Field(
+        (),
+        description="box: heights (m, over its bottom) of rows of pegs sticking out of both its "
+        "x faces, two pegs a row, for a board to rest on (a shelf's side panel)",
+    )
     pose: tuple[float, float, float] | None = None
     """Concrete ``(x, y, yaw)`` of a fixed object, drawn from ``placement`` when the model is built."""
     rgba: tuple[float, float, float, float] = (0.8, 0.2, 0.2, 1.0)
@@ -192,6 +251,25 @@ class ObjectSpec(FrozenModel):
                 f"object {self.name!r}: a {self.type} is {what}, a {mixed[0]} variant is not: the "
                 "variants of one object are all fixed (cabinets, faucets) or all free"
             )
+        if self.sockets is not None and self.type != "table_top":
+            raise ValueError(f"object {self.name!r}: sockets: belong to a table_top, not a {self.type}")
+        if self.pegs and (self.type != "box" or self.variants):
+            raise ValueError(
+                f"object {self.name!r}: pegs: belong to a box without variants, not a {self.type}"
+            )
+        if self.type == "table_top":
+            for k, sock in enumerate(self.socket_specs()):
+                if abs(sock.at[0]) > self.size[0] or abs(sock.at[1]) > self.size[1]:
+                    raise ValueError(
+                        f"object {self.name!r}: socket {k} at {list(sock.at)} is off the slab "
+                        f"(half extents {list(self.size[:2])})"
+                    )
+        for h in self.pegs:
+            if not 0.0 < h < 2 * self.size[2]:
+                raise ValueError(
+                    f"object {self.name!r}: a peg row at {h:g} m is not on the box "
+                    f"(0 < height < {2 * self.size[2]:g})"
+                )
         return self
 
     @property
@@ -209,6 +287,8 @@ class ObjectSpec(FrozenModel):
     @property
     def half_extents(self) -> tuple[float, float, float]:
         """Half sizes along the object's own x, y, z axes (upright)."""
+        if self.type == "rack":
+            return rack_half_extents(self.size)
         if self.type in BOXY_TYPES:
             return (self.size[0], self.size[1], self.size[2])
         if self.type in ("cylinder", "cup", "bowl"):
@@ -221,7 +301,9 @@ class ObjectSpec(FrozenModel):
         if self.type == "faucet":
             return faucet_footprint(self.size)[0][2]  # the column; see footprint()
         if self.type in BOXY_TYPES:
-            return float((self.size[0] ** 2 + self.size[1] ** 2) ** 0.5)
+            hx, hy, _ = self.half_extents
+            hx += PEG_LENGTH if self.pegs else 0.0
+            return float((hx**2 + hy**2) ** 0.5)
         return self.size[0]
 
     def footprint(self) -> list[tuple[float, float, float]]:
@@ -234,12 +316,30 @@ class ObjectSpec(FrozenModel):
 
     def site_names(self) -> tuple[str, ...]:
         """Named points of this object that skills may bind to (``"<object>/<site>"``)."""
+        if self.type == "table_top":
+            return tuple(f"{self.name}/{SOCKET_SITE}{k}" for k in range(len(self.socket_specs())))
         return tuple(f"{self.name}/{site}" for site in CATALOGUE[self.type].sites)
 
-    def socket_offsets(self) -> list[tuple[float, float]]:
-        """Centres of a table top's sockets relative to its centre (x, y), corners in order."""
+    def socket_specs(self) -> tuple[SocketSpec, ...]:
+        """A table top's sockets: its ``sockets``, or a ring near each corner (−x−y, +x−y, +x+y,
+        −x+y) of radius ``socket_radius``, ``socket_inset`` in from the edges."""
+        if self.sockets is not None:
+            return self.sockets
         ix, iy = self.size[0] - self.socket_inset, self.size[1] - self.socket_inset
-        return [(-ix, -iy), (ix, -iy), (ix, iy), (-ix, iy)]
+        return tuple(SocketSpec(at=at) for at in ((-ix, -iy), (ix, -iy), (ix, iy), (-ix, iy)))
+
+    def socket_offsets(self) -> list[tuple[float, float]]:
+        """Centres of a table top's sockets relative to its centre (x, y), in order."""
+        return [s.at for s in self.socket_specs()]
+
+    def socket_site(self, k: int) -> tuple[float, float, float]:
+        """Socket ``k``'s site in the top's frame: on the slab's upward face, a ledge over it."""
+        s = self.socket_specs()[k]
+        return (s.at[0], s.at[1], self.size[2] + s.height)
+
+    def ring_radius(self, socket: SocketSpec) -> float:
+        """Inner radius of a ring socket."""
+        return socket.size[0] if socket.size else self.socket_radius
 
     @property
     def floor_thickness(self) -> float:
@@ -301,18 +401,27 @@ class ParticlesSpec(FrozenModel):
 
 
 class ConnectionSpec(FrozenModel):
-    """A joint the scene may make: ``part`` (a leg) welded into socket ``socket`` of ``to``.
+    """A joint the scene may make: ``part`` (a leg, a panel, a board) welded into socket
+    ``socket`` of ``to`` (a ring, a slot or a ledge of a table top).
 
-    The weld switches on when the part's bottom centre is within ``distance`` of the socket
-    and the part's axis lines up with the top's (cosine above ``min_cos``), as the IKEA
-    furniture environment does; the assembled part then moves as one body.
+    The weld switches on when the part's bottom centre is within ``distance`` of the socket's
+    site and the part's axis lines up with the top's (cosine above ``min_cos``; with
+    ``max_yaw_deg``, its turn about the vertical too), as the IKEA furniture environment does;
+    the assembled part then moves as one body, square to the top.
     """
 
     part: str
     to: str
-    socket: int = Field(ge=0, lt=SOCKETS)
+    socket: int = Field(ge=0, description="the socket's index in the top's sockets")
     distance: float = Field(0.02, gt=0.0)
     min_cos: float = Field(0.99, gt=0.0, le=1.0)
+    max_yaw_deg: float | None = Field(
+        None,
+        gt=0.0,
+        le=90.0,
+        description="also the part's turn about the vertical against the top's, modulo 180° (a "
+        "panel into a slot): at most this (degrees); None: any",
+    )
 
 
 ControllerImpl = Literal["fast", "robosuite"]
@@ -365,6 +474,12 @@ class SceneSpec(FrozenModel):
                 raise ValueError(f"connection part {c.part!r} must name a free object of the scene (a leg)")
             if to is None or to.type != "table_top":
                 raise ValueError(f"connection to {c.to!r} must name a table_top object")
+            n = len(to.socket_specs())
+            if c.socket >= n:
+                raise ValueError(
+                    f"connection {c.part} -> {c.to}: socket {c.socket} does not exist ({c.to!r} has "
+                    f"sockets 0..{n - 1})"
+                )
         names = [o.name for o in self.objects] + [p.name for p in self.particles]
         for o in self.objects:
             host = next((h for h in self.objects if h.name == o.placement.inside), None)

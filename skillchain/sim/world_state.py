@@ -6,6 +6,7 @@ can be tested with a hand-made state and cannot change the world by accident.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Set
 from dataclasses import dataclass, field
 
@@ -93,6 +94,13 @@ class WorldState:
     def up_axis(self, obj: str) -> np.ndarray:
         """The object's own z axis in the world frame."""
         return self.objects[obj].z_axis
+
+    def yaw_between(self, a: str, b: str) -> float:
+        """How far (degrees, 0..90) object ``a`` is turned about the vertical against ``b``,
+        modulo a half turn (a panel fits its slot either way round)."""
+        xa, xb = self.objects[a].x_axis, self.objects[b].x_axis
+        turn = math.atan2(xa[1], xa[0]) - math.atan2(xb[1], xb[0])
+        return abs(math.degrees(math.remainder(turn, math.pi)))
 
     @property
     def gripper_opening(self) -> float:
