@@ -25,7 +25,8 @@ from skillchain.sim.revolute import (
     site_offsets,
 )
 from skillchain.sim.spec import ObjectSpec, SceneSpec
-from skillchain.sim.world_state import FILL_PACKING
+from skillchain.sim.world_state import FILL_PACKING, WorldState
+from skillchain.skills.fill import Fill, FillParams, under_a_spout
 
 from .conftest import make_state
 
@@ -116,6 +117,20 @@ def test_filled_counts_particle_volume_against_the_containers() -> None:
     assert JointBelow(joint="faucet/valve", value=0.1).evaluate(
         dataclasses.replace(state, joints={"faucet/valve": 0.05})
     )
+
+
+def test_fill_starts_only_under_a_spout() -> None:
+    def state(cup_x: float) -> WorldState:
+        return make_state(
+            objects={"mug": (cup_x, 0.0, 0.845)},
+            extents={"mug": (0.03, 0.03, 0.045)},
+            sites={"faucet/spout": (0.0, 0.0, 1.3), "faucet/handle": (0.1, 0.0, 0.9)},
+        )
+
+    assert under_a_spout(state(0.02), "mug") and not under_a_spout(state(0.05), "mug")
+    fill = Fill({"container": "mug"}, FillParams(), 60)
+    assert fill.can_start(dataclasses.replace(state(0.02), volumes={"mug": 1e-4}))
+    assert not fill.can_start(dataclasses.replace(state(0.05), volumes={"mug": 1e-4}))
 
 
 TASK = """\

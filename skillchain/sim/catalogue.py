@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skillchain.sim.revolute import DOOR_JOINT, DOOR_RANGE, VALVE_JOINT, VALVE_RANGE
+from skillchain.sim.revolute import DOOR_JOINT, DOOR_RANGE, SPOUT_SITE, VALVE_JOINT, VALVE_RANGE
 
 DRAWER_JOINT = "drawer"
 """Articulation name of a drawer cabinet, read as ``<object>/drawer``."""
@@ -182,7 +182,7 @@ CATALOGUE: dict[str, ObjectKind] = {
             "faucet",
             "a column with a spout reaching towards the robot and a lever beside it (the valve)",
             ("column half x (m)", "column half y (m)", "column half height z (m)"),
-            sites=("handle", "hinge", "spout"),
+            sites=("handle", "hinge", SPOUT_SITE),
             joints=(JointKind(VALVE_JOINT, "hinge", f"0 (shut) to {VALVE_RANGE:g} (rad)"),),
             fixed=True,
         ),

@@ -29,6 +29,8 @@ import numpy as np
 
 from skillchain.sim.mjcf import INDENT, box, cylinder, fixed_asset, shades
 
+SPOUT_SITE = "spout"
+"""A faucet's site at the middle of its nozzle's outlet."""
 DOOR_JOINT = "door"
 """Articulation name of a hinged cabinet's door, read as ``<object>/door`` (rad, 0 shut)."""
 VALVE_JOINT = "valve"
@@ -243,7 +245,7 @@ def faucet_mjcf(size: tuple[float, ...], rgba: tuple[float, ...], reach: float) 
         ),
     ]
     pin_z = LEVER_LIFT + PIN_HEIGHT / 2
-    sites = f'<site name="spout" pos="{outlet[0]:.5g} 0 {outlet[2]:.5g}" size="0.004" rgba="0 0 1 0"/>'
+    sites = f'<site name="{SPOUT_SITE}" pos="{outlet[0]:.5g} 0 {outlet[2]:.5g}" size="0.004" rgba="0 0 1 0"/>'
     lever_body = _hinged_body(
         "lever",
         f"{ax:.5g} {ay:.5g} {base:.5g}",
@@ -297,5 +299,5 @@ def site_offsets(obj: _Revolute) -> dict[str, np.ndarray]:
         return {"handle": hinge.pin, "hinge": hinge.axis, "floor": floor}
     if obj.type == "faucet":
         hinge = faucet_hinge(obj.size)
-        return {"handle": hinge.pin, "hinge": hinge.axis, "spout": spout_exit(obj.size, obj.spout_reach)}
+        return {"handle": hinge.pin, "hinge": hinge.axis, SPOUT_SITE: spout_exit(obj.size, obj.spout_reach)}
     return {}

@@ -15,8 +15,21 @@ from collections.abc import Mapping
 import numpy as np
 from pydantic import Field
 
+from skillchain.geometry import norm
+from skillchain.sim.revolute import SPOUT_SITE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, SKILLS, Skill, SkillParams
+
+
+def under_a_spout(state: WorldState, container: str) -> bool:
+    """Whether some faucet's spout (a ``<faucet>/spout`` site) is over ``container``'s opening:
+    within its radius horizontally, above its rim."""
+    pos, (radius, _, half_h) = state.objects[container].pos, state.extents[container]
+    return any(
+        norm(p[:2] - pos[:2]) < radius and p[2] > pos[2] + half_h
+        for name, p in state.sites.items()
+        if name.endswith(f"/{SPOUT_SITE}")
+    )
 
 
 class FillParams(SkillParams):
@@ -45,10 +58,10 @@ class Fill(Skill):
     action_dim = 3
     params_model = FillParams
     scripted = True
-    initiation = "the container is less than `fraction` full"
+    initiation = "the container is less than `fraction` full and stands under a faucet's spout"
     termination = (
-        "succeeds once the container is `fraction` full; never fails (with the valve shut or the "
-        "container away from the spout, the episode's steps run out)"
+        "succeeds once the container is `fraction` full; never fails (with the valve shut, the "
+        "episode's steps run out)"
     )
 
     def __init__(self, bindings: Mapping[str, str], params: FillParams, max_steps: int) -> None:
@@ -57,7 +70,8 @@ class Fill(Skill):
         self.container = bindings["container"]
 
     def can_start(self, state: WorldState) -> bool:
-        return not self.succeeded(state)
+        # Waiting anywhere else fills nothing: a high level would spend decisions on it.
+        return not self.succeeded(state) and under_a_spout(state, self.container)
 
     def succeeded(self, state: WorldState) -> bool:
         return state.fill(self.container) >= self.p.fraction
