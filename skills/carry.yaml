@@ -5,6 +5,10 @@
 # path, and a reward term): a straight line catches a drawer's wall going into or out of it.
 # A third object stands anywhere on the table, as the objects of a task do: lift's automatic
 # height clears it, so carry starts 15-30 cm up, and passes over it.
+# Long carries: drawn independently, a load and a target at opposite sides of the area (35-50 cm
+# apart) came up in ~2% of episodes, and carry-auto-s0 made 77.5% of them (40 held-out; the
+# write-up's kitchen carries 45 cm, cabinet to counter). Each shape is therefore also drawn at
+# the +y and the -y edge: a load and a target at opposite edges in ~22% of episodes.
 skill: carry
 bind:
   object: cube
@@ -28,9 +32,15 @@ scene:
       placement: {x: [-0.2, 0.15], y: [-0.25, 0.25], yaw: [0.0, 1.5708]}
       density_range: [200.0, 800.0]
       variants:
-        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}       # boxes
-        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}                   # cups
-        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}                   # table legs
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04]}   # boxes
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06]}   # cups
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10]}   # table legs
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04], placement: {x: [-0.2, 0.15], y: [0.17, 0.25], yaw: [0.0, 1.5708]}}   # boxes, +y edge
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06], placement: {x: [-0.2, 0.15], y: [0.17, 0.25], yaw: [0.0, 1.5708]}}   # cups, +y edge
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10], placement: {x: [-0.2, 0.15], y: [0.17, 0.25], yaw: [0.0, 1.5708]}}   # table legs, +y edge
+        - {type: box, size_low: [0.015, 0.015, 0.015], size_high: [0.025, 0.025, 0.04], placement: {x: [-0.2, 0.15], y: [-0.25, -0.17], yaw: [0.0, 1.5708]}}   # boxes, -y edge
+        - {type: cylinder, size_low: [0.02, 0.03], size_high: [0.035, 0.06], placement: {x: [-0.2, 0.15], y: [-0.25, -0.17], yaw: [0.0, 1.5708]}}   # cups, -y edge
+        - {type: cylinder, size_low: [0.012, 0.06], size_high: [0.02, 0.10], placement: {x: [-0.2, 0.15], y: [-0.25, -0.17], yaw: [0.0, 1.5708]}}   # table legs, -y edge
     - name: pad
       type: box
       size: [0.05, 0.05, 0.005]
@@ -38,9 +48,15 @@ scene:
       density: 2000.0
       placement: {x: [-0.2, 0.15], y: [-0.25, 0.25]}
       variants:
-        - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01]}      # pads
+        - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01]}   # pads
         - {type: box, size_low: [0.035, 0.035, 0.015], size_high: [0.05, 0.05, 0.03]}   # blocks
-        - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035]}              # bowls
+        - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035]}   # bowls
+        - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01], placement: {x: [-0.2, 0.15], y: [0.17, 0.25]}}   # pads, +y edge
+        - {type: box, size_low: [0.035, 0.035, 0.015], size_high: [0.05, 0.05, 0.03], placement: {x: [-0.2, 0.15], y: [0.17, 0.25]}}   # blocks, +y edge
+        - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035], placement: {x: [-0.2, 0.15], y: [0.17, 0.25]}}   # bowls, +y edge
+        - {type: box, size_low: [0.04, 0.04, 0.005], size_high: [0.06, 0.06, 0.01], placement: {x: [-0.2, 0.15], y: [-0.25, -0.17]}}   # pads, -y edge
+        - {type: box, size_low: [0.035, 0.035, 0.015], size_high: [0.05, 0.05, 0.03], placement: {x: [-0.2, 0.15], y: [-0.25, -0.17]}}   # blocks, -y edge
+        - {type: bowl, size_low: [0.075, 0.025], size_high: [0.09, 0.035], placement: {x: [-0.2, 0.15], y: [-0.25, -0.17]}}   # bowls, -y edge
     # Something else standing on the table: a low box, a cup, or a leg whose top is 12-20 cm up.
     # Only the automatic lift height of the start chain (and the path) sees it.
     - name: stand
@@ -76,9 +92,16 @@ start:
 train:
   timesteps: 30000
   seed: 0
-  demos: 30
+  demos: 60             # twice carry-auto-s0's: a third of them at the edges
   demo_noise: 0.2
   bc_steps: 2000
+  dagger_rounds: 3       # the clone's own long carries, labelled by the oracle
+  dagger_episodes: 30
+  dagger_bc_steps: 2000
+  bc_weight: 2.0         # place's recipe: the BC term keeps the labels, comparable to the Q term
+  critic_warmup: 5000
+  q_normalize: true
+  select: best
   sac:
     gamma: 0.95
     ent_coef: auto_0.05   # start with little entropy bonus, so SAC keeps the BC warm start
