@@ -3,8 +3,10 @@
 # `after:`: the order is the high level's to find, and it matters: opened before the cup stands
 # under the spout, the faucet empties its reservoir onto the counter and the cup can never be
 # filled. The cup is taken twice (out of the cabinet, then full from under the spout): the second
-# reach and grasp require the cup filled, the first the door open. open_cabinet is persistent
-# (done while the door stays open); place_cup is not: the cup leaves the counter full.
+# reach, grasp, lift and carry require the cup filled (else a high level earned them with the
+# empty cup on its way to the counter), the first reach the door open. open_cabinet is persistent
+# (done while the door stays open); place_cup is not: the cup leaves the counter full. The
+# subtasks are listed in a shuffled order (random.Random(27)): file order opens the faucet first.
 # yaml-language-server: $schema=schema.json
 name: kitchen_faucet_goal
 description: The write-up's kitchen given by its goal; the order is the high level's to find.
@@ -60,6 +62,49 @@ goal:
     - {type: filled, container: cup, fraction: 0.7}
     - {type: joint_below, joint: faucet/valve, value: 0.1}
 subtasks:
+  - id: open_faucet
+    skill: open_hinge
+    bind: {articulated: faucet}
+    params: {threshold: 1.3}
+    success: {type: joint_above, joint: faucet/valve, value: 1.2}
+  - id: close_faucet
+    skill: close_hinge
+    bind: {articulated: faucet}
+    # Shut after the filling (shut alone holds from the start, before anything flowed).
+    success:
+      type: all_of
+      of:
+        - {type: joint_below, joint: faucet/valve, value: 0.1}
+        - {type: filled, container: cup, fraction: 0.8}
+  - id: carry_to_table
+    skill: carry
+    bind: {object: cup, to: tray}
+    requires: {type: filled, container: cup, fraction: 0.8}
+  - id: place_cup
+    skill: place
+    bind: {object: cup, on: counter}
+    # Within 1.5 cm of the counter's middle, under the spout: the water falls there.
+    params: {xy_tolerance: 0.015}
+    success:
+      type: all_of
+      of:
+        - {type: on, object: cup, support: counter}
+        - {type: upright, object: cup, max_tilt_deg: 15.0}
+        - {type: not, of: {type: in_gripper, object: cup}}   # released
+  - id: reach_full_cup
+    skill: reach
+    bind: {target: cup}
+    params:
+      relative_to: top
+      offset_low: [-0.01, -0.01, 0.02]
+      offset_high: [0.01, 0.01, 0.06]
+    requires: {type: filled, container: cup, fraction: 0.8}
+  - id: grasp_cup
+    skill: grasp
+    bind: {object: cup}
+    # Pinch the rim (1.2 cm deep), so the palm stays clear of the cup's opening.
+    params: {depth: 0.012, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+    success: {type: in_gripper, object: cup}
   - id: open_cabinet
     skill: open_hinge
     bind: {articulated: cabinet}
@@ -74,12 +119,6 @@ subtasks:
       offset_low: [-0.01, -0.01, 0.02]
       offset_high: [0.01, 0.01, 0.06]
     requires: {type: joint_above, joint: cabinet/door, value: 1.2}   # the cup is behind the door
-  - id: grasp_cup
-    skill: grasp
-    bind: {object: cup}
-    # Pinch the rim (1.2 cm deep), so the palm stays clear of the cup's opening.
-    params: {depth: 0.012, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
-    success: {type: in_gripper, object: cup}
   - id: lift_cup
     skill: lift
     bind: {object: cup}
@@ -90,66 +129,6 @@ subtasks:
       of:
         - {type: in_gripper, object: cup}
         - {type: lifted, object: cup, height: 0.13}
-  - id: carry_to_counter
-    skill: carry
-    bind: {object: cup, to: counter}
-  - id: place_cup
-    skill: place
-    bind: {object: cup, on: counter}
-    # Within 1.5 cm of the counter's middle, under the spout: the water falls there.
-    params: {xy_tolerance: 0.015}
-    success:
-      type: all_of
-      of:
-        - {type: on, object: cup, support: counter}
-        - {type: upright, object: cup, max_tilt_deg: 15.0}
-        - {type: not, of: {type: in_gripper, object: cup}}   # released
-  - id: open_faucet
-    skill: open_hinge
-    bind: {articulated: faucet}
-    params: {threshold: 1.3}
-    success: {type: joint_above, joint: faucet/valve, value: 1.2}
-  - id: fill_cup
-    skill: fill
-    bind: {container: cup}
-    params: {fraction: 0.8}
-    success: {type: filled, container: cup, fraction: 0.8}
-  - id: close_faucet
-    skill: close_hinge
-    bind: {articulated: faucet}
-    # Shut after the filling (shut alone holds from the start, before anything flowed).
-    success:
-      type: all_of
-      of:
-        - {type: joint_below, joint: faucet/valve, value: 0.1}
-        - {type: filled, container: cup, fraction: 0.8}
-  - id: reach_full_cup
-    skill: reach
-    bind: {target: cup}
-    params:
-      relative_to: top
-      offset_low: [-0.01, -0.01, 0.02]
-      offset_high: [0.01, 0.01, 0.06]
-    requires: {type: filled, container: cup, fraction: 0.8}
-  - id: grasp_full_cup
-    skill: grasp
-    bind: {object: cup}
-    params: {depth: 0.012, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
-    requires: {type: filled, container: cup, fraction: 0.8}
-    success: {type: in_gripper, object: cup}
-  - id: lift_full_cup
-    skill: lift
-    bind: {object: cup}
-    # Low: the spout is over it, and the wrist rises with the hand.
-    params: {height: 0.05, lifted: 0.02}
-    success:
-      type: all_of
-      of:
-        - {type: in_gripper, object: cup}
-        - {type: lifted, object: cup, height: 0.03}
-  - id: carry_to_table
-    skill: carry
-    bind: {object: cup, to: tray}
   - id: place_on_table
     skill: place
     bind: {object: cup, on: tray}
@@ -160,3 +139,28 @@ subtasks:
         - {type: on, object: cup, support: tray}
         - {type: upright, object: cup, max_tilt_deg: 15.0}
         - {type: filled, container: cup, fraction: 0.7}   # it arrives with its water
+  - id: carry_to_counter
+    skill: carry
+    bind: {object: cup, to: counter}
+  - id: lift_full_cup
+    skill: lift
+    bind: {object: cup}
+    requires: {type: filled, container: cup, fraction: 0.8}
+    # Low: the spout is over it, and the wrist rises with the hand.
+    params: {height: 0.05, lifted: 0.02}
+    success:
+      type: all_of
+      of:
+        - {type: in_gripper, object: cup}
+        - {type: lifted, object: cup, height: 0.03}
+  - id: fill_cup
+    skill: fill
+    bind: {container: cup}
+    params: {fraction: 0.8}
+    success: {type: filled, container: cup, fraction: 0.8}
+  - id: grasp_full_cup
+    skill: grasp
+    bind: {object: cup}
+    params: {depth: 0.012, lift: 0.02, xy_tolerance: 0.005, xy_gain: 2.0}
+    requires: {type: filled, container: cup, fraction: 0.8}
+    success: {type: in_gripper, object: cup}

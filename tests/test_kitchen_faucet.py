@@ -15,7 +15,8 @@ def test_the_goal_variant_is_the_same_scene_with_no_order() -> None:
     ordered = load_task_spec(ROOT / "tasks" / "kitchen_faucet.yaml")
     goal = load_task_spec(ROOT / "tasks" / "kitchen_faucet_goal.yaml")
     assert goal.scene == ordered.scene
-    assert [s.id for s in goal.subtasks] == [s.id for s in ordered.subtasks]
+    assert {s.id for s in goal.subtasks} == {s.id for s in ordered.subtasks}
+    assert goal.subtasks[0].id == "open_faucet"  # file order gives nothing away: it is the trap
     assert all(not s.after for s in goal.subtasks) and goal.goal is not None
     assert task_actors(goal, "mixed")[1]["fill"] == "scripted"
 
