@@ -218,6 +218,14 @@ def eval_skill_cmd(
     record_held_out: Annotated[
         bool, typer.Option("--record-held-out", help="Write the held-out result into the card.")
     ] = False,
+    off_spec: Annotated[
+        bool,
+        typer.Option(
+            "--off-spec",
+            help="Run a policy trained on another spec of the skill (e.g. the library's on a spec of "
+            "harder starts): its spaces must match, its card's spec hash need not.",
+        ),
+    ] = False,
     workers: WorkersOption = 1,
     address: AddressOption = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
@@ -231,8 +239,10 @@ def eval_skill_cmd(
     # Checked before the episodes run: a card records only what it claims.
     if record_chain_start and not (chain_start and policy == "library"):
         raise SpecError("--record-chain-start needs --chain-start and the library policy")
-    if record_held_out and (chain_start or policy != "library" or sim_timestep is not None):
+    if record_held_out and (chain_start or policy != "library" or sim_timestep is not None or off_spec):
         raise SpecError("--record-held-out needs the library policy in its own start distribution")
+    if record_chain_start and off_spec:
+        raise SpecError("--record-chain-start records a policy on its own spec; drop --off-spec")
     spec, _ = resolve_skill_spec(skill)
     names_a_kind = "/" not in policy and not policy.endswith(".zip") and not Path(policy).exists()
     if names_a_kind and policy not in ("library", "oracle"):
@@ -251,7 +261,7 @@ def eval_skill_cmd(
         env_spec = env_spec.model_copy(update={"scene": scene})
     parallel = _parallel(workers, address)  # bad --workers / --address fail before any scene
     env = chain_start_env(env_spec) if chain_start else SkillEnv(env_spec)
-    act, name = skill_actor(env_spec, policy, env)
+    act, name = skill_actor(env_spec, policy, env, off_spec=off_spec)
     res = run_episodes(
         env,
         act,
@@ -262,7 +272,7 @@ def eval_skill_cmd(
         video_episodes=video_episodes,
         progress=progress,
         parallel=parallel,
-        factory=functools.partial(SkillWorker.build, env_spec, policy, chain_start),
+        factory=functools.partial(SkillWorker.build, env_spec, policy, chain_start, off_spec),
     )
     env.close()
     _print_eval_table(res)

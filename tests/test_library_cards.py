@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from skillchain.errors import CheckpointError
@@ -73,3 +74,26 @@ def test_the_cli_refuses_before_it_evaluates(tmp_path: Path) -> None:
     res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
     assert res.returncode == 1 and "records 200" in res.stderr and "Traceback" not in res.stderr
     assert card.read_bytes() == before and not (card.parent / PREVIOUS_CARD_FILE).exists()
+
+
+def test_off_spec_skips_the_spec_hash_but_not_the_skill_or_the_spaces() -> None:
+    from gymnasium import spaces
+
+    from skillchain.skills.library import Spaces, check_compatible
+    from skillchain.skills.spec import load_skill_spec
+
+    card = read_card(ROOT / "skills" / "library" / "carry")
+    spec = load_skill_spec(ROOT / "benchmarks" / "specs" / "carry_long.yaml")
+    env = Spaces(
+        spaces.Box(-10.0, 10.0, (12,), dtype=np.float32), spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+    )
+    where = Path("carry/policy.zip")
+    with pytest.raises(CheckpointError, match="trained for a different carry spec"):
+        check_compatible(card, spec, where, env)
+    check_compatible(card, spec, where, env, off_spec=True)
+    reach = read_card(ROOT / "skills" / "library" / "reach")
+    with pytest.raises(CheckpointError, match="a reach policy, not a carry one"):
+        check_compatible(reach, spec, where, env, off_spec=True)
+    narrow = Spaces(spaces.Box(-10.0, 10.0, (11,), dtype=np.float32), env.action_space)
+    with pytest.raises(CheckpointError, match="observation space"):
+        check_compatible(card, spec, where, narrow, off_spec=True)

@@ -114,16 +114,19 @@ class SkillWorker:
         self.env, self.actor, self.owned = env, actor, owned
 
     @classmethod
-    def build(cls, spec: SkillSpec, policy: str, chain_start: bool = False) -> SkillWorker:
+    def build(
+        cls, spec: SkillSpec, policy: str, chain_start: bool = False, off_spec: bool = False
+    ) -> SkillWorker:
         """A worker with its own env and policy (one per parallel worker, built once).
 
         Args:
             spec: The skill spec (as evaluated: overrides applied).
             policy: ``oracle``, ``library`` or a policy folder.
             chain_start: Start from the shipped predecessors' terminal states.
+            off_spec: The policy may have been trained on another spec of the skill.
         """
         env = chain_start_env(spec) if chain_start else SkillEnv(spec)
-        return cls(env, skill_actor(spec, policy, env)[0])
+        return cls(env, skill_actor(spec, policy, env, off_spec=off_spec)[0])
 
     def run(self, seed: int, frames: list[np.ndarray] | None = None) -> SkillEpisode:
         """One episode from ``seed`` (filmed into ``frames`` if given)."""
@@ -136,20 +139,22 @@ class SkillWorker:
             self.env.close()
 
 
-def skill_actor(spec: SkillSpec, policy: str, env: SkillEnv) -> tuple[Actor, str]:
+def skill_actor(spec: SkillSpec, policy: str, env: SkillEnv, *, off_spec: bool = False) -> tuple[Actor, str]:
     """The actor ``eval-skill --policy`` names, and its name for the report.
 
     Args:
         spec: The skill spec.
         policy: ``oracle``, ``library`` (the shipped policy) or a policy folder / zip.
         env: The env it will act in (its spaces are checked against the policy's).
+        off_spec: Accept a policy trained on another spec of the skill (its spaces must match):
+            how a policy does outside the distribution it was trained on.
     """
     if policy == "oracle":
         return oracle_actor, "oracle"
     folder = LIBRARY / spec.skill if policy == "library" else Path(policy)
     folder = folder.parent if folder.suffix == ".zip" else folder
-    model, _card = load_policy(folder, spec, env)
-    return policy_actor(model), str(folder)
+    model, _card = load_policy(folder, spec, env, off_spec=off_spec)
+    return policy_actor(model), str(folder) + (" (off its spec)" if off_spec else "")
 
 
 def chain_start_env(spec: SkillSpec, *, render: bool = False) -> SkillEnv:

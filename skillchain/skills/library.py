@@ -111,10 +111,15 @@ class Spaces:
     action_space: gym.Space[Any]
 
 
-def check_compatible(card: Card, spec: SkillSpec, where: Path, env: Spaces | gym.Env[Any, Any]) -> None:
-    """Raises CheckpointError unless the card matches ``spec`` and ``env``'s spaces."""
+def check_compatible(
+    card: Card, spec: SkillSpec, where: Path, env: Spaces | gym.Env[Any, Any], *, off_spec: bool = False
+) -> None:
+    """Raises CheckpointError unless the card matches ``spec`` and ``env``'s spaces (with
+    ``off_spec``, the spaces only: a policy measured outside the distribution it was trained on)."""
     retrain = f"retrain with: skillchain train-skill {spec.skill} --ship"
-    if card.spec_hash != spec.env_hash():
+    if card.skill != spec.skill:
+        raise CheckpointError(f"{where}: a {card.skill} policy, not a {spec.skill} one")
+    if not off_spec and card.spec_hash != spec.env_hash():
         raise CheckpointError(
             f"{where}: trained for a different {spec.skill} spec (hash {card.spec_hash}, current "
             f"{spec.env_hash()}); {retrain}"
@@ -127,8 +132,11 @@ def check_compatible(card: Card, spec: SkillSpec, where: Path, env: Spaces | gym
             )
 
 
-def load_policy(folder: Path, spec: SkillSpec, env: Spaces | gym.Env[Any, Any]) -> tuple[Any, Card]:
-    """Loads a policy after checking its card against ``spec`` and ``env``.
+def load_policy(
+    folder: Path, spec: SkillSpec, env: Spaces | gym.Env[Any, Any], *, off_spec: bool = False
+) -> tuple[Any, Card]:
+    """Loads a policy after checking its card against ``spec`` and ``env`` (``off_spec``: see
+    :func:`check_compatible`).
 
     Raises:
         CheckpointError: Missing, corrupt or incompatible policy, with the command to fix it.
@@ -139,7 +147,7 @@ def load_policy(folder: Path, spec: SkillSpec, env: Spaces | gym.Env[Any, Any]) 
             f"no trained policy at {policy}; train one with: skillchain train-skill {spec.skill} --ship"
         )
     card = read_card(folder)
-    check_compatible(card, spec, policy, env)
+    check_compatible(card, spec, policy, env, off_spec=off_spec)
     from stable_baselines3 import SAC
 
     try:
