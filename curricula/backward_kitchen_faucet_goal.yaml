@@ -5,13 +5,18 @@
 # successes: 20 episodes of the oracle chain on the ordered twin, tasks/kitchen_faucet.yaml (the
 # same scene and subtask ids), in curricula/recorded/. The curriculum starts the high level late
 # in that order and moves earlier; at every stage the high level picks every subtask itself.
-# The window, threshold and bank are those of backward_kitchen_goal.yaml.
+# A stage at every subtask of that order (stage_at: subtask): with kitchen_goal's stage_at: object,
+# the stage after "open the cabinet" asked for five subtasks before the faucet at once, and the
+# high level, which had just learnt to open the faucet first from the cup on the counter, opened
+# it first there too for 1,700 decisions (kitchen_faucet_goal-mppo-backward-s0). One subtask
+# more per stage, it has one decision to learn at a time. The window, threshold and bank are
+# those of backward_kitchen_goal.yaml.
 type: backward
 description: Start late in the recorded order of the write-up's kitchen and move earlier.
 task: kitchen_faucet_goal
 order_from: curricula/recorded/kitchen_faucet-oracle-chain.json
 agreement: 0.8
-stage_at: object
+stage_at: subtask
 window: 20
 threshold: 0.5
 window_kind: block
