@@ -90,17 +90,18 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
         ObjectSpec(
             name="seat",
             type="table_top",
-            size=(0.1, 0.1, 0.012),
+            size=(0.1, 0.11, 0.012),
             rgba=(0.7, 0.55, 0.38, 1.0),
             sockets=(
-                SocketSpec(at=(-0.065, -0.065), size=(0.022,)),
-                SocketSpec(at=(0.065, -0.065), size=(0.022,)),
-                SocketSpec(at=(0.065, 0.04), size=(0.022,)),
-                SocketSpec(at=(-0.065, 0.04), size=(0.022,)),
-                SocketSpec(at=(0.0, 0.083), shape="slot", size=(0.07, 0.009)),
+                SocketSpec(at=(-0.06, -0.07), size=(0.028,)),
+                SocketSpec(at=(0.06, -0.07), size=(0.028,)),
+                SocketSpec(at=(0.06, 0.02), size=(0.028,)),
+                SocketSpec(at=(-0.06, 0.02), size=(0.028,)),
+                SocketSpec(at=(0.0, 0.085), shape="slot", size=(0.075, 0.015)),
             ),
         ),
-        "A chair seat lying upside down: a table top whose `sockets:` list four rings for the legs "
+        "The seat of tasks/chair_assembly.yaml, upside down: a table top whose `sockets:` list four "
+        "rings for the legs "
         "and a slot along its rear (+y) edge for the backrest's bottom edge (four low walls round "
         "a rectangle, as high as the rings). Sites `socket0`…`socket4`. One free body.",
     ),
@@ -108,16 +109,17 @@ _DEFAULTS: dict[str, tuple[ObjectSpec, str]] = {
         ObjectSpec(
             name="base",
             type="table_top",
-            size=(0.13, 0.05, 0.012),
+            size=(0.12, 0.05, 0.012),
             rgba=(0.62, 0.5, 0.36, 1.0),
             sockets=(
-                SocketSpec(at=(-0.09, 0.0), shape="slot", size=(0.009, 0.038)),
-                SocketSpec(at=(0.09, 0.0), shape="slot", size=(0.009, 0.038)),
-                SocketSpec(at=(0.0, 0.0), shape="ledge", height=0.05),
-                SocketSpec(at=(0.0, 0.0), shape="ledge", height=0.11),
+                SocketSpec(at=(-0.09, 0.0), shape="slot", size=(0.015, 0.04)),
+                SocketSpec(at=(0.09, 0.0), shape="slot", size=(0.015, 0.04)),
+                SocketSpec(at=(0.0, 0.0), shape="ledge", height=0.084),
+                SocketSpec(at=(0.0, 0.0), shape="ledge", height=0.18),
             ),
         ),
-        "A shelf's base: a table top with a slot near each x end for a side panel, and two ledges "
+        "The base of tasks/shelf_assembly.yaml: a table top with a slot near each x end for a side "
+        "panel, and two ledges "
         "(sites over the middle of the base, nothing on the slab) where boards come to rest on the "
         "side panels' pegs. Sites `socket0`…`socket3`. One free body.",
     ),
