@@ -41,31 +41,21 @@ def _policy_at(rev: str, folder: Path) -> Path:
 
 def evaluate(policy: str, episodes: int, seed: int, workers: int) -> dict[str, Any]:
     """One policy on the long-carry spec: success with its interval, its failures, wall time."""
-    import functools
-
     from skillchain.parallel import Parallel
     from skillchain.seeding import Stream, seeds
-    from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import SkillWorker, run_episodes, skill_actor
+    from skillchain.skills.evaluate import evaluate_skill
     from skillchain.skills.spec import load_skill_spec
 
-    spec = load_skill_spec(SPEC)
-    env = SkillEnv(spec)
     start = time.perf_counter()
-    try:
-        act, name = skill_actor(spec, policy, env, off_spec=True)
-        res = run_episodes(
-            env,
-            act,
-            seeds(Stream.HELD_OUT, seed, episodes),
-            name=name,
-            seed=seed,
-            progress=True,
-            parallel=Parallel(workers),
-            factory=functools.partial(SkillWorker.build, spec, policy, False, True),
-        )
-    finally:
-        env.close()
+    res = evaluate_skill(
+        load_skill_spec(SPEC),
+        policy,
+        seeds(Stream.HELD_OUT, seed, episodes),
+        seed=seed,
+        off_spec=True,
+        parallel=Parallel(workers),
+        progress=True,
+    )
     lo, hi = res.ci95
     return {
         "episodes": res.episodes,

@@ -7,7 +7,6 @@ shows the traceback instead.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import json
 import shlex
 import sys
@@ -232,8 +231,7 @@ def eval_skill_cmd(
 ) -> None:
     """Evaluate a skill on held-out seeds: success rate with a 95% Wilson interval."""
     from skillchain.seeding import Stream, seeds
-    from skillchain.skills.env import SkillEnv
-    from skillchain.skills.evaluate import SkillWorker, chain_start_env, run_episodes, skill_actor
+    from skillchain.skills.evaluate import evaluate_skill
     from skillchain.skills.spec import resolve_skill_spec
 
     # Checked before the episodes run: a card records only what it claims.
@@ -260,21 +258,18 @@ def eval_skill_cmd(
         scene = env_spec.scene.model_copy(update={"sim_timestep": sim_timestep})
         env_spec = env_spec.model_copy(update={"scene": scene})
     parallel = _parallel(workers, address)  # bad --workers / --address fail before any scene
-    env = chain_start_env(env_spec) if chain_start else SkillEnv(env_spec)
-    act, name = skill_actor(env_spec, policy, env, off_spec=off_spec)
-    res = run_episodes(
-        env,
-        act,
+    res = evaluate_skill(
+        env_spec,
+        policy,
         seeds(Stream.HELD_OUT, seed, episodes),
-        name=name,
         seed=seed,
+        chain_start=chain_start,
+        off_spec=off_spec,
+        parallel=parallel,
+        progress=progress,
         video=video,
         video_episodes=video_episodes,
-        progress=progress,
-        parallel=parallel,
-        factory=functools.partial(SkillWorker.build, env_spec, policy, chain_start, off_spec),
     )
-    env.close()
     _print_eval_table(res)
     from skillchain.skills.library import record_eval
 

@@ -20,7 +20,7 @@ from skillchain.sim.spec import ObjectSpec, SceneSpec, SocketSpec
 from skillchain.sim.world_state import Pose, WorldState
 from skillchain.tasks.executor import ChainExecutor, task_actors
 
-from .conftest import ROOT
+from .conftest import ROOT, make_state
 
 SEAT = ObjectSpec(
     name="seat",
@@ -122,15 +122,7 @@ def _state(part_yaw: float) -> WorldState:
     def pose(yaw: float) -> Pose:
         return Pose(pos=np.zeros(3), quat=np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]))
 
-    return WorldState(
-        step=0,
-        eef=pose(0.0),
-        eef_vel=np.zeros(3),
-        gripper_qpos=np.zeros(2),
-        objects={"panel": pose(part_yaw), "seat": pose(0.2)},
-        object_vel={},
-        joints={},
-    )
+    return make_state(objects={"panel": pose(part_yaw), "seat": pose(0.2)})
 
 
 def test_a_panel_is_square_to_its_slot_either_way_round() -> None:

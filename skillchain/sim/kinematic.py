@@ -520,8 +520,8 @@ class KinematicScene:
             if obj.type in ("cup", "bowl"):  # on its axis: the yaw does not move it
                 sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + np.array([0.0, 0.0, obj.floor_top])
             if obj.type == "table_top":
-                for k in range(len(obj.socket_specs())):
-                    sites[f"{obj.name}/socket{k}"] = self._pos[i] + _rotate(yaw, obj.socket_site(k))
+                for k, at in enumerate(obj.socket_sites()):
+                    sites[f"{obj.name}/socket{k}"] = self._pos[i] + _rotate(yaw, at)
             if obj.type == "rack":
                 sites[f"{obj.name}/{FLOOR_SITE}"] = self._pos[i] + np.array(
                     [0.0, 0.0, rack_floor_z(obj.size)]

@@ -155,21 +155,22 @@ def _table_top(spec: ObjectSpec) -> Any:
 
     Sites ``socket0``, ``socket1``, … mark the sockets on the slab's upward face (a ledge: over it).
     """
-    sites = []
-    for k in range(len(spec.socket_specs())):
-        x, y, z = spec.socket_site(k)
-        sites.append({"name": f"socket{k}", "pos": f"{x} {y} {z}", "size": "0.004", "rgba": "0 1 0 0"})
+    sites = [
+        {"name": f"socket{k}", "pos": f"{x} {y} {z}", "size": "0.004", "rgba": "0 1 0 0"}
+        for k, (x, y, z) in enumerate(spec.socket_sites())
+    ]
     # The bounding box is the slab's, so robosuite's bottom offset stays the slab's.
     return _composite(spec, table_top_pieces(spec), spec.half_extents, sites=sites)
 
 
 def _pegged_box(spec: ObjectSpec) -> Any:
     """A box with rows of pegs on its x faces (a shelf's side panel), one free body."""
+    pieces = pegged_box_pieces(spec)
     extra: dict[str, Any] = {}
     if spec.torsion > 0.0:
-        n = len(pegged_box_pieces(spec))
+        n = len(pieces)
         extra = {"geom_condims": [4] * n, "geom_frictions": [(1.0, spec.torsion, 0.0001)] * n}
-    return _composite(spec, pegged_box_pieces(spec), spec.half_extents, **extra)
+    return _composite(spec, pieces, spec.half_extents, **extra)
 
 
 DRAWER_WALL = 0.03

@@ -510,8 +510,12 @@ class Scene:
                 continue
             bottom = state.objects[c.part].pos - state.extents[c.part][2] * state.up_axis(c.part)
             gap = float(np.linalg.norm(bottom - state.sites[f"{c.to}/socket{c.socket}"]))
-            square = c.max_yaw_deg is None or state.yaw_between(c.part, c.to) <= c.max_yaw_deg
-            if gap < c.distance and float(state.up_axis(c.part) @ state.up_axis(c.to)) > c.min_cos and square:
+            aligned = float(state.up_axis(c.part) @ state.up_axis(c.to)) > c.min_cos
+            if (
+                gap < c.distance
+                and aligned
+                and (c.max_yaw_deg is None or state.yaw_between(c.part, c.to) <= c.max_yaw_deg)
+            ):
                 data.eq_active[weld] = 1
                 made = True
         return made

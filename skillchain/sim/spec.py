@@ -332,10 +332,14 @@ class ObjectSpec(FrozenModel):
         """Centres of a table top's sockets relative to its centre (x, y), in order."""
         return [s.at for s in self.socket_specs()]
 
+    def socket_sites(self) -> list[tuple[float, float, float]]:
+        """The sockets' sites in the top's frame, in order: on the slab's upward face, a ledge
+        over it."""
+        return [(s.at[0], s.at[1], self.size[2] + s.height) for s in self.socket_specs()]
+
     def socket_site(self, k: int) -> tuple[float, float, float]:
-        """Socket ``k``'s site in the top's frame: on the slab's upward face, a ledge over it."""
-        s = self.socket_specs()[k]
-        return (s.at[0], s.at[1], self.size[2] + s.height)
+        """Socket ``k``'s site (see :meth:`socket_sites`)."""
+        return self.socket_sites()[k]
 
     def ring_radius(self, socket: SocketSpec) -> float:
         """Inner radius of a ring socket."""

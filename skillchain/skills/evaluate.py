@@ -157,6 +157,53 @@ def skill_actor(spec: SkillSpec, policy: str, env: SkillEnv, *, off_spec: bool =
     return policy_actor(model), str(folder) + (" (off its spec)" if off_spec else "")
 
 
+def evaluate_skill(
+    spec: SkillSpec,
+    policy: str,
+    seeds: Sequence[int],
+    *,
+    seed: int,
+    chain_start: bool = False,
+    off_spec: bool = False,
+    parallel: Parallel = SERIAL,
+    progress: bool = False,
+    video: Path | None = None,
+    video_episodes: int = 1,
+) -> SkillEvalResult:
+    """:func:`run_episodes` of the actor ``eval-skill --policy`` names, in its own env (and,
+    in parallel, one per worker): what ``skillchain eval-skill`` runs.
+
+    Args:
+        spec: The skill spec, as evaluated (overrides applied).
+        policy: ``oracle``, ``library`` or a policy folder / zip.
+        seeds: Reset seeds, one per episode.
+        seed: The seed of their stream (for the report).
+        chain_start: Start from the shipped predecessors' terminal states.
+        off_spec: Accept a policy trained on another spec of the skill (see :func:`skill_actor`).
+        parallel: Where the episodes run.
+        progress: Show a progress bar.
+        video: Film the first ``video_episodes`` episodes into this mp4.
+        video_episodes: How many.
+    """
+    env = chain_start_env(spec) if chain_start else SkillEnv(spec)
+    try:
+        act, name = skill_actor(spec, policy, env, off_spec=off_spec)
+        return run_episodes(
+            env,
+            act,
+            seeds,
+            name=name,
+            seed=seed,
+            video=video,
+            video_episodes=video_episodes,
+            progress=progress,
+            parallel=parallel,
+            factory=functools.partial(SkillWorker.build, spec, policy, chain_start, off_spec),
+        )
+    finally:
+        env.close()
+
+
 def chain_start_env(spec: SkillSpec, *, render: bool = False) -> SkillEnv:
     """A SkillEnv whose preceding chain is run by the library's policies, without noise.
 
