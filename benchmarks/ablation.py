@@ -44,7 +44,15 @@ import numpy as np
 from benchmarks.common import RESULTS, md_table, repo_relative, sweep, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
-TASKS = ("kitchen_goal", "table_assembly_goal")
+TASKS = (
+    "kitchen_goal",
+    "table_assembly_goal",
+    "kitchen_faucet_goal",
+    "chair_assembly_goal",
+    "shelf_assembly_goal",
+)
+THEIRS = {"table_assembly_goal": "table LACK", "chair_assembly_goal": "chair", "shelf_assembly_goal": "shelf"}
+"""Our furniture tasks and the published rows they stand beside (theirs are on their tasks)."""
 CONDITIONS = ("flat_sac", "flat_sac_backward", "hl", "hl_backward")
 PUBLISHED = {
     "source": "the reference write-up's multi-step post (IKEA furniture assembly, full-task success)",
@@ -65,10 +73,9 @@ def skills_of(task: str) -> list[str]:
 
 
 def cards(task: str) -> dict[str, dict[str, Any]]:
-    """The library cards of a task's skills."""
-    return {
-        s: json.loads((ROOT / "skills" / "library" / s / "card.json").read_text()) for s in skills_of(task)
-    }
+    """The library cards of a task's learned skills (a scripted one, ``fill``, has none)."""
+    paths = {s: ROOT / "skills" / "library" / s / "card.json" for s in skills_of(task)}
+    return {s: json.loads(p.read_text()) for s, p in paths.items() if p.exists()}
 
 
 def oracle_transitions(task: str) -> int:
@@ -84,14 +91,29 @@ def skill_steps(task: str) -> int:
     return sum(int(c["env_steps"]) for c in cards(task).values())
 
 
+def curriculum_order(task: str) -> str:
+    """Where the task's backward curriculum reads its play order (an evaluation JSON of
+    successes): the flat learner's oracle demonstrations play the subtasks in the same order."""
+    from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
+
+    spec = load_curriculum_spec(ROOT / "curricula" / f"backward_{task}.yaml")
+    assert isinstance(spec, BackwardSpec) and spec.order_from is not None, f"{task}: no recorded order"
+    return spec.order_from
+
+
 def flat_hparams(task: str, scale: float, root: Path, demos: int | None = None) -> Path:
     """Writes the flat learner's hyperparameters for ``task`` at reward ``scale`` (``demos``
-    oracle transitions; None: :func:`oracle_transitions`); returns the file."""
+    oracle transitions; None: :func:`oracle_transitions`); returns the file.
+
+    An existing file is kept: every seed and condition of a task gets the same oracle
+    transitions as its first run did, even if a card changed since (the table states both)."""
     path = root / "hparams" / f"{task}-flat-r{scale:g}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
+    if path.exists() and demos is None:
+        return path
     fields = {
         "demo_transitions": oracle_transitions(task) if demos is None else demos,
-        "demo_order_from": f"tasks/policies/{task}-maskable-ppo/final.json",
+        "demo_order_from": curriculum_order(task),
         "reward_scale": scale,
         **FLAT_BC,
     }
@@ -138,6 +160,7 @@ def seed_result(run: Any) -> dict[str, Any]:
     from skillchain import checkpoints
 
     final = json.loads((run.folder / "final.json").read_text())
+    config = json.loads((run.folder / "config.json").read_text())
     state = checkpoints.candidates(run.folder / "checkpoints")[0].state
     curriculum = state.get("curriculum") or {}
     ff = int(curriculum.get("fast_forward_steps", 0))
@@ -157,6 +180,7 @@ def seed_result(run: Any) -> dict[str, Any]:
         "low_level_steps": int(state["low_level_steps"]) + ff,
         "fast_forward_steps": ff,
         "wall_time_s": round(float(state.get("wall_time_s", 0.0)), 1),
+        "demo_transitions": int((config.get("hparams") or {}).get("demo_transitions") or 0),
         "run_dir": repo_relative(run.folder),
         "curve": curve,
     }
@@ -206,9 +230,13 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     """Validation success vs low-level steps: mean and band (min-max) over seeds, one curve
     per condition, a panel per task."""
     tasks = sorted({r["task"] for r in rows}, key=lambda t: TASKS.index(t) if t in TASKS else 99)
-    fig, axes = plt.subplots(1, len(tasks), figsize=(6.0 * len(tasks), 4.2), squeeze=False)
+    cols = min(3, max(1, len(tasks)))
+    nrows = -(-len(tasks) // cols)
+    fig, axes = plt.subplots(nrows, cols, figsize=(6.0 * cols, 4.2 * nrows), squeeze=False)
+    for ax in axes.flat[len(tasks) :]:
+        ax.set_visible(False)
     colors = dict(zip(CONDITIONS, ("tab:gray", "tab:orange", "tab:blue", "tab:green"), strict=True))
-    for ax, task in zip(axes[0], tasks, strict=True):
+    for ax, task in zip(axes.flat, tasks, strict=False):
         for row in (r for r in rows if r["task"] == task):
             curves = [s["curve"] for s in row["seeds"] if s["curve"]]
             if not curves:
@@ -228,37 +256,102 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
         ax.set_xlabel("low-level control steps (fast-forward included)")
         ax.set_ylim(-0.02, 1.02)
         ax.legend(loc="center right", fontsize=8)
-    axes[0][0].set_ylabel("validation full-task success")
+    for row_axes in axes:
+        row_axes[0].set_ylabel("validation full-task success")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
+def file_history(path: Path) -> list[str]:
+    """The text of every version of a file in the repository's history, newest first (without
+    git, the file as it is)."""
+    import subprocess
+
+    rel = str(path.relative_to(ROOT))
+    log = subprocess.run(
+        ["git", "log", "--format=%H", "--", rel], cwd=ROOT, capture_output=True, text=True, check=False
+    )
+    texts = []
+    for commit in log.stdout.split() if log.returncode == 0 else []:
+        shown = subprocess.run(
+            ["git", "show", f"{commit}:{rel}"], cwd=ROOT, capture_output=True, text=True, check=False
+        )
+        if shown.returncode == 0:
+            texts.append(shown.stdout)
+    return texts or ([path.read_text()] if path.exists() else [])
+
+
+def card_history(path: Path) -> list[dict[str, Any]]:
+    """Every distinct training behind a JSON card's versions in the repository's history
+    (newest first): each was shipped at some point. A card re-recorded (chain-start, held-out)
+    keeps its run's identity and counts once."""
+    seen: set[tuple[Any, ...]] = set()
+    out = []
+    for v in map(json.loads, file_history(path)):
+        key = (v.get("created"), v.get("run_dir"), v.get("wall_time_s"), v.get("env_steps"))
+        if key not in seen:
+            seen.add(key)
+            out.append(v)
+    return out
+
+
+def _report_hours(text: str) -> float:
+    """A train-task report's wall time (its ``- wall time: N min`` line), in hours."""
+    line = next(ln for ln in text.splitlines() if ln.startswith("- wall time:"))
+    return float(line.split(":")[1].split("min")[0]) / 60
+
+
 def compute_to_solved(task: str) -> dict[str, Any]:
     """CPU-hours to the solved task, skills plus high level: each shipped skill's training
-    (its card's wall time, one process on this machine), and the shipped high level's training
-    (its report's wall time, and its oracle-actor warm start's when the folder has one).
-    Retrains that were not shipped, banks and DAgger labelling outside the cards are counted
-    where a card or report names them; run folders are not kept in the repository."""
+    (its card's wall time, one process on this machine) and the shipped high level's (its
+    report's wall time, and its oracle-actor warm start's when the folder has one); then the
+    same with every earlier training of those skills and high levels that was shipped and later
+    replaced (the cards' and reports' versions in git history). Run folders are not kept in the
+    repository, so trainings that were never shipped, banks and oracle checks are not counted."""
     per_skill = {s: float(c["wall_time_s"]) / 3600 for s, c in cards(task).items()}
+    history = {
+        s: sum(float(v["wall_time_s"]) for v in card_history(ROOT / "skills" / "library" / s / "card.json"))
+        / 3600
+        for s in per_skill
+    }
     hl_dir = ROOT / "tasks" / "policies" / f"{task}-maskable-ppo"
     hl: dict[str, float] = {}
+    hl_history = 0.0
     for name, folder in (("high level", hl_dir), ("high level warm start (oracle actors)", hl_dir / "init")):
-        report = folder / "report.md"
-        if report.exists():
-            line = next(ln for ln in report.read_text().splitlines() if ln.startswith("- wall time:"))
-            hl[name] = float(line.split(":")[1].split("min")[0]) / 60
-    total = sum(per_skill.values()) + sum(hl.values())
+        if (folder / "report.md").exists():
+            hl[name] = _report_hours((folder / "report.md").read_text())
+            hl_history += sum(_report_hours(t) for t in dict.fromkeys(file_history(folder / "report.md")))
+    shipped = sum(per_skill.values()) + sum(hl.values())
     return {
         "task": task,
         "skills_cpu_h": {k: round(v, 3) for k, v in per_skill.items()},
         "high_level_cpu_h": {k: round(v, 3) for k, v in hl.items()},
-        "total_cpu_h": round(total, 2),
+        "total_cpu_h": round(shipped, 2),
+        "skills_with_replaced_cpu_h": {k: round(v, 3) for k, v in history.items()},
+        "high_level_with_replaced_cpu_h": round(hl_history, 3),
+        "total_with_replaced_cpu_h": round(sum(history.values()) + hl_history, 2),
         "not_counted": (
-            "retrains that were not shipped, the start banks' predecessor runs and the oracle checks: "
-            "their run folders are not kept in the repository (runs/ is not committed)"
+            "trainings that were never shipped, the start banks and the oracle checks: their run "
+            "folders are not kept in the repository (runs/ is not committed)"
         ),
     }
+
+
+def beside_theirs(payload: dict[str, Any]) -> str:
+    """Our furniture rows beside the published ones, condition by condition: ours (mean full
+    success over seeds, on our task) · theirs (on theirs)."""
+    pub = payload["published"]
+    ours = {(r["task"], r["condition"]): r["summary"]["mean_full_success"] for r in payload["rows"]}
+    rows = []
+    for task, name in THEIRS.items():
+        cells = []
+        for i, condition in enumerate(CONDITIONS):
+            mine = ours.get((task, condition))
+            cells.append(f"{'—' if mine is None else f'{mine:.0%}'} · {pub['rows'][name][i]}%")
+        rows.append([f"`{task}` · {name}", *cells, f"— · {pub['rows'][name][len(CONDITIONS)]}%"])
+    header = ["ours · theirs", *(f"`{c}` · {p}" for c, p in zip(CONDITIONS, pub["conditions"], strict=False))]
+    return md_table([*header, f"— · {pub['conditions'][len(CONDITIONS)]}"], rows)
 
 
 def table(payload: dict[str, Any]) -> str:
@@ -290,17 +383,22 @@ def table(payload: dict[str, Any]) -> str:
         at = f"{t['budget']:,} steps (seed 0)"
         out.append(f"- `{task}` flat reward scale tried at {at}: {tried}; kept {t['chosen']:g}.")
     for task, n in payload.get("oracle_transitions", {}).items():
+        used = sorted(
+            {x["demo_transitions"] for r in payload["rows"] if r["task"] == task
+             for x in r["seeds"] if x.get("demo_transitions")}
+        )  # fmt: skip
+        runs = ", ".join(f"{u:,}" for u in used) if used else "—"
         out.append(
-            f"- `{task}`: the flat learner's oracle transitions: {n:,} (the skills' cards: demos + DAgger)."
+            f"- `{task}`: the flat learner's oracle transitions: {runs} (its runs); "
+            f"the skills' cards now: {n:,} (demos + DAgger)."
         )
     pub = payload["published"]
-    out += ["", f"**Theirs, on their tasks** ({pub['source']}):", ""]
-    out.append(
-        md_table(
-            ["task", *pub["conditions"]], [[k, *[f"{v}%" for v in vals]] for k, vals in pub["rows"].items()]
-        )
-    )
     out += [
+        "",
+        f"**Ours beside theirs** (ours: mean over seeds, on our tasks; theirs: {pub['source']}, "
+        "on their tasks):",
+        "",
+        beside_theirs(payload),
         "",
         pub["t_star"] + ".",
         "",
@@ -310,7 +408,9 @@ def table(payload: dict[str, Any]) -> str:
     for c in payload["compute"]:
         parts = ", ".join(f"{k} {v:.2f}" for k, v in {**c["skills_cpu_h"], **c["high_level_cpu_h"]}.items())
         out.append(
-            f"- `{c['task']}`: **{c['total_cpu_h']:.2f} CPU-h** ({parts}); not counted: {c['not_counted']}."
+            f"- `{c['task']}`: **{c['total_cpu_h']:.2f} CPU-h** ({parts}); with every earlier training "
+            f"of those skills that was shipped and then replaced (the cards' git history): "
+            f"**{c['total_with_replaced_cpu_h']:.2f} CPU-h**; not counted: {c['not_counted']}."
         )
     out += ["", "![success vs low-level steps](ablation.png)", "", payload["cost"]]
     return "\n".join(out) + "\n"
@@ -406,9 +506,17 @@ def write(
         "final_episodes": args.final_episodes,
         "rows": rows,
         "tuning": tuning,
-        "oracle_transitions": {t: oracle_transitions(t) if args.demos is None else args.demos for t in TASKS},
+        "oracle_transitions": {
+            t: oracle_transitions(t) if args.demos is None else args.demos
+            for t in TASKS
+            if any(r["task"] == t and r["condition"].startswith("flat") for r in rows)
+        },
         "published": PUBLISHED,
-        "compute": [compute_to_solved("table_assembly_goal")],
+        "compute": [
+            compute_to_solved(t)
+            for t in THEIRS
+            if (ROOT / "tasks" / "policies" / f"{t}-maskable-ppo").exists()
+        ],
         "cost": (
             f"{args.budget:,} low-level control steps per run (the backward curriculum's fast-forward "
             f"steps counted in), seeds {all_seeds}, full success over {args.final_episodes} held-out "

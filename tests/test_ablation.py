@@ -34,7 +34,7 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
         backward = row["condition"].endswith("_backward")
         assert (seed["fast_forward_steps"] > 0) == backward  # the curriculum's steps are counted
     assert (tmp_path / "results" / "ablation.png").stat().st_size > 0
-    assert "Theirs, on their tasks" in (tmp_path / "results" / "ablation.md").read_text()
+    assert "Ours beside theirs" in (tmp_path / "results" / "ablation.md").read_text()
     finals = sorted((tmp_path / "runs").glob("*/base-s0/final.json"))
     assert len(finals) == 4
     stamps = [f.stat().st_mtime_ns for f in finals]

@@ -213,3 +213,29 @@ def test_the_oracle_chain_assembles_the_furniture(task: str) -> None:
             assert all(frozenset((c.part, c.to)) in made for c in spec.scene.connections)
     finally:
         ex.close()
+
+
+@pytest.mark.parametrize("task", ["chair_assembly", "shelf_assembly"])
+def test_the_goal_variant_is_the_same_scene_with_no_order_and_its_recorded_order_is_the_twins(
+    task: str,
+) -> None:
+    from skillchain.curricula.recorded import recorded_order
+    from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
+    from skillchain.paths import repo_path
+
+    ordered = load_task_spec(ROOT / "tasks" / f"{task}.yaml")
+    goal = load_task_spec(ROOT / "tasks" / f"{task}_goal.yaml")
+    assert goal.scene == ordered.scene
+    assert [s.id for s in goal.subtasks] != [s.id for s in ordered.subtasks]  # listed shuffled
+    assert {s.id for s in goal.subtasks} == {s.id for s in ordered.subtasks}
+    assert all(not s.after for s in goal.subtasks) and goal.goal is not None
+    # The goal is every connection of the scene; a carry waits for its part to be lifted.
+    assert len(goal.goal.of) == len(goal.scene.connections)  # type: ignore[union-attr]
+    assert all(s.requires is not None for s in goal.subtasks if s.id.startswith("carry_"))
+    curriculum = load_curriculum_spec(ROOT / "curricula" / f"backward_{task}_goal.yaml")
+    assert isinstance(curriculum, BackwardSpec) and curriculum.order_from is not None
+    order = recorded_order(repo_path(curriculum.order_from), 0.8, [s.id for s in goal.subtasks])
+    position = {sid: i for i, sid in enumerate(order)}
+    assert sorted(order) == sorted(position)  # each subtask once
+    for s in ordered.subtasks:  # the recorded successes keep the twin's order
+        assert all(position[a] < position[s.id] for a in s.after), s.id

@@ -55,6 +55,8 @@ def test_registered_ids_and_check_env() -> None:
         "skillchain/FreePadGoalHL-v0",
         "skillchain/ChairAssemblyHL-v0",
         "skillchain/ShelfAssemblyHL-v0",
+        "skillchain/ChairAssemblyGoalHL-v0",
+        "skillchain/ShelfAssemblyGoalHL-v0",
     }
     assert gym.spec("skillchain/StoolHL-v0").kwargs["actors"] == "skills"
     e = gym.make("skillchain/StoolHL-v0", actors="oracle")
