@@ -19,18 +19,14 @@ def write_results(name: str, payload: dict[str, Any], table: str, folder: Path |
     point it elsewhere)."""
     folder = RESULTS if folder is None else folder
     folder.mkdir(parents=True, exist_ok=True)
-    meta = {
-        "benchmark": name,
-        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "machine": machine(),
-        "versions": package_versions(),
-    }
+    date = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
+    m, versions = machine(), package_versions()
+    meta = {"benchmark": name, "date": date, "machine": m, "versions": versions}
     (folder / f"{name}.json").write_text(json.dumps({**meta, **payload}, indent=2) + "\n")
-    m = meta["machine"]
     footer = (
         f"\n_Machine: {m['platform']}, {m['cpus']} CPUs; "
-        + ", ".join(f"{k} {v}" for k, v in meta["versions"].items())
-        + f"; {meta['date']}._\n"
+        + ", ".join(f"{k} {v}" for k, v in versions.items())
+        + f"; {date}._\n"
     )
     (folder / f"{name}.md").write_text(table.rstrip() + "\n" + footer)
 
