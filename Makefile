@@ -45,7 +45,7 @@ test-all: sysdeps $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check skillchain tests benchmarks
 	$(BIN)/ruff format --check skillchain tests benchmarks
-	$(BIN)/mypy skillchain
+	$(BIN)/mypy skillchain benchmarks
 	$(BIN)/lint-imports
 
 clean-venv:

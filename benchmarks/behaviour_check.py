@@ -102,7 +102,7 @@ def _all_cases(out: Path, only: str | None) -> Iterator[Case]:
         for task in TASKS:
             for policy in ("oracle", "skills"):
                 name = f"evaluate_{task}_{policy}"
-                args = ("evaluate", f"tasks/{task}.yaml", "--policy", policy)
+                args: tuple[str, ...] = ("evaluate", f"tasks/{task}.yaml", "--policy", policy)
                 args += (
                     "--episodes",
                     str(TASK_EPISODES),
@@ -117,6 +117,7 @@ def _all_cases(out: Path, only: str | None) -> Iterator[Case]:
             args = ("evaluate", f"tasks/{task}.yaml", "--policy", f"tasks/policies/{task}-maskable-ppo")
             args += ("--episodes", "10", "--seed", "0", "--json", str(out / name / "result.json"))
             yield Case(name, args, ("result.json",))
+        extra: tuple[str, ...]
         for skill, extra in (
             ("place", ("--policy", "oracle")),
             ("pour", ("--policy", "oracle")),

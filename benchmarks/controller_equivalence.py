@@ -75,13 +75,13 @@ def _record_task(
     snaps: list[Snapshot] = []
     step = scene.step
 
-    def recording(action: np.ndarray) -> WorldState:
+    def recording(controller_action: np.ndarray) -> WorldState:
         if len(actions) == steps:
             raise _EnoughStepsError
         if len(actions) % 10 == 0:
             snaps.append(scene.snapshot())
-        actions.append(np.array(action))
-        return step(action)
+        actions.append(np.array(controller_action))
+        return step(controller_action)
 
     scene.step = recording  # type: ignore[method-assign]
     try:

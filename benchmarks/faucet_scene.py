@@ -110,9 +110,13 @@ class StabilityWorker:
 
     def run(self, seed: int) -> dict[str, Any]:
         """One episode: success, steps, warnings by kind, whether the scene found it unstable."""
+        from skillchain.sim.scene import Scene
+
         env = self.env
         env.reset(seed=seed)
-        data = env.scene.env.sim.data._data  # type: ignore[attr-defined]  (a Scene, with MuJoCo)
+        scene = env.scene
+        assert isinstance(scene, Scene)  # built by the env itself, with MuJoCo
+        data = scene.env.sim.data._data
         before = np.array([w.number for w in data.warning])
         unstable = False
         for _ in range(env.skill_spec.max_steps):

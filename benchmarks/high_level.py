@@ -68,7 +68,7 @@ def main() -> None:
         "them; the plot is left as it is",
     )
     args = ap.parse_args()
-    series = []
+    series: list[tuple[str, list[dict[str, Any]], str | None]] = []
     for run in [*args.runs, *args.curves]:
         config = TaskRunConfig.read(run)
         rows = [json.loads(ln) for ln in (run / "eval.jsonl").read_text().splitlines() if ln]

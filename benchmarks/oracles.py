@@ -12,6 +12,7 @@ import functools
 import json
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 from benchmarks.common import RESULTS, md_table, write_results
 from skillchain.parallel import Parallel
@@ -38,7 +39,7 @@ def main() -> None:
     kept: dict[str, dict[str, object]] = {}
     if (args.skills or args.table_only) and earlier.exists():
         kept = {r["skill"]: r for r in json.loads(earlier.read_text())["results"]}
-    fresh: dict[str, dict[str, object]] = {}
+    fresh: dict[str, dict[str, Any]] = {}
     for name in names:
         spec = load_skill_spec(Path("skills") / f"{name}.yaml")
         env = SkillEnv(spec)
@@ -58,7 +59,7 @@ def main() -> None:
     results = [r for _, r in sorted({**kept, **fresh}.items())]
     rows = []
     for r in results:
-        lo, hi = r["ci95"]  # type: ignore[misc]
+        lo, hi = r["ci95"]
         rows.append(
             [
                 f"`{r['skill']}`",

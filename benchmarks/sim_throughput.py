@@ -25,6 +25,7 @@ Run: ``.venv/bin/python -m benchmarks.sim_throughput``. Writes
 from __future__ import annotations
 
 import argparse
+import functools
 import statistics
 import time
 from collections.abc import Callable, Iterator
@@ -142,9 +143,9 @@ def throughput(name: str, ts: float, steps: int, rounds: int, seed: int) -> dict
             actions = rng.uniform(-1, 1, (_episode_len(slow), dim)).astype(np.float32)
             vectors: list[np.ndarray] = []
             runs: list[tuple[str, Callable[[], list[float]]]] = [
-                ("env_robosuite", lambda s=snap, a=actions, v=vectors: _timed_env_steps(slow, s, a, v)),
-                ("stock", lambda s=snap, v=vectors: _timed_stock_steps(slow, s, v)),
-                ("env_fast", lambda s=snap, a=actions: _timed_env_steps(fast, s, a, None)),
+                ("env_robosuite", functools.partial(_timed_env_steps, slow, snap, actions, vectors)),
+                ("stock", functools.partial(_timed_stock_steps, slow, snap, vectors)),
+                ("env_fast", functools.partial(_timed_env_steps, fast, snap, actions, None)),
             ]
             k = episode % 3  # rotate who runs first; stock always after the run it replays
             order = runs if k == 0 else [runs[2], runs[0], runs[1]] if k == 1 else [runs[0], runs[2], runs[1]]
@@ -178,7 +179,7 @@ def _timers(env: Any) -> Iterator[dict[str, float]]:
 
         return wrapper
 
-    mujoco.mj_step1, mujoco.mj_step2 = timed(step1, "physics"), timed(step2, "physics")  # type: ignore[assignment]
+    mujoco.mj_step1, mujoco.mj_step2 = timed(step1, "physics"), timed(step2, "physics")
     # The fast controller is rebuilt with the model (a scene whose objects vary rebuilds on
     # every seeded reset): time its class's step; robosuite's env object lives on.
     fast_step = FastControl.step
@@ -189,7 +190,7 @@ def _timers(env: Any) -> Iterator[dict[str, float]]:
     try:
         yield acc
     finally:
-        mujoco.mj_step1, mujoco.mj_step2 = step1, step2  # type: ignore[assignment]
+        mujoco.mj_step1, mujoco.mj_step2 = step1, step2
         FastControl.step = fast_step  # type: ignore[method-assign]
         if scene._control is None:
             del scene.env.step

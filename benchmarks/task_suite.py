@@ -190,9 +190,13 @@ def stack3(rng: np.random.Generator) -> Built:
 
 
 def pour_place(rng: np.random.Generator) -> Built:
-    cup = {"name": "cup", "type": "cup", "size": [rng.uniform(0.027, 0.034), rng.uniform(0.04, 0.05)]}
+    cup: Obj = {"name": "cup", "type": "cup", "size": [rng.uniform(0.027, 0.034), rng.uniform(0.04, 0.05)]}
     cup["density"] = 450.0
-    bowl = {"name": "bowl", "type": "bowl", "size": [rng.uniform(0.075, 0.09), rng.uniform(0.025, 0.035)]}
+    bowl: Obj = {
+        "name": "bowl",
+        "type": "bowl",
+        "size": [rng.uniform(0.075, 0.09), rng.uniform(0.025, 0.035)],
+    }
     bowl["density"] = 1500.0
     pad = _box("pad", rng, (0.04, 0.06), (0.005, 0.01))
     taken: list[tuple[float, float, float]] = []
@@ -308,7 +312,7 @@ def dag(rng: np.random.Generator) -> Built:
 
 
 def legs(rng: np.random.Generator) -> Built:
-    top = {
+    top: Obj = {
         "name": "top",
         "type": "table_top",
         "size": [rng.uniform(0.14, 0.17), rng.uniform(0.11, 0.13), 0.012],
@@ -317,7 +321,7 @@ def legs(rng: np.random.Generator) -> Built:
         "socket_inset": 0.05,
         "rgba": [0.75, 0.6, 0.4, 1.0],
     }
-    pair = [
+    pair: list[Obj] = [
         {
             "name": f"leg{k}",
             "type": "cylinder",

@@ -18,6 +18,7 @@ Run: ``.venv/bin/python -m benchmarks.train_speed [--skills reach]``. Writes
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import time
 from collections.abc import Callable, Iterator
@@ -159,7 +160,7 @@ def main() -> None:
     path = RESULTS / f"{NAME}.json"
     rows: list[dict[str, Any]] = json.loads(path.read_text())["rows"] if path.exists() else []
     plan: list[tuple[str, Callable[[], dict[str, Any]]]] = [
-        (f"{s}/{c}", lambda s=s, c=c: _row(s, c)) for s in args.skills for c in PLAN[s]
+        (f"{s}/{c}", functools.partial(_row, s, c)) for s in args.skills for c in PLAN[s]
     ]
     for name, run in plan:
         if name in {r["row"] for r in rows}:
