@@ -354,6 +354,33 @@ def beside_theirs(payload: dict[str, Any]) -> str:
     return md_table([*header, f"— · {pub['conditions'][len(CONDITIONS)]}"], rows)
 
 
+def curriculum_effect(rows: list[dict[str, Any]]) -> list[str]:
+    """Whether the backward curriculum helps, seed by seed: for each task and learner with both
+    rows, each shared seed's full success without and with it, and the verdict."""
+    by = {(r["task"], r["condition"]): {x["seed"]: x for x in r["seeds"]} for r in rows}
+    out = []
+    for task in TASKS:
+        for plain, learner in (("hl", "the hierarchy"), ("flat_sac", "the flat learner")):
+            a, b = by.get((task, plain)), by.get((task, f"{plain}_backward"))
+            shared = sorted(set(a or {}) & set(b or {}))
+            if not a or not b or not shared:
+                continue
+            pairs = [(a[k]["full_success"], b[k]["full_success"]) for k in shared]
+            seeds = ", ".join(f"seed {k}: {x:.0%} → {y:.0%}" for k, (x, y) in zip(shared, pairs, strict=True))
+            better = sum(y > x for x, y in pairs)
+            worse = sum(y < x for x, y in pairs)
+            verdict = (
+                "helps on every seed"
+                if better == len(pairs)
+                else "no difference"
+                if better == worse == 0
+                else f"better on {better}, worse on {worse}, equal on {len(pairs) - better - worse} of "
+                f"{len(pairs)} seeds"
+            )
+            out.append(f"- `{task}`, {learner}: the curriculum {verdict} ({seeds}).")
+    return out
+
+
 def table(payload: dict[str, Any]) -> str:
     """The markdown of the results."""
     out = ["## Ablation: flat vs hierarchical, with and without the backward curriculum", ""]
@@ -375,6 +402,10 @@ def table(payload: dict[str, Any]) -> str:
         cells = [r["task"], f"`{r['condition']}`", len(r["seeds"]), mean, per, subtasks]
         rows.append([*cells, f"{steps:,}", f"{wall:.0f} min", skill])
     out += [md_table(header, rows), ""]
+    effect = curriculum_effect(payload["rows"])
+    if effect:
+        out += ["**Does the backward curriculum help?** Full success without → with it, seed by seed:", ""]
+        out += [*effect, ""]
     for task, t in payload.get("tuning", {}).items():
         tried = ", ".join(
             f"{x['reward_scale']:g}: {x['mean_subtasks']:.2f} subtasks, {x['full_success']:.0%}"
