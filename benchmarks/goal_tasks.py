@@ -31,7 +31,14 @@ from benchmarks.common import cached_evaluation, md_table, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
-GOAL_TASKS = ("kitchen_goal", "table_assembly_goal", "free_pad_goal", "kitchen_faucet_goal")
+GOAL_TASKS = (
+    "kitchen_goal",
+    "table_assembly_goal",
+    "free_pad_goal",
+    "kitchen_faucet_goal",
+    "chair_assembly_goal",
+    "shelf_assembly_goal",
+)
 ORDERED_TASKS = ("kitchen", "table_assembly")
 
 
