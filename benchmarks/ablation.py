@@ -302,13 +302,48 @@ def _report_hours(text: str) -> float:
     return float(line.split(":")[1].split("min")[0]) / 60
 
 
-def compute_to_solved(task: str) -> dict[str, Any]:
+def banks_of(task: str) -> dict[str, str]:
+    """The start-state banks the task's skills train from (skill -> bank file)."""
+    from skillchain.skills.spec import load_skill_spec
+
+    out = {}
+    for skill in cards(task):
+        start = load_skill_spec(ROOT / "skills" / f"{skill}.yaml").start
+        if start.type == "bank" and start.bank is not None:
+            out[skill] = start.bank
+    return out
+
+
+def time_banks(skills: list[str]) -> dict[str, float]:
+    """Rebuilds each skill's start-state bank into a temporary file (``skillchain bank SKILL
+    --out TMP``, the shipped bank untouched) and returns the CPU-hours each took (the child's
+    user + system time, so other work on the machine does not inflate it)."""
+    import resource
+    import subprocess
+    import sys
+    import tempfile
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for skill in skills:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cmd = [sys.executable, "-m", "skillchain", "bank", skill, "--out", f"{tmp}/{skill}.npz"]
+            subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+            out[skill] = round(cpu / 3600, 4)
+    return out
+
+
+def compute_to_solved(task: str, bank_cpu_h: dict[str, float] | None = None) -> dict[str, Any]:
     """CPU-hours to the solved task, skills plus high level: each shipped skill's training
     (its card's wall time, one process on this machine) and the shipped high level's (its
     report's wall time, and its oracle-actor warm start's when the folder has one); then the
     same with every earlier training of those skills and high levels that was shipped and later
-    replaced (the cards' and reports' versions in git history). Run folders are not kept in the
-    repository, so trainings that were never shipped, banks and oracle checks are not counted."""
+    replaced (the cards' and reports' versions in git history). The start banks its skills
+    train from count as re-timed (``bank_cpu_h``, :func:`time_banks`) when given. Run folders
+    are not kept in the repository, so trainings that were never shipped and oracle checks are
+    not counted."""
     per_skill = {s: float(c["wall_time_s"]) / 3600 for s, c in cards(task).items()}
     history = {
         s: sum(float(v["wall_time_s"]) for v in card_history(ROOT / "skills" / "library" / s / "card.json"))
@@ -322,18 +357,21 @@ def compute_to_solved(task: str) -> dict[str, Any]:
         if (folder / "report.md").exists():
             hl[name] = _report_hours((folder / "report.md").read_text())
             hl_history += sum(_report_hours(t) for t in dict.fromkeys(file_history(folder / "report.md")))
-    shipped = sum(per_skill.values()) + sum(hl.values())
+    banks = {f"bank {k}": v for k, v in (bank_cpu_h or {}).items() if k in banks_of(task)}
+    shipped = sum(per_skill.values()) + sum(hl.values()) + sum(banks.values())
     return {
         "task": task,
         "skills_cpu_h": {k: round(v, 3) for k, v in per_skill.items()},
         "high_level_cpu_h": {k: round(v, 3) for k, v in hl.items()},
+        "banks_cpu_h": {k: round(v, 3) for k, v in banks.items()},
         "total_cpu_h": round(shipped, 2),
         "skills_with_replaced_cpu_h": {k: round(v, 3) for k, v in history.items()},
         "high_level_with_replaced_cpu_h": round(hl_history, 3),
-        "total_with_replaced_cpu_h": round(sum(history.values()) + hl_history, 2),
+        "total_with_replaced_cpu_h": round(sum(history.values()) + hl_history + sum(banks.values()), 2),
         "not_counted": (
-            "trainings that were never shipped, the start banks and the oracle checks: their run "
-            "folders are not kept in the repository (runs/ is not committed)"
+            "trainings that were never shipped and the oracle checks: their run folders are not kept "
+            "in the repository (runs/ is not committed)"
+            + ("" if banks else "; the start banks (not re-timed: --time-banks)")
         ),
     }
 
@@ -437,7 +475,8 @@ def table(payload: dict[str, Any]) -> str:
         "",
     ]
     for c in payload["compute"]:
-        parts = ", ".join(f"{k} {v:.2f}" for k, v in {**c["skills_cpu_h"], **c["high_level_cpu_h"]}.items())
+        spent = {**c["skills_cpu_h"], **c["high_level_cpu_h"], **c.get("banks_cpu_h", {})}
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in spent.items())
         out.append(
             f"- `{c['task']}`: **{c['total_cpu_h']:.2f} CPU-h** ({parts}); with every earlier training "
             f"of those skills that was shipped and then replaced (the cards' git history): "
@@ -464,9 +503,15 @@ def main() -> None:
     ap.add_argument("--root", type=Path, default=ROOT / "runs" / "ablation")
     ap.add_argument("--demos", type=int, help="the flat learner's oracle transitions (default: the cards')")
     ap.add_argument("--results", type=Path, default=RESULTS, help="where ablation.{json,md,png} go")
+    ap.add_argument(
+        "--time-banks", action="store_true", help="rebuild the furniture skills' start banks to time them"
+    )
     args = ap.parse_args()
     path = args.results / "ablation.json"
     earlier = json.loads(path.read_text()) if path.exists() else {}
+    args.bank_cpu_h = dict(earlier.get("bank_cpu_h", {}))
+    if args.time_banks:
+        args.bank_cpu_h = time_banks(sorted({s for t in THEIRS for s in banks_of(t)}))
     kept = {
         (r["task"], r["condition"]): r
         for r in earlier.get("rows", [])
@@ -528,6 +573,8 @@ def write(
             mine["summary"] = summary(mine["seeds"])
         for task, t in on_disk.get("tuning", {}).items():
             tuning.setdefault(task, t)
+        if not getattr(args, "bank_cpu_h", None):  # timed by another invocation
+            args.bank_cpu_h = dict(on_disk.get("bank_cpu_h", {}))
     rows = sorted(kept.values(), key=lambda r: (TASKS.index(r["task"]), CONDITIONS.index(r["condition"])))
     # The seeds in the table (several invocations may have written it), not this one's.
     all_seeds = sorted({s["seed"] for r in rows for s in r["seeds"]})
@@ -543,8 +590,9 @@ def write(
             if any(r["task"] == t and r["condition"].startswith("flat") for r in rows)
         },
         "published": PUBLISHED,
+        "bank_cpu_h": getattr(args, "bank_cpu_h", {}),
         "compute": [
-            compute_to_solved(t)
+            compute_to_solved(t, getattr(args, "bank_cpu_h", {}))
             for t in THEIRS
             if (ROOT / "tasks" / "policies" / f"{t}-maskable-ppo").exists()
         ],

@@ -48,3 +48,42 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
     assert third.returncode == 0, third.stderr[-2000:]
     assert not (tmp_path / "runs" / "table_assembly_goal-hl").exists()
     assert json.loads((tmp_path / "results" / "ablation.json").read_text())["rows"] == data["rows"]
+
+
+def _row(task: str, condition: str, success: dict[int, float]) -> dict[str, object]:
+    seeds = [{"seed": k, "full_success": v} for k, v in success.items()]
+    return {"task": task, "condition": condition, "seeds": seeds,
+            "summary": {"mean_full_success": sum(success.values()) / len(success)}}  # fmt: skip
+
+
+def test_the_curriculum_verdict_is_seed_by_seed_on_the_shared_seeds() -> None:
+    from benchmarks.ablation import curriculum_effect
+
+    rows = [
+        _row("kitchen_goal", "hl", {0: 1.0, 1: 0.35, 2: 0.96}),
+        _row("kitchen_goal", "hl_backward", {0: 1.0, 1: 1.0, 2: 1.0}),
+        _row("table_assembly_goal", "flat_sac", {0: 0.0, 1: 0.0}),
+        _row("table_assembly_goal", "flat_sac_backward", {0: 0.0, 1: 0.0, 2: 0.1}),
+        _row("chair_assembly_goal", "hl", {0: 1.0}),  # no curriculum row: no verdict
+    ]
+    lines = curriculum_effect(rows)  # type: ignore[arg-type]
+    assert len(lines) == 2
+    assert (
+        "`kitchen_goal`, the hierarchy" in lines[0] and "better on 2, worse on 0, equal on 1 of 3" in lines[0]
+    )
+    assert "seed 1: 35% → 100%" in lines[0]
+    assert "`table_assembly_goal`, the flat learner" in lines[1] and "no difference" in lines[1]
+    assert "seed 2" not in lines[1]  # only the seeds both rows have
+
+
+def test_our_furniture_rows_stand_beside_the_published_ones() -> None:
+    from benchmarks.ablation import PUBLISHED, beside_theirs
+
+    payload = {
+        "published": PUBLISHED,
+        "rows": [_row("chair_assembly_goal", "hl_backward", {0: 0.99, 1: 1.0})],
+    }
+    text = beside_theirs(payload)
+    chair = next(line for line in text.splitlines() if "`chair_assembly_goal` · chair" in line)
+    assert "— · 1%" in chair and "100% · 55%" in chair and "— · 62%" in chair  # ours · theirs, by condition
+    assert "`table_assembly_goal` · table LACK" in text and "`shelf_assembly_goal` · shelf" in text
