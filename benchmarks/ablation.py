@@ -250,7 +250,8 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
                 ]
             )
             color = colors.get(row["condition"], "k")
-            ax.plot(grid, ys.mean(axis=0), color=color, label=f"{row['condition']} ({len(curves)} seeds)")
+            n = len(curves)
+            ax.plot(grid, ys.mean(axis=0), color=color, label=f"{row['condition']} ({n} seed{'s' * (n > 1)})")
             ax.fill_between(grid, ys.min(axis=0), ys.max(axis=0), color=color, alpha=0.15)
         ax.set_title(task)
         ax.set_xlabel("low-level control steps (fast-forward included)")
@@ -380,13 +381,17 @@ def beside_theirs(payload: dict[str, Any]) -> str:
     """Our furniture rows beside the published ones, condition by condition: ours (mean full
     success over seeds, on our task) · theirs (on theirs)."""
     pub = payload["published"]
-    ours = {(r["task"], r["condition"]): r["summary"]["mean_full_success"] for r in payload["rows"]}
+    ours = {(r["task"], r["condition"]): r for r in payload["rows"]}
     rows = []
     for task, name in THEIRS.items():
         cells = []
         for i, condition in enumerate(CONDITIONS):
-            mine = ours.get((task, condition))
-            cells.append(f"{'—' if mine is None else f'{mine:.0%}'} · {pub['rows'][name][i]}%")
+            row = ours.get((task, condition))
+            mine = "—"
+            if row is not None and row["seeds"]:
+                n = len(row["seeds"])
+                mine = f"{row['summary']['mean_full_success']:.0%} ({n} seed{'s' if n > 1 else ''})"
+            cells.append(f"{mine} · {pub['rows'][name][i]}%")
         rows.append([f"`{task}` · {name}", *cells, f"— · {pub['rows'][name][len(CONDITIONS)]}%"])
     header = ["ours · theirs", *(f"`{c}` · {p}" for c, p in zip(CONDITIONS, pub["conditions"], strict=False))]
     return md_table([*header, f"— · {pub['conditions'][len(CONDITIONS)]}"], rows)

@@ -4,11 +4,14 @@ benchmarks' tables.
 Run: ``.venv/bin/python -m benchmarks.readme_tables`` after a benchmark has rerun or a skill has
 been shipped. It reads ``skills/library/*/card.json`` and the ``benchmarks/results/<name>.md``
 that each benchmark writes beside its ``<name>.json``, runs nothing, and rewrites the whole page
-(links made relative to ``docs/``). The page is not edited by hand.
+(links made relative to ``docs/``). The page is not edited by hand. It also rewrites the
+README's ablation block (between ``<!-- ablation -->`` markers): our furniture rows beside the
+reference write-up's published numbers, from ``benchmarks/results/ablation.json``.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from collections.abc import Sequence
@@ -19,6 +22,9 @@ from skillchain.paths import REPO
 from skillchain.skills.library import Card, list_cards
 
 PAGE = REPO / "docs" / "results.md"
+README = REPO / "README.md"
+BLOCK = re.compile(r"(<!-- ablation -->\n).*?(<!-- /ablation -->)", re.S)
+"""The README's generated block: everything between the two markers is rewritten."""
 COMMAND = "python -m benchmarks.readme_tables"
 SECTIONS: tuple[tuple[str, str], ...] = (
     ("sim_throughput", "python -m benchmarks.sim_throughput"),
@@ -46,6 +52,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("high_level", "python -m benchmarks.high_level RUN [RUN ...]"),
     ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
     ("goal_tasks", "python -m benchmarks.goal_tasks --workers 2"),
+    ("ablation", "python -m benchmarks.ablation [--tasks TASK ...]"),
     ("backward_curriculum", "python -m benchmarks.backward_curriculum"),
     ("backward_goal", "python -m benchmarks.backward_goal"),
     ("alp_gmm_reach", "python -m benchmarks.alp_gmm_reach --workers 2"),
@@ -144,11 +151,36 @@ def render(results: Path = RESULTS, cards: Sequence[Card] | None = None, page: P
     return "\n".join([header, *parts])
 
 
+def readme_block(results: Path = RESULTS) -> str:
+    """The README's ablation block: our furniture rows beside the published ones (theirs, on
+    their tasks), with the seeds each of ours has so far."""
+    from benchmarks.ablation import beside_theirs
+
+    path = results / "ablation.json"
+    if not path.exists():
+        return "The ablation has not been run yet (`python -m benchmarks.ablation`).\n"
+    payload = json.loads(path.read_text())
+    return (
+        "Full-task success on our goal-only furniture tasks (mean over the seeds run so far, 100 "
+        "held-out episodes each) · the reference write-up's published numbers on its own tasks "
+        f"(theirs, not run here):\n\n{beside_theirs(payload)}\nThe whole table, with the kitchens, "
+        "budgets and compute: [docs/results.md](docs/results.md#ablation-flat-vs-"
+        "hierarchical-with-and-without-the-backward-curriculum).\n"
+    )
+
+
+def render_readme(text: str, results: Path = RESULTS) -> str:
+    """``text`` (the README) with its ablation block regenerated (unchanged without markers)."""
+    return BLOCK.sub(lambda m: m.group(1) + readme_block(results) + m.group(2), text)
+
+
 def main() -> None:
-    """Rewrites ``docs/results.md``."""
+    """Rewrites ``docs/results.md`` and the README's ablation block."""
     PAGE.parent.mkdir(parents=True, exist_ok=True)
     PAGE.write_text(render())
     print(f"wrote {PAGE.relative_to(REPO)}")
+    README.write_text(render_readme(README.read_text()))
+    print(f"wrote {README.relative_to(REPO)} (its ablation block)")
 
 
 if __name__ == "__main__":

@@ -85,5 +85,6 @@ def test_our_furniture_rows_stand_beside_the_published_ones() -> None:
     }
     text = beside_theirs(payload)
     chair = next(line for line in text.splitlines() if "`chair_assembly_goal` · chair" in line)
-    assert "— · 1%" in chair and "100% · 55%" in chair and "— · 62%" in chair  # ours · theirs, by condition
+    assert "— · 1%" in chair and "100% (2 seeds) · 55%" in chair  # ours · theirs, by condition
+    assert "— · 62%" in chair
     assert "`table_assembly_goal` · table LACK" in text and "`shelf_assembly_goal` · shelf" in text

@@ -39,3 +39,34 @@ def test_committed_page_is_current_and_its_links_resolve() -> None:
     missing = [t for t in targets if not (PAGE.parent / t).resolve().is_relative_to(ROOT)]
     missing += [t for t in targets if not (PAGE.parent / t).exists()]
     assert not missing, missing
+
+
+def test_the_readme_ablation_block_is_current() -> None:
+    from benchmarks.readme_tables import README, render_readme
+
+    text = README.read_text()
+    assert "<!-- ablation -->" in text and "<!-- /ablation -->" in text
+    assert text == render_readme(text), (
+        "README.md's ablation block is out of date; regenerate it with: python -m benchmarks.readme_tables"
+    )
+
+
+def test_the_readme_block_is_rewritten_between_its_markers_only(tmp_path: Path) -> None:
+    import json
+
+    from benchmarks.ablation import PUBLISHED
+    from benchmarks.readme_tables import render_readme
+
+    seeds = [{"seed": 0, "full_success": 1.0}]
+    row = {
+        "task": "shelf_assembly_goal",
+        "condition": "hl",
+        "seeds": seeds,
+        "summary": {"mean_full_success": 1.0},
+    }
+    (tmp_path / "ablation.json").write_text(json.dumps({"published": PUBLISHED, "rows": [row]}))
+    text = "before\n<!-- ablation -->\nold\n<!-- /ablation -->\nafter\n"
+    out = render_readme(text, tmp_path)
+    assert out.startswith("before\n<!-- ablation -->\n") and out.endswith("<!-- /ablation -->\nafter\n")
+    assert "old" not in out and "100% (1 seed) · 25%" in out
+    assert render_readme("no markers\n", tmp_path) == "no markers\n"
