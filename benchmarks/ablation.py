@@ -96,8 +96,10 @@ def curriculum_order(task: str) -> str:
     successes): the flat learner's oracle demonstrations play the subtasks in the same order."""
     from skillchain.curricula.spec import BackwardSpec, load_curriculum_spec
 
-    spec = load_curriculum_spec(ROOT / "curricula" / f"backward_{task}.yaml")
-    assert isinstance(spec, BackwardSpec) and spec.order_from is not None, f"{task}: no recorded order"
+    path = ROOT / "curricula" / f"backward_{task}.yaml"
+    spec = load_curriculum_spec(path)
+    if not isinstance(spec, BackwardSpec) or spec.order_from is None:
+        raise ValueError(f"{path}: the ablation needs a backward curriculum with a recorded order_from")
     return spec.order_from
 
 
