@@ -31,6 +31,7 @@ high level's report.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 from pathlib import Path
 from typing import Any
@@ -266,9 +267,10 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+@functools.cache
 def file_history(path: Path) -> list[str]:
     """The text of every version of a file in the repository's history, newest first (without
-    git, the file as it is)."""
+    git, the file as it is). Read once per process: every results write counts the compute."""
     import subprocess
 
     rel = str(path.relative_to(ROOT))
