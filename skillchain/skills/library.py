@@ -15,6 +15,7 @@ from typing import Any, Literal
 import gymnasium as gym
 from pydantic import ValidationError
 
+from skillchain.acting_model import ActingModel, load_acting_model
 from skillchain.checkpoints import copy_atomic, write_atomic
 from skillchain.errors import CheckpointError
 from skillchain.metrics import SkillEvalResult
@@ -134,9 +135,9 @@ def check_compatible(
 
 def load_policy(
     folder: Path, spec: SkillSpec, env: Spaces | gym.Env[Any, Any], *, off_spec: bool = False
-) -> tuple[Any, Card]:
-    """Loads a policy after checking its card against ``spec`` and ``env`` (``off_spec``: see
-    :func:`check_compatible`).
+) -> tuple[ActingModel, Card]:
+    """Loads a policy to act with, after checking its card against ``spec`` and ``env``
+    (``off_spec``: see :func:`check_compatible`).
 
     Raises:
         CheckpointError: Missing, corrupt or incompatible policy, with the command to fix it.
@@ -148,13 +149,7 @@ def load_policy(
         )
     card = read_card(folder)
     check_compatible(card, spec, policy, env, off_spec=off_spec)
-    from stable_baselines3 import SAC
-
-    try:
-        model = SAC.load(policy, device="cpu")
-    except Exception as exc:  # zip/pickle errors come in many types
-        raise CheckpointError(f"{policy}: cannot be loaded ({exc})") from exc
-    return model, card
+    return load_acting_model(policy), card
 
 
 def library_actor(skill: str, library: Path = LIBRARY) -> Actor:

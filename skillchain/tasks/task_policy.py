@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from skillchain import checkpoints
+from skillchain.acting_model import load_acting_model
 from skillchain.errors import CheckpointError
 from skillchain.graph.spec import load_task_spec
 from skillchain.metrics import TaskEpisode
@@ -56,7 +57,8 @@ class TaskPolicy:
     """A trained task policy and how to act with it.
 
     Attributes:
-        model: The SB3 model.
+        model: Anything with SB3's ``predict``: the algorithm in training, or an
+            :class:`~skillchain.acting_model.ActingModel` read back from a run.
         config: The run it comes from.
         source: Path it was loaded from (for reports).
     """
@@ -162,7 +164,7 @@ def load_task_policy(path: Path) -> TaskPolicy:
     for z in zips:
         if z.exists():
             try:
-                return TaskPolicy(config.algorithm.sb3_class().load(z, device="cpu"), config, str(z))
+                return TaskPolicy(load_acting_model(z), config, str(z))
             except Exception as exc:  # a damaged zip: try the next one
                 errors.append(f"{z}: {exc}")
     detail = f" ({'; '.join(errors)})" if errors else ""
