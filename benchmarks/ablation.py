@@ -31,8 +31,10 @@ high level's report.
 from __future__ import annotations
 
 import argparse
+import datetime
 import functools
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +63,8 @@ PUBLISHED = {
     "rows": {"table LACK": [5, 32, 58, 71, 78], "chair": [1, 18, 42, 55, 62], "shelf": [0, 8, 25, 38, 45]},
     "t_star": "T-STAR: 0.90 ± 0.07 on a four-leg table, ~200M env steps on 16 workers, 200 demos per subtask",
 }
+SOLVED = 0.95
+"""Held-out full success at which a task counts as solved (the ablation's target for ``hl_backward``)."""
 FLAT_BC = {"bc_steps": 5000, "bc_weight": 1.0, "demo_noise": 0.1}
 """The flat learner's use of its demonstrations, as the skills' (their cards: 5,000-10,000 BC
 steps, BC weight 1-2)."""
@@ -268,23 +272,32 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
 
 
 @functools.cache
-def file_history(path: Path) -> list[str]:
-    """The text of every version of a file in the repository's history, newest first (without
-    git, the file as it is). Read once per process: every results write counts the compute."""
+def file_versions(path: Path) -> list[tuple[str, str]]:
+    """Every version of a file in the repository's history, newest first, as (commit date, ISO
+    8601; text); without git, the file as it is (dated now). Read once per process: every
+    results write counts the compute."""
     import subprocess
 
     rel = str(path.relative_to(ROOT))
     log = subprocess.run(
-        ["git", "log", "--format=%H", "--", rel], cwd=ROOT, capture_output=True, text=True, check=False
+        ["git", "log", "--format=%H %cI", "--", rel], cwd=ROOT, capture_output=True, text=True, check=False
     )
-    texts = []
-    for commit in log.stdout.split() if log.returncode == 0 else []:
+    versions = []
+    for line in log.stdout.splitlines() if log.returncode == 0 else []:
+        commit, date = line.split()
         shown = subprocess.run(
             ["git", "show", f"{commit}:{rel}"], cwd=ROOT, capture_output=True, text=True, check=False
         )
         if shown.returncode == 0:
-            texts.append(shown.stdout)
-    return texts or ([path.read_text()] if path.exists() else [])
+            versions.append((date, shown.stdout))
+    if not versions and path.exists():
+        versions = [(datetime.datetime.now(datetime.UTC).isoformat(), path.read_text())]
+    return versions
+
+
+def file_history(path: Path) -> list[str]:
+    """The text of every version of a file in the repository's history, newest first."""
+    return [text for _, text in file_versions(path)]
 
 
 def card_history(path: Path) -> list[dict[str, Any]]:
@@ -305,6 +318,49 @@ def _report_hours(text: str) -> float:
     """A train-task report's wall time (its ``- wall time: N min`` line), in hours."""
     line = next(ln for ln in text.splitlines() if ln.startswith("- wall time:"))
     return float(line.split(":")[1].split("min")[0]) / 60
+
+
+def _report_success(text: str) -> float | None:
+    """A train-task report's held-out full-task success (``full-task success N%``), if any."""
+    found = re.search(r"full-task success ([0-9.]+)%", text)
+    return float(found.group(1)) / 100 if found else None
+
+
+def _when(iso: str) -> datetime.datetime:
+    return datetime.datetime.fromisoformat(iso)
+
+
+def first_solve(
+    task: str, skills: list[str], banks: dict[str, float], solved: float = SOLVED
+) -> dict[str, Any] | None:
+    """The compute spent before the task was first solved: the first version of its shipped
+    high level's report at ``solved`` held-out success or more dates the solve; every skill
+    training shipped before that date (the cards' ``created``), and every high-level training
+    committed up to it, count; ``banks`` count as they are. Trainings after it (retrains for
+    other tasks, or of a solved task) do not. None if no version reached ``solved``."""
+    hl_dir = ROOT / "tasks" / "policies" / f"{task}-maskable-ppo"
+    oldest_first = reversed(file_versions(hl_dir / "report.md"))
+    hit = next(((d, t) for d, t in oldest_first if (_report_success(t) or 0.0) >= solved), None)
+    if hit is None:
+        return None
+    cut = _when(hit[0])
+    per_skill = {}
+    for s in skills:
+        runs = card_history(ROOT / "skills" / "library" / s / "card.json")
+        per_skill[s] = sum(float(v["wall_time_s"]) for v in runs if _when(str(v["created"])) <= cut) / 3600
+    hl = 0.0
+    for folder in (hl_dir, hl_dir / "init"):
+        first_seen: dict[str, str] = {}  # a text committed twice is one training
+        for d, t in reversed(file_versions(folder / "report.md")):
+            first_seen.setdefault(t, d)
+        hl += sum(_report_hours(t) for t, d in first_seen.items() if _when(d) <= cut)
+    return {
+        "solved_at": hit[0],
+        "success": _report_success(hit[1]),
+        "skills_cpu_h": {k: round(v, 3) for k, v in per_skill.items()},
+        "high_level_cpu_h": round(hl, 3),
+        "total_cpu_h": round(sum(per_skill.values()) + hl + sum(banks.values()), 2),
+    }
 
 
 def banks_of(task: str) -> dict[str, str]:
@@ -348,7 +404,7 @@ def compute_to_solved(task: str, bank_cpu_h: dict[str, float] | None = None) -> 
     replaced (the cards' and reports' versions in git history). The start banks its skills
     train from count as re-timed (``bank_cpu_h``, :func:`time_banks`) when given. Run folders
     are not kept in the repository, so trainings that were never shipped and oracle checks are
-    not counted."""
+    not counted. :func:`first_solve` gives the compute up to the task's first solve."""
     per_skill = {s: float(c["wall_time_s"]) / 3600 for s, c in cards(task).items()}
     history = {
         s: sum(float(v["wall_time_s"]) for v in card_history(ROOT / "skills" / "library" / s / "card.json"))
@@ -373,6 +429,7 @@ def compute_to_solved(task: str, bank_cpu_h: dict[str, float] | None = None) -> 
         "skills_with_replaced_cpu_h": {k: round(v, 3) for k, v in history.items()},
         "high_level_with_replaced_cpu_h": round(hl_history, 3),
         "total_with_replaced_cpu_h": round(sum(history.values()) + hl_history + sum(banks.values()), 2),
+        "to_first_solve": first_solve(task, list(per_skill), banks),
         "not_counted": (
             "trainings that were never shipped and the oracle checks: their run folders are not kept "
             "in the repository (runs/ is not committed)"
@@ -491,6 +548,14 @@ def table(payload: dict[str, Any]) -> str:
             f"of those skills that was shipped and then replaced (the cards' git history): "
             f"**{c['total_with_replaced_cpu_h']:.2f} CPU-h**; not counted: {c['not_counted']}."
         )
+        first = c.get("to_first_solve")
+        if first:
+            out.append(
+                f"  - up to its first solve ({first['success']:.0%} held-out, committed "
+                f"{first['solved_at'][:10]}): **{first['total_cpu_h']:.2f} CPU-h**, every training of "
+                "its skills and high level shipped before that date (replaced ones too), and the banks; "
+                "the trainings after it were retrains for other tasks or of a solved one."
+            )
     out += ["", "![success vs low-level steps](ablation.png)", "", payload["cost"]]
     return "\n".join(out) + "\n"
 

@@ -88,3 +88,37 @@ def test_our_furniture_rows_stand_beside_the_published_ones() -> None:
     assert "— · 1%" in chair and "100% (2 seeds) · 55%" in chair  # ours · theirs, by condition
     assert "— · 62%" in chair
     assert "`table_assembly_goal` · table LACK" in text and "`shelf_assembly_goal` · shelf" in text
+
+
+def test_compute_to_the_first_solve_counts_only_what_came_before_it(monkeypatch: pytest.MonkeyPatch) -> None:
+    import benchmarks.ablation as ab
+
+    def report(minutes: float, success: float) -> str:
+        return (
+            f"- wall time: {minutes} min; stopped\n"
+            f"- held-out evaluation: 100 episodes, full-task success {success:.1f}% (95% CI …)\n"
+        )
+
+    hl = ab.ROOT / "tasks" / "policies" / "t-maskable-ppo"
+    versions = {  # newest first, as git log gives them
+        hl / "report.md": [
+            ("2026-12-20T00:00:00+00:00", report(30, 99.0)),  # a retrain after the solve
+            ("2026-12-10T00:00:00+00:00", report(12, 97.0)),  # the first solve
+            ("2026-12-05T00:00:00+00:00", report(60, 40.0)),  # a failed attempt before it
+        ],
+        hl / "init" / "report.md": [],
+    }
+    cards = [
+        {"created": "2026-12-21T00:00:00+00:00", "wall_time_s": 7200.0},  # after: not counted
+        {"created": "2026-12-09T00:00:00+00:00", "wall_time_s": 3600.0},
+        {"created": "2026-12-01T00:00:00+00:00", "wall_time_s": 1800.0},
+    ]
+    monkeypatch.setattr(ab, "file_versions", lambda path: versions.get(path, []))
+    monkeypatch.setattr(ab, "card_history", lambda path: cards)
+    first = ab.first_solve("t", ["grasp"], {"bank grasp": 0.25})
+    assert first is not None
+    assert first["solved_at"].startswith("2026-12-10") and first["success"] == pytest.approx(0.97)
+    assert first["skills_cpu_h"] == {"grasp": 1.5}
+    assert first["high_level_cpu_h"] == pytest.approx(1.2)  # 60 + 12 min
+    assert first["total_cpu_h"] == pytest.approx(1.5 + 1.2 + 0.25)
+    assert ab.first_solve("t", ["grasp"], {}, solved=0.995) is None  # never reached
