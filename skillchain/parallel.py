@@ -10,7 +10,7 @@ reported, never a silently short result.
 
 On this machine (embedded Ray) the driver is one of the workers: it runs episodes from the
 first second, in a thread, while Ray starts the others (``num_cpus`` = workers − 1, no
-dashboard). Ray's start-up (processes, imports, each worker's build: some 8-10 s here) is then
+dashboard). Ray's start-up (processes, imports, each worker's build: some 4-5 s here) is then
 hidden behind useful work instead of added to the wall time. The driver's own episodes are as
 exposed to a crash of its process as a serial run's. Joined to a cluster, every worker is a
 Ray worker: the driver's machine may have no CPU to spare.
