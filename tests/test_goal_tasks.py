@@ -536,3 +536,28 @@ def test_a_disturbance_grants_the_decisions_and_tries_it_undid(tmp_path: Path) -
     # 5 decisions of budget, 4 spent, 4 granted back: the redone chain and the place fit.
     assert terminated and info["is_success"] and steps == 5
     env.close()
+
+
+def test_a_held_object_without_persistent_subtasks_is_taken_again_after_a_pull(tmp_path: Path) -> None:
+    # place_cube not persistent: every flag on the cube is sticky (as on kitchen_faucet_goal's
+    # cup). Pulled out of the hand, the cube is no longer grasped, lifted or carried: those
+    # subtasks come undone, and file order takes the cube again.
+    text = GOAL_TASK.replace("    persistent: true\n", "")
+    spec = _spec(tmp_path, text)
+    order = ("reach_cube", "grasp_cube", "lift_cube", "carry_cube", "place_cube")
+    spec = spec.model_copy(update={"subtasks": tuple(spec.subtask(s) for s in order)})
+    assert not any(s.persistent for s in spec.subtasks)
+    env = _kinematic_env(spec)
+    env.reset(seed=2)
+    for _ in range(4):  # reach, grasp, lift, carry: the cube is in the hand
+        env.step(int(np.flatnonzero(env.action_masks())[0]))
+    hit = env.disturb(np.random.default_rng(0))
+    assert hit is not None and hit[1]["kind"] == "pulled out of the hand"
+    undone = hit[1]["undone"]
+    assert {"grasp_cube", "lift_cube", "carry_cube"} <= set(undone) <= set(order[:4])
+    first = ScriptedPolicy("first-valid", "unused.yaml", "oracle")
+    episodes = [run_task_episode(env, first, seed=s, disturbance=Disturbance(1.0)) for s in range(4)]
+    pulled = [e for e in episodes if e.disturbance is not None and e.disturbance["applied"]]
+    assert pulled and all(e.disturbance["undone"] for e in pulled)  # type: ignore[index]
+    assert all(e.success for e in pulled)
+    env.close()

@@ -22,14 +22,16 @@ object, a failed attempt that left it out of the hand (a place that missed, a ca
 dropped it) also undoes the done transient subtasks on it: wherever the object
 ended up, the chain must run again to move it. One that kept it in the hand (a place that met
 something in the way and timed out holding it) keeps them: the hand still has it. Objects
-without persistent subtasks (every ordered task shipped) keep sticky flags.
+without persistent subtasks (every ordered task shipped) keep sticky flags, except after a
+scripted disturbance moved the object (:meth:`TaskGraph.moved`): then those of its done
+transient subtasks that no longer succeed come undone.
 A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
 is complete while it holds.
 """
 
 from __future__ import annotations
 
-from collections.abc import Set
+from collections.abc import Mapping, Set
 from pathlib import Path
 
 from skillchain.graph.predicates import PredicateBase
@@ -180,20 +182,32 @@ class TaskGraph:
                 undone.add(t)
         return out, [sid for sid in self.ids if sid in undone]
 
-    def moved(self, done: Set[str], obj: str, state: WorldState) -> tuple[set[str], list[str]]:
+    def moved(
+        self, done: Set[str], obj: str, state: WorldState, skills: Mapping[str, Skill]
+    ) -> tuple[set[str], list[str]]:
         """Done-ness after something other than a skill moved ``obj`` (a scripted
-        disturbance): :meth:`refresh`, and if ``obj`` has persistent subtasks the done transient
-        subtasks on it come undone too, as after a failed attempt on it.
+        disturbance): :meth:`refresh`; then if ``obj`` has persistent subtasks the done
+        transient subtasks on it come undone, as after a failed attempt on it; if it has none,
+        those of them that no longer succeed do (:meth:`succeeded`): a cup pulled out of the
+        hand is no longer grasped, lifted or carried, while what still holds (beads already
+        poured out of it) stays done. Either way the chain that moved it can run again.
+
+        Args:
+            done: The subtasks done before the move.
+            obj: The object moved.
+            state: The state now.
+            skills: The skill instance that last ran each subtask (for those without a
+                ``success``; one without an entry counts as no longer succeeding).
 
         Returns:
             The new done set and the ids that came undone, in declaration order.
         """
         out, undone = self.refresh(done, state)
-        if obj in self._keepers:
-            chain = self._chain_on(out, obj)
-            out -= chain
-            undone = [sid for sid in self.ids if sid in chain or sid in undone]
-        return out, undone
+        chain = self._chain_on(out, obj)
+        if obj not in self._keepers:
+            chain = {sid for sid in chain if sid not in skills or not self.succeeded(sid, state, skills[sid])}
+        out -= chain
+        return out, [sid for sid in self.ids if sid in chain or sid in undone]
 
     def _chain_on(self, done: Set[str], obj: str) -> set[str]:
         """The done transient subtasks acting on ``obj``: the chain that moved it."""
