@@ -518,15 +518,21 @@ def test_shipping_a_run_started_from_another_takes_that_run_along(tmp_path: Path
     assert TaskRunConfig.read(dest / "init").task == "tasks/free_pad_goal.yaml"
 
 
-def test_a_disturbance_grants_the_decisions_and_tries_it_undid(tmp_path: Path) -> None:
-    spec = _ordered_cube_task(tmp_path).model_copy(update={"decisions": 5})
-    env = _kinematic_env(spec)
+def _pull_after_the_carry(env: HighLevelEnv) -> list[str]:
+    """Runs reach, grasp, lift and carry in file order (the cube then in the hand), pulls the
+    cube out of the hand, and returns what came undone."""
     env.reset(seed=2)
-    for _ in range(4):  # reach, grasp, lift, carry: the cube is in the hand
+    for _ in range(4):
         env.step(int(np.flatnonzero(env.action_masks())[0]))
     hit = env.disturb(np.random.default_rng(0))
     assert hit is not None and hit[1]["kind"] == "pulled out of the hand"
-    undone = hit[1]["undone"]
+    return list(hit[1]["undone"])
+
+
+def test_a_disturbance_grants_the_decisions_and_tries_it_undid(tmp_path: Path) -> None:
+    spec = _ordered_cube_task(tmp_path).model_copy(update={"decisions": 5})
+    env = _kinematic_env(spec)
+    undone = _pull_after_the_carry(env)
     assert undone == ["reach_cube", "grasp_cube", "lift_cube", "carry_cube"]
     steps = 0
     terminated = truncated = False
@@ -548,12 +554,7 @@ def test_a_held_object_without_persistent_subtasks_is_taken_again_after_a_pull(t
     spec = spec.model_copy(update={"subtasks": tuple(spec.subtask(s) for s in order)})
     assert not any(s.persistent for s in spec.subtasks)
     env = _kinematic_env(spec)
-    env.reset(seed=2)
-    for _ in range(4):  # reach, grasp, lift, carry: the cube is in the hand
-        env.step(int(np.flatnonzero(env.action_masks())[0]))
-    hit = env.disturb(np.random.default_rng(0))
-    assert hit is not None and hit[1]["kind"] == "pulled out of the hand"
-    undone = hit[1]["undone"]
+    undone = _pull_after_the_carry(env)
     assert {"grasp_cube", "lift_cube", "carry_cube"} <= set(undone) <= set(order[:4])
     first = ScriptedPolicy("first-valid", "unused.yaml", "oracle")
     episodes = [run_task_episode(env, first, seed=s, disturbance=Disturbance(1.0)) for s in range(4)]
