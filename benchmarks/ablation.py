@@ -163,7 +163,8 @@ def _rows(run_dir: Path) -> list[dict[str, Any]]:
 
 def seed_result(run: Any) -> dict[str, Any]:
     """One finished run's row: held-out full success, mean subtasks, the low-level steps it
-    spent (fast-forward included), its wall time and its validation curve."""
+    spent (fast-forward included), its wall time, its validation curve and, for a high level
+    over the shipped skills, which of their trainings acted (the cards' run folders)."""
     from skillchain import checkpoints
 
     final = json.loads((run.folder / "final.json").read_text())
@@ -179,7 +180,7 @@ def seed_result(run: Any) -> dict[str, Any]:
         }
         for r in _rows(run.folder)
     ]
-    return {
+    row: dict[str, Any] = {
         "seed": run.seed,
         "full_success": final["chain_success"],
         "mean_subtasks": final["mean_completed"],
@@ -191,6 +192,11 @@ def seed_result(run: Any) -> dict[str, Any]:
         "run_dir": repo_relative(run.folder),
         "curve": curve,
     }
+    if config.get("actors") == "skills" and config.get("algo") != "flat-sac":
+        # Which trainings acted: the library is retrained over time, a row keeps its own.
+        task = Path(config["task"]).stem
+        row["skills"] = {k: Path(str(c.get("run_dir", "?"))).name for k, c in cards(task).items()}
+    return row
 
 
 def tune_reward_scale(task: str, args: argparse.Namespace, root: Path) -> dict[str, Any]:

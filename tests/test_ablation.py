@@ -33,6 +33,11 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
         assert seed["low_level_steps"] >= 200 and seed["wall_time_s"] > 0 and seed["curve"]
         backward = row["condition"].endswith("_backward")
         assert (seed["fast_forward_steps"] > 0) == backward  # the curriculum's steps are counted
+        hierarchy = row["condition"].startswith("hl")
+        assert ("skills" in seed) == hierarchy  # which trainings of the skills acted
+        if hierarchy:
+            card = json.loads((REPO / "skills" / "library" / "carry" / "card.json").read_text())
+            assert seed["skills"]["carry"] == Path(card["run_dir"]).name
     assert (tmp_path / "results" / "ablation.png").stat().st_size > 0
     assert "Ours beside theirs" in (tmp_path / "results" / "ablation.md").read_text()
     finals = sorted((tmp_path / "runs").glob("*/base-s0/final.json"))
