@@ -159,6 +159,25 @@ def test_combinators() -> None:
     assert not Not(of=held).evaluate(s)
 
 
+def test_the_lasting_part_drops_held_near_and_lifted() -> None:
+    held, high = InGripper(object="cup"), Lifted(object="cup", height=0.05)
+    poured = ParticlesIn(group="beads", container="bowl")
+    on = On(object="cup", support="pad")
+    assert (
+        held.lasting() is None
+        and high.lasting() is None
+        and Near(object="cup", to="bowl", distance=0.1).lasting() is None
+    )
+    assert poured.lasting() == poured  # a lasting leaf is itself
+    assert AllOf(of=(poured, held)).lasting() == poured  # a pour: what it poured lasts
+    assert AllOf(of=(held, high)).lasting() is None  # a lift: nothing lasts
+    assert AllOf(of=(on, Upright(object="cup", max_tilt_deg=15.0), Not(of=held))).lasting() == AllOf(
+        of=(on, Upright(object="cup", max_tilt_deg=15.0))
+    )
+    assert AnyOf(of=(held, on)).lasting() == on
+    assert Not(of=on).lasting() == Not(of=on) and Not(of=held).lasting() is None
+
+
 def test_parsed_from_data_by_type_with_nested_references() -> None:
     pred = PREDICATE.validate_python(
         {

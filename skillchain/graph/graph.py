@@ -24,14 +24,14 @@ ended up, the chain must run again to move it. One that kept it in the hand (a p
 something in the way and timed out holding it) keeps them: the hand still has it. Objects
 without persistent subtasks (every ordered task shipped) keep sticky flags, except after a
 scripted disturbance moved the object (:meth:`TaskGraph.moved`): then those of its done
-transient subtasks that no longer succeed come undone.
+transient subtasks whose lasting effect does not hold come undone.
 A goal predicate (``goal:`` as a predicate) is evaluated on the state: the task
 is complete while it holds.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Set
+from collections.abc import Set
 from pathlib import Path
 
 from skillchain.graph.predicates import PredicateBase
@@ -182,22 +182,13 @@ class TaskGraph:
                 undone.add(t)
         return out, [sid for sid in self.ids if sid in undone]
 
-    def moved(
-        self, done: Set[str], obj: str, state: WorldState, skills: Mapping[str, Skill]
-    ) -> tuple[set[str], list[str]]:
+    def moved(self, done: Set[str], obj: str, state: WorldState) -> tuple[set[str], list[str]]:
         """Done-ness after something other than a skill moved ``obj`` (a scripted
         disturbance): :meth:`refresh`; then if ``obj`` has persistent subtasks the done
         transient subtasks on it come undone, as after a failed attempt on it; if it has none,
-        those of them that no longer succeed do (:meth:`succeeded`): a cup pulled out of the
-        hand is no longer grasped, lifted or carried, while what still holds (beads already
-        poured out of it) stays done. Either way the chain that moved it can run again.
-
-        Args:
-            done: The subtasks done before the move.
-            obj: The object moved.
-            state: The state now.
-            skills: The skill instance that last ran each subtask (for those without a
-                ``success``; one without an entry counts as no longer succeeding).
+        those of them whose lasting effect does not hold (:meth:`lasts`) do: a cup pulled out
+        of the hand is no longer grasped, lifted or carried, while beads already poured out of
+        it stay poured. Either way the chain that moved it can run again.
 
         Returns:
             The new done set and the ids that came undone, in declaration order.
@@ -205,9 +196,18 @@ class TaskGraph:
         out, undone = self.refresh(done, state)
         chain = self._chain_on(out, obj)
         if obj not in self._keepers:
-            chain = {sid for sid in chain if sid not in skills or not self.succeeded(sid, state, skills[sid])}
+            chain = {sid for sid in chain if not self.lasts(sid, state)}
         out -= chain
         return out, [sid for sid in self.ids if sid in chain or sid in undone]
+
+    def lasts(self, sid: str, state: WorldState) -> bool:
+        """Whether what subtask ``sid`` achieved still holds in ``state``, as far as its
+        ``success`` says: its lasting part (:meth:`~skillchain.graph.predicates.PredicateBase.lasting`).
+        A subtask without a ``success`` (its skill's own test), or whose success is all held,
+        near or lifted, leaves nothing that lasts: it moved its object, and that is all."""
+        pred = self.subtask(sid).success
+        kept = pred.lasting() if pred is not None else None
+        return kept is not None and kept.evaluate(state)
 
     def _chain_on(self, done: Set[str], obj: str) -> set[str]:
         """The done transient subtasks acting on ``obj``: the chain that moved it."""

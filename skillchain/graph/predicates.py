@@ -85,6 +85,12 @@ class PredicateBase(FrozenModel, ABC):
         it hold (a leaf: it is one of them; ``not``: assumed so, it cannot be told)."""
         return self in made_true
 
+    def lasting(self) -> PredicateBase | None:
+        """What of the predicate tests lasting effects: its leaves of :data:`TRANSIENT_TYPES`
+        (held, near, lifted) dropped, or None when nothing is left. A pour's ``particles_in
+        and in_gripper`` lasts as its ``particles_in``; a grasp's ``in_gripper`` not at all."""
+        return None if str(getattr(self, "type", "")) in TRANSIENT_TYPES else self
+
     def objects(self) -> set[str]:
         """Names of the scene objects the predicate reads (an articulation's joint
         ``cabinet/drawer`` counts as its object ``cabinet``; particle groups are not objects)."""
@@ -285,6 +291,10 @@ class AllOf(PredicateBase):
     def achievable_by(self, made_true: frozenset[PredicateBase]) -> bool:
         return all(p.achievable_by(made_true) for p in self.of)
 
+    def lasting(self) -> PredicateBase | None:
+        kept = tuple(q for p in self.of if (q := p.lasting()) is not None)
+        return None if not kept else kept[0] if len(kept) == 1 else AllOf(of=kept)
+
 
 class AnyOf(PredicateBase):
     """At least one predicate in ``of`` holds."""
@@ -307,6 +317,10 @@ class AnyOf(PredicateBase):
     def achievable_by(self, made_true: frozenset[PredicateBase]) -> bool:
         return any(p.achievable_by(made_true) for p in self.of)
 
+    def lasting(self) -> PredicateBase | None:
+        kept = tuple(q for p in self.of if (q := p.lasting()) is not None)
+        return None if not kept else kept[0] if len(kept) == 1 else AnyOf(of=kept)
+
 
 class Not(PredicateBase):
     """The predicate ``of`` does not hold."""
@@ -326,6 +340,10 @@ class Not(PredicateBase):
 
     def achievable_by(self, made_true: frozenset[PredicateBase]) -> bool:
         return True
+
+    def lasting(self) -> PredicateBase | None:
+        inner = self.of.lasting()
+        return None if inner is None else Not(of=inner)
 
 
 Predicate = Annotated[

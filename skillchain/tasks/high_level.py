@@ -149,7 +149,6 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         self._done: set[str] = set()
         self._tries: Counter[str] = Counter()
         self._bound: dict[str, Skill] = {}
-        self._ran: dict[str, Skill] = {}  # the skill instance that last ran each subtask
         self._mask = np.zeros(len(self.subtask_ids), dtype=bool)
         self._decisions = 0
         self._total_steps = 0
@@ -293,7 +292,6 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         state, self._done, start, played = begun.state, begun.done, begun.start, begun.played
         prefix = options.get("prefix")
         self._tries = Counter()
-        self._ran = {}
         self._decisions = 0
         self._extra_decisions = 0
         self._total_steps = 0
@@ -335,7 +333,6 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             state = self.scene.state
         else:
             skill = self._bound[sid]
-            self._ran[sid] = skill
             self._tries[sid] += 1
             actor = self.actors[skill.name]
             attempt = attempt_subtask(self.scene, self.graph, sid, skill, actor, self._rng, self.on_step)
@@ -407,7 +404,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         if spot is None:
             return None
         state = self.scene.move_object(obj, *spot)
-        self._done, undone = self.graph.moved(self._done, obj, state, self._ran)
+        self._done, undone = self.graph.moved(self._done, obj, state)
         # Redoing what the disturbance undid is not the policy's detour: its decisions are
         # granted (and its tries: the undone subtasks may run again).
         self._extra_decisions += len(undone)
