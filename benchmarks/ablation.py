@@ -336,6 +336,36 @@ def _when(iso: str) -> datetime.datetime:
     return datetime.datetime.fromisoformat(iso)
 
 
+def _trainings(
+    task: str, skills: list[str], until: datetime.datetime | None = None
+) -> tuple[dict[str, float], float]:
+    """CPU-hours of every shipped training of ``skills`` (their cards' versions in git history,
+    by ``created``) and of the task's shipped high level and its warm start (their reports'
+    versions, by commit date; a text committed twice is one training), up to ``until`` (None:
+    all of them)."""
+
+    def kept(when: str) -> bool:
+        return until is None or _when(when) <= until
+
+    per_skill = {
+        s: sum(
+            float(v["wall_time_s"])
+            for v in card_history(ROOT / "skills" / "library" / s / "card.json")
+            if kept(str(v["created"]))
+        )
+        / 3600
+        for s in skills
+    }
+    hl_dir = ROOT / "tasks" / "policies" / f"{task}-maskable-ppo"
+    hl = 0.0
+    for folder in (hl_dir, hl_dir / "init"):
+        first_seen: dict[str, str] = {}
+        for d, t in reversed(file_versions(folder / "report.md")):
+            first_seen.setdefault(t, d)
+        hl += sum(_report_hours(t) for t, d in first_seen.items() if kept(d))
+    return per_skill, hl
+
+
 def first_solve(
     task: str, skills: list[str], banks: dict[str, float], solved: float = SOLVED
 ) -> dict[str, Any] | None:
@@ -349,17 +379,7 @@ def first_solve(
     hit = next(((d, t) for d, t in oldest_first if (_report_success(t) or 0.0) >= solved), None)
     if hit is None:
         return None
-    cut = _when(hit[0])
-    per_skill = {}
-    for s in skills:
-        runs = card_history(ROOT / "skills" / "library" / s / "card.json")
-        per_skill[s] = sum(float(v["wall_time_s"]) for v in runs if _when(str(v["created"])) <= cut) / 3600
-    hl = 0.0
-    for folder in (hl_dir, hl_dir / "init"):
-        first_seen: dict[str, str] = {}  # a text committed twice is one training
-        for d, t in reversed(file_versions(folder / "report.md")):
-            first_seen.setdefault(t, d)
-        hl += sum(_report_hours(t) for t, d in first_seen.items() if _when(d) <= cut)
+    per_skill, hl = _trainings(task, skills, until=_when(hit[0]))
     return {
         "solved_at": hit[0],
         "success": _report_success(hit[1]),
@@ -412,18 +432,12 @@ def compute_to_solved(task: str, bank_cpu_h: dict[str, float] | None = None) -> 
     are not kept in the repository, so trainings that were never shipped and oracle checks are
     not counted. :func:`first_solve` gives the compute up to the task's first solve."""
     per_skill = {s: float(c["wall_time_s"]) / 3600 for s, c in cards(task).items()}
-    history = {
-        s: sum(float(v["wall_time_s"]) for v in card_history(ROOT / "skills" / "library" / s / "card.json"))
-        / 3600
-        for s in per_skill
-    }
+    history, hl_history = _trainings(task, list(per_skill))
     hl_dir = ROOT / "tasks" / "policies" / f"{task}-maskable-ppo"
     hl: dict[str, float] = {}
-    hl_history = 0.0
     for name, folder in (("high level", hl_dir), ("high level warm start (oracle actors)", hl_dir / "init")):
         if (folder / "report.md").exists():
             hl[name] = _report_hours((folder / "report.md").read_text())
-            hl_history += sum(_report_hours(t) for t in dict.fromkeys(file_history(folder / "report.md")))
     banks = {f"bank {k}": v for k, v in (bank_cpu_h or {}).items() if k in banks_of(task)}
     shipped = sum(per_skill.values()) + sum(hl.values()) + sum(banks.values())
     return {

@@ -34,11 +34,9 @@ class ActingModel:
 
     Attributes:
         policy: The SB3 policy (``policy.state_dict()`` is the saved one, key for key).
-        source: The zip it was read from.
     """
 
     policy: Any
-    source: Path
 
     @property
     def observation_space(self) -> Any:
@@ -98,4 +96,4 @@ def load_acting_model(path: Path) -> ActingModel:
     policy.set_training_mode(False)
     if data.get("use_sde"):
         policy.reset_noise()  # as SB3's load does
-    return ActingModel(policy, Path(path))
+    return ActingModel(policy)
