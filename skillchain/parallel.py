@@ -175,7 +175,34 @@ def ray_session(parallel: Parallel, num_cpus: int | None = None) -> Iterator[Non
             _link_logs(parallel.log_dir, Path(session) / "logs")
         yield
     finally:
+        if address is None:
+            _stop_autoscaler_monitor()
         ray.shutdown()
+
+
+def _stop_autoscaler_monitor() -> None:
+    """Kills an embedded Ray's autoscaler monitor, which has nothing to scale here.
+
+    ``ray.shutdown`` stops the GCS before the monitor, whose SIGTERM handler then spends Ray's
+    one-second grace period reporting to the stopped GCS: a second of every parallel run's wall
+    time (measured: 1.0 of 1.15 s of shutdown). Ray 2.61 offers no public switch for it
+    (``ray start --no-monitor`` only), so this reads the node's process table, and does nothing
+    if that is not where it was.
+    """
+    try:
+        from ray._private import ray_constants
+        from ray._private import worker as ray_worker
+
+        node = ray_worker._global_node
+        infos: list[Any] = (
+            list(node.all_processes.get(ray_constants.PROCESS_TYPE_MONITOR, [])) if node else []
+        )
+    except (ImportError, AttributeError):  # pragma: no cover - another Ray version
+        return
+    for info in infos:
+        if info.process.poll() is None:
+            info.process.kill()  # SIGKILL: no handler, no report to the GCS
+            info.process.wait(timeout=5)
 
 
 def _link_logs(folder: Path, logs: Path) -> None:

@@ -5,7 +5,9 @@ before it can cost time or memory: files over :data:`MAX_BYTES`, trees that expa
 aliases) to more than :data:`MAX_NODES` nodes or nest deeper than :data:`MAX_DEPTH`, duplicate
 keys (YAML would keep the last one silently), bytes that are not UTF-8, NUL bytes, and paths
 that are not files. Booleans follow YAML 1.2 (only ``true``/``false``), so ``on: pad`` keeps the
-key ``"on"``; everything else is PyYAML's safe loader.
+key ``"on"``; everything else is PyYAML's safe loader, in its libyaml (C) build where the
+wheel has it: the same nodes, marks and data, about 5x faster (a task's worker reads some 25
+specs while it builds).
 """
 
 from __future__ import annotations
@@ -29,7 +31,10 @@ MAX_DEPTH = 40
 """Nesting depth of mappings and lists (the shipped specs nest 6 deep)."""
 
 
-class _Loader(yaml.SafeLoader):
+_Safe: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _Loader(_Safe):  # type: ignore[valid-type,misc]
     """SafeLoader with YAML 1.2 booleans: only true/false, so ``on: pad`` keeps the key "on"."""
 
 
@@ -133,6 +138,8 @@ def read_yaml(path: Path) -> tuple[Any, Marks]:
         data = loader.construct_document(node) if node is not None else None
     except yaml.MarkedYAMLError as exc:
         where = _at(path, exc.problem_mark or exc.context_mark)
+        if "maximum nesting depth" in str(exc.problem):  # libyaml's own limit (1000)
+            raise SpecError(f"{where}: nested more than {MAX_DEPTH} levels deep") from None
         raise SpecError(f"{where}: YAML syntax error: {exc.problem or exc.context}") from None
     except yaml.YAMLError as exc:
         raise SpecError(f"{path}: not YAML ({exc})") from None

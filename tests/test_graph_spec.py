@@ -300,7 +300,7 @@ def test_yaml_syntax_error_names_the_line(tmp_path: Path) -> None:
     msg = _error(p)
     # The parser notices on the line after the unclosed brace.
     _assert_at(msg, p, "after: [open_drawer]", below="bind: {object: leg_b")
-    assert "YAML syntax error: expected ',' or '}'" in msg
+    assert "YAML syntax error:" in msg and "expected ',' or '}'" in msg  # libyaml: "did not find expected"
 
 
 def test_missing_file() -> None:

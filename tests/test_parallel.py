@@ -101,3 +101,19 @@ class Failing:
 def test_an_episode_that_raises_in_the_driver_fails_the_parallel_run(no_ray_address: None) -> None:
     with pytest.raises(ValueError, match="episode 0 failed"):
         map_seeds(Failing, [0, 1, 2], Parallel(2), progress=False)
+
+
+@pytest.mark.timeout(120)
+def test_an_embedded_session_stops_every_process_it_started(no_ray_address: None) -> None:
+    import ray
+    from ray._private import worker as ray_worker
+
+    from skillchain.parallel import ray_session
+
+    with ray_session(Parallel(2)):
+        assert ray.is_initialized()
+        node = ray_worker._global_node
+        started = [info.process for infos in node.all_processes.values() for info in infos]
+        assert started  # the GCS, the raylet, the monitor, ...
+    assert not ray.is_initialized()
+    assert all(process.poll() is not None for process in started)
