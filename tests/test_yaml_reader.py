@@ -108,6 +108,21 @@ def test_every_shipped_spec_loads_as_it_did_before_the_reader() -> None:
         assert spec_hash(model) == want["hash"], name
 
 
+def test_libyaml_reads_every_shipped_file_as_the_pure_python_parser(monkeypatch: pytest.MonkeyPatch) -> None:
+    import skillchain.yamlio as yamlio
+
+    files = sorted(p for d in ("skills", "tasks", "curricula") for p in (ROOT / d).rglob("*.yaml"))
+    fast = {p: read_yaml(p) for p in files}
+
+    class PurePython(yaml.SafeLoader):
+        yaml_implicit_resolvers = yamlio._Loader.yaml_implicit_resolvers
+
+    monkeypatch.setattr(yamlio, "_Loader", PurePython)
+    assert len(files) > 30
+    for path in files:
+        assert read_yaml(path) == fast[path], path  # the same data, and every key's line and column
+
+
 def test_a_duplicate_key_names_both_lines(tmp_path: Path) -> None:
     path = _file(tmp_path, "name: kitchen\nscene: {}\nname: stool\n")
     with pytest.raises(SpecError, match=r"spec.yaml:3:1: duplicate key 'name' \(first at line 1\)"):
