@@ -478,9 +478,17 @@ def beside_theirs(payload: dict[str, Any]) -> str:
     return md_table([*header, f"— · {pub['conditions'][len(CONDITIONS)]}"], rows)
 
 
+def _tally(pairs: list[tuple[float, float]]) -> tuple[int, int, int]:
+    """Seeds where the second value is higher, lower, equal."""
+    better, worse = sum(y > x for x, y in pairs), sum(y < x for x, y in pairs)
+    return better, worse, len(pairs) - better - worse
+
+
 def curriculum_effect(rows: list[dict[str, Any]]) -> list[str]:
     """Whether the backward curriculum helps, seed by seed: for each task and learner with both
-    rows, each shared seed's full success without and with it, and the verdict."""
+    rows, each shared seed's full success without and with it, and the verdict. Where full
+    success is the same on every seed (e.g. 0% for both), the subtasks done per held-out episode
+    say whether the curriculum got the learner further along the task."""
     by = {(r["task"], r["condition"]): {x["seed"]: x for x in r["seeds"]} for r in rows}
     out = []
     for task in TASKS:
@@ -491,17 +499,24 @@ def curriculum_effect(rows: list[dict[str, Any]]) -> list[str]:
                 continue
             pairs = [(a[k]["full_success"], b[k]["full_success"]) for k in shared]
             seeds = ", ".join(f"seed {k}: {x:.0%} → {y:.0%}" for k, (x, y) in zip(shared, pairs, strict=True))
-            better = sum(y > x for x, y in pairs)
-            worse = sum(y < x for x, y in pairs)
+            better, worse, equal = _tally(pairs)
             verdict = (
                 "helps on every seed"
                 if better == len(pairs)
-                else "no difference"
+                else "makes no difference"
                 if better == worse == 0
-                else f"better on {better}, worse on {worse}, equal on {len(pairs) - better - worse} of "
-                f"{len(pairs)} seeds"
+                else f"better on {better}, worse on {worse}, equal on {equal} of {len(pairs)} seeds"
             )
-            out.append(f"- `{task}`, {learner}: the curriculum {verdict} ({seeds}).")
+            line = f"- `{task}`, {learner}: the curriculum {verdict} ({seeds})"
+            done = [(a[k].get("mean_subtasks"), b[k].get("mean_subtasks")) for k in shared]
+            if better == worse == 0 and all(x is not None and y is not None for x, y in done):
+                more, fewer, _ = _tally(done)
+                each = ", ".join(f"{x:.2f} → {y:.2f}" for x, y in done)
+                line += (
+                    f" in full success; in subtasks done per episode, more on {more}, fewer on {fewer} "
+                    f"of {len(done)} seeds ({each})"
+                )
+            out.append(line + ".")
     return out
 
 

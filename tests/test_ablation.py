@@ -55,8 +55,12 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
     assert json.loads((tmp_path / "results" / "ablation.json").read_text())["rows"] == data["rows"]
 
 
-def _row(task: str, condition: str, success: dict[int, float]) -> dict[str, object]:
-    seeds = [{"seed": k, "full_success": v} for k, v in success.items()]
+def _row(
+    task: str, condition: str, success: dict[int, float], subtasks: dict[int, float] | None = None
+) -> dict[str, object]:
+    seeds = [
+        {"seed": k, "full_success": v, "mean_subtasks": (subtasks or {}).get(k)} for k, v in success.items()
+    ]
     return {"task": task, "condition": condition, "seeds": seeds,
             "summary": {"mean_full_success": sum(success.values()) / len(success)}}  # fmt: skip
 
@@ -67,8 +71,8 @@ def test_the_curriculum_verdict_is_seed_by_seed_on_the_shared_seeds() -> None:
     rows = [
         _row("kitchen_goal", "hl", {0: 1.0, 1: 0.35, 2: 0.96}),
         _row("kitchen_goal", "hl_backward", {0: 1.0, 1: 1.0, 2: 1.0}),
-        _row("table_assembly_goal", "flat_sac", {0: 0.0, 1: 0.0}),
-        _row("table_assembly_goal", "flat_sac_backward", {0: 0.0, 1: 0.0, 2: 0.1}),
+        _row("table_assembly_goal", "flat_sac", {0: 0.0, 1: 0.0}, {0: 0.71, 1: 0.15}),
+        _row("table_assembly_goal", "flat_sac_backward", {0: 0.0, 1: 0.0, 2: 0.1}, {0: 3.9, 1: 0.0, 2: 5.0}),
         _row("chair_assembly_goal", "hl", {0: 1.0}),  # no curriculum row: no verdict
     ]
     lines = curriculum_effect(rows)  # type: ignore[arg-type]
@@ -79,6 +83,9 @@ def test_the_curriculum_verdict_is_seed_by_seed_on_the_shared_seeds() -> None:
     assert "seed 1: 35% → 100%" in lines[0]
     assert "`table_assembly_goal`, the flat learner" in lines[1] and "no difference" in lines[1]
     assert "seed 2" not in lines[1]  # only the seeds both rows have
+    # Full success ties on every seed: the subtasks done say how far along each got.
+    assert "more on 1, fewer on 1 of 2 seeds (0.71 → 3.90, 0.15 → 0.00)" in lines[1]
+    assert "subtasks done" not in lines[0]  # full success already tells the hierarchy apart
 
 
 def test_our_furniture_rows_stand_beside_the_published_ones() -> None:
