@@ -6,7 +6,7 @@ conditions with the same budget of low-level control steps per run (the backward
 fast-forward steps counted in), each a ``skillchain sweep`` of ``train-task`` runs under
 ``runs/ablation/`` (resumable seed by seed: a seed already in the results file is not run again,
 even with its run folder gone; a finished run is skipped, an unfinished one resumes from its
-checkpoint; the results are written after every condition):
+checkpoint; the results are written after every seed, or every condition on Ray):
 
 - ``flat_sac``: SAC on the task's flat env (one action per control step, +1 per subtask done);
 - ``flat_sac_backward``: the same with the task's backward curriculum;
@@ -643,28 +643,40 @@ def main() -> None:
             row = kept.get((task, condition))
             have = {s["seed"]: s for s in row["seeds"]} if row is not None else {}
             todo = [s for s in args.seeds if s not in have]
-            if todo:  # seeds already in the results file are not run again
+            # One run at a time: a sweep per seed, so each finished seed is written at once (a
+            # session cut short keeps it even if its run folder is lost); on Ray, all at once.
+            batches = [[s] for s in todo] if args.workers == 1 else [todo] if todo else []
+            for batch in batches:  # seeds already in the results file are not run again
                 runs = sweep(
                     f"{task}-{condition}",
                     "train-task",
                     condition_args(task, condition, args, flat),
                     {},
-                    todo,
+                    batch,
                     root=args.root,
                     workers=args.workers,
                 )
                 have |= {r.seed: seed_result(r) for r in runs}
-            seeds = [have[s] for s in sorted(have)]
-            kept[(task, condition)] = {
-                "task": task,
-                "condition": condition,
-                "seeds": seeds,
-                "summary": summary(seeds),
-                "skill_steps": skill_steps(task) if condition.startswith("hl") else 0,
-            }
+                keep_row(kept, task, condition, have)
+                write(args, kept, tuning)
+            keep_row(kept, task, condition, have)
             print(task, condition, kept[(task, condition)]["summary"], flush=True)
-            write(args, kept, tuning)  # after every condition: a session cut short keeps the rest
+            write(args, kept, tuning)
     write(args, kept, tuning)
+
+
+def keep_row(
+    kept: dict[tuple[str, str], dict[str, Any]], task: str, condition: str, have: dict[int, dict[str, Any]]
+) -> None:
+    """Puts a condition's seeds so far into the rows, with their summary."""
+    seeds = [have[s] for s in sorted(have)]
+    kept[(task, condition)] = {
+        "task": task,
+        "condition": condition,
+        "seeds": seeds,
+        "summary": summary(seeds),
+        "skill_steps": skill_steps(task) if condition.startswith("hl") else 0,
+    }
 
 
 def write(

@@ -134,3 +134,40 @@ def test_compute_to_the_first_solve_counts_only_what_came_before_it(monkeypatch:
     assert first["high_level_cpu_h"] == pytest.approx(1.2)  # 60 + 12 min
     assert first["total_cpu_h"] == pytest.approx(1.5 + 1.2 + 0.25)
     assert ab.first_solve("t", ["grasp"], {}, solved=0.995) is None  # never reached
+
+
+def test_each_finished_seed_is_written_before_the_next_one_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A session cut off in seed 1 keeps seed 0 in the results file (its run folder may be lost)."""
+    from types import SimpleNamespace
+
+    import benchmarks.ablation as ablation
+
+    calls: list[list[int]] = []
+
+    def fake_sweep(*a: object, **kw: object) -> list[object]:
+        seeds = a[4]
+        assert isinstance(seeds, list)
+        calls.append(seeds)
+        if seeds != [0]:
+            raise KeyboardInterrupt  # the session stops mid-run
+        return [SimpleNamespace(seed=0)]
+
+    row = {"seed": 0, "full_success": 0.5, "mean_subtasks": 3.0, "episodes": 2, "low_level_steps": 10,
+           "fast_forward_steps": 0, "wall_time_s": 1.0, "curve": []}  # fmt: skip
+    monkeypatch.setattr(ablation, "sweep", fake_sweep)
+    monkeypatch.setattr(ablation, "seed_result", lambda run: dict(row))
+    monkeypatch.setattr(ablation, "plot", lambda rows, path: None)
+    argv = ["ablation", "--tasks", "kitchen_goal", "--conditions", "hl", "--seeds", "0", "1",
+            "--root", str(tmp_path / "runs"), "--results", str(tmp_path / "results")]  # fmt: skip
+    monkeypatch.setattr(sys, "argv", argv)
+    with pytest.raises(KeyboardInterrupt):
+        ablation.main()
+    assert calls == [[0], [1]]  # one seed per sweep when runs go one at a time
+    (kept,) = json.loads((tmp_path / "results" / "ablation.json").read_text())["rows"]
+    assert (kept["condition"], [s["seed"] for s in kept["seeds"]]) == ("hl", [0])
+    calls.clear()
+    with pytest.raises(KeyboardInterrupt):
+        ablation.main()
+    assert calls == [[1]]  # rerun: seed 0 is not run again
