@@ -112,8 +112,9 @@ def flat_hparams(task: str, scale: float, root: Path, demos: int | None = None) 
     """Writes the flat learner's hyperparameters for ``task`` at reward ``scale`` (``demos``
     oracle transitions; None: :func:`oracle_transitions`); returns the file.
 
-    An existing file is kept: every seed and condition of a task gets the same oracle
-    transitions as its first run did, even if a card changed since (the table states both)."""
+    An existing file is kept unless ``demos`` is given: every seed and condition of a task gets
+    the same oracle transitions as its first run did, even if a card changed since (the table
+    states both; :func:`first_demos` reads that count from the results file)."""
     path = root / "hparams" / f"{task}-flat-r{scale:g}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.exists() and demos is None:
@@ -126,6 +127,19 @@ def flat_hparams(task: str, scale: float, root: Path, demos: int | None = None) 
     }
     path.write_text("".join(f"{k}: {v}\n" for k, v in fields.items()))
     return path
+
+
+def first_demos(kept: dict[tuple[str, str], dict[str, Any]], task: str) -> int | None:
+    """The oracle transitions of the task's first flat run in the results file (its first flat
+    condition's first seed), so that later runs get as many even if the cards changed since and
+    the run folders (with their hyperparameters file) are gone; None before any flat run."""
+    for condition in CONDITIONS:
+        row = kept.get((task, condition))
+        if condition.startswith("flat") and row is not None:
+            counts = [int(x["demo_transitions"]) for x in row["seeds"] if x.get("demo_transitions")]
+            if counts:
+                return counts[0]
+    return None
 
 
 def condition_args(
@@ -638,7 +652,7 @@ def main() -> None:
                 scale = tuning[task]["chosen"]
             else:
                 scale = args.reward_scales[0]
-            flat = flat_hparams(task, scale, args.root, args.demos)
+            flat = flat_hparams(task, scale, args.root, args.demos or first_demos(kept, task))
         for condition in args.conditions:
             row = kept.get((task, condition))
             have = {s["seed"]: s for s in row["seeds"]} if row is not None else {}

@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -171,3 +172,21 @@ def test_each_finished_seed_is_written_before_the_next_one_runs(
     with pytest.raises(KeyboardInterrupt):
         ablation.main()
     assert calls == [[1]]  # rerun: seed 0 is not run again
+
+
+def test_later_flat_runs_get_the_first_flat_runs_oracle_transitions() -> None:
+    """The count comes from the results file, so a new checkout (no run folders, changed cards)
+    gives the flat learner no more demonstrations than its first run had."""
+    from benchmarks.ablation import first_demos
+
+    def row(counts: list[int]) -> dict[str, Any]:
+        return {"seeds": [{"seed": k, "demo_transitions": n} for k, n in enumerate(counts)]}
+
+    kept = {
+        ("kitchen_goal", "hl"): row([0]),
+        ("kitchen_goal", "flat_sac"): row([33989, 33989]),
+    }
+    assert first_demos(kept, "kitchen_goal") == 33989
+    kept[("kitchen_goal", "flat_sac_backward")] = row([37095])
+    assert first_demos(kept, "kitchen_goal") == 33989
+    assert first_demos(kept, "table_assembly_goal") is None
