@@ -673,9 +673,9 @@ def main() -> None:
                 have |= {r.seed: seed_result(r) for r in runs}
                 keep_row(kept, task, condition, have)
                 write(args, kept, tuning)
-            keep_row(kept, task, condition, have)
+            if not batches:  # every seed was in the results file: its row, summary refreshed
+                keep_row(kept, task, condition, have)
             print(task, condition, kept[(task, condition)]["summary"], flush=True)
-            write(args, kept, tuning)
     write(args, kept, tuning)
 
 
