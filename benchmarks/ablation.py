@@ -652,7 +652,8 @@ def main() -> None:
                 scale = tuning[task]["chosen"]
             else:
                 scale = args.reward_scales[0]
-            flat = flat_hparams(task, scale, args.root, args.demos or first_demos(kept, task))
+            demos = args.demos if args.demos is not None else first_demos(kept, task)
+            flat = flat_hparams(task, scale, args.root, demos)
         for condition in args.conditions:
             row = kept.get((task, condition))
             have = {s["seed"]: s for s in row["seeds"]} if row is not None else {}
