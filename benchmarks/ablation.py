@@ -32,9 +32,12 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import fcntl
 import functools
 import json
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -699,6 +702,25 @@ def write(
 ) -> None:
     """Writes ``ablation.{json,md,png}`` from the rows so far, merged with the seeds another
     invocation wrote into the file meanwhile (two may run side by side, a core each)."""
+    with results_lock(args.results):
+        _merge_and_write(args, kept, tuning)
+
+
+@contextmanager
+def results_lock(folder: Path) -> Iterator[None]:
+    """Holds ``<folder>/.ablation.lock`` from reading ``ablation.json`` to writing it: two
+    invocations finishing a seed at once would otherwise each write the file without the
+    other's seed."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with (folder / ".ablation.lock").open("w") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)  # released when the handle closes, or the process dies
+        yield
+
+
+def _merge_and_write(
+    args: argparse.Namespace, kept: dict[tuple[str, str], dict[str, Any]], tuning: dict[str, Any]
+) -> None:
+    """The body of :func:`write`, under its lock."""
     path = args.results / "ablation.json"
     if path.exists():
         on_disk = json.loads(path.read_text())

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -22,13 +23,21 @@ def write_results(name: str, payload: dict[str, Any], table: str, folder: Path |
     date = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
     m, versions = machine(), package_versions()
     meta = {"benchmark": name, "date": date, "machine": m, "versions": versions}
-    (folder / f"{name}.json").write_text(json.dumps({**meta, **payload}, indent=2) + "\n")
+    write_atomic(folder / f"{name}.json", json.dumps({**meta, **payload}, indent=2) + "\n")
     footer = (
         f"\n_Machine: {m['platform']}, {m['cpus']} CPUs; "
         + ", ".join(f"{k} {v}" for k, v in versions.items())
         + f"; {date}._\n"
     )
-    (folder / f"{name}.md").write_text(table.rstrip() + "\n" + footer)
+    write_atomic(folder / f"{name}.md", table.rstrip() + "\n" + footer)
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Writes ``text`` to ``path`` through a temporary file and a rename: a crash mid-write
+    leaves the old file, never half of the new one."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 def md_table(header: list[str], rows: list[list[Any]]) -> str:

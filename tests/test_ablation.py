@@ -190,3 +190,44 @@ def test_later_flat_runs_get_the_first_flat_runs_oracle_transitions() -> None:
     kept[("kitchen_goal", "flat_sac_backward")] = row([37095])
     assert first_demos(kept, "kitchen_goal") == 33989
     assert first_demos(kept, "table_assembly_goal") is None
+
+
+def test_two_invocations_writing_at_once_keep_each_others_seeds(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Two lanes (a core each) finish a seed at the same moment: the second writer waits for the
+    first and merges its seed, instead of writing the file without it."""
+    import argparse
+    import threading
+
+    import benchmarks.ablation as ablation
+
+    monkeypatch.setattr(ablation, "plot", lambda rows, path: None)
+    monkeypatch.setattr(ablation, "compute_to_solved", lambda task, bank: {"task": task})
+    monkeypatch.setattr(ablation, "table", lambda payload: "| rows |")  # the markdown is tested above
+    results = tmp_path / "results"
+
+    def args() -> argparse.Namespace:
+        return argparse.Namespace(results=results, budget=200, final_episodes=1, demos=None,
+                                  root=tmp_path / "runs", hl_eval_every=4, eval_episodes=1,
+                                  bank_cpu_h={"bank": 0.1})  # fmt: skip
+
+    def kept(seed: int) -> dict[tuple[str, str], dict[str, Any]]:
+        out: dict[tuple[str, str], dict[str, Any]] = {}
+        have = {seed: {"seed": seed, "full_success": 1.0, "mean_subtasks": 8.0, "episodes": 1,
+                       "low_level_steps": 200, "fast_forward_steps": 0, "wall_time_s": 1.0,
+                       "curve": []}}  # fmt: skip
+        ablation.keep_row(out, "kitchen_goal", "hl", have)
+        return out
+
+    with ablation.results_lock(results):  # the other lane is mid-write
+        late = threading.Thread(target=ablation.write, args=(args(), kept(1), {}))
+        late.start()
+        late.join(timeout=1.0)
+        assert late.is_alive()  # it waits for the lock, and reads the file only once it has it
+        ablation._merge_and_write(args(), kept(0), {})
+    late.join(timeout=30)
+    assert not late.is_alive()
+    (row,) = json.loads((results / "ablation.json").read_text())["rows"]
+    assert [s["seed"] for s in row["seeds"]] == [0, 1]
+    assert not list(results.glob(".*.tmp"))  # written through a rename, nothing left behind
