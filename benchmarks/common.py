@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import datetime as dt
 import json
-import os
 from pathlib import Path
 from typing import Any
 
+from skillchain.checkpoints import write_atomic  # a crash mid-write leaves the old file
 from skillchain.report import Curve, markdown_table, plot_curves
 from skillchain.versions import machine, package_versions
 
@@ -30,14 +30,6 @@ def write_results(name: str, payload: dict[str, Any], table: str, folder: Path |
         + f"; {date}._\n"
     )
     write_atomic(folder / f"{name}.md", table.rstrip() + "\n" + footer)
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Writes ``text`` to ``path`` through a temporary file and a rename: a crash mid-write
-    leaves the old file, never half of the new one."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def md_table(header: list[str], rows: list[list[Any]]) -> str:
