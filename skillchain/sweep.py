@@ -28,12 +28,16 @@ none); a grid needs no search algorithm or scheduler; and it installs pandas and
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import itertools
 import json
 import math
+import os
+import signal
 import subprocess
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -202,12 +206,44 @@ def plan(spec: SweepSpec, base: Path = Path(".")) -> list[SweepRun]:
     ]
 
 
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with(prctl: Any, parent: int) -> None:
+    """In a run's process before it starts: the kernel sends it SIGTERM when ``parent`` dies.
+
+    Without it a killed sweep leaves its runs going, holding their folders' locks, so that the
+    rerun finds them "in use" (Linux only; elsewhere the child outlives its sweep).
+    """
+    prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:  # the sweep died before prctl: nobody would signal us
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
+def call_tied(cmd: Sequence[str], *, cwd: str, log: Any) -> int:
+    """Runs ``cmd`` to its end, output into ``log``; the command dies if this process dies.
+
+    Args:
+        cmd: The command line.
+        cwd: Its working folder.
+        log: An open file for its stdout and stderr.
+
+    Returns:
+        Its exit code.
+    """
+    tie = None
+    if sys.platform.startswith("linux"):
+        # libc is looked up here: between fork and exec the child only calls it (no dlopen).
+        tie = functools.partial(_die_with, ctypes.CDLL(None).prctl, os.getpid())
+    return subprocess.call(list(cmd), cwd=cwd, stdout=log, stderr=log, preexec_fn=tie)
+
+
 def _run(argv: list[str], folder: str, cwd: str) -> int:
     """Runs one ``skillchain`` command line, its output into ``<folder>/sweep.log``."""
     with open(Path(folder) / "sweep.log", "a") as log:
         log.write("$ skillchain " + " ".join(argv) + "\n")
         log.flush()
-        return subprocess.call([sys.executable, "-m", "skillchain", *argv], cwd=cwd, stdout=log, stderr=log)
+        return call_tied([sys.executable, "-m", "skillchain", *argv], cwd=cwd, log=log)
 
 
 def run_sweep(

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -129,3 +130,41 @@ def test_the_positional_may_be_a_grid_axis_and_a_reset_free_run_finishes_with_fi
     assert runs[0].finished and runs[0].metric("held_out.success_rate") == 0.75
     with pytest.raises(SpecError, match="cannot be left out"):
         load_sweep(_file(tmp_path, text.replace("[reach, lift]", "[reach, null]")))
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the tie is Linux's prctl")
+def test_a_killed_sweep_takes_its_running_command_with_it(tmp_path: Path) -> None:
+    # The sweep's process, as `kill -9` (or a session's end) finds it: running one command.
+    child_pid = tmp_path / "child.pid"
+    command = f"import os, time; open({str(child_pid)!r}, 'w').write(str(os.getpid())); time.sleep(120)"
+    sweep_process = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from skillchain.sweep import call_tied; "
+            f"call_tied([sys.executable, '-c', {command!r}], cwd='.', log=sys.stdout)",
+        ],
+        cwd=ROOT,
+    )
+    for _ in range(600):
+        if child_pid.exists() and child_pid.read_text():
+            break
+        assert sweep_process.poll() is None, "the sweep's process ended before its command started"
+        time.sleep(0.05)
+    pid = int(child_pid.read_text())
+    sweep_process.kill()
+    sweep_process.wait()
+    for _ in range(200):  # the kernel's SIGTERM reaches the command at once; allow a slow machine
+        if not _running(pid):
+            break
+        time.sleep(0.05)
+    assert not _running(pid), f"the command (PID {pid}) outlived its killed sweep"
+
+
+def _running(pid: int) -> bool:
+    """Whether ``pid`` is a live process (a zombie, killed but not yet reaped, is not)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"
