@@ -7,6 +7,7 @@ shows the traceback instead.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import json
 import shlex
 import sys
@@ -413,8 +414,11 @@ def sweep_cmd(
     address: AddressOption = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar over runs.")] = True,
 ) -> None:
-    """Run a grid of runs (command × overrides × seeds): finished runs are skipped, unfinished
-    ones resume from their checkpoints; prints each grid point's metric over the seeds."""
+    """Run a grid of runs (command × overrides × seeds), resumable; a metric per grid point.
+
+    Finished runs are skipped, unfinished ones resume from their checkpoints; prints each grid
+    point's metric over the seeds.
+    """
     from skillchain.sweep import check_sweep, load_sweep, run_sweep
 
     spec = load_sweep(path)
@@ -622,9 +626,11 @@ def validate_cmd(
         typer.Argument(help="A task spec, a skill spec (top-level skill: key) or a curriculum (type: key)."),
     ],
 ) -> None:
-    """Check a task, skill or curriculum spec without physics; report the first problem. A task
-    with ``requires:`` is also reset on the kinematic stand-in scene: some subtask must be able
-    to start in one of 5 drawn layouts."""
+    """Check a task, skill or curriculum spec without physics; report the first problem.
+
+    A task with a requires: key is also reset on the kinematic stand-in scene: some subtask must
+    be able to start in one of 5 drawn layouts.
+    """
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
     from skillchain.graph.graph import TaskGraph
     from skillchain.graph.reach_check import reachability
@@ -712,8 +718,7 @@ def skills_show_cmd(
     skill: Annotated[str, typer.Argument(help="A skill name (see: skillchain skills list).")],
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
 ) -> None:
-    """Show a skill: what each role binds, its params (defaults, ranges), when it starts and
-    stops, and its shipped card."""
+    """Show a skill: its roles' bindings, params (defaults, ranges), start and stop, and card."""
     from skillchain.skills.describe import describe_skill
 
     d = describe_skill(skill)
@@ -748,8 +753,7 @@ def skills_show_cmd(
 def objects_cmd(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
 ) -> None:
-    """List the object catalogue: each type's size fields, sites and joints, and the skill roles
-    that take it."""
+    """List the object catalogue: each type's sizes, sites, joints and the skill roles taking it."""
     from skillchain.skills.describe import describe_objects
 
     rows = describe_objects()
@@ -781,6 +785,20 @@ def skills_ship_cmd(
 
     card = read_card(run_dir)
     out.print(f"shipped {card.skill} to {ship(run_dir, card.skill)}")
+
+
+def _unwrapped(doc: str | None) -> str | None:
+    """A docstring as help text: each paragraph one line (typer keeps a docstring's line breaks
+    past its first paragraph, so the terminal would show the source's wrapping)."""
+    if doc is None:
+        return None
+    return "\n\n".join(" ".join(p.split()) for p in inspect.cleandoc(doc).split("\n\n"))
+
+
+for _typer in (app, skills_app):
+    for _command in _typer.registered_commands:
+        if _command.help is None and _command.callback is not None:
+            _command.help = _unwrapped(_command.callback.__doc__)
 
 
 def _fail(message: str, code: int) -> NoReturn:

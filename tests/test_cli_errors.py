@@ -165,3 +165,13 @@ def test_closed_choices_suggest_the_close_one(
 ) -> None:
     line = _one_line_error(_main(monkeypatch, *args))
     assert message in line, line
+
+
+def test_help_shows_each_paragraph_wrapped_to_the_terminal_not_to_the_source(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setenv("COLUMNS", "200")
+    res = _main(monkeypatch, "train-task", "--help")
+    assert res.returncode == 0
+    # Two source lines of the docstring, one line on a wide terminal.
+    assert "eval.jsonl, tb/ and at the end model.zip, report.md, final.json" in res.stdout
