@@ -636,8 +636,12 @@ def main() -> None:
     path = args.results / "ablation.json"
     earlier = json.loads(path.read_text()) if path.exists() else {}
     args.bank_cpu_h = dict(earlier.get("bank_cpu_h", {}))
+    # Nothing run, nothing written: a rewrite would only move the file's date (and so make the
+    # committed results page stale).
+    changed = not path.exists()
     if args.time_banks:
         args.bank_cpu_h = time_banks(sorted({s for t in THEIRS for s in banks_of(t)}))
+        changed = True
     kept = {
         (r["task"], r["condition"]): r
         for r in earlier.get("rows", [])
@@ -652,6 +656,7 @@ def main() -> None:
                 if not same:  # tuned once per scale list (run folders may be gone by now)
                     tuning[task] = tune_reward_scale(task, args, args.root)
                     write(args, kept, tuning)
+                    changed = True
                 scale = tuning[task]["chosen"]
             else:
                 scale = args.reward_scales[0]
@@ -677,10 +682,12 @@ def main() -> None:
                 have |= {r.seed: seed_result(r) for r in runs}
                 keep_row(kept, task, condition, have)
                 write(args, kept, tuning)
+                changed = True
             if not batches:  # every seed was in the results file: its row, summary refreshed
                 keep_row(kept, task, condition, have)
             print(task, condition, kept[(task, condition)]["summary"], flush=True)
-    write(args, kept, tuning)
+    if changed:
+        write(args, kept, tuning)
 
 
 def keep_row(

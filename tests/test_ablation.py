@@ -44,6 +44,7 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
     finals = sorted((tmp_path / "runs").glob("*/base-s0/final.json"))
     assert len(finals) == 4
     stamps = [f.stat().st_mtime_ns for f in finals]
+    written = {f: f.stat().st_mtime_ns for f in (tmp_path / "results").glob("ablation.*")}
     again = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr[-2000:]
     assert [f.stat().st_mtime_ns for f in finals] == stamps  # finished runs are not run again
@@ -54,6 +55,8 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
     assert third.returncode == 0, third.stderr[-2000:]
     assert not (tmp_path / "runs" / "table_assembly_goal-hl").exists()
     assert json.loads((tmp_path / "results" / "ablation.json").read_text())["rows"] == data["rows"]
+    # Nothing ran, so nothing was rewritten (not even the date a committed page would go stale on).
+    assert {f: f.stat().st_mtime_ns for f in written} == written
 
 
 def _row(
