@@ -58,6 +58,8 @@ app = typer.Typer(
 skills_app = typer.Typer(no_args_is_help=True, help="The skill library.")
 app.add_typer(skills_app, name="skills")
 out = Console(markup=False, highlight=False)
+LAYOUTS_CHECKED = 200
+"""Resets whose placements ``validate`` draws."""
 
 
 @app.callback()
@@ -628,13 +630,17 @@ def validate_cmd(
 ) -> None:
     """Check a task, skill or curriculum spec without physics; report the first problem.
 
-    A task with a requires: key is also reset on the kinematic stand-in scene: some subtask must
-    be able to start in one of 5 drawn layouts.
+    A task's placements are drawn for 200 resets (each object must find a free spot in every
+    one), and a task with a requires: key is also reset on the kinematic stand-in scene: some
+    subtask must be able to start in one of 5 drawn layouts.
     """
+    import numpy as np
+
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
     from skillchain.graph.graph import TaskGraph
     from skillchain.graph.reach_check import reachability
     from skillchain.graph.spec import load_task_spec
+    from skillchain.sim.placement import crowded_layouts
     from skillchain.skills.spec import load_skill_spec
     from skillchain.specio import location, read_yaml
 
@@ -658,6 +664,13 @@ def validate_cmd(
             where = location(file, r.loc, marks)
             msg = f"{where}: warning: {r.what}: {r.share:.0%} of its range is within reach; {r.hint}"
             out.print(msg, soft_wrap=True)
+    # A crowded table fails a reset mid-run (an evaluation or a night's training): find it now.
+    crowded = crowded_layouts(spec.scene.objects, LAYOUTS_CHECKED, np.random.default_rng(0))
+    for i, obj in enumerate(spec.scene.objects):
+        if obj.name in crowded:
+            n, why = crowded[obj.name]
+            where = location(file, ("scene", "objects", i, "placement"), marks)
+            raise SpecError(f"{where}: {n} of {LAYOUTS_CHECKED} drawn layouts fail: {why}")
     if any(s.requires is not None for s in spec.subtasks):  # the mask may leave nothing to do
         from skillchain.tasks.high_level import empty_start
 

@@ -36,6 +36,18 @@ class SimulationError(SkillchainError):
     """The simulator could not be built or stepped as asked."""
 
 
+class CrowdedPlacementError(SimulationError):
+    """A reset found no free spot for an object in its placement ranges.
+
+    Attributes:
+        object: The object's name.
+    """
+
+    def __init__(self, message: str, object: str) -> None:
+        super().__init__(message)
+        self.object = object
+
+
 class CurriculumError(SkillchainError):
     """A curriculum or teacher was built or fed inconsistently (bad bounds, task or reward)."""
 

@@ -88,7 +88,7 @@ from skillchain.sim.objects import DRAWER_JOINT, HANDLE_REACH, particle_offsets
 from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.revolute import site_offsets as revolute_site_offsets
 from skillchain.sim.snapshot import Snapshot
-from skillchain.sim.spec import ObjectSpec, SceneSpec
+from skillchain.sim.spec import ObjectSpec, SceneSpec, container_volumes
 from skillchain.sim.world_state import Pose, WorldState
 
 if TYPE_CHECKING:
@@ -218,6 +218,8 @@ class KinematicScene:
         self._water = {
             g.name: (self._index[str(g.source)], g.count) for g in self.spec.particles if g.source is not None
         }
+        self._particle_volumes = {g.name: g.ball_volume for g in self.spec.particles}
+        self._volumes = container_volumes(objects)
         self._held = -1
 
     @property
@@ -544,6 +546,8 @@ class KinematicScene:
             },
             sites=sites,
             connections=frozenset(),
+            volumes=self._volumes,
+            particle_volumes=self._particle_volumes,
         )
         return self._state
 

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from skillchain.errors import SimulationError
+from skillchain.errors import CrowdedPlacementError
 from skillchain.sim.spec import ObjectSpec
 
 PLACEMENT_TRIES = 200
@@ -25,9 +25,15 @@ def draw_table_placements(
     its placement ranges: neither fixed nor placed inside or on another object.
 
     Raises:
-        SimulationError: If an object finds no free place in :data:`PLACEMENT_TRIES` draws.
+        CrowdedPlacementError: If an object finds no free place in :data:`PLACEMENT_TRIES` draws.
     """
-    placed = [circle for o in objects if o.fixed and o.pose for circle in footprint_at(o, *o.pose)]
+    placed: list[tuple[float, float, float]] = []
+    owners: list[str] = []  # whose footprint each circle is
+    for o in objects:
+        if o.fixed and o.pose:
+            circles = footprint_at(o, *o.pose)
+            placed += circles
+            owners += [o.name] * len(circles)
     out: dict[str, tuple[float, float, float]] = {}
     for obj in objects:
         if obj.fixed or not obj.placement.on_table:
@@ -35,13 +41,40 @@ def draw_table_placements(
         p = obj.placement
         spot = free_spot(p.x, p.y, p.yaw, obj.horizontal_radius, placed, rng)
         if spot is None:
-            raise SimulationError(
-                f"could not place object {obj.name!r} without overlap in {PLACEMENT_TRIES} "
-                "tries; widen its placement ranges"
-            )
+            raise CrowdedPlacementError(_crowded(obj, placed, owners, out), obj.name)
         placed.append((spot[0], spot[1], obj.horizontal_radius))
+        owners.append(obj.name)
         out[obj.name] = spot
     return out
+
+
+def _crowded(
+    obj: ObjectSpec,
+    placed: Sequence[tuple[float, float, float]],
+    owners: Sequence[str],
+    drawn: dict[str, tuple[float, float, float]],
+) -> str:
+    """Why ``obj`` found no spot: the objects whose footprints reach into its ranges, and what
+    the user can change."""
+    p, r = obj.placement, obj.horizontal_radius
+    blockers: list[str] = []
+    for (cx, cy, cr), name in zip(placed, owners, strict=True):
+        # The nearest point of the ranges' rectangle to the circle's centre.
+        nx, ny = min(max(cx, p.x[0]), p.x[1]), min(max(cy, p.y[0]), p.y[1])
+        if math.hypot(cx - nx, cy - ny) <= r + cr + CLEARANCE and name not in blockers:
+            blockers.append(name)
+    where = f"x {list(p.x)}, y {list(p.y)} (its footprint radius {r:.3f} m)"
+    if not blockers:
+        return f"could not place object {obj.name!r} in {PLACEMENT_TRIES} draws of {where}; widen its ranges"
+    earlier = [b for b in blockers if b in drawn]
+    fix = "move it or them, or widen its ranges"
+    if earlier:  # drawn before it this reset: declared first, it would be placed first
+        names = ", ".join(repr(b) for b in earlier)
+        fix += f", or declare it before {names} (objects are placed in file order)"
+    return (
+        f"could not place object {obj.name!r} in {PLACEMENT_TRIES} draws of {where}: every spot was "
+        f"within {CLEARANCE * 100:.1f} cm of {', '.join(repr(b) for b in blockers)}; {fix}"
+    )
 
 
 def footprint_at(obj: ObjectSpec, x: float, y: float, yaw: float) -> list[tuple[float, float, float]]:
@@ -78,3 +111,27 @@ def draw_on_box(
     host = hosts[int(rng.integers(len(hosts)))] if len(hosts) > 1 else hosts[0]
     p = obj.placement
     return host, float(rng.uniform(*p.x)), float(rng.uniform(*p.y)), float(rng.uniform(*p.yaw))
+
+
+def crowded_layouts(
+    objects: Sequence[ObjectSpec], layouts: int, rng: np.random.Generator
+) -> dict[str, tuple[int, str]]:
+    """Draws ``layouts`` resets' placements (no physics) and counts, per object, the resets that
+    found it no free spot.
+
+    Args:
+        objects: The scene's objects.
+        layouts: Resets to draw.
+        rng: The draws' generator.
+
+    Returns:
+        Per object that failed at least once: how many resets, and the first failure's reason.
+    """
+    failed: dict[str, tuple[int, str]] = {}
+    for _ in range(layouts):
+        try:
+            draw_table_placements(objects, rng)
+        except CrowdedPlacementError as exc:
+            n, why = failed.get(exc.object, (0, str(exc)))
+            failed[exc.object] = (n + 1, why)
+    return failed

@@ -29,7 +29,7 @@ from skillchain.sim.objects import object_model, particle_model, particle_offset
 from skillchain.sim.placement import draw_on_box, draw_table_placements
 from skillchain.sim.revolute import VALVE_JOINT
 from skillchain.sim.snapshot import Snapshot
-from skillchain.sim.spec import ObjectSpec, ParticlesSpec, SceneSpec
+from skillchain.sim.spec import ObjectSpec, ParticlesSpec, SceneSpec, container_volumes
 from skillchain.sim.world_state import Pose, WorldState
 
 
@@ -280,8 +280,8 @@ class Scene:
         self._arm_joints = joint_names
         self._arm_qpos_idx = np.array(qpos_idx)
         self._flows = [self._flow(g) for g in self.spec.particles if g.source is not None]
-        self._volumes = {o.name: o.inner_volume for o in self.env.objects if o.type in ("cup", "bowl")}
-        self._particle_volumes = {g.name: 4.0 / 3.0 * math.pi * g.radius**3 for g in self.spec.particles}
+        self._volumes = container_volumes(list(self.env.objects))
+        self._particle_volumes = {g.name: g.ball_volume for g in self.spec.particles}
         self._site_names = site_names
         self.table_top = np.array([0.0, 0.0, self.spec.table.height])
         self._extents = {o.name: np.array(o.half_extents) for o in self.env.objects}

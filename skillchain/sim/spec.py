@@ -394,6 +394,11 @@ class ParticlesSpec(FrozenModel):
     open_above: float = Field(0.5, gt=0.0, description="source: the valve angle (rad) past which it flows")
     speed: float = Field(0.2, ge=0.0, description="source: the particles' downward speed at the spout (m/s)")
 
+    @property
+    def ball_volume(self) -> float:
+        """The volume of one ball (m³)."""
+        return 4.0 / 3.0 * float(np.pi) * self.radius**3
+
     @model_validator(mode="after")
     def _one_origin(self) -> ParticlesSpec:
         if (self.inside is None) == (self.source is None):
@@ -402,6 +407,11 @@ class ParticlesSpec(FrozenModel):
                 "(a faucet they flow from), one of the two"
             )
         return self
+
+
+def container_volumes(objects: list[ObjectSpec]) -> dict[str, float]:
+    """What each container (cup, bowl) of ``objects`` holds up to its brim (m³), by name."""
+    return {o.name: o.inner_volume for o in objects if o.type in ("cup", "bowl")}
 
 
 class ConnectionSpec(FrozenModel):
