@@ -86,3 +86,33 @@ def test_the_shipped_map_agrees_with_the_arms_inverse_kinematics() -> None:
         for j, y in enumerate(fresh.ys):
             for i, x in enumerate(fresh.xs):
                 assert shipped.reaches(np.array([x, y, z])) == fresh.reachable[k, j, i], (x, y, z)
+
+
+FAUCET_TASK = """\
+name: turned
+scene:
+  controller: OSC_POSE
+  objects:
+    - name: faucet
+      type: faucet
+      size: [0.03, 0.03, 0.28]
+      placement: {x: [0.0, 0.0], y: [0.3, 0.3], yaw: [YAW, YAW]}
+subtasks:
+  - id: open_faucet
+    skill: open_hinge
+    bind: {articulated: faucet}
+"""
+
+
+def test_a_turned_objects_handle_is_judged_where_the_turn_puts_it(tmp_path: Path) -> None:
+    def handle(yaw: float) -> list[float]:
+        path = tmp_path / f"faucet_{yaw}.yaml"
+        path.write_text(FAUCET_TASK.replace("YAW", str(yaw)))
+        # The lever's pin, as the scene builds it, at each sample (the arc from shut to open).
+        return [r.share for r in reachability(load_task_spec(path)) if r.what == "the handle of 'faucet'"]
+
+    # At the table's far side, turned a quarter: the lever comes round to the robot's side
+    # of the column (the shipped oracle opens it there); unturned it would stand past the edge.
+    assert handle(1.5708) == [1.0]
+    (unturned,) = handle(0.0)
+    assert unturned < 1.0

@@ -6,8 +6,9 @@ Every object or site a subtask binds is a *target*. A target is sampled over its
 host's placement plus the site's offset), and a sample counts as reachable when the hand,
 pointing down, reaches the whole column from just below the target's top to 10 cm above it
 (where grasping, placing and the approach above happen). A drawer cabinet is reached at its
-handle; its ``inside`` with the drawer pulled out as far as ``open`` pulls it. Yaw is ignored:
-it turns offsets of a few centimetres.
+handle; its ``inside`` with the drawer pulled out as far as ``open`` pulls it. A placement's
+yaw range is sampled too (its ends and middle): it turns a site's or a handle's offset, and what
+stands inside or on the object, about the object's centre.
 
 A target with no reachable sample is an error (no run can succeed); one with some is a
 warning that gives the reachable share, since a task may offer a target out of reach on purpose.
@@ -15,6 +16,7 @@ warning that gives the reachable share, since a task may offer a target out of r
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -32,6 +34,7 @@ from skillchain.skills.open import OpenParams
 from skillchain.specio import Loc
 
 GRID = 5  # samples per placement axis
+YAWS = 3  # samples of a placement's yaw range (its ends and middle)
 BELOW_TOP = 0.02  # the column starts this far below the target's top (a grasp's depth) …
 ABOVE_TOP = 0.10  # … and ends this far above it (the approach)
 
@@ -57,30 +60,51 @@ def _axis(lo: float, hi: float, n: int = GRID) -> np.ndarray:
     return np.linspace(lo, hi, n) if hi > lo else np.array([lo])
 
 
-def _anchors(scene: SceneSpec, obj: ObjectSpec, depth: int = 0) -> list[tuple[float, float, float]]:
-    """Points (x, y relative to the table centre; height above the table top) where ``obj``'s
-    bottom centre may stand."""
+def _turned(yaw: float, dx: float, dy: float) -> tuple[float, float]:
+    """Offset ``(dx, dy)`` of an object's frame, turned by its ``yaw`` into the table's."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * dx - s * dy, s * dx + c * dy
+
+
+def _anchors(scene: SceneSpec, obj: ObjectSpec, depth: int = 0) -> list[tuple[float, float, float, float]]:
+    """Poses ``(x, y, z, yaw)`` where ``obj``'s bottom centre may stand: x, y relative to the
+    table centre, z its height above the table top, yaw its turn in the table's frame."""
     p = obj.placement
     n = GRID if depth == 0 else 3
-    own = [(x, y) for x in _axis(*p.x, n) for y in _axis(*p.y, n)]
+    own = [(x, y, yaw) for x in _axis(*p.x, n) for y in _axis(*p.y, n) for yaw in _axis(*p.yaw, YAWS)]
     if p.on_table or depth > 2:
-        return [(x, y, 0.0) for x, y in own]
+        return [(x, y, 0.0, yaw) for x, y, yaw in own]
     out = []
     for host_name in p.on or (str(p.inside),):
         host = scene.object(host_name)
-        for hx, hy, hz in _anchors(scene, host, depth + 1):
+        for hx, hy, hz, hyaw in _anchors(scene, host, depth + 1):
             if p.on:
-                base = (hx, hy, hz + 2 * host.half_height)
+                base = (0.0, 0.0, hz + 2 * host.half_height)
             elif host.type in ("drawer_cabinet", "hinged_cabinet"):
                 floor = (
                     drawer_site_offsets(host.size)["inside"]
                     if host.type == "drawer_cabinet"
                     else revolute_site_offsets(host)[FLOOR_SITE]
                 )
-                base = (hx + floor[0], hy + floor[1], hz + host.half_height + floor[2])
+                base = (floor[0], floor[1], hz + host.half_height + floor[2])
             else:  # a bowl's floor
-                base = (hx, hy, hz + host.floor_thickness)
-            out += [(base[0] + x, base[1] + y, base[2]) for x, y in own]
+                base = (0.0, 0.0, hz + host.floor_thickness)
+            for x, y, yaw in own:  # its range is in the host's frame
+                dx, dy = _turned(hyaw, base[0] + x, base[1] + y)
+                out.append((hx + dx, hy + dy, base[2], hyaw + yaw))
+    return out
+
+
+def _at(
+    anchors: list[tuple[float, float, float, float]], offsets: list[np.ndarray], lift: float
+) -> list[tuple[float, float, float]]:
+    """Each offset (in the object's frame, from its centre ``lift`` over its bottom) at each
+    anchor: points ``(x, y, height above the table)``."""
+    out = []
+    for x, y, z, yaw in anchors:
+        for o in offsets:
+            dx, dy = _turned(yaw, float(o[0]), float(o[1]))
+            out.append((x + dx, y + dy, z + lift + float(o[2])))
     return out
 
 
@@ -104,26 +128,27 @@ def _targets(spec: TaskSpec) -> Iterator[tuple[str, int, list[tuple[float, float
                 if site == "inside":  # pulled out as far as open pulls it
                     off[0] -= min(owner.drawer_travel, OpenParams().threshold)
                 what = f"site {name!r}" if site else f"the handle of {name!r}"
-                pts = [(x + off[0], y + off[1], z + owner.half_height + off[2]) for x, y, z in anchors]
+                pts = _at(anchors, [off], owner.half_height)
             elif owner.type in REVOLUTE_TYPES and site in ("", "handle"):
                 # The pin, along its arc from shut to as far as the skills turn it.
                 hinge = revolute_hinge(owner)
-                offs = [hinge.pin_at(a) for a in np.linspace(0.0, HINGE_TURN, 4)]
                 what = f"the handle of {owner_name!r}"
-                pts = [
-                    (x + o[0], y + o[1], z + owner.half_height + o[2]) for x, y, z in anchors for o in offs
-                ]
+                pts = _at(
+                    anchors, [hinge.pin_at(a) for a in np.linspace(0.0, HINGE_TURN, 4)], owner.half_height
+                )
             elif owner.type in REVOLUTE_TYPES:
-                off = revolute_site_offsets(owner)[site]
                 what = f"site {name!r}"
-                pts = [(x + off[0], y + off[1], z + owner.half_height + off[2]) for x, y, z in anchors]
+                pts = _at(anchors, [revolute_site_offsets(owner)[site]], owner.half_height)
             elif site.startswith("socket"):  # a table top's socket, on its upward face (a ledge over it)
-                sx, sy, sz = owner.socket_site(int(site.removeprefix("socket")))
                 what = f"site {name!r}"
-                pts = [(x + sx, y + sy, z + owner.half_height + sz) for x, y, z in anchors]
+                pts = _at(
+                    anchors,
+                    [np.asarray(owner.socket_site(int(site.removeprefix("socket"))))],
+                    owner.half_height,
+                )
             else:
                 what = repr(name)
-                pts = [(x, y, z + 2 * owner.half_height) for x, y, z in anchors]
+                pts = _at(anchors, [np.zeros(3)], 2 * owner.half_height)
             yield what, index[owner_name], pts
 
 
@@ -135,7 +160,7 @@ def _interval(flags: list[bool], values: np.ndarray) -> str:
             spans[-1][1] = v  # the stretch goes on
         elif ok:
             spans.append([v, v])
-    return " and ".join(f"[{a:+.2f}, {b:+.2f}]" for a, b in spans) or "nowhere"
+    return " and ".join(f"[{a:+.2f}, {b:+.2f}]" for a, b in spans)
 
 
 def reachability(spec: TaskSpec, reach: ReachMap | None = None) -> list[Reachability]:
@@ -165,6 +190,11 @@ def reachability(spec: TaskSpec, reach: ReachMap | None = None) -> list[Reachabi
         top = float(np.median([p[2] for p in pts]))
         xs = np.round(np.arange(-table.size[0] / 2, table.size[0] / 2 + 1e-9, 0.025), 3)
         along = _interval([column_ok(float(x), y_mid, top) for x in xs], xs)
-        hint = f"at y = {y_mid:+.2f} m the hand reaches x in {along} m (relative to the table centre)"
+        hint = (
+            f"at y = {y_mid:+.2f} m the hand reaches x in {along} m (relative to the table centre)"
+            if along
+            else f"at y = {y_mid:+.2f} m the hand reaches no x at this height (the table's y runs "
+            f"{-table.size[1] / 2:+.2f} to {table.size[1] / 2:+.2f} m)"
+        )
         out.append(Reachability(what, ("scene", "objects", i, "placement"), share, hint))
     return out
