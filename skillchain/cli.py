@@ -638,7 +638,7 @@ def validate_cmd(
 
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
     from skillchain.graph.graph import TaskGraph
-    from skillchain.graph.reach_check import reachability
+    from skillchain.graph.reach_check import FINGER_ROOM, crowding, reachability
     from skillchain.graph.spec import load_task_spec
     from skillchain.sim.placement import crowded_layouts
     from skillchain.skills.spec import load_skill_spec
@@ -664,6 +664,14 @@ def validate_cmd(
             where = location(file, r.loc, marks)
             msg = f"{where}: warning: {r.what}: {r.share:.0%} of its range is within reach; {r.hint}"
             out.print(msg, soft_wrap=True)
+    for c in crowding(spec):  # a fixed object where the fingers must go: some layouts fail
+        where = location(file, c.loc, marks)
+        msg = (
+            f"{where}: warning: {c.what}: {c.other!r} stands within {FINGER_ROOM * 100:.0f} cm of it, "
+            f"higher than the grasp, in {c.share:.0%} of the sampled layouts (closest "
+            f"{c.closest * 100:.1f} cm); the fingers need room round it: move one of them"
+        )
+        out.print(msg, soft_wrap=True)
     # A crowded table fails a reset mid-run (an evaluation or a night's training): find it now.
     crowded = crowded_layouts(spec.scene.objects, LAYOUTS_CHECKED, np.random.default_rng(0))
     for i, obj in enumerate(spec.scene.objects):

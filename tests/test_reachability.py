@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 from skillchain.errors import SpecError
-from skillchain.graph.reach_check import reachability
+from skillchain.graph.reach_check import FINGER_ROOM, crowding, reachability
 from skillchain.graph.spec import load_task_spec
 from skillchain.sim.reachability import ReachMap, compute_map
 
+ROOT_TASKS = Path(__file__).resolve().parents[1] / "tasks"
 TASK = """\
 name: reachy
 scene:
@@ -116,3 +117,29 @@ def test_a_turned_objects_handle_is_judged_where_the_turn_puts_it(tmp_path: Path
     assert handle(1.5708) == [1.0]
     (unturned,) = handle(0.0)
     assert unturned < 1.0
+
+
+def test_a_fixed_object_where_the_fingers_close_is_a_warning(tmp_path: Path) -> None:
+    shipped = ROOT_TASKS / "kitchen_faucet.yaml"
+    assert crowding(load_task_spec(shipped)) == []
+    # The cabinet turned by ~25° brings its side to the faucet's lever (the oracle missed the
+    # lever on 2 of 12 such layouts, its finger on the cabinet).
+    turned = tmp_path / "turned.yaml"
+    text = shipped.read_text()
+    old = "placement: {x: [0.11, 0.15], y: [0.18, 0.22], yaw: [-0.1, 0.1]}"
+    assert old in text
+    turned.write_text(text.replace(old, "placement: {x: [0.1, 0.12], y: [0.16, 0.2], yaw: [-0.5, -0.4]}"))
+    (found,) = crowding(load_task_spec(turned))
+    assert (found.what, found.other) == ("the handle of 'faucet'", "cabinet")
+    assert 0.0 < found.share < 1.0 and found.closest < FINGER_ROOM
+    done = subprocess.run(
+        [sys.executable, "-m", "skillchain", "validate", str(turned)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr  # a warning: most layouts leave the fingers room
+    lines = turned.read_text().splitlines()
+    faucet = next(i for i, ln in enumerate(lines) if "name: faucet" in ln)
+    line = next(i for i in range(faucet, len(lines)) if "placement:" in lines[i]) + 1
+    assert f"{turned}:{line}:7: warning: the handle of 'faucet': 'cabinet' stands within 3 cm" in done.stdout

@@ -12,6 +12,7 @@ stands inside or on the object, about the object's centre.
 
 A target with no reachable sample is an error (no run can succeed); one with some is a
 warning that gives the reachable share, since a task may offer a target out of reach on purpose.
+A fixed object standing where the fingers close on a target (:func:`crowding`) is a warning too.
 """
 
 from __future__ import annotations
@@ -37,6 +38,10 @@ GRID = 5  # samples per placement axis
 YAWS = 3  # samples of a placement's yaw range (its ends and middle)
 BELOW_TOP = 0.02  # the column starts this far below the target's top (a grasp's depth) …
 ABOVE_TOP = 0.10  # … and ends this far above it (the approach)
+FINGER_ROOM = 0.03
+"""Room (m) the fingers need round a target, clear of a fixed object standing higher than the
+grasp: a faucet's lever 2.0-2.3 cm from a turned cabinet's side was missed (the finger rested on
+the cabinet), at 2.7 cm and more it was opened."""
 
 
 @dataclass(frozen=True)
@@ -161,6 +166,76 @@ def _interval(flags: list[bool], values: np.ndarray) -> str:
         elif ok:
             spans.append([v, v])
     return " and ".join(f"[{a:+.2f}, {b:+.2f}]" for a, b in spans)
+
+
+@dataclass(frozen=True)
+class Crowding:
+    """A fixed object standing where the fingers close on a target, in some layouts.
+
+    Attributes:
+        what: The target, in words.
+        other: The fixed object in the way.
+        loc: The target's placement (of it or of its host).
+        share: Share of (target sample, object sample) pairs with the object within
+            :data:`FINGER_ROOM` of the target and higher than the grasp.
+        closest: The least distance found (m).
+    """
+
+    what: str
+    other: str
+    loc: Loc
+    share: float
+    closest: float
+
+
+def _hosts(scene: SceneSpec, obj: ObjectSpec) -> set[str]:
+    """``obj`` and every object it stands in or on, up its chain of hosts."""
+    out, todo = {obj.name}, [obj]
+    while todo:
+        p = todo.pop().placement
+        for host in p.on or ((str(p.inside),) if p.inside else ()):
+            if host not in out:
+                out.add(host)
+                todo.append(scene.object(host))
+    return out
+
+
+def _box_distance(
+    x: float, y: float, anchor: tuple[float, float, float, float], half: tuple[float, ...]
+) -> float:
+    """Horizontal distance from ``(x, y)`` to an object's box footprint standing at ``anchor``."""
+    ax, ay, _, yaw = anchor
+    lx, ly = _turned(-yaw, x - ax, y - ay)
+    return math.hypot(max(abs(lx) - half[0], 0.0), max(abs(ly) - half[1], 0.0))
+
+
+def crowding(spec: TaskSpec) -> list[Crowding]:
+    """Every bound target with a fixed object (not its own or its host) within
+    :data:`FINGER_ROOM` of it, higher than the grasp, in some sampled layouts.
+
+    Args:
+        spec: The task.
+    """
+    scene = spec.scene
+    fixed = [(o, _anchors(scene, o)) for o in scene.objects if o.fixed]
+    out = []
+    for what, i, pts in _targets(spec):
+        mine = _hosts(scene, scene.objects[i])  # i: the target's owner
+        for other, anchors in fixed:
+            if other.name in mine:
+                continue
+            half = other.half_extents
+            hits, closest = 0, math.inf
+            for x, y, z in pts:
+                for anchor in anchors:
+                    d = _box_distance(x, y, anchor, half)
+                    if anchor[2] + 2 * half[2] > z - BELOW_TOP:  # it stands higher than the grasp
+                        closest = min(closest, d)
+                        hits += d < FINGER_ROOM
+            if hits:
+                out.append(Crowding(what, other.name, ("scene", "objects", i, "placement"),
+                                    hits / (len(pts) * len(anchors)), closest))  # fmt: skip
+    return out
 
 
 def reachability(spec: TaskSpec, reach: ReachMap | None = None) -> list[Reachability]:
