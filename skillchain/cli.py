@@ -637,6 +637,7 @@ def validate_cmd(
     import numpy as np
 
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
+    from skillchain.graph.coverage_check import uncovered, words
     from skillchain.graph.graph import TaskGraph
     from skillchain.graph.reach_check import FINGER_ROOM, crowding, reachability
     from skillchain.graph.spec import load_task_spec
@@ -664,6 +665,8 @@ def validate_cmd(
             where = location(file, r.loc, marks)
             msg = f"{where}: warning: {r.what}: {r.share:.0%} of its range is within reach; {r.hint}"
             out.print(msg, soft_wrap=True)
+    for u in uncovered(spec):  # a policy asked for a turn it never saw
+        out.print(f"{location(file, u.loc, marks)}: warning: {words(u)}", soft_wrap=True)
     for c in crowding(spec):  # a fixed object where the fingers must go: some layouts fail
         where = location(file, c.loc, marks)
         msg = (

@@ -1,0 +1,59 @@
+"""Coverage at validation: a bolted object turned past what its skill's policy trained on, or
+of a type it never trained on, is named (no MuJoCo)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from skillchain.graph.coverage_check import uncovered, words
+from skillchain.graph.spec import load_task_spec
+
+from .conftest import ROOT
+
+TASKS = ROOT / "tasks"
+
+
+@pytest.mark.parametrize("task", sorted(p.name for p in TASKS.glob("*.yaml")))
+def test_the_shipped_tasks_ask_their_policies_only_for_what_they_trained_on(task: str) -> None:
+    assert uncovered(load_task_spec(TASKS / task)) == []
+
+
+def test_a_drawer_cabinet_turned_past_the_trained_range_is_named_for_each_skill_on_it(tmp_path: Path) -> None:
+    text = (TASKS / "drawer_stash.yaml").read_text()
+    old = "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}"
+    assert old in text
+    path = tmp_path / "turned.yaml"
+    path.write_text(text.replace(old, "placement: {x: [0.06, 0.1], y: [-0.16, -0.12], yaw: [0.35, 0.45]}"))
+    found = uncovered(load_task_spec(path))
+    assert [(u.subtask, u.skill, u.obj) for u in found] == [
+        ("open_drawer", "open", "cabinet"),
+        ("close_drawer", "close", "cabinet"),
+    ]
+    assert found[0].asked == (0.35, 0.45) and found[0].trained == ((-0.25, 0.25),)
+    assert found[0].loc == ("scene", "objects", 0, "placement")
+    said = words(found[0])
+    assert "within [-0.25, +0.25] rad; 'cabinet' turns [+0.35, +0.45] rad" in said
+    assert "skills/open.yaml: placement.yaw" in said
+    # Within the trained range (and its slack), nothing is said.
+    inside = tmp_path / "inside.yaml"
+    inside.write_text(
+        text.replace(old, "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.28, 0.28]}")
+    )
+    assert uncovered(load_task_spec(inside)) == []
+
+
+def test_a_type_its_skill_never_trained_on_is_named(tmp_path: Path) -> None:
+    # A skills folder whose open_hinge trained on doors only (its faucet variant taken out).
+    skills = tmp_path / "skills"
+    shutil.copytree(ROOT / "skills", skills, ignore=shutil.ignore_patterns("library", "banks"))
+    spec = (skills / "open_hinge.yaml").read_text()
+    start, end = spec.index("        # The faucet further back"), spec.index("train:")
+    (skills / "open_hinge.yaml").write_text(spec[:start] + spec[end:])
+    found = [u for u in uncovered(load_task_spec(TASKS / "kitchen_faucet.yaml"), skills) if u.obj == "faucet"]
+    assert [(u.subtask, u.trained, u.trained_types) for u in found] == [
+        ("open_faucet", (), ("hinged_cabinet",))
+    ]
+    assert "trained on hinged_cabinet in this role, not on 'faucet''s type" in words(found[0])
