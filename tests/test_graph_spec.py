@@ -291,8 +291,17 @@ def test_goal_names_an_unknown_subtask(tmp_path: Path) -> None:
 def test_scene_errors_keep_their_place(tmp_path: Path) -> None:
     p = _mutated(tmp_path, "{name: beads, inside: cup}", "{name: beads, inside: top}")
     msg = _error(p)
-    assert msg.startswith(f"{p}:{_line_of(p, 'scene:')}:"), msg
-    assert "particles 'beads': inside: must name a cup or bowl object" in msg and "Value error" not in msg
+    # At the key the problem is about (a scene-wide check located below the scene).
+    assert msg.startswith(f"{p}:{_line_of(p, '{name: beads, inside: top}')}:"), msg
+    assert "scene.particles.0.inside: particles 'beads': inside: must name a cup or bowl object" in msg
+    assert "Value error" not in msg
+
+
+def test_particles_that_fit_no_container_are_refused(tmp_path: Path) -> None:
+    p = _mutated(tmp_path, "{name: beads, inside: cup}", "{name: beads, inside: cup, radius: 0.05}")
+    msg = _error(p)
+    assert msg.startswith(f"{p}:{_line_of(p, 'radius: 0.05')}:"), msg
+    assert "radius 0.05 m does not fit in 'cup' (its opening's radius is" in msg
 
 
 def test_yaml_syntax_error_names_the_line(tmp_path: Path) -> None:
@@ -346,3 +355,13 @@ def test_cli_validate_bad_task_is_one_line(tmp_path: Path) -> None:
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith(f"error: {p}:{_line_of(p, 'grasp_bb')}:"), res.stderr
     assert "did you mean 'grasp_b'" in lines[0]
+
+
+def test_filled_on_a_container_no_particle_fits_is_refused(tmp_path: Path) -> None:
+    text = (ROOT / "tasks" / "kitchen_faucet.yaml").read_text()
+    old = "count: 19, radius: 0.01,"
+    assert old in text
+    p = _write(tmp_path, text.replace(old, "count: 19, radius: 0.2,"))
+    msg = _error(p)
+    assert msg.startswith(f"{p}:{_line_of(p, '{type: filled, container: cup')}:"), msg
+    assert "no particle group fits in 'cup' (its opening's radius is 0.025 m; radii: water 0.2 m)" in msg

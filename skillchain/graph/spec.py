@@ -219,6 +219,13 @@ def _reference_problem(ref: Reference, scene: SceneSpec) -> str | None:
         kind = scene.object(ref.name).type
         if kind not in ("cup", "bowl"):
             return f"{ref.name!r} is a {kind}, not a container that particles fill: name a cup or bowl"
+        opening = scene.object(ref.name).inner_radius
+        if scene.particles and all(p.radius >= opening for p in scene.particles):
+            radii = ", ".join(f"{p.name} {p.radius:g} m" for p in scene.particles)
+            return (
+                f"no particle group fits in {ref.name!r} (its opening's radius is {opening:.3f} m; "
+                f"radii: {radii}), so it never fills: give the particles a smaller radius"
+            )
     if ref.kind == "particles" and ref.name not in groups:
         hint = f"; {ref.name!r} is an object, not a particle group" if ref.name in objects else ""
         return _registry("particle group", groups).unknown_message(ref.name) + hint

@@ -17,7 +17,7 @@ from skillchain.sim.catalogue import (
     rack_half_extents,
 )
 from skillchain.sim.revolute import cabinet_headroom, faucet_footprint
-from skillchain.specio import FrozenModel, Range, spec_hash
+from skillchain.specio import FrozenModel, LocatedError, Range, spec_hash
 
 
 class TableSpec(FrozenModel):
@@ -515,23 +515,32 @@ class SceneSpec(FrozenModel):
                     )
                 if o.fixed:
                     raise ValueError(f"object {o.name!r}: a fixed object cannot stand on another")
-        for p in self.particles:
+        for i, p in enumerate(self.particles):
             if p.source is not None:
                 faucet = by_name.get(p.source)
                 if faucet is None or faucet.type != "faucet":
-                    raise ValueError(
-                        f"particles {p.name!r}: source: must name a faucet object, got {p.source!r}"
+                    raise LocatedError(
+                        ("particles", i, "source"),
+                        f"particles {p.name!r}: source: must name a faucet object, got {p.source!r}",
                     )
                 if p.rate > self.control_freq:
-                    raise ValueError(
+                    raise LocatedError(
+                        ("particles", i, "rate"),
                         f"particles {p.name!r}: rate {p.rate:g}/s is above control_freq "
-                        f"({self.control_freq:g}): at most one particle leaves the spout per control step"
+                        f"({self.control_freq:g}): at most one particle leaves the spout per control step",
                     )
                 continue
             host = next((o for o in self.objects if o.name == p.inside), None)
             if host is None or host.type not in ("cup", "bowl"):
-                raise ValueError(
-                    f"particles {p.name!r}: inside: must name a cup or bowl object, got {p.inside!r}"
+                raise LocatedError(
+                    ("particles", i, "inside"),
+                    f"particles {p.name!r}: inside: must name a cup or bowl object, got {p.inside!r}",
+                )
+            if p.radius >= host.inner_radius:
+                raise LocatedError(
+                    ("particles", i, "radius"),
+                    f"particles {p.name!r}: radius {p.radius:g} m does not fit in {host.name!r} (its "
+                    f"opening's radius is {host.inner_radius:.3f} m); give a radius below that",
                 )
         dup = {n for n in names if names.count(n) > 1}
         if dup:
