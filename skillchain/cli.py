@@ -362,6 +362,10 @@ def evaluate_cmd(
 
     if actors not in ACTOR_KINDS:
         raise SpecError(f"--actors {actors!r}: {choice_hint(actors, list(ACTOR_KINDS))}")
+    if policy != "oracle" and actors != "oracle" and task.suffix in (".yaml", ".yml") and task.exists():
+        err = Console(stderr=True, markup=False, highlight=False)
+        for line in _uncovered_warnings(task):  # said before the run, not found out after it
+            err.print(line, soft_wrap=True)
     res = evaluate_named(
         task,
         policy,
@@ -403,6 +407,17 @@ def evaluate_cmd(
     for path in (json_path, markdown, plot, video):
         if path is not None and path.exists():
             out.print(f"wrote {path}")
+
+
+def _uncovered_warnings(file: Path) -> list[str]:
+    """``file:line:col: warning: …`` for each subtask asking a shipped policy for a bolted
+    object's turn, or type, it did not train on (:mod:`skillchain.graph.coverage_check`)."""
+    from skillchain.graph.coverage_check import uncovered, words
+    from skillchain.graph.spec import load_task_spec
+    from skillchain.specio import location, read_yaml
+
+    _, marks = read_yaml(file)
+    return [f"{location(file, u.loc, marks)}: warning: {words(u)}" for u in uncovered(load_task_spec(file))]
 
 
 def _share(x: float | None) -> str:
@@ -637,7 +652,6 @@ def validate_cmd(
     import numpy as np
 
     from skillchain.curricula.spec import BackwardSpec, check_backward_references, load_curriculum_spec
-    from skillchain.graph.coverage_check import uncovered, words
     from skillchain.graph.graph import TaskGraph
     from skillchain.graph.reach_check import FINGER_ROOM, crowding, reachability
     from skillchain.graph.spec import load_task_spec
@@ -665,8 +679,8 @@ def validate_cmd(
             where = location(file, r.loc, marks)
             msg = f"{where}: warning: {r.what}: {r.share:.0%} of its range is within reach; {r.hint}"
             out.print(msg, soft_wrap=True)
-    for u in uncovered(spec):  # a policy asked for a turn it never saw
-        out.print(f"{location(file, u.loc, marks)}: warning: {words(u)}", soft_wrap=True)
+    for line in _uncovered_warnings(file):  # a policy asked for a turn it never saw
+        out.print(line, soft_wrap=True)
     for c in crowding(spec):  # a fixed object where the fingers must go: some layouts fail
         where = location(file, c.loc, marks)
         msg = (

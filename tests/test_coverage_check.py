@@ -57,3 +57,17 @@ def test_a_type_its_skill_never_trained_on_is_named(tmp_path: Path) -> None:
         ("open_faucet", (), ("hinged_cabinet",))
     ]
     assert "trained on hinged_cabinet in this role, not on 'faucet''s type" in words(found[0])
+
+
+def test_validate_and_evaluate_say_it_at_the_objects_placement_line(tmp_path: Path) -> None:
+    from skillchain.cli import _uncovered_warnings
+
+    text = (TASKS / "drawer_stash.yaml").read_text()
+    old = "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}"
+    path = tmp_path / "turned.yaml"
+    path.write_text(text.replace(old, "placement: {x: [0.06, 0.1], y: [-0.16, -0.12], yaw: [0.35, 0.45]}"))
+    line = next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if "yaw: [0.35, 0.45]" in ln)
+    said = _uncovered_warnings(path)
+    assert len(said) == 2
+    assert all(s.startswith(f"{path}:{line}:7: warning: subtask '") for s in said)
+    assert _uncovered_warnings(TASKS / "drawer_stash.yaml") == []
