@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from skillchain.cli import _uncovered_warnings
 from skillchain.graph.coverage_check import uncovered, words
 from skillchain.graph.spec import load_task_spec
 
@@ -60,8 +61,6 @@ def test_a_type_its_skill_never_trained_on_is_named(tmp_path: Path) -> None:
 
 
 def test_validate_and_evaluate_say_it_at_the_objects_placement_line(tmp_path: Path) -> None:
-    from skillchain.cli import _uncovered_warnings
-
     text = (TASKS / "drawer_stash.yaml").read_text()
     old = "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}"
     path = tmp_path / "turned.yaml"
