@@ -114,3 +114,17 @@ def test_the_kinematic_stand_in_measures_how_full_a_cup_is() -> None:
     state = KinematicScene(spec.scene).reset(np.random.default_rng(0), reseeded=True)
     assert state.fill("cup") == 0.0
     assert state.fill("cup", "water") == 0.0
+
+
+def test_drawn_layouts_place_round_a_bolted_object_drawn_from_its_own_ranges() -> None:
+    cabinet = """\
+    - name: cabinet
+      type: drawer_cabinet
+      size: [0.12, 0.12, 0.07]
+      placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}
+"""
+    on_it = CUP_YAML.replace("{x: [-0.12, -0.05], y: [0.1, 0.2]}", "{x: [0.09, 0.11], y: [-0.11, -0.09]}")
+    failed = crowded_layouts(_scene(cabinet, on_it).objects, 50, np.random.default_rng(0))
+    assert failed["cup"][0] == 50 and "within 0.5 cm of 'cabinet'" in failed["cup"][1]
+    assert "declare it before" not in failed["cup"][1]  # a bolted object is always there first
+    assert crowded_layouts(_scene(cabinet, CUP_YAML).objects, 50, np.random.default_rng(0)) == {}

@@ -117,7 +117,8 @@ def crowded_layouts(
     objects: Sequence[ObjectSpec], layouts: int, rng: np.random.Generator
 ) -> dict[str, tuple[int, str]]:
     """Draws ``layouts`` resets' placements (no physics) and counts, per object, the resets that
-    found it no free spot.
+    found it no free spot. Each reset draws the objects' variants and the bolted ones' poses
+    first, as a rebuild of the model does.
 
     Args:
         objects: The scene's objects.
@@ -130,7 +131,7 @@ def crowded_layouts(
     failed: dict[str, tuple[int, str]] = {}
     for _ in range(layouts):
         try:
-            draw_table_placements(objects, rng)
+            draw_table_placements([o.sample(rng) for o in objects], rng)
         except CrowdedPlacementError as exc:
             n, why = failed.get(exc.object, (0, str(exc)))
             failed[exc.object] = (n + 1, why)
