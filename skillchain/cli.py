@@ -767,7 +767,9 @@ def skills_show_cmd(
     for r in d["roles"]:
         kinds = ", ".join(r["accepts"]) if r["accepts"] is not None else "any object"
         sites = "  (a site may be named: object/site)" if r["sites"] else ""
-        out.print(f"  bind {r['role']}: {kinds}{sites}")
+        area = " or ".join(f"x {a['x']}, y {a['y']}" for a in r["area"] or [])
+        where = f"  (standing within {area} m: where it trained, and works)" if area else ""
+        out.print(f"  bind {r['role']}: {kinds}{sites}{where}")
     out.print(f"\n  starts when: {d['initiation']}\n  stops when: {d['termination']}\n")
     t = Table(title=f"{skill} params")
     for col in ("param", "default", "range", "what it does"):

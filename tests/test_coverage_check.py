@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 
 from skillchain.cli import _uncovered_warnings
-from skillchain.graph.coverage_check import uncovered, words
+from skillchain.graph.coverage_check import OutsideArea, Uncovered, uncovered, words
 from skillchain.graph.spec import load_task_spec
+from skillchain.skills.describe import describe_skill
 
 from .conftest import ROOT
 
@@ -53,7 +54,11 @@ def test_a_type_its_skill_never_trained_on_is_named(tmp_path: Path) -> None:
     spec = (skills / "open_hinge.yaml").read_text()
     start, end = spec.index("        # The faucet further back"), spec.index("train:")
     (skills / "open_hinge.yaml").write_text(spec[:start] + spec[end:])
-    found = [u for u in uncovered(load_task_spec(TASKS / "kitchen_faucet.yaml"), skills) if u.obj == "faucet"]
+    found = [
+        u
+        for u in uncovered(load_task_spec(TASKS / "kitchen_faucet.yaml"), skills)
+        if isinstance(u, Uncovered) and u.obj == "faucet"
+    ]
     assert [(u.subtask, u.trained, u.trained_types) for u in found] == [
         ("open_faucet", (), ("hinged_cabinet",))
     ]
@@ -70,3 +75,20 @@ def test_validate_and_evaluate_say_it_at_the_objects_placement_line(tmp_path: Pa
     assert len(said) == 2
     assert all(s.startswith(f"{path}:{line}:7: warning: subtask '") for s in said)
     assert _uncovered_warnings(TASKS / "drawer_stash.yaml") == []
+
+
+def test_a_bowl_to_pour_into_outside_pours_area_is_named(tmp_path: Path) -> None:
+    text = (TASKS / "kitchen.yaml").read_text()
+    old = "placement: {x: [-0.22, -0.16], y: [0.11, 0.18]}"
+    assert old in text
+    path = tmp_path / "far_bowl.yaml"
+    path.write_text(text.replace(old, "placement: {x: [-0.24, -0.16], y: [-0.05, 0.02]}"))
+    (found,) = uncovered(load_task_spec(path))
+    assert isinstance(found, OutsideArea)
+    assert (found.subtask, found.skill, found.role, found.obj) == ("pour_beads", "pour", "into", "bowl")
+    assert found.trained == (((-0.25, -0.15), (0.05, 0.2)),)
+    said = words(found)
+    assert "x [-0.25, -0.15], y [+0.05, +0.20] m" in said and "'bowl' stands at x [-0.24, -0.16]" in said
+    # Skills show says where too.
+    (into,) = [r for r in describe_skill("pour")["roles"] if r["role"] == "into"]
+    assert into["area"] == [{"x": [-0.25, -0.15], "y": [0.05, 0.2]}]

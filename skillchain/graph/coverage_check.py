@@ -3,11 +3,14 @@ from the skills' own specs (``skills/<skill>.yaml``, the scenes their policies t
 
 A bolted object's turn is the check: a cabinet's or a faucet's yaw turns its handle's direction,
 and the policies see it in the table's frame, so a turn outside the trained range is out of
-their distribution. Measured: the shipped ``open`` (trained on drawer cabinets turned ±0.25
+their distribution. And a skill may declare roles whose object must stand where it trained
+(:attr:`~skillchain.skills.base.Skill.area_roles`: ``pour``'s target, where tipping the cup
+keeps within the arm's reach; there its oracle fails too: 0 of 6 with the bowl at x 0.05-0.12 m,
+0 of 6 at y -0.05-0.02 m). Measured: the shipped ``open`` (trained on drawer cabinets turned ±0.25
 rad) opened 1 of 10 drawers turned 0.35-0.45 rad; ``open_hinge`` (faucets ±0.25 rad) opened
-none of 8 faucets turned 1.57 rad. The oracles opened all of them. A free object's turn and
-every object's position are not judged: the policies observe those relative to the hand, and
-the reach check (:mod:`~skillchain.graph.reach_check`) judges positions.
+none of 8 faucets turned 1.57 rad. The oracles opened all of them. A free object's turn and other
+positions are not judged: the policies observe those relative to the hand, and the reach check
+(:mod:`~skillchain.graph.reach_check`) judges positions.
 """
 
 from __future__ import annotations
@@ -18,11 +21,14 @@ from pathlib import Path
 from skillchain.graph.spec import TaskSpec
 from skillchain.paths import SKILLS_DIR
 from skillchain.sim.spec import ObjectSpec
+from skillchain.skills.base import SKILLS
 from skillchain.skills.spec import load_skill_spec
 from skillchain.specio import Loc
 
 YAW_SLACK = 0.05
 """Turn (rad) past a trained range still counted inside it."""
+AREA_SLACK = 0.01
+"""Distance (m) past a trained placement range still counted inside it."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +55,30 @@ class Uncovered:
     trained_types: tuple[str, ...]
 
 
+@dataclass(frozen=True)
+class OutsideArea:
+    """A subtask that places an object of one of its skill's area roles outside the placement
+    ranges the skill trained on.
+
+    Attributes:
+        subtask: The subtask's id.
+        skill: Its skill.
+        role: The role.
+        obj: The task's object.
+        loc: That object's placement.
+        asked: The task's ``(x range, y range)`` (m).
+        trained: The trained ``(x range, y range)`` of each shape of the skill's object.
+    """
+
+    subtask: str
+    skill: str
+    role: str
+    obj: str
+    loc: Loc
+    asked: tuple[tuple[float, float], tuple[float, float]]
+    trained: tuple[tuple[tuple[float, float], tuple[float, float]], ...]
+
+
 def _trained_kinds(obj: ObjectSpec) -> list[tuple[str, tuple[float, float]]]:
     """``(type, yaw range)`` of every shape the skill scene's object takes."""
     if not obj.variants:
@@ -56,16 +86,20 @@ def _trained_kinds(obj: ObjectSpec) -> list[tuple[str, tuple[float, float]]]:
     return [(v.type, (v.placement or obj.placement).yaw) for v in obj.variants]
 
 
-def uncovered(spec: TaskSpec, skills_dir: Path = SKILLS_DIR) -> list[Uncovered]:
+def _within(asked: tuple[float, float], trained: tuple[float, float], slack: float) -> bool:
+    return trained[0] - slack <= asked[0] and asked[1] <= trained[1] + slack
+
+
+def uncovered(spec: TaskSpec, skills_dir: Path = SKILLS_DIR) -> list[Uncovered | OutsideArea]:
     """Every subtask binding a bolted object of a type, or turned by a yaw, that its skill's
-    spec did not train on.
+    spec did not train on, or an object of an area role outside the trained ranges.
 
     Args:
         spec: The task.
         skills_dir: Where the skills' specs are.
     """
     index = {o.name: i for i, o in enumerate(spec.scene.objects)}
-    out = []
+    out: list[Uncovered | OutsideArea] = []
     for sub in spec.subtasks:
         path = skills_dir / f"{sub.skill}.yaml"
         if not path.exists():  # a skill without a spec of its own (e.g. scripted)
@@ -76,21 +110,43 @@ def uncovered(spec: TaskSpec, skills_dir: Path = SKILLS_DIR) -> list[Uncovered]:
             if name not in index or trained_name is None:  # a site, or a role it does not train
                 continue
             obj = spec.scene.objects[index[name]]
+            where = ("scene", "objects", index[name], "placement")
+            trained_obj = skill.scene.object(trained_name)
+            if role in SKILLS.get(sub.skill).area_roles and obj.placement.on_table:
+                areas = tuple(
+                    (p.x, p.y)
+                    for p in [v.placement or trained_obj.placement for v in trained_obj.variants]
+                    or [trained_obj.placement]
+                )
+                p = obj.placement
+                if not any(_within(p.x, ax, AREA_SLACK) and _within(p.y, ay, AREA_SLACK) for ax, ay in areas):
+                    out.append(OutsideArea(sub.id, sub.skill, role, name, where, (p.x, p.y), areas))
             if not obj.fixed:
                 continue
-            kinds = _trained_kinds(skill.scene.object(trained_name))
+            kinds = _trained_kinds(trained_obj)
             yaws = tuple(y for t, y in kinds if t == obj.type)
             lo, hi = obj.placement.yaw
             if any(a - YAW_SLACK <= lo and hi <= b + YAW_SLACK for a, b in yaws):
                 continue
-            where = ("scene", "objects", index[name], "placement")
             types = tuple(dict.fromkeys(t for t, _ in kinds))
             out.append(Uncovered(sub.id, sub.skill, name, where, (lo, hi), yaws, types))
     return out
 
 
-def words(u: Uncovered) -> str:
+def _span(r: tuple[float, float]) -> str:
+    return f"[{r[0]:+.2f}, {r[1]:+.2f}]"
+
+
+def words(u: Uncovered | OutsideArea) -> str:
     """What :func:`uncovered` found, and what to do, in words."""
+    if isinstance(u, OutsideArea):
+        areas = " or ".join(f"x {_span(x)}, y {_span(y)}" for x, y in dict.fromkeys(u.trained))
+        return (
+            f"subtask {u.subtask!r}: {u.skill} works with its {u.role!r} object standing where it "
+            f"trained, {areas} m (its oracle too; docs/skills.md); {u.obj!r} stands "
+            f"at x {_span(u.asked[0])}, y {_span(u.asked[1])} m, so the subtask will likely fail: "
+            f"place {u.obj!r} within that area"
+        )
     if not u.trained:
         return (
             f"subtask {u.subtask!r}: the shipped {u.skill} policy trained on {', '.join(u.trained_types)} "

@@ -65,6 +65,10 @@ class Skill(ABC):
     """Per role, the kinds it may bind: catalogue types (``cup``) and, for a site role, site
     kinds (``table_top/socket``, :func:`~skillchain.sim.catalogue.site_kind`); a role not
     listed takes any object."""
+    area_roles: ClassVar[tuple[str, ...]] = ()
+    """Roles whose object must stand where the skill trained (its spec's placement ranges): the
+    skill works nowhere else, its oracle included (``pour``'s target: tipping the cup needs the
+    arm's reach). ``validate`` warns of a task that places one elsewhere."""
     scripted: ClassVar[bool] = False
     """A skill with nothing to learn (``fill`` waits): its policy is its oracle, and the
     library ships no network for it."""

@@ -18,9 +18,11 @@ from annotated_types import Ge, Gt, Le, Lt
 from pydantic.fields import FieldInfo
 
 from skillchain.errors import CheckpointError
+from skillchain.paths import SKILLS_DIR
 from skillchain.sim.catalogue import CATALOGUE, site_kind
 from skillchain.skills.base import SKILLS, Skill, SkillParams
 from skillchain.skills.library import LIBRARY, read_card
+from skillchain.skills.spec import SkillSpec, load_skill_spec
 
 _BOUNDS = ((Ge, "ge", ">="), (Gt, "gt", ">"), (Le, "le", "<="), (Lt, "lt", "<"))
 
@@ -92,6 +94,7 @@ def describe_skill(name: str, library: Path = LIBRARY) -> dict[str, Any]:
     except CheckpointError:
         card = None
     doc = inspect.getdoc(cls) or ""
+    trained = load_skill_spec(SKILLS_DIR / f"{name}.yaml") if cls.area_roles else None
     return {
         "skill": name,
         "summary": doc.split("\n\n", 1)[0].replace("\n", " "),
@@ -100,6 +103,8 @@ def describe_skill(name: str, library: Path = LIBRARY) -> dict[str, Any]:
                 "role": role,
                 "accepts": list(cls.accepts[role]) if role in cls.accepts else None,
                 "sites": role in cls.site_roles,
+                # Where its object must stand (the ranges it trained on), for an area role.
+                "area": _area(trained, role) if trained is not None and role in cls.area_roles else None,
             }
             for role in cls.roles
         ],
@@ -108,6 +113,14 @@ def describe_skill(name: str, library: Path = LIBRARY) -> dict[str, Any]:
         "termination": cls.termination,
         "card": card,
     }
+
+
+def _area(spec: SkillSpec, role: str) -> list[dict[str, list[float]]]:
+    """The ``x``/``y`` placement ranges of the object bound to ``role`` in the skill's own
+    scene, one per shape it takes."""
+    obj = spec.scene.object(spec.bind[role])
+    places = [v.placement or obj.placement for v in obj.variants] or [obj.placement]
+    return [{"x": list(p.x), "y": list(p.y)} for p in dict.fromkeys(places)]
 
 
 def describe_objects() -> list[dict[str, Any]]:

@@ -68,6 +68,9 @@ class Pour(Skill):
     name = "pour"
     roles = ("container", "into")
     accepts = {"container": ("cup",), "into": ("cup", "bowl")}
+    # Tipped away from the robot, the wrist swings out by the hand's length: past its trained
+    # band the elbow locks and the cup cannot tip back (docs/skills.md, "A carry after pour").
+    area_roles = ("into",)
     initiation = "the cup is pinched, upright within 30°, and holds at least `fraction` of the particles"
     termination = (
         "succeeds with `fraction` of the particles in the target and the cup back upright within "
