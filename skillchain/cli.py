@@ -94,7 +94,11 @@ def train_skill_cmd(
     video: Annotated[bool, typer.Option("--video", help="Render one held-out episode to video.mp4.")] = False,
     curriculum: Annotated[
         Path | None,
-        typer.Option(help="An ALP-GMM spec (curricula/*.yaml) choosing each episode's parameters."),
+        typer.Option(
+            exists=True,
+            dir_okay=False,
+            help="An ALP-GMM spec (curricula/*.yaml) choosing each episode's parameters.",
+        ),
     ] = None,
     episodic: Annotated[
         bool,
@@ -490,7 +494,9 @@ def train_task_cmd(
     actors: Annotated[
         str, typer.Option(help="Who runs a chosen skill: 'skills' (shipped policies), 'mixed', 'oracle'.")
     ] = "skills",
-    curriculum: Annotated[Path | None, typer.Option(help="A curricula/*.yaml spec.")] = None,
+    curriculum: Annotated[
+        Path | None, typer.Option(exists=True, dir_okay=False, help="A curricula/*.yaml spec.")
+    ] = None,
     seed: Annotated[int, typer.Option(help="Training seed.")] = 0,
     n_envs: Annotated[
         int,
@@ -523,7 +529,11 @@ def train_task_cmd(
     ] = None,
     hparams: Annotated[
         Path | None,
-        typer.Option(help="A YAML of the algorithm's hyperparameters that differ from its defaults."),
+        typer.Option(
+            exists=True,
+            dir_okay=False,
+            help="A YAML of the algorithm's hyperparameters that differ from its defaults.",
+        ),
     ] = None,
     init_from: Annotated[
         Path | None,

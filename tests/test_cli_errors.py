@@ -175,3 +175,15 @@ def test_help_shows_each_paragraph_wrapped_to_the_terminal_not_to_the_source(
     assert res.returncode == 0
     # Two source lines of the docstring, one line on a wide terminal.
     assert "eval.jsonl, tb/ and at the end model.zip, report.md, final.json" in res.stdout
+
+
+def test_a_missing_curriculum_or_hparams_file_names_its_option(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    for args in (
+        ["train-task", "tasks/kitchen.yaml", "--curriculum", "nofile.yaml"],
+        ["train-skill", "reach", "--curriculum", "nofile.yaml"],
+        ["train-task", "tasks/kitchen.yaml", "--hparams", str(tmp_path)],
+    ):
+        line = _one_line_error(_main(monkeypatch, *args))
+        assert f"Invalid value for '{args[2]}'" in line, line
