@@ -365,3 +365,22 @@ def test_filled_on_a_container_no_particle_fits_is_refused(tmp_path: Path) -> No
     msg = _error(p)
     assert msg.startswith(f"{p}:{_line_of(p, '{type: filled, container: cup')}:"), msg
     assert "no particle group fits in 'cup' (its opening's radius is 0.025 m; radii: water 0.2 m)" in msg
+
+
+def test_a_connected_success_the_scene_cannot_make_is_refused(tmp_path: Path) -> None:
+    text = (ROOT / "tasks" / "table_assembly.yaml").read_text()
+    # The part put at another socket than its weld's.
+    p = _write(
+        tmp_path,
+        text.replace("bind: {object: leg0, on: top/socket3}", "bind: {object: leg0, on: top/socket1}"),
+    )
+    msg = _error(p)
+    assert msg.startswith(f"{p}:{_line_of(p, 'bind: {object: leg0, on: top/socket1}')}:"), msg
+    assert "puts 'leg0' at 'top/socket1', but the scene welds it to 'top' only at socket 3" in msg
+    # No weld for it at all.
+    weld = "    - {part: leg0, to: top, socket: 3, min_cos: 0.94}\n"
+    assert weld in text
+    p = _write(tmp_path, text.replace(weld, ""))
+    msg = _error(p)
+    assert msg.startswith(f"{p}:{_line_of(p, '{type: connected, a: leg0, b: top}')}:"), msg
+    assert "connected(leg0, top) can never hold: the scene joins no 'leg0' to 'top'" in msg

@@ -21,7 +21,14 @@ from pydantic_core import InitErrorDetails
 
 import skillchain.skills  # noqa: F401  (registers the skills)
 from skillchain.errors import SkillchainError
-from skillchain.graph.predicates import PREDICATE_TYPES, TRANSIENT_TYPES, Predicate, PredicateBase, Reference
+from skillchain.graph.predicates import (
+    PREDICATE_TYPES,
+    TRANSIENT_TYPES,
+    Connected,
+    Predicate,
+    PredicateBase,
+    Reference,
+)
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
 from skillchain.sim.catalogue import joint_names
@@ -308,6 +315,38 @@ def _goal_problems(spec: TaskSpec, goal: PredicateBase) -> Iterator[LocatedError
         )
 
 
+def _connection_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator[LocatedError]:
+    """A ``connected`` success the scene can never make: no weld joins the two, or the subtask
+    puts the part at a socket the weld is not at (the weld waits at its own socket)."""
+    if sub.success is None:
+        return
+    for leaf in sub.success.leaves():
+        if not isinstance(leaf, Connected):
+            continue
+        welds = [c for c in scene.connections if {c.part, c.to} == {leaf.a, leaf.b}]
+        if not welds:
+            yield LocatedError(
+                ("subtasks", i, "success"),
+                f"connected({leaf.a}, {leaf.b}) can never hold: the scene joins no {leaf.a!r} to "
+                f"{leaf.b!r}; add {{part: {leaf.a}, to: {leaf.b}, socket: K}} to scene.connections",
+            )
+            continue
+        for role, name in sub.bind.items():
+            host, _, site = name.partition("/")
+            index = site.removeprefix("socket")
+            if host not in (leaf.a, leaf.b) or not site.startswith("socket") or not index.isdigit():
+                continue
+            at = sorted({c.socket for c in welds})
+            if int(index) not in at:
+                part = next(c.part for c in welds)
+                yield LocatedError(
+                    ("subtasks", i, "bind", role),
+                    f"{sub.id} puts {part!r} at {name!r}, but the scene welds it to {host!r} only at "
+                    f"socket {', '.join(map(str, at))} (scene.connections), so connected({leaf.a}, "
+                    f"{leaf.b}) never holds: bind {host}/socket{at[0]}, or move the weld",
+                )
+
+
 def task_problems(spec: TaskSpec) -> Iterator[LocatedError]:
     """Every inconsistency of a parsed task, in a fixed order: duplicate ids, then per subtask
     its bindings, params, success predicate and ``after``, then ``goal``, then cycles."""
@@ -330,6 +369,7 @@ def task_problems(spec: TaskSpec) -> Iterator[LocatedError]:
             for ref in s.success.references():
                 if (problem := _reference_problem(ref, spec.scene)) is not None:
                     yield LocatedError(("subtasks", i, "success", *ref.loc), problem)
+            yield from _connection_problems(i, s, spec.scene)
         if s.requires is not None:
             for ref in s.requires.references():
                 if (problem := _reference_problem(ref, spec.scene)) is not None:
