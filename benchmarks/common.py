@@ -65,10 +65,16 @@ def plot_task_curves(
 
 
 def repo_relative(path: Path) -> str:
-    """``path`` relative to the repository if it is inside it (sweeps run there), else absolute."""
+    """``path`` relative to the repository if it is inside it (sweeps run there), else absolute.
+
+    Inside means as given or with links followed: a ``runs/`` linked to a bigger disk stays
+    ``runs/...``.
+    """
     base = Path(__file__).resolve().parents[1]
-    full = path.resolve()
-    return str(full.relative_to(base)) if full.is_relative_to(base) else str(full)
+    for full in (path.absolute(), path.resolve()):
+        if full.is_relative_to(base):
+            return str(full.relative_to(base))
+    return str(path.resolve())
 
 
 def sweep(

@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from benchmarks.common import repo_relative
 from skillchain.sweep import SweepSpec, plan
 
 from .conftest import ROOT
@@ -92,3 +93,14 @@ def test_skill_curves_trains_every_library_skill(monkeypatch: pytest.MonkeyPatch
     skills = sorted(p.parent.name for p in (ROOT / "skills" / "library").glob("*/card.json"))
     assert sorted(r.argv()[1] for r in runs) == skills
     assert all(r.argv()[0] == "train-skill" and _option(r.argv(), "--seed") == "0" for r in runs)
+
+
+def test_run_folders_under_a_linked_runs_folder_are_named_from_the_repo(tmp_path: Path) -> None:
+    link = ROOT / "runs" / f"_linked_{tmp_path.name}"  # runs/ is not committed
+    link.parent.mkdir(exist_ok=True)
+    link.symlink_to(tmp_path, target_is_directory=True)
+    try:
+        assert repo_relative(link / "ablation" / "base-s0") == f"runs/{link.name}/ablation/base-s0"
+        assert repo_relative(tmp_path / "x") == str((tmp_path / "x").resolve())  # outside: absolute
+    finally:
+        link.unlink()
