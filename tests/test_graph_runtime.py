@@ -19,8 +19,10 @@ LEGS = ("leg1", "leg2", "leg3", "leg4")
 
 def _table(goal: list[str] | None = None) -> TaskSpec:
     """Look at the top, attach four legs in any order, then look again."""
-    objects: list[dict[str, Any]] = [{"name": "top", "type": "box", "size": [0.1, 0.1, 0.01]}]
+    objects: list[dict[str, Any]] = [{"name": "top", "type": "table_top", "size": [0.1, 0.1, 0.012]}]
     objects += [{"name": leg, "type": "cylinder", "size": [0.01, 0.05]} for leg in LEGS]
+    # The welds that make `connected` true (a leg per socket of the top).
+    welds = [{"part": leg, "to": "top", "socket": k} for k, leg in enumerate(LEGS)]
     subtasks: list[dict[str, Any]] = [{"id": "look", "skill": "reach", "bind": {"target": "top"}}]
     subtasks += [
         {
@@ -41,7 +43,11 @@ def _table(goal: list[str] | None = None) -> TaskSpec:
             "after": [f"attach_{leg}" for leg in LEGS],
         }
     )
-    data: dict[str, Any] = {"name": "table", "scene": {"objects": objects}, "subtasks": subtasks}
+    data: dict[str, Any] = {
+        "name": "table",
+        "scene": {"objects": objects, "connections": welds},
+        "subtasks": subtasks,
+    }
     if goal is not None:
         data["goal"] = goal
     return TaskSpec.model_validate(data)
