@@ -368,7 +368,11 @@ def evaluate_cmd(
         raise SpecError(f"--actors {actors!r}: {choice_hint(actors, list(ACTOR_KINDS))}")
     if policy != "oracle" and actors != "oracle" and task.suffix in (".yaml", ".yml") and task.exists():
         err = Console(stderr=True, markup=False, highlight=False)
-        for line in _uncovered_warnings(task):  # said before the run, not found out after it
+        from skillchain.graph.spec import load_task_spec
+        from skillchain.specio import read_yaml
+
+        _, marks = read_yaml(task)
+        for line in _uncovered_warnings(task, load_task_spec(task), marks):  # before the run
             err.print(line, soft_wrap=True)
     res = evaluate_named(
         task,
@@ -413,15 +417,14 @@ def evaluate_cmd(
             out.print(f"wrote {path}")
 
 
-def _uncovered_warnings(file: Path) -> list[str]:
-    """``file:line:col: warning: …`` for each subtask asking a shipped policy for a bolted
-    object's turn, or type, it did not train on (:mod:`skillchain.graph.coverage_check`)."""
+def _uncovered_warnings(file: Path, spec: Any, marks: dict[Any, tuple[int, int]]) -> list[str]:
+    """``file:line:col: warning: …`` for each subtask of ``spec`` (read from ``file``, with its
+    key ``marks``) asking a shipped policy for a bolted object's turn, or type, it did not train
+    on (:mod:`skillchain.graph.coverage_check`)."""
     from skillchain.graph.coverage_check import uncovered, words
-    from skillchain.graph.spec import load_task_spec
-    from skillchain.specio import location, read_yaml
+    from skillchain.specio import location
 
-    _, marks = read_yaml(file)
-    return [f"{location(file, u.loc, marks)}: warning: {words(u)}" for u in uncovered(load_task_spec(file))]
+    return [f"{location(file, u.loc, marks)}: warning: {words(u)}" for u in uncovered(spec)]
 
 
 def _share(x: float | None) -> str:
@@ -689,7 +692,7 @@ def validate_cmd(
             where = location(file, r.loc, marks)
             msg = f"{where}: warning: {r.what}: {r.share:.0%} of its range is within reach; {r.hint}"
             out.print(msg, soft_wrap=True)
-    for line in _uncovered_warnings(file):  # a policy asked for a turn it never saw
+    for line in _uncovered_warnings(file, spec, marks):  # a policy asked for a turn it never saw
         out.print(line, soft_wrap=True)
     for c in crowding(spec):  # a fixed object where the fingers must go: some layouts fail
         where = location(file, c.loc, marks)

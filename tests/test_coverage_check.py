@@ -12,10 +12,29 @@ from skillchain.cli import _uncovered_warnings
 from skillchain.graph.coverage_check import OutsideArea, Uncovered, uncovered, words
 from skillchain.graph.spec import load_task_spec
 from skillchain.skills.describe import describe_skill
+from skillchain.specio import read_yaml
 
 from .conftest import ROOT
 
 TASKS = ROOT / "tasks"
+
+
+def _copy_with(tmp_path: Path, task: str, old: str, new: str) -> Path:
+    """``tasks/<task>`` with line text ``old`` (which must be there) replaced by ``new``."""
+    text = (TASKS / task).read_text()
+    assert old in text
+    path = tmp_path / f"changed_{task}"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+def _warnings(path: Path) -> list[str]:
+    """What validate and evaluate print for the task at ``path``."""
+    return _uncovered_warnings(path, load_task_spec(path), read_yaml(path)[1])
+
+
+DRAWER = "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}"
+TURNED_DRAWER = "placement: {x: [0.06, 0.1], y: [-0.16, -0.12], yaw: [0.35, 0.45]}"
 
 
 @pytest.mark.parametrize("task", sorted(p.name for p in TASKS.glob("*.yaml")))
@@ -24,11 +43,7 @@ def test_the_shipped_tasks_ask_their_policies_only_for_what_they_trained_on(task
 
 
 def test_a_drawer_cabinet_turned_past_the_trained_range_is_named_for_each_skill_on_it(tmp_path: Path) -> None:
-    text = (TASKS / "drawer_stash.yaml").read_text()
-    old = "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}"
-    assert old in text
-    path = tmp_path / "turned.yaml"
-    path.write_text(text.replace(old, "placement: {x: [0.06, 0.1], y: [-0.16, -0.12], yaw: [0.35, 0.45]}"))
+    path = _copy_with(tmp_path, "drawer_stash.yaml", DRAWER, TURNED_DRAWER)
     found = uncovered(load_task_spec(path))
     assert [(u.subtask, u.skill, u.obj) for u in found] == [
         ("open_drawer", "open", "cabinet"),
@@ -40,9 +55,11 @@ def test_a_drawer_cabinet_turned_past_the_trained_range_is_named_for_each_skill_
     assert "within [-0.25, +0.25] rad; 'cabinet' turns [+0.35, +0.45] rad" in said
     assert "skills/open.yaml: placement.yaw" in said
     # Within the trained range (and its slack), nothing is said.
-    inside = tmp_path / "inside.yaml"
-    inside.write_text(
-        text.replace(old, "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.28, 0.28]}")
+    inside = _copy_with(
+        tmp_path,
+        "drawer_stash.yaml",
+        DRAWER,
+        "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.28, 0.28]}",
     )
     assert uncovered(load_task_spec(inside)) == []
 
@@ -66,23 +83,21 @@ def test_a_type_its_skill_never_trained_on_is_named(tmp_path: Path) -> None:
 
 
 def test_validate_and_evaluate_say_it_at_the_objects_placement_line(tmp_path: Path) -> None:
-    text = (TASKS / "drawer_stash.yaml").read_text()
-    old = "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}"
-    path = tmp_path / "turned.yaml"
-    path.write_text(text.replace(old, "placement: {x: [0.06, 0.1], y: [-0.16, -0.12], yaw: [0.35, 0.45]}"))
+    path = _copy_with(tmp_path, "drawer_stash.yaml", DRAWER, TURNED_DRAWER)
     line = next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if "yaw: [0.35, 0.45]" in ln)
-    said = _uncovered_warnings(path)
+    said = _warnings(path)
     assert len(said) == 2
     assert all(s.startswith(f"{path}:{line}:7: warning: subtask '") for s in said)
-    assert _uncovered_warnings(TASKS / "drawer_stash.yaml") == []
+    assert _warnings(TASKS / "drawer_stash.yaml") == []
 
 
 def test_a_bowl_to_pour_into_outside_pours_area_is_named(tmp_path: Path) -> None:
-    text = (TASKS / "kitchen.yaml").read_text()
-    old = "placement: {x: [-0.22, -0.16], y: [0.11, 0.18]}"
-    assert old in text
-    path = tmp_path / "far_bowl.yaml"
-    path.write_text(text.replace(old, "placement: {x: [-0.24, -0.16], y: [-0.05, 0.02]}"))
+    path = _copy_with(
+        tmp_path,
+        "kitchen.yaml",
+        "placement: {x: [-0.22, -0.16], y: [0.11, 0.18]}",
+        "placement: {x: [-0.24, -0.16], y: [-0.05, 0.02]}",
+    )
     (found,) = uncovered(load_task_spec(path))
     assert isinstance(found, OutsideArea)
     assert (found.subtask, found.skill, found.role, found.obj) == ("pour_beads", "pour", "into", "bowl")

@@ -20,7 +20,6 @@ from pathlib import Path
 
 from skillchain.graph.spec import TaskSpec
 from skillchain.paths import SKILLS_DIR
-from skillchain.sim.spec import ObjectSpec
 from skillchain.skills.base import SKILLS
 from skillchain.skills.spec import load_skill_spec
 from skillchain.specio import Loc
@@ -79,13 +78,6 @@ class OutsideArea:
     trained: tuple[tuple[tuple[float, float], tuple[float, float]], ...]
 
 
-def _trained_kinds(obj: ObjectSpec) -> list[tuple[str, tuple[float, float]]]:
-    """``(type, yaw range)`` of every shape the skill scene's object takes."""
-    if not obj.variants:
-        return [(obj.type, obj.placement.yaw)]
-    return [(v.type, (v.placement or obj.placement).yaw) for v in obj.variants]
-
-
 def _within(asked: tuple[float, float], trained: tuple[float, float], slack: float) -> bool:
     return trained[0] - slack <= asked[0] and asked[1] <= trained[1] + slack
 
@@ -113,18 +105,14 @@ def uncovered(spec: TaskSpec, skills_dir: Path = SKILLS_DIR) -> list[Uncovered |
             where = ("scene", "objects", index[name], "placement")
             trained_obj = skill.scene.object(trained_name)
             if role in SKILLS.get(sub.skill).area_roles and obj.placement.on_table:
-                areas = tuple(
-                    (p.x, p.y)
-                    for p in [v.placement or trained_obj.placement for v in trained_obj.variants]
-                    or [trained_obj.placement]
-                )
+                areas = tuple((p.x, p.y) for _, p in trained_obj.shapes())
                 p = obj.placement
                 if not any(_within(p.x, ax, AREA_SLACK) and _within(p.y, ay, AREA_SLACK) for ax, ay in areas):
                     out.append(OutsideArea(sub.id, sub.skill, role, name, where, (p.x, p.y), areas))
             if not obj.fixed:
                 continue
-            kinds = _trained_kinds(trained_obj)
-            yaws = tuple(y for t, y in kinds if t == obj.type)
+            kinds = trained_obj.shapes()
+            yaws = tuple(p.yaw for t, p in kinds if t == obj.type)
             lo, hi = obj.placement.yaw
             if any(a - YAW_SLACK <= lo and hi <= b + YAW_SLACK for a, b in yaws):
                 continue

@@ -211,6 +211,13 @@ class ObjectSpec(FrozenModel):
         moves = self.fixed and (p.x[0] < p.x[1] or p.y[0] < p.y[1] or p.yaw[0] < p.yaw[1])
         return bool(self.variants) or self.density_range is not None or moves
 
+    def shapes(self) -> list[tuple[str, PlacementSpec]]:
+        """``(type, placement)`` of every shape a rebuild may give the object: its variants
+        (each in its own placement, or the object's), else itself."""
+        if not self.variants:
+            return [(self.type, self.placement)]
+        return [(v.type, v.placement or self.placement) for v in self.variants]
+
     def sample(self, rng: np.random.Generator) -> ObjectSpec:
         """A concrete object: a variant and size drawn from the ranges, and the pose of a fixed
         object (itself if nothing varies)."""

@@ -118,8 +118,7 @@ def describe_skill(name: str, library: Path = LIBRARY) -> dict[str, Any]:
 def _area(spec: SkillSpec, role: str) -> list[dict[str, list[float]]]:
     """The ``x``/``y`` placement ranges of the object bound to ``role`` in the skill's own
     scene, one per shape it takes."""
-    obj = spec.scene.object(spec.bind[role])
-    places = [v.placement or obj.placement for v in obj.variants] or [obj.placement]
+    places = [p for _, p in spec.scene.object(spec.bind[role]).shapes()]
     return [{"x": list(p.x), "y": list(p.y)} for p in dict.fromkeys(places)]
 
 
