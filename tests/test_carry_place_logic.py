@@ -289,3 +289,52 @@ def test_place_keeps_the_hand_opening_once_the_load_is_set_down() -> None:
     # other skills pass the action through to the controller
     c = Carry({"object": "cube", "to": "pad"}, CarryParams(), 60, clearance=0.05)
     assert list(c.command(close, _state(resting))) == list(c.to_controller(close))
+
+
+def _seat_state(standing: dict[str, tuple[float, float]], leg_at: tuple[float, float] = (-0.05, 0.25)):  # type: ignore[no-untyped-def]
+    """An upturned seat (top at z 0.824) with two sockets, legs 14 cm tall standing in it at
+    ``standing`` (x, y), and ``leg`` held 15 cm up at ``leg_at``."""
+    seat_top = 0.824
+    objects: dict[str, tuple[float, float, float]] = {"seat": (0.0, 0.0, 0.812), "leg": (*leg_at, 0.95)}
+    extents = {"seat": (0.1, 0.11, 0.012), "leg": (0.015, 0.015, 0.07)}
+    for name, (x, y) in standing.items():
+        objects[name] = (x, y, seat_top + 0.07)
+        extents[name] = (0.015, 0.015, 0.07)
+    return make_state(
+        objects=objects,
+        extents=extents,
+        sites={"seat/socket0": (-0.06, -0.07, seat_top), "seat/socket3": (-0.06, 0.02, seat_top)},
+        finger_contacts={"leg": (True, True)},
+    )
+
+
+def test_crossed_parts_sees_a_standing_leg_on_the_way_but_not_one_beside_the_target() -> None:
+    from skillchain.skills.carry import crossed_parts
+
+    bottom = 0.824 + 0.05  # the load's bottom at a 5 cm carry over the socket
+    # The mirrored chair: a leg stands in the near socket 3; leg carried from +y to socket 0.
+    crossing = _seat_state({"near": (-0.06, 0.02)})
+    assert crossed_parts(crossing, "leg", "seat/socket0", bottom) == ["near"]
+    # Lower than the carried load's bottom: nothing in the way.
+    assert crossed_parts(crossing, "leg", "seat/socket0", 0.824 + 0.15) == []
+    # A leg 12 cm to the side of the target socket (the shipped order's neighbour): not passed.
+    beside = _seat_state({"side": (0.06, -0.07)}, leg_at=(-0.05, -0.25))
+    assert crossed_parts(beside, "leg", "seat/socket0", bottom) == []
+    # A part the load starts next to, or one that the load comes to rest against, is not passed.
+    start = _seat_state({"rack": (-0.05, 0.27)})
+    assert crossed_parts(start, "leg", "seat/socket0", bottom) == []
+    end = _seat_state({"side": (-0.06, -0.095)})
+    assert crossed_parts(end, "leg", "seat/socket0", bottom) == []
+
+
+def test_carry_rises_to_clearance_high_over_a_standing_part_keeping_the_draw() -> None:
+    crossing = _seat_state({"near": (-0.06, 0.02)})
+    clear = _seat_state({})
+    bind = {"object": "leg", "to": "seat/socket0"}
+    params = CarryParams()
+    up = Carry.for_episode(bind, params, 60, crossing, np.random.default_rng(3))
+    drawn = Carry.for_episode(bind, params, 60, clear, np.random.default_rng(3))
+    assert up.clearance == params.clearance_high
+    assert params.clearance_low <= drawn.clearance < params.clearance_high
+    off = Carry.for_episode(bind, CarryParams(rise_over_parts=False), 60, crossing, np.random.default_rng(3))
+    assert off.clearance == drawn.clearance  # the same draw: the rule takes nothing from the stream

@@ -23,6 +23,7 @@ from skillchain.skills.base import (
     hold_height,
     travel_cost,
 )
+from skillchain.skills.lift import top_z
 from skillchain.specio import Range
 
 
@@ -50,6 +51,12 @@ class CarryParams(SkillParams):
             points away from the robot), drawn uniformly in between. Aiming outward from a far
             target leaves the arm stretched straight, where it can neither lower nor retract
             the load; no task asks a successor to start there.
+        rise_over_parts: Carry at ``clearance_high`` when the way to the target passes a free
+            object standing higher than the drawn carrying height (:func:`crossed_parts`): a
+            leg carried to a far socket over the legs standing in the near ones. The policy
+            sees only the carry point, not what stands on the way; its highest trained point
+            lets the load pass (the mirrored chair: 1 of 10 → 10 of 10). Off in the skill's own
+            env, whose episodes keep the draws they were trained and measured on.
     """
 
     clearance_low: float = Field(0.05, ge=0.0)
@@ -62,6 +69,7 @@ class CarryParams(SkillParams):
     aim_offset: tuple[float, float] | None = None
     aim_fraction: float = Field(1.0, ge=0.0, le=1.0)
     aim_angle_deg: Range = (0.0, 360.0)
+    rise_over_parts: bool = True
 
     @model_validator(mode="after")
     def _ordered(self) -> CarryParams:
@@ -87,6 +95,57 @@ def support_point(state: WorldState, obj: str) -> np.ndarray:
     rim; a place goes down into the container)."""
     floor = state.sites.get(f"{obj}/{FLOOR_SITE}")
     return floor if floor is not None else target_top(state, obj)
+
+
+CROSS_MARGIN = 0.01
+"""Horizontal room (m) beyond the load's and a part's half sizes that still counts as passing it."""
+
+_PATH_STEP = 0.005
+"""Spacing (m) of the points along the way at which :func:`crossed_parts` looks."""
+
+
+def footprint(state: WorldState, obj: str) -> tuple[np.ndarray, np.ndarray]:
+    """The horizontal bounding box (lower and upper corner, world x and y) of object ``obj``,
+    turned and tilted as it stands."""
+    pose = state.objects[obj]
+    x, z = pose.x_axis, pose.z_axis
+    rot = np.stack([x, np.cross(z, x), z], axis=1)  # columns: the object's axes in the world
+    half = np.abs(rot[:2]) @ state.extents[obj]
+    return pose.pos[:2] - half, pose.pos[:2] + half
+
+
+def _box_distance(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Horizontal distance of each of ``points`` ``(n, 2)`` to the box ``lo``..``hi`` (0 inside)."""
+    gap = np.maximum(np.maximum(lo - points, points - hi), 0.0)
+    return np.asarray(np.hypot(gap[:, 0], gap[:, 1]))
+
+
+def crossed_parts(state: WorldState, load: str, to: str, bottom: float) -> list[str]:
+    """The free objects that the held ``load`` passes on its way over ``to`` and that stand
+    higher than ``bottom`` (world z of the load's bottom at the carry point).
+
+    The way is the straight horizontal line from the load to the target; a part is passed when
+    the load's footprint (its largest horizontal half size, plus :data:`CROSS_MARGIN`) meets the
+    part's bounding box somewhere on it, but not at either end: what the load starts in or
+    beside (the rack it was lifted from) and what it is set down beside (a shelf's sides, a
+    board's neighbours) are the task's own geometry, not something on the way. Articulated
+    objects (cabinets, faucets) and the target's own object are not counted.
+    """
+    start = state.objects[load].pos[:2]
+    end = target_top(state, to)[:2]
+    reach = float(np.max(state.extents[load][:2])) + CROSS_MARGIN
+    n = max(2, math.ceil(norm(end - start) / _PATH_STEP) + 1)
+    path = start + np.linspace(0.0, 1.0, n)[:, None] * (end - start)
+    skip = {load, to.split("/", 1)[0], *state.articulated()}
+    passed = []
+    for obj in state.objects:
+        if obj in skip or top_z(state, obj) <= bottom:
+            continue
+        lo, hi = footprint(state, obj)
+        near = _box_distance(path, lo, hi) < reach
+        if near.any() and not (near[0] or near[-1]):
+            passed.append(obj)
+    return passed
 
 
 @SKILLS.register("carry")
@@ -141,6 +200,11 @@ class Carry(Skill):
         if params.aim_offset is not None and rng.random() < params.aim_fraction:
             r, phi = rng.uniform(*params.aim_offset), math.radians(rng.uniform(*params.aim_angle_deg))
             aim = (float(r * math.cos(phi)), float(r * math.sin(phi)))
+        obj, to = bindings["object"], bindings["to"]
+        if params.rise_over_parts and clearance < params.clearance_high:
+            bottom = float(target_top(state, to)[2]) + clearance
+            if crossed_parts(state, obj, to, bottom):
+                clearance = params.clearance_high
         return cls(bindings, params, max_steps, clearance, aim)
 
     def carry_point(self, state: WorldState) -> np.ndarray:
