@@ -55,8 +55,8 @@ class CarryParams(SkillParams):
             object standing higher than the drawn carrying height (:func:`crossed_parts`): a
             leg carried to a far socket over the legs standing in the near ones. The policy
             sees only the carry point, not what stands on the way; its highest trained point
-            lets the load pass (the mirrored chair: 1 of 10 → 10 of 10). Off in the skill's own
-            env, whose episodes keep the draws they were trained and measured on.
+            lets the load pass (the chair mirrored, its legs carried past the standing ones:
+            12% → 99% with the shipped skills, ``benchmarks/carry_crossing.py``).
     """
 
     clearance_low: float = Field(0.05, ge=0.0)
