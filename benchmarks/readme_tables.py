@@ -49,7 +49,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
         "task_suite",
         "python -m benchmarks.task_suite --instances 50 --episodes 2 --suite-seeds 0 1 2",
     ),
-    ("carry_crossing", "python -m benchmarks.carry_crossing --policies skills"),
+    ("carry_crossing", "python -m benchmarks.carry_crossing"),
     ("high_level", "python -m benchmarks.high_level RUN [RUN ...]"),
     ("shipped_high_levels", "python -m benchmarks.shipped_high_levels"),
     ("goal_tasks", "python -m benchmarks.goal_tasks --workers 2"),
