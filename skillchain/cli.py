@@ -13,7 +13,7 @@ import shlex
 import sys
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any, NoReturn
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
@@ -24,6 +24,9 @@ from skillchain.errors import SkillchainError, SpecError
 from skillchain.metrics import SkillEvalResult
 from skillchain.paths import SKILLS_DIR, repo_path
 from skillchain.registry import choice_hint
+
+if TYPE_CHECKING:  # loaded lazily where it runs: the CLI starts without the task layer
+    from skillchain.graph.spec import TaskSpec
 
 
 class ControllerChoice(StrEnum):
@@ -417,7 +420,7 @@ def evaluate_cmd(
             out.print(f"wrote {path}")
 
 
-def _uncovered_warnings(file: Path, spec: Any, marks: dict[Any, tuple[int, int]]) -> list[str]:
+def _uncovered_warnings(file: Path, spec: TaskSpec, marks: dict[Any, tuple[int, int]]) -> list[str]:
     """``file:line:col: warning: …`` for each subtask of ``spec`` (read from ``file``, with its
     key ``marks``) asking a shipped policy for a bolted object's turn, or type, it did not train
     on (:mod:`skillchain.graph.coverage_check`)."""

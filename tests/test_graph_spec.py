@@ -63,9 +63,10 @@ def _write(tmp_path: Path, text: str) -> Path:
     return p
 
 
-def _mutated(tmp_path: Path, old: str, new: str) -> Path:
-    assert old in BASE, old
-    return _write(tmp_path, BASE.replace(old, new, 1))
+def _mutated(tmp_path: Path, old: str, new: str, base: str = BASE) -> Path:
+    """``base`` (the test's task, or a shipped file's text) with ``old`` replaced by ``new``."""
+    assert old in base, old
+    return _write(tmp_path, base.replace(old, new, 1))
 
 
 def _line_of(path: Path, needle: str, below: str = "") -> int:
@@ -359,28 +360,22 @@ def test_cli_validate_bad_task_is_one_line(tmp_path: Path) -> None:
 
 def test_filled_on_a_container_no_particle_fits_is_refused(tmp_path: Path) -> None:
     text = (ROOT / "tasks" / "kitchen_faucet.yaml").read_text()
-    old = "count: 19, radius: 0.01,"
-    assert old in text
-    p = _write(tmp_path, text.replace(old, "count: 19, radius: 0.2,"))
+    p = _mutated(tmp_path, "count: 19, radius: 0.01,", "count: 19, radius: 0.2,", text)
     msg = _error(p)
-    assert msg.startswith(f"{p}:{_line_of(p, '{type: filled, container: cup')}:"), msg
+    _assert_at(msg, p, "{type: filled, container: cup")
     assert "no particle group fits in 'cup' (its opening's radius is 0.025 m; radii: water 0.2 m)" in msg
 
 
 def test_a_connected_success_the_scene_cannot_make_is_refused(tmp_path: Path) -> None:
     text = (ROOT / "tasks" / "table_assembly.yaml").read_text()
     # The part put at another socket than its weld's.
-    p = _write(
-        tmp_path,
-        text.replace("bind: {object: leg0, on: top/socket3}", "bind: {object: leg0, on: top/socket1}"),
-    )
+    moved = "bind: {object: leg0, on: top/socket1}"
+    p = _mutated(tmp_path, "bind: {object: leg0, on: top/socket3}", moved, text)
     msg = _error(p)
-    assert msg.startswith(f"{p}:{_line_of(p, 'bind: {object: leg0, on: top/socket1}')}:"), msg
+    _assert_at(msg, p, moved)
     assert "puts 'leg0' at 'top/socket1', but the scene welds it to 'top' only at socket 3" in msg
     # No weld for it at all.
-    weld = "    - {part: leg0, to: top, socket: 3, min_cos: 0.94}\n"
-    assert weld in text
-    p = _write(tmp_path, text.replace(weld, ""))
+    p = _mutated(tmp_path, "    - {part: leg0, to: top, socket: 3, min_cos: 0.94}\n", "", text)
     msg = _error(p)
-    assert msg.startswith(f"{p}:{_line_of(p, '{type: connected, a: leg0, b: top}')}:"), msg
+    _assert_at(msg, p, "{type: connected, a: leg0, b: top}")
     assert "connected(leg0, top) can never hold: the scene joins no 'leg0' to 'top'" in msg

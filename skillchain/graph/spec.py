@@ -31,7 +31,7 @@ from skillchain.graph.predicates import (
 )
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
-from skillchain.sim.catalogue import joint_names
+from skillchain.sim.catalogue import joint_names, socket_index
 from skillchain.sim.spec import SceneSpec
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.specio import (
@@ -331,13 +331,12 @@ def _connection_problems(i: int, sub: SubtaskSpec, scene: SceneSpec) -> Iterator
                 f"{leaf.b!r}; add {{part: {leaf.a}, to: {leaf.b}, socket: K}} to scene.connections",
             )
             continue
+        at = sorted({c.socket for c in welds})
         for role, name in sub.bind.items():
-            host, _, site = name.partition("/")
-            index = site.removeprefix("socket")
-            if host not in (leaf.a, leaf.b) or not site.startswith("socket") or not index.isdigit():
+            host, index = name.partition("/")[0], socket_index(name)
+            if host not in (leaf.a, leaf.b) or index is None:
                 continue
-            at = sorted({c.socket for c in welds})
-            if int(index) not in at:
+            if index not in at:
                 part = next(c.part for c in welds)
                 yield LocatedError(
                     ("subtasks", i, "bind", role),

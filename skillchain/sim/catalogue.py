@@ -221,7 +221,13 @@ def site_kind(owner_type: str, site: str) -> str:
     return owner_type + "/" + re.sub(r"[0-9]+$", "", site)
 
 
+def socket_index(target: str) -> int | None:
+    """The socket a binding names (``top/socket2``: 2), or None (``pad``, ``cabinet/inside``)."""
+    _, sep, site = target.rpartition("/")
+    found = re.fullmatch(SOCKET_SITE + r"([0-9]+)", site) if sep else None
+    return int(found.group(1)) if found else None
+
+
 def is_socket(target: str) -> bool:
     """Whether a binding (``top/socket2``, ``pad``) names a socket site."""
-    _, sep, site = target.rpartition("/")
-    return bool(sep) and re.fullmatch(SOCKET_SITE + r"[0-9]+", site) is not None
+    return socket_index(target) is not None
