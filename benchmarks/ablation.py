@@ -5,8 +5,9 @@ Run: ``.venv/bin/python -m benchmarks.ablation [--tasks kitchen_goal table_assem
 conditions with the same budget of low-level control steps per run (the backward curriculum's
 fast-forward steps counted in), each a ``skillchain sweep`` of ``train-task`` runs under
 ``runs/ablation/`` (resumable seed by seed: a seed already in the results file is not run again,
-even with its run folder gone; a finished run is skipped, an unfinished one resumes from its
-checkpoint; the results are written after every seed, or every condition on Ray):
+even with its run folder gone, unless finished before ``--rerun-before``; a finished run is
+skipped, an unfinished one resumes from its checkpoint; the results are written after every
+seed, or every condition on Ray):
 
 - ``flat_sac``: SAC on the task's flat env (one action per control step, +1 per subtask done);
 - ``flat_sac_backward``: the same with the task's backward curriculum;
@@ -207,6 +208,7 @@ def seed_result(run: Any) -> dict[str, Any]:
         "wall_time_s": round(float(state.get("wall_time_s", 0.0)), 1),
         "demo_transitions": int((config.get("hparams") or {}).get("demo_transitions") or 0),
         "run_dir": repo_relative(run.folder),
+        "finished": datetime.date.fromtimestamp((run.folder / "final.json").stat().st_mtime).isoformat(),
         "curve": curve,
     }
     if config.get("actors") == "skills" and config.get("algo") != "flat-sac":
@@ -632,7 +634,16 @@ def main() -> None:
     ap.add_argument(
         "--time-banks", action="store_true", help="rebuild the furniture skills' start banks to time them"
     )
+    ap.add_argument(
+        "--rerun-before",
+        type=datetime.date.fromisoformat,
+        metavar="YYYY-MM-DD",
+        help="run --seeds again whose results were finished before this date (after a change to "
+        "what they measure): the new results replace the old, the old run folders move to "
+        "<root>/<task>-<condition>/replaced-<date>/; a rerun cut short resumes",
+    )
     args = ap.parse_args()
+    args.ran = set()  # (task, condition, seed) run by this invocation: its own win on writing
     path = args.results / "ablation.json"
     earlier = json.loads(path.read_text()) if path.exists() else {}
     args.bank_cpu_h = dict(earlier.get("bank_cpu_h", {}))
@@ -665,7 +676,9 @@ def main() -> None:
         for condition in args.conditions:
             row = kept.get((task, condition))
             have = {s["seed"]: s for s in row["seeds"]} if row is not None else {}
-            todo = [s for s in args.seeds if s not in have]
+            todo = [s for s in args.seeds if s not in have or stale(have[s], args.rerun_before)]
+            if args.rerun_before is not None:
+                set_aside(args.root / f"{task}-{condition}", [s for s in todo if s in have])
             # One run at a time: a sweep per seed, so each finished seed is written at once (a
             # session cut short keeps it even if its run folder is lost); on Ray, all at once.
             batches = [[s] for s in todo] if args.workers == 1 else [todo] if todo else []
@@ -680,6 +693,7 @@ def main() -> None:
                     workers=args.workers,
                 )
                 have |= {r.seed: seed_result(r) for r in runs}
+                args.ran |= {(task, condition, r.seed) for r in runs}
                 keep_row(kept, task, condition, have)
                 write(args, kept, tuning)
                 changed = True
@@ -688,6 +702,24 @@ def main() -> None:
             print(task, condition, kept[(task, condition)]["summary"], flush=True)
     if changed:
         write(args, kept, tuning)
+
+
+def stale(seed: dict[str, Any], before: datetime.date | None) -> bool:
+    """Whether a seed's result was finished before ``before`` (one with no date is older than
+    any: the field came with ``--rerun-before``)."""
+    return before is not None and datetime.date.fromisoformat(seed.get("finished", "0001-01-01")) < before
+
+
+def set_aside(folder: Path, seeds: list[int]) -> None:
+    """Moves the finished run folders of ``seeds`` in a condition's sweep ``folder`` to
+    ``folder/replaced-<date>/``: a finished run would be read, not run again. An unfinished one
+    (the rerun itself, cut short) stays and resumes."""
+    aside = folder / f"replaced-{datetime.date.today().isoformat()}"
+    for seed in seeds:
+        run = folder / f"base-s{seed}"
+        if (run / "final.json").exists():
+            aside.mkdir(parents=True, exist_ok=True)
+            run.rename(aside / run.name)
 
 
 def keep_row(
@@ -731,9 +763,14 @@ def _merge_and_write(
     path = args.results / "ablation.json"
     if path.exists():
         on_disk = json.loads(path.read_text())
+        ran: set[tuple[str, str, int]] = getattr(args, "ran", set())
         for r in on_disk.get("rows", []) if on_disk.get("budget") == args.budget else []:
             mine = kept.setdefault((r["task"], r["condition"]), r)
-            seeds = {s["seed"]: s for s in r["seeds"]} | {s["seed"]: s for s in mine["seeds"]}
+            # The file's seeds win but for those this invocation ran: what it read at its start
+            # may since have been rerun by another (--rerun-before).
+            seeds = {s["seed"]: s for s in mine["seeds"]} | {
+                s["seed"]: s for s in r["seeds"] if (r["task"], r["condition"], s["seed"]) not in ran
+            }
             mine["seeds"] = [seeds[k] for k in sorted(seeds)]
             mine["summary"] = summary(mine["seeds"])
         for task, t in on_disk.get("tuning", {}).items():

@@ -3,6 +3,7 @@ steps) completes and writes a well-formed row; run again, it skips the finished 
 
 from __future__ import annotations
 
+import datetime
 import json
 import shutil
 import subprocess
@@ -57,6 +58,41 @@ def test_every_condition_runs_writes_its_row_and_a_rerun_skips_finished_runs(tmp
     assert json.loads((tmp_path / "results" / "ablation.json").read_text())["rows"] == data["rows"]
     # Nothing ran, so nothing was rewritten (not even the date a committed page would go stale on).
     assert {f: f.stat().st_mtime_ns for f in written} == written
+    # After a change to what they measure, seeds finished before a date run again and replace
+    # their rows; once rerun, they are not stale any more.
+    today = datetime.date.today()
+    hl = [*cmd, "--conditions", "hl", "--rerun-before", (today + datetime.timedelta(days=1)).isoformat()]
+    rerun = subprocess.run(hl, cwd=REPO, capture_output=True, text=True)
+    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    assert (tmp_path / "runs" / "table_assembly_goal-hl" / "base-s0" / "final.json").exists()
+    rows = {
+        r["condition"]: r for r in json.loads((tmp_path / "results" / "ablation.json").read_text())["rows"]
+    }
+    assert rows["hl"]["seeds"][0]["finished"] == today.isoformat()
+    assert rows["flat_sac"] == next(r for r in data["rows"] if r["condition"] == "flat_sac")
+    final = tmp_path / "runs" / "table_assembly_goal-hl" / "base-s0" / "final.json"
+    stamp = final.stat().st_mtime_ns
+    assert subprocess.run([*hl[:-1], today.isoformat()], cwd=REPO, capture_output=True).returncode == 0
+    assert final.stat().st_mtime_ns == stamp
+
+
+def test_a_rerun_sets_finished_runs_aside_and_resumes_an_unfinished_one(tmp_path: Path) -> None:
+    import benchmarks.ablation as ablation
+
+    old = {"seed": 0, "finished": "2026-12-01"}
+    assert ablation.stale(old, datetime.date(2026, 12, 2)) and not ablation.stale(
+        old, datetime.date(2026, 12, 1)
+    )
+    assert ablation.stale({"seed": 0}, datetime.date(2000, 1, 1)) and not ablation.stale(old, None)
+    for seed, finished in ((0, True), (1, False)):
+        run = tmp_path / f"base-s{seed}"
+        run.mkdir()
+        if finished:
+            (run / "final.json").write_text("{}")
+    ablation.set_aside(tmp_path, [0, 1, 2])
+    aside = tmp_path / f"replaced-{datetime.date.today().isoformat()}"
+    assert (aside / "base-s0" / "final.json").exists() and not (tmp_path / "base-s0").exists()
+    assert (tmp_path / "base-s1").exists() and not (aside / "base-s1").exists()
 
 
 def _row(
@@ -234,3 +270,41 @@ def test_two_invocations_writing_at_once_keep_each_others_seeds(
     (row,) = json.loads((results / "ablation.json").read_text())["rows"]
     assert [s["seed"] for s in row["seeds"]] == [0, 1]
     assert not list(results.glob(".*.tmp"))  # written through a rename, nothing left behind
+
+
+def test_a_seed_read_at_the_start_does_not_overwrite_its_rerun(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import argparse
+
+    import benchmarks.ablation as ablation
+
+    monkeypatch.setattr(ablation, "plot", lambda rows, path: None)
+    monkeypatch.setattr(ablation, "compute_to_solved", lambda task, bank: {"task": task})
+    monkeypatch.setattr(ablation, "table", lambda payload: "| rows |")
+    results = tmp_path / "results"
+
+    def invocation(ran: set[tuple[str, str, int]]) -> argparse.Namespace:
+        return argparse.Namespace(results=results, budget=200, final_episodes=1, demos=None,
+                                  root=tmp_path / "runs", hl_eval_every=4, eval_episodes=1,
+                                  bank_cpu_h={}, ran=ran)  # fmt: skip
+
+    def rows(success: dict[tuple[str, int], float]) -> dict[tuple[str, str], dict[str, Any]]:
+        out: dict[tuple[str, str], dict[str, Any]] = {}
+        for condition in {c for c, _ in success}:
+            have = {s: {"seed": s, "full_success": v, "mean_subtasks": 1.0, "episodes": 1, "curve": []}
+                    for (c, s), v in success.items() if c == condition}  # fmt: skip
+            ablation.keep_row(out, "kitchen_goal", condition, have)
+        return out
+
+    # A lane reads the file (hl seed 0 at 0%), another invocation reruns that seed (now 90%),
+    # then the lane writes the flat seed it ran: the rerun stays.
+    ablation._merge_and_write(invocation(set()), rows({("hl", 0): 0.0}), {})
+    lane = rows({("hl", 0): 0.0, ("flat_sac", 0): 0.1})
+    ablation._merge_and_write(invocation({("kitchen_goal", "hl", 0)}), rows({("hl", 0): 0.9}), {})
+    ablation._merge_and_write(invocation({("kitchen_goal", "flat_sac", 0)}), lane, {})
+    written = {
+        r["condition"]: r["seeds"] for r in json.loads((results / "ablation.json").read_text())["rows"]
+    }
+    assert [s["full_success"] for s in written["hl"]] == [0.9]
+    assert [s["full_success"] for s in written["flat_sac"]] == [0.1]

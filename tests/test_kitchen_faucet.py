@@ -7,6 +7,7 @@ import pytest
 
 from skillchain.graph.spec import load_task_spec
 from skillchain.tasks.executor import ChainExecutor, task_actors
+from skillchain.tasks.high_level import HighLevelEnv
 
 from .conftest import ROOT
 
@@ -33,3 +34,21 @@ def test_the_oracle_chain_fills_the_cup_and_carries_it_to_the_table() -> None:
             assert state.fill("cup") >= 0.7 and state.joints["faucet/valve"] <= 0.1
     finally:
         ex.close()
+
+
+@pytest.mark.mujoco
+@pytest.mark.parametrize("end_when_impossible", [True, False])
+def test_opening_the_faucet_first_spoils_the_goal_and_ends_the_episode(end_when_impossible: bool) -> None:
+    spec = load_task_spec(ROOT / "tasks" / "kitchen_faucet_goal.yaml")
+    env = HighLevelEnv(spec, actors="oracle", end_when_impossible=end_when_impossible)
+    try:
+        env.reset(seed=3)
+        ids = env.subtask_ids
+        _, _, terminated, _, info = env.step(ids.index("open_faucet"))
+        assert info["outcome"] == "success" and not terminated  # the water is still falling
+        _, _, terminated, truncated, info = env.step(ids.index("open_cabinet"))
+        assert env.scene.state.lost("water") == spec.scene.particles[0].count  # all on the counter
+        assert info["impossible"] == terminated == info["dead_end"] == end_when_impossible
+        assert not truncated and not env.complete()
+    finally:
+        env.close()

@@ -304,6 +304,7 @@ def test_the_valve_starts_and_stops_the_flow_into_the_cup_below(scene) -> None: 
     assert flow.released == 12
     in_mug = int(state.points_inside(state.particles["water"], "mug").sum())
     assert in_mug >= 11  # they land in the mug under the spout, none through its walls
+    assert state.lost("water") == 12 - in_mug  # what the mug holds is not lost
     assert state.fill("mug") == pytest.approx(
         in_mug * 4 / 3 * math.pi * 0.008**3 / (FILL_PACKING * ObjectSpec.model_validate(MUG).inner_volume)
     )
@@ -313,3 +314,16 @@ def test_the_valve_starts_and_stops_the_flow_into_the_cup_below(scene) -> None: 
     assert flow.released == 6 and opened[-1].step == restored.step
     again = _drive(scene, "faucet_valve", 1.0, 20)[-1]
     assert np.allclose(again.particles["water"], later.particles["water"])
+
+
+@pytest.mark.mujoco
+def test_water_that_lands_on_the_table_is_lost_for_good(scene) -> None:  # type: ignore[no-untyped-def]
+    state = scene.reset(np.random.default_rng(0))
+    assert not state.particles_grounded["water"].any()  # parked in the reservoir: touching nothing
+    scene.move_object("mug", -0.15, -0.2, 0.0)  # nothing under the spout
+    _drive(scene, "faucet_valve", 1.0, 30)
+    for _ in range(40):
+        state = scene.step(np.zeros(4))
+    assert scene._flows[0].released == 12
+    assert state.lost("water") == 12  # on the counter, the table or the floor
+    assert not Filled(container="mug", fraction=0.1).possible(state)

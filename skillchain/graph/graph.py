@@ -132,6 +132,18 @@ class TaskGraph:
             return self.goal_predicate.evaluate(state)
         return self.goal <= done
 
+    def possible(self, done: Set[str], state: WorldState) -> bool:
+        """Whether the task can still be completed from ``state``: False only when its goal
+        predicate, or the success predicate of a goal subtask not yet done (one without judges
+        by its skill: it cannot tell), certainly cannot come to hold
+        (:meth:`~skillchain.graph.predicates.PredicateBase.possible`: the water it needs lies on
+        the counter)."""
+        self._check(done)
+        if self.goal_predicate is not None:
+            return self.goal_predicate.possible(state)
+        successes = (self.subtask(sid).success for sid in self.goal - done)
+        return all(pred.possible(state) for pred in successes if pred is not None)
+
     def refresh(
         self, done: Set[str], state: WorldState, ran: str | None = None
     ) -> tuple[set[str], list[str]]:

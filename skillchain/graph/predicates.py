@@ -69,6 +69,13 @@ class PredicateBase(FrozenModel, ABC):
     def evaluate(self, state: WorldState) -> bool:
         """Whether the predicate holds in ``state``."""
 
+    def possible(self, state: WorldState) -> bool:
+        """Whether the predicate can still come to hold from ``state``: False only when it
+        certainly cannot (particles it needs are lost for good, :meth:`WorldState.lost`);
+        True for every predicate that cannot tell."""
+        del state
+        return True
+
     def references(self) -> Iterator[Reference]:
         """Every name the predicate reads, with its place inside the predicate."""
         for f in self._object_fields:
@@ -238,6 +245,10 @@ class ParticlesIn(PredicateBase):
             return False
         return float(state.points_inside(pts, self.container).mean()) >= self.fraction
 
+    def possible(self, state: WorldState) -> bool:
+        n = len(state.particles[self.group])
+        return n > 0 and (n - state.lost(self.group, self.container)) / n >= self.fraction
+
 
 class Filled(PredicateBase):
     """Container ``container`` (a cup or bowl) is at least ``fraction`` full: the particles
@@ -251,6 +262,9 @@ class Filled(PredicateBase):
 
     def evaluate(self, state: WorldState) -> bool:
         return state.fill(self.container, self.group) >= self.fraction
+
+    def possible(self, state: WorldState) -> bool:
+        return state.fill_within_reach(self.container, self.group) >= self.fraction
 
     def references(self) -> Iterator[Reference]:
         yield Reference(("container",), "container", self.container)
@@ -279,6 +293,9 @@ class AllOf(PredicateBase):
     def evaluate(self, state: WorldState) -> bool:
         return all(p.evaluate(state) for p in self.of)
 
+    def possible(self, state: WorldState) -> bool:
+        return all(p.possible(state) for p in self.of)
+
     def references(self) -> Iterator[Reference]:
         for i, p in enumerate(self.of):
             for ref in p.references():
@@ -304,6 +321,9 @@ class AnyOf(PredicateBase):
 
     def evaluate(self, state: WorldState) -> bool:
         return any(p.evaluate(state) for p in self.of)
+
+    def possible(self, state: WorldState) -> bool:
+        return any(p.possible(state) for p in self.of)
 
     def references(self) -> Iterator[Reference]:
         for i, p in enumerate(self.of):

@@ -92,6 +92,62 @@ class FingerContacts(Mapping[str, tuple[bool, bool]]):
         return len(self._table.decoded[1])
 
 
+class GroundedParticles(Mapping[str, np.ndarray]):
+    """Per particle group, which particles rest on something that holds no particles: touch
+    the table, the floor, a counter or a cabinet (not a container, the robot or another
+    particle), or touch a particle that does (a heap or a column of water on the counter).
+    Backed by a :class:`ContactTable`, decoded on first use.
+
+    Args:
+        table: The contacts of the instant.
+        groups: Body ids of every group's particles, in release order.
+        holds: Per body id, whether it may hold particles (they touch it and are not lost).
+        released: Per group flowing from a faucet, how many have left its reservoir (the
+            others are parked and touch nothing).
+    """
+
+    def __init__(
+        self,
+        table: ContactTable,
+        groups: Mapping[str, np.ndarray],
+        holds: np.ndarray,
+        released: Mapping[str, int],
+    ) -> None:
+        self._table, self._groups, self._holds, self._released = table, groups, holds, released
+
+    @cached_property
+    def _grounded(self) -> np.ndarray:
+        """Per body id, whether it touches a body that holds no particles, or (a particle) one
+        that is grounded."""
+        body = np.asarray(self._table._tables.body, dtype=np.int64)
+        a, b = body[self._table._pairs[:, 0]], body[self._table._pairs[:, 1]]
+        grounded = np.zeros(len(self._holds), dtype=bool)
+        grounded[a[~self._holds[b]]] = True
+        grounded[b[~self._holds[a]]] = True
+        particle = np.zeros(len(self._holds), dtype=bool)
+        for ids in self._groups.values():
+            particle[ids] = True
+        both = particle[a] & particle[b]
+        a, b = a[both], b[both]
+        while True:  # along particle-particle contacts, until nothing changes
+            before = int(grounded.sum())
+            grounded[a[grounded[b]]] = True
+            grounded[b[grounded[a]]] = True
+            if int(grounded.sum()) == before:
+                return grounded
+
+    def __getitem__(self, group: str) -> np.ndarray:
+        grounded = self._grounded[self._groups[group]]
+        grounded[self._released.get(group, len(grounded)) :] = False
+        return grounded
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._groups)
+
+    def __len__(self) -> int:
+        return len(self._groups)
+
+
 class ArrayMapping(Mapping[str, float]):
     """Named scalars read from one copied array (joint values), without building a dict.
 

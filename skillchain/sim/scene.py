@@ -22,7 +22,14 @@ from skillchain.sim import objects as objects_lib
 from skillchain.sim import snapshot as snapshots
 from skillchain.sim.action import ACTION_SCALE, ROTATION_SCALE
 from skillchain.sim.catalogue import CATALOGUE, FLOOR_SITE
-from skillchain.sim.contacts import ArrayMapping, BodyContacts, ContactTable, FingerContacts, GeomTables
+from skillchain.sim.contacts import (
+    ArrayMapping,
+    BodyContacts,
+    ContactTable,
+    FingerContacts,
+    GeomTables,
+    GroundedParticles,
+)
 from skillchain.sim.fast_control import FastControl
 from skillchain.sim.flow import Flow
 from skillchain.sim.objects import object_model, particle_model, particle_offsets
@@ -298,6 +305,15 @@ class Scene:
             object_body=dict(self._object_body),
         )
         self._arm_joint_index = {name: i for i, name in enumerate(self._arm_joints)}
+        # Particles touching these are not lost: a container, the robot, other particles.
+        prefixes = (robot.robot_model.naming_prefix, robot.gripper["right"].naming_prefix)
+        holds = np.array([sim.model.body_id2name(i).startswith(prefixes) for i in range(sim.model.nbody)])
+        for ids in self._particle_bodies.values():
+            holds[ids] = True
+        for o, m in zip(self.env.objects, catalogue, strict=True):
+            if o.name in self._volumes:
+                holds[[sim.model.body_name2id(b) for b in m.bodies]] = True
+        self._holds_particles = holds
         self._warning_counts = sim.data._data.warning.number  # a view: MuJoCo counts into it
         # A rebuild makes a new MjData and new robosuite controllers: bind the fast path anew.
         self._control = FastControl(self.env) if self.spec.controller_impl == "fast" else None
@@ -583,6 +599,12 @@ class Scene:
             sim_unstable=self._unstable,
             volumes=self._volumes,
             particle_volumes=self._particle_volumes,
+            particles_grounded=GroundedParticles(
+                table,
+                self._particle_bodies,
+                self._holds_particles,
+                {f.group.name: f.released for f in self._flows},
+            ),
             connections=frozenset(
                 frozenset((c.part, c.to))
                 for c, weld in zip(self.spec.connections, self._weld_ids, strict=True)

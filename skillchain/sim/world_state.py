@@ -63,6 +63,10 @@ class WorldState:
             the state is not the physics' and the episode should end.
         volumes: What every container (cup, bowl) holds up to its brim (m³), by name.
         particle_volumes: The volume of one particle of every group (m³), by group name.
+        particles_grounded: Per particle group, which particles are out of their reservoir and
+            rest on something that holds no particles (the table, the floor, a counter; not a
+            container or the robot), directly or through other particles
+            (:class:`~skillchain.sim.contacts.GroundedParticles`); a group not listed has none.
     """
 
     step: int
@@ -82,6 +86,7 @@ class WorldState:
     sim_unstable: bool = False
     volumes: Mapping[str, float] = field(default_factory=dict)
     particle_volumes: Mapping[str, float] = field(default_factory=dict)
+    particles_grounded: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     def upright(self, obj: str, max_tilt_deg: float) -> bool:
         """Whether object ``obj``'s own z axis is within ``max_tilt_deg`` of vertical."""
@@ -124,10 +129,11 @@ class WorldState:
         """The objects with joints of their own (a drawer cabinet: ``"cabinet/drawer"``)."""
         return {name.split("/", 1)[0] for name in self.joints if "/" in name}
 
-    def points_inside(self, points: np.ndarray, obj: str) -> np.ndarray:
+    def points_inside(self, points: np.ndarray, obj: str, heaped: bool = False) -> np.ndarray:
         """Which ``points`` ``(n, 3)`` lie within object ``obj``'s cylinder, in its own (possibly
-        tilted) frame: radius ``extents[0]``, between its bottom and its top; for a drawer
-        cabinet, within its drawer (:func:`~skillchain.sim.catalogue.in_drawer`)."""
+        tilted) frame: radius ``extents[0]``, between its bottom and its top (with ``heaped``,
+        at any height above its bottom: heaped over its rim too); for a drawer cabinet, within
+        its drawer (:func:`~skillchain.sim.catalogue.in_drawer`)."""
         w, x, y, z = self.objects[obj].quat
         rot = np.array(
             [
@@ -141,7 +147,23 @@ class WorldState:
             return in_drawer((np.atleast_2d(points) - drawer) @ rot, tuple(self.extents[obj]))
         local = (np.atleast_2d(points) - self.objects[obj].pos) @ rot  # rows: rot.T @ (p - c)
         r, h = self.extents[obj][0], self.extents[obj][2]
-        return np.asarray((np.hypot(local[:, 0], local[:, 1]) < r) & (np.abs(local[:, 2]) < h))
+        below_top = np.full(len(local), True) if heaped else local[:, 2] < h
+        return np.asarray((np.hypot(local[:, 0], local[:, 1]) < r) & (local[:, 2] > -h) & below_top)
+
+    def lost(self, group: str, container: str | None = None) -> int:
+        """How many particles of ``group`` are lost for good: grounded (on the table, the floor,
+        a counter, rolling or still) outside every container (a cup or bowl, heaped over its
+        rim included, and ``container``, e.g. a drawer), as water on the counter or beads
+        spilled on the table. No skill gathers them up again, and a ball cannot roll up a
+        container's wall. One still falling, or lying on the hand, is not lost yet."""
+        grounded = self.particles_grounded.get(group)
+        if grounded is None or not grounded.any():
+            return 0
+        pts = np.atleast_2d(self.particles[group])[grounded]
+        kept = np.zeros(len(pts), dtype=bool)
+        for c in {*self.volumes, *([container] if container is not None else [])}:
+            kept |= self.points_inside(pts, c, heaped=True)
+        return int((~kept).sum())
 
     def fill(self, container: str, group: str | None = None) -> float:
         """How full container ``container`` is: the volume of the particles (of ``group``, or
@@ -154,6 +176,15 @@ class WorldState:
             if len(self.particles[g])
         )
         return float(taken / (FILL_PACKING * self.volumes[container]))
+
+    def fill_within_reach(self, container: str, group: str | None = None) -> float:
+        """The most :meth:`fill` could still become: every particle (of ``group``, or of every
+        group) not :meth:`lost` in the container, as if none had been lost."""
+        groups = [group] if group is not None else list(self.particles)
+        left = sum(
+            (len(self.particles[g]) - self.lost(g, container)) * self.particle_volumes[g] for g in groups
+        )
+        return float(left / (FILL_PACKING * self.volumes[container]))
 
     def in_contact(self, body_a: str, body_b: str) -> bool:
         """Whether bodies ``body_a`` and ``body_b`` touch."""

@@ -42,9 +42,12 @@ class PPOParams(FrozenModel):
     None: the env's default (see :class:`~skillchain.tasks.high_level.HighLevelEnv`)."""
     step_cost: float = Field(1e-3, ge=0)
     """The high-level env's cost per low-level control step a skill used (also the env's)."""
+    end_when_impossible: bool = True
+    """The high-level env ends an episode once its task can no longer be completed (the env's
+    ``end_when_impossible``); False trains as before 2026-12-25."""
 
 
-ENV_PARAMS = ("completion_bonus", "step_cost")
+ENV_PARAMS = ("completion_bonus", "step_cost", "end_when_impossible")
 """Hyperparameters that shape the high-level env's reward rather than the learner."""
 FLAT_ENV_PARAMS = ("completion_bonus", "reward_scale")
 """Hyperparameters of the flat baseline that shape its env's reward."""

@@ -71,6 +71,11 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             physics tests the logic fast).
         check_start: Refuse a first reset at which no subtask may start (a task whose mask
             leaves nothing to do); later resets end such an episode as a dead end.
+        end_when_impossible: End an episode as a dead end as soon as the task can no longer
+            be completed (:meth:`~skillchain.graph.graph.TaskGraph.possible`: the particles its
+            goal needs lie lost on the table). Without it, a choice that pays at once and
+            spoils the goal (the faucet opened before the cup stands under it) is worth as
+            much as the right one for as long as other subtasks still pay.
 
     Observation (float32, clipped to [-10, 10], fixed size per task; :attr:`feature_names`
     names every entry):
@@ -91,12 +96,13 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
     ``is_success``, and per decision ``subtask`` (the chosen id), ``invalid``,
     ``outcome`` (an :class:`~skillchain.metrics.Attempt` outcome, or ``"invalid"``),
     ``actor`` (``"policy"``/``"oracle"``/``"custom"``), ``low_level_steps``,
-    ``total_low_level_steps``, ``decisions`` and ``dead_end``; the reset's ``info`` also has
+    ``total_low_level_steps``, ``decisions``, ``dead_end`` and ``impossible``; the reset's ``info`` also has
     ``actors`` (:attr:`actor_sources`: where each skill's actor comes from).
 
     Episodes end ``terminated`` when the task is complete, and also at a dead end: when no
     subtask may run (each is done, out of tries, or refused by its initiation set) nothing can
-    change any more, so the state is absorbing and its value is 0. They end ``truncated`` at
+    change any more, so the state is absorbing and its value is 0; and (``end_when_impossible``)
+    when the task can no longer be completed. They end ``truncated`` at
     ``max_decisions`` or ``max_low_level_steps``.
     """
 
@@ -117,6 +123,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
         render: bool = False,
         scene: SceneLike | None = None,
         check_start: bool = True,
+        end_when_impossible: bool = True,
     ) -> None:
         self.task = task if isinstance(task, TaskSpec) else load_task_spec(Path(task))
         skills_dir = SKILLS_DIR if skills_dir is None else Path(skills_dir)
@@ -137,6 +144,7 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             completion_bonus = 1.0 if self.task.goal_predicate is None else float(len(self.task.subtasks))
         self.completion_bonus = completion_bonus
         self.step_cost = step_cost
+        self.end_when_impossible = end_when_impossible
         if max_decisions is None:
             max_decisions = self.task.decisions or 2 * len(self.subtask_ids) + 2
         self.max_decisions = max_decisions
@@ -351,12 +359,15 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
             self._prepare(state)
         complete = self.graph.is_complete(self._done, state)
         out_of_budget = self._remaining() == 0
-        dead_end = not complete and not out_of_budget and not self._mask.any()
+        # A task that can no longer be completed (its water on the counter) ends here: the
+        # choice that spoiled it then costs every reward after it, at once.
+        impossible = self.end_when_impossible and not complete and not self.graph.possible(self._done, state)
+        dead_end = not complete and not out_of_budget and (impossible or not self._mask.any())
         terminated = complete or dead_end
         budget = self.max_decisions + self._extra_decisions
         truncated = not terminated and (out_of_budget or self._decisions >= budget)
         info = self._info(sid, outcome, steps)
-        info["dead_end"] = dead_end
+        info.update(dead_end=dead_end, impossible=impossible)
         return self._observe(state), reward, terminated, truncated, info
 
     # -- disturbances -----------------------------------------------------------------------
