@@ -134,10 +134,10 @@ class TaskGraph:
 
     def possible(self, done: Set[str], state: WorldState) -> bool:
         """Whether the task can still be completed from ``state``: False only when its goal
-        predicate, or the success predicate of a goal subtask not yet done (one without judges
-        by its skill: it cannot tell), certainly cannot come to hold
-        (:meth:`~skillchain.graph.predicates.PredicateBase.possible`: the water it needs lies on
-        the counter)."""
+        predicate, or the success predicate of a goal subtask not yet done, can no longer come
+        to hold (:meth:`~skillchain.graph.predicates.PredicateBase.possible`: the water it needs
+        lies on the counter). A subtask without a predicate is judged by its skill, which cannot
+        tell."""
         self._check(done)
         if self.goal_predicate is not None:
             return self.goal_predicate.possible(state)

@@ -71,8 +71,8 @@ class PredicateBase(FrozenModel, ABC):
 
     def possible(self, state: WorldState) -> bool:
         """Whether the predicate can still come to hold from ``state``: False only when it
-        certainly cannot (particles it needs are lost for good, :meth:`WorldState.lost`);
-        True for every predicate that cannot tell."""
+        cannot (more of the particles it needs are lost for good than it can spare,
+        :meth:`WorldState.lost`); True for every predicate that cannot tell."""
         del state
         return True
 

@@ -44,6 +44,11 @@ class ContactTable:
         self._tables = tables
 
     @cached_property
+    def body_pairs(self) -> np.ndarray:
+        """``(ncon, 2)`` body ids of the pairs in contact."""
+        return np.asarray(self._tables.body, dtype=np.int64)[self._pairs]
+
+    @cached_property
     def decoded(self) -> tuple[frozenset[frozenset[str]], dict[str, tuple[bool, bool]]]:
         """Body-name pairs in contact, and per object whether the left/right finger touches it."""
         t = self._tables
@@ -119,8 +124,8 @@ class GroundedParticles(Mapping[str, np.ndarray]):
     def _grounded(self) -> np.ndarray:
         """Per body id, whether it touches a body that holds no particles, or (a particle) one
         that is grounded."""
-        body = np.asarray(self._table._tables.body, dtype=np.int64)
-        a, b = body[self._table._pairs[:, 0]], body[self._table._pairs[:, 1]]
+        pairs = self._table.body_pairs
+        a, b = pairs[:, 0], pairs[:, 1]
         grounded = np.zeros(len(self._holds), dtype=bool)
         grounded[a[~self._holds[b]]] = True
         grounded[b[~self._holds[a]]] = True

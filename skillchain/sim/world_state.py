@@ -178,8 +178,8 @@ class WorldState:
         return float(taken / (FILL_PACKING * self.volumes[container]))
 
     def fill_within_reach(self, container: str, group: str | None = None) -> float:
-        """The most :meth:`fill` could still become: every particle (of ``group``, or of every
-        group) not :meth:`lost` in the container, as if none had been lost."""
+        """The most :meth:`fill` could still become: as if every particle (of ``group``, or of
+        every group) not :meth:`lost` were in the container."""
         groups = [group] if group is not None else list(self.particles)
         left = sum(
             (len(self.particles[g]) - self.lost(g, container)) * self.particle_volumes[g] for g in groups
