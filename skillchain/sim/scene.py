@@ -599,12 +599,15 @@ class Scene:
             sim_unstable=self._unstable,
             volumes=self._volumes,
             particle_volumes=self._particle_volumes,
+            # Nothing to decode in a scene without particles (most): no view built per step.
             particles_grounded=GroundedParticles(
                 table,
                 self._particle_bodies,
                 self._holds_particles,
                 {f.group.name: f.released for f in self._flows},
-            ),
+            )
+            if self._particle_bodies
+            else {},
             connections=frozenset(
                 frozenset((c.part, c.to))
                 for c, weld in zip(self.spec.connections, self._weld_ids, strict=True)

@@ -96,14 +96,14 @@ class HighLevelEnv(RngCheckpoint, gym.Env[np.ndarray, np.int64]):
     ``is_success``, and per decision ``subtask`` (the chosen id), ``invalid``,
     ``outcome`` (an :class:`~skillchain.metrics.Attempt` outcome, or ``"invalid"``),
     ``actor`` (``"policy"``/``"oracle"``/``"custom"``), ``low_level_steps``,
-    ``total_low_level_steps``, ``decisions``, ``dead_end`` and ``impossible``; the reset's ``info`` also has
-    ``actors`` (:attr:`actor_sources`: where each skill's actor comes from).
+    ``total_low_level_steps``, ``decisions``, ``dead_end`` and ``impossible``; the reset's
+    ``info`` also has ``actors`` (:attr:`actor_sources`: where each skill's actor comes from).
 
     Episodes end ``terminated`` when the task is complete, and also at a dead end: when no
     subtask may run (each is done, out of tries, or refused by its initiation set) nothing can
     change any more, so the state is absorbing and its value is 0; and (``end_when_impossible``)
-    when the task can no longer be completed. They end ``truncated`` at
-    ``max_decisions`` or ``max_low_level_steps``.
+    when the task can no longer be completed. They end ``truncated`` at ``max_decisions`` or
+    ``max_low_level_steps``.
     """
 
     metadata = {"render_modes": ["rgb_array"]}
