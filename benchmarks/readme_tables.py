@@ -41,6 +41,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
     ("skill_coverage_seed1", "python -m benchmarks.skill_coverage --seed 1 --workers 2"),
     ("skill_coverage_seed2", "python -m benchmarks.skill_coverage --seed 2 --workers 2"),
     ("carry_long", "python -m benchmarks.carry_long --workers 2"),
+    ("hinge_yaw", "python -m benchmarks.hinge_yaw --episodes 20"),
     ("task_chains_oracle", "python -m benchmarks.task_chains --policy oracle"),
     ("task_chains_skills", "python -m benchmarks.task_chains --policy skills"),
     ("task_chains_oracle_no_params", "python -m benchmarks.task_chains --policy oracle --no-params"),

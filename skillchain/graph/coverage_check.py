@@ -138,15 +138,16 @@ def words(u: Uncovered | OutsideArea) -> str:
     if not u.trained:
         return (
             f"subtask {u.subtask!r}: the shipped {u.skill} policy trained on {', '.join(u.trained_types)} "
-            f"in this role, not on {u.obj!r}'s type, so it may fail here (its oracle does not): check "
-            f"with `skillchain evaluate FILE --policy skills`, or retrain {u.skill} with a variant of "
-            f"this type (skills/{u.skill}.yaml: variants)"
+            f"in this role, not on {u.obj!r}'s type, so it may fail here, and its oracle may as well: check "
+            f"with `skillchain evaluate FILE --policy oracle` and `--policy skills`, or retrain {u.skill} "
+            f"with a variant of this type (skills/{u.skill}.yaml: variants) once its oracle holds there"
         )
     ranges = " and ".join(f"[{a:+.2f}, {b:+.2f}]" for a, b in u.trained)
     return (
         f"subtask {u.subtask!r}: the shipped {u.skill} policy trained with this kind of object "
         f"turned (yaw) within {ranges} rad; {u.obj!r} turns [{u.asked[0]:+.2f}, {u.asked[1]:+.2f}] rad, "
-        f"so the policy may fail here (its oracle does not): turn it within the trained range, check "
-        f"with `skillchain evaluate FILE --policy skills`, or retrain {u.skill} with the range widened "
-        f"(skills/{u.skill}.yaml: placement.yaw)"
+        f"so the policy may fail here, and its oracle may as well (docs/skills.md): turn it within the "
+        f"trained range, check with `skillchain evaluate FILE --policy oracle` and `--policy skills`, "
+        f"or retrain {u.skill} with the range widened (skills/{u.skill}.yaml: placement.yaw) once its "
+        f"oracle holds there"
     )
