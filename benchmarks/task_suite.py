@@ -19,7 +19,9 @@ Templates (each a chain of the shipped skills, or chains in a DAG):
 - ``drawer_in`` / ``drawer_out``: open the drawer, put a box into it and close the drawer /
   open it and take a cup out of it onto a support (a pad, a block, or into a bowl);
 - ``dag``: two objects onto two supports, two independent chains;
-- ``legs``: two legs into the sockets of an upside-down table top.
+- ``legs``: two legs into the sockets of an upside-down table top;
+- ``cabinet_out``: open a hinged cabinet's door, take the cup standing in it onto a support;
+- ``faucet_fill``: open a faucet over a cup, fill it, shut the faucet, take the full cup to a pad.
 
 Every instance draws its objects' kinds and sizes from the ranges the skills' specs train on
 and its placements uniformly over the pick-and-place area (x in [-0.20, 0.15] m, y in
@@ -52,6 +54,7 @@ from rich.progress import Progress
 
 from benchmarks.common import RESULTS, md_table, write_results
 from skillchain.metrics import wilson_interval
+from skillchain.sim.revolute import PANEL, spout_exit, valve_box_centre
 
 ROOT = Path(__file__).resolve().parents[1]
 AREA = ((-0.20, 0.15), (-0.25, 0.25))
@@ -347,8 +350,101 @@ def legs(rng: np.random.Generator) -> Built:
     return [top, *pair], subtasks, {"connections": connections}
 
 
+def cabinet_out(rng: np.random.Generator) -> Built:
+    """Open a hinged cabinet's door, take the cup standing in it onto a support."""
+    hx, hy, hz = rng.uniform(0.09, 0.11), rng.uniform(0.11, 0.13), rng.uniform(0.05, 0.065)
+    # In open_hinge's area (x 0.10-0.20 m), turned little: doors train within ±0.3 rad.
+    x, y = rng.uniform(0.11, 0.16), rng.choice([-1.0, 1.0]) * rng.uniform(0.08, 0.2)
+    cabinet: Obj = {
+        "name": "cabinet",
+        "type": "hinged_cabinet",
+        "size": [hx, hy, hz],
+        "rgba": [0.55, 0.4, 0.3, 1.0],
+        "placement": {"x": [x - JITTER, x + JITTER], "y": [y - JITTER, y + JITTER], "yaw": [-0.1, 0.1]},
+    }
+    # The carcass, and the open door: 2·hy long from the front-left corner towards the robot.
+    taken = [(x, y, float(np.hypot(hx, hy)))]
+    taken.extend((x - hx - d, y - hy, 0.07) for d in (0.06, 0.14, 0.22))
+    # As tall as fits under the flap (the cabinet's headroom, less 3 mm), as in the kitchen.
+    tallest = hz - PANEL - 0.003
+    cup: Obj = {
+        "name": "cup",
+        "type": "cup",
+        "size": [rng.uniform(0.027, 0.033), rng.uniform(0.04, min(0.045, tallest))],
+        "density": 450.0,
+        # In the front part, towards the door's free side: uncovered once the door is open.
+        "placement": {"inside": "cabinet", "x": [-0.005, 0.005], "y": [0.025, 0.035], "yaw": [0.0, 0.3927]},
+    }
+    target = _support(rng, "target")
+    _place(rng, [target], taken)
+    door = {"id": "open_door", "skill": "open_hinge", "bind": {"articulated": "cabinet"}}
+    return [cabinet, cup, target], [door, *_chain("cup", "target", ["open_door"], _on(cup, target))], {}
+
+
+def faucet_fill(rng: np.random.Generator) -> Built:
+    """Open a faucet over a cup, fill the cup, shut the faucet, take the full cup to a pad."""
+    hx, hz = 0.03, rng.uniform(0.24, 0.29)
+    # In open_hinge's faucet area (x 0.19-0.26 m, y -0.30..-0.12 m), unturned.
+    x, y = rng.uniform(0.2, 0.25), rng.uniform(-0.28, -0.14)
+    faucet: Obj = {
+        "name": "faucet",
+        "type": "faucet",
+        "size": [hx, hx, hz],
+        "rgba": [0.7, 0.72, 0.75, 1.0],
+        "placement": {"x": [x, x], "y": [y, y]},
+    }
+    bx, by = valve_box_centre((hx, hx, hz))
+    cx = x + float(spout_exit((hx, hx, hz), 0.16)[0])  # under the spout's outlet
+    cup: Obj = {
+        "name": "cup",
+        "type": "cup",
+        "size": [rng.uniform(0.029, 0.031), rng.uniform(0.044, 0.046)],
+        "density": 450.0,
+        "placement": {"x": [cx - 0.005, cx + 0.005], "y": [y - 0.005, y + 0.005]},
+    }
+    # The column, the valve box with its lever's sweep, and the cup.
+    taken = [(x, y, 0.05), (x + bx, y + by, 0.11), (cx, y, 0.04)]
+    pad = _box("pad", rng, (0.04, 0.06), (0.005, 0.01))
+    _place(rng, [pad], taken, margin=_HAND)
+    filled = {"type": "filled", "container": "cup", "fraction": 0.8}
+    shut = {"type": "joint_below", "joint": "faucet/valve", "value": 0.1}
+    outcome = {
+        "type": "all_of",
+        "of": [_on(cup, pad), {"type": "filled", "container": "cup", "fraction": 0.7}],
+    }
+    subtasks = [
+        {"id": "open_faucet", "skill": "open_hinge", "bind": {"articulated": "faucet"}},
+        {"id": "fill_cup", "skill": "fill", "bind": {"container": "cup"}, "after": ["open_faucet"]},
+        {
+            "id": "close_faucet",
+            "skill": "close_hinge",
+            "bind": {"articulated": "faucet"},
+            "after": ["fill_cup"],
+            # Shut after the filling: shut alone holds from the start.
+            "success": {"type": "all_of", "of": [shut, filled]},
+        },
+        *_chain("cup", "pad", ["close_faucet"], outcome),
+    ]
+    # 1 cm balls, as many as fill the kitchen's cup (of this size) to its brim.
+    water = {"name": "water", "source": "faucet", "count": 19, "radius": 0.01, "density": 1000.0}
+    return [faucet, cup, pad], subtasks, {"particles": [{**water, "rate": 6.0, "open_above": 1.0}]}
+
+
 TEMPLATES: dict[str, Callable[[np.random.Generator], Built]] = {
-    f.__name__: f for f in (pick_place, stack2, stack3, pour_place, drawer_in, drawer_out, dag, legs)
+    f.__name__: f
+    # New templates go last: an instance's generator is seeded by its template's index.
+    for f in (
+        pick_place,
+        stack2,
+        stack3,
+        pour_place,
+        drawer_in,
+        drawer_out,
+        dag,
+        legs,
+        cabinet_out,
+        faucet_fill,
+    )
 }
 
 

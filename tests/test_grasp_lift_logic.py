@@ -200,3 +200,43 @@ def test_grasp_starts_only_from_a_hand_near_its_object() -> None:
     assert not g.can_start(_state(eef=(0.10, 0.0, 0.88)))  # above another object: reach again
     assert not g.can_start(_state(eef=(0.0, 0.0, 0.82 + 0.02 + 0.20)))  # high above: reach again
     assert not g.can_start(_state(eef=(0.0, 0.0, 0.86), opening=0.01))  # the hand is not open
+
+
+def _under_spout(
+    spout_height: float,
+    column_xy: tuple[float, float] = (0.18, 0.0),
+    outlet_xy: tuple[float, float] = (0.0, 0.0),
+) -> WorldState:
+    """A cup-sized cube just grasped (2 cm up) at the origin, and a faucet whose spout's outlet
+    is ``spout_height`` over the table at ``outlet_xy``, its column at ``column_xy``."""
+    table = 0.8
+    lifted = (0.0, 0.0, table + 0.02 + 0.02)
+    objects = {"cube": lifted, "faucet": (*column_xy, table + 0.28)}
+    extents = {"cube": (0.02, 0.02, 0.02), "faucet": (0.03, 0.03, 0.28)}
+    sites = {"faucet/spout": (*outlet_xy, table + spout_height)}
+    return make_state(
+        eef=lifted,
+        objects=objects,
+        extents=extents,
+        sites=sites,
+        joints={"faucet/valve": 0.0},
+        finger_contacts={"cube": (True, True)},
+    )
+
+
+def test_automatic_lift_under_a_spout_keeps_the_wrist_below_it() -> None:
+    from skillchain.skills.lift import HEADROOM_MARGIN, MIN_RISE, WRIST_RISE, headroom_height
+
+    state = _under_spout(0.45)
+    # The grip site rises by (height - lifted) from 0.84; the wrist WRIST_RISE over it stays
+    # HEADROOM_MARGIN under the spout at 1.25.
+    expected = 1.25 - HEADROOM_MARGIN - WRIST_RISE - 0.84 + 0.02
+    assert headroom_height(state, "cube", 0.02) == pytest.approx(expected)
+    assert clearing_height(state, "cube", 0.02) == pytest.approx(expected)
+    assert expected < MIN_HEIGHT  # lower than any lift without the spout
+    # A spout so low that the wrist cannot rise at all under it: the lift still raises 2 cm.
+    assert clearing_height(_under_spout(0.30), "cube", 0.02) == pytest.approx(0.02 + MIN_RISE)
+    # Beside the spout's arm: its column 40 cm off, the outlet 22 cm off.
+    aside = _under_spout(0.45, column_xy=(0.0, 0.40), outlet_xy=(0.0, 0.22))
+    assert headroom_height(aside, "cube", 0.02) is None
+    assert clearing_height(aside, "cube", 0.02) == MIN_HEIGHT

@@ -9,6 +9,7 @@ import numpy as np
 from pydantic import Field
 
 from skillchain.sim.action import ACTION_SCALE
+from skillchain.sim.revolute import SPOUT_SITE
 from skillchain.sim.world_state import WorldState
 from skillchain.skills.base import CLOSE, PICKABLE, SKILLS, Skill, SkillParams, hand_features
 
@@ -21,7 +22,8 @@ class LiftParams(SkillParams):
             the object must be. Unset (the default): automatic, at least 15 cm (over a drawer's
             walls and a 14 cm leg standing in its socket) and higher where something taller
             stands on the table: the object's bottom 5 cm over the highest top of every other
-            free object, so that the carry after it passes over them (at most 30 cm).
+            free object, so that the carry after it passes over them (at most 30 cm); under a
+            faucet's spout only as high as keeps the wrist below it (:func:`headroom_height`).
         lifted: How far the object is already up when lift starts (grasp raises it by this
             much); the support is taken to be that far below the object's starting height.
         max_tilt_deg: The object turning further than this in the hand is a failure.
@@ -35,11 +37,48 @@ class LiftParams(SkillParams):
 MIN_HEIGHT = 0.15
 """The least height (m) of an automatic lift."""
 
+MIN_RISE = 0.02
+"""The least an automatic lift raises the load above where grasp left it (m), even under a spout."""
+
 OVER = 0.05
 """How far (m) an automatic lift takes the load's bottom over the highest other top."""
 
 MAX_HEIGHT = 0.30
 """The most an automatic lift raises the load (m): higher, the arm stretches out of reach."""
+
+
+WRIST_RISE = 0.30
+"""How far (m) the Panda's wrist reaches above its grip site, the hand pointing down: what has
+to pass under an overhang such as a faucet's spout."""
+
+UNDER_SPOUT = 0.08
+"""A load this close (m, horizontally) to a spout's arm, from its column to its outlet, is under
+it: the wrist's links are about this wide."""
+
+HEADROOM_MARGIN = 0.03
+"""Gap (m) kept between the wrist and the spout above it."""
+
+
+def _to_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Horizontal distance (m) from ``p`` to the segment ``a``-``b``."""
+    ab, ap = (b - a)[:2], (p - a)[:2]
+    t = min(1.0, max(0.0, float(ap @ ab) / max(float(ab @ ab), 1e-12)))
+    return float(np.linalg.norm(ap - t * ab))
+
+
+def headroom_height(state: WorldState, load: str, lifted: float) -> float | None:
+    """The highest lift (m above the support) that keeps the wrist :data:`HEADROOM_MARGIN`
+    under every faucet's spout the load stands under (within :data:`UNDER_SPOUT` of its arm),
+    or None when none overhangs it. A cup filled under a spout and lifted the automatic 15 cm
+    drove the wrist into the spout's arm."""
+    pos, eef_z = state.objects[load].pos, float(state.eef.pos[2])
+    caps = [
+        float(spout[2]) - HEADROOM_MARGIN - WRIST_RISE - eef_z + lifted
+        for name, spout in state.sites.items()
+        if name.endswith(f"/{SPOUT_SITE}")
+        and _to_segment(pos, state.objects[name.split("/", 1)[0]].pos, spout) < UNDER_SPOUT
+    ]
+    return min(caps) if caps else None
 
 
 def top_z(state: WorldState, obj: str) -> float:
@@ -54,12 +93,16 @@ def clearing_height(state: WorldState, load: str, lifted: float) -> float:
     """The automatic lift height of ``load`` (m, above its support): its bottom :data:`OVER`
     above the highest top of every other free object (not an articulation such as a drawer
     cabinet, whose walls :data:`MIN_HEIGHT` clears), at least :data:`MIN_HEIGHT`, at most
-    :data:`MAX_HEIGHT`. A skill cannot see the carry's path, so it clears the whole table."""
+    :data:`MAX_HEIGHT`, and under a spout at most its :func:`headroom_height` (but 2 cm over
+    ``lifted``, so that it still lifts). A skill cannot see the carry's path, so it clears the
+    whole table."""
     fixed = state.articulated()
     tops = [top_z(state, o) for o in state.objects if o != load and o not in fixed]
     rest_bottom = float(state.objects[load].pos[2] - state.extents[load][2]) - lifted
     need = max(tops, default=-math.inf) + OVER - rest_bottom
-    return min(MAX_HEIGHT, max(MIN_HEIGHT, need))
+    height = min(MAX_HEIGHT, max(MIN_HEIGHT, need))
+    headroom = headroom_height(state, load, lifted)
+    return height if headroom is None else min(height, max(headroom, lifted + MIN_RISE))
 
 
 @SKILLS.register("lift")
