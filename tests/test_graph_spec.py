@@ -366,6 +366,29 @@ def test_filled_on_a_container_no_particle_fits_is_refused(tmp_path: Path) -> No
     assert "no particle group fits in 'cup' (its opening's radius is 0.025 m; radii: water 0.2 m)" in msg
 
 
+def test_filled_beyond_what_all_the_water_fills_is_refused_and_the_fix_loads(tmp_path: Path) -> None:
+    text = (ROOT / "tasks" / "kitchen_faucet.yaml").read_text()
+    # The cup holds 19 of these balls to its brim (147 cm³): 12 fill it to 62%, short of 0.8.
+    p = _mutated(tmp_path, "count: 19, radius: 0.01,", "count: 12, radius: 0.01,", text)
+    msg = _error(p)
+    _assert_at(msg, p, "success: {type: filled, container: cup, fraction: 0.8}")
+    assert "filled(cup, 0.8) can never hold: all the scene's balls (water: 12 of radius 0.01 m)" in msg
+    assert "fill it to 62% of its brim" in msg and "give water count: 16 or more" in msg
+    # The count the message asks for is enough, and one fewer is not.
+    assert load_task_spec(_mutated(tmp_path, "count: 19, radius: 0.01,", "count: 16, radius: 0.01,", text))
+    assert "count: 16 or more" in _error(_mutated(tmp_path, "count: 19,", "count: 15,", text))
+
+
+def test_filled_in_a_scene_without_particles_is_refused(tmp_path: Path) -> None:
+    text = (ROOT / "tasks" / "kitchen_faucet.yaml").read_text()
+    start = text.index("  particles:\n")
+    end = text.index("\n", text.index("- {name: water", start)) + 1
+    p = _write(tmp_path, text[:start] + text[end:])
+    msg = _error(p)
+    _assert_at(msg, p, "success: {type: filled, container: cup, fraction: 0.8}")
+    assert "filled(cup, 0.8) can never hold: the scene has no particles" in msg
+
+
 def test_a_connected_success_the_scene_cannot_make_is_refused(tmp_path: Path) -> None:
     text = (ROOT / "tasks" / "table_assembly.yaml").read_text()
     # The part put at another socket than its weld's.

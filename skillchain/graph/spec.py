@@ -12,6 +12,7 @@ everything a task can get wrong without running it and reports the first problem
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Annotated, Any, get_args
@@ -25,6 +26,7 @@ from skillchain.graph.predicates import (
     PREDICATE_TYPES,
     TRANSIENT_TYPES,
     Connected,
+    Filled,
     Predicate,
     PredicateBase,
     Reference,
@@ -32,7 +34,8 @@ from skillchain.graph.predicates import (
 from skillchain.paths import SKILLS_DIR
 from skillchain.registry import Registry
 from skillchain.sim.catalogue import joint_names, socket_index
-from skillchain.sim.spec import SceneSpec
+from skillchain.sim.spec import MAX_PARTICLES, SceneSpec
+from skillchain.sim.world_state import FILL_PACKING
 from skillchain.skills.base import SKILLS, SkillParams
 from skillchain.specio import (
     FrozenModel,
@@ -243,6 +246,55 @@ def _reference_problem(ref: Reference, scene: SceneSpec) -> str | None:
     return None
 
 
+def _predicate_problems(pred: PredicateBase, scene: SceneSpec, where: Loc) -> Iterator[LocatedError]:
+    """The names ``pred`` reads that the scene lacks, then its ``filled`` leaves that all the
+    scene's water could not make hold; ``where``: the predicate's place in the file."""
+    for ref in pred.references():
+        if (problem := _reference_problem(ref, scene)) is not None:
+            yield LocatedError((*where, *ref.loc), problem)
+            continue
+        leaf = _node_at(pred, ref.loc[:-1]) if ref.kind == "container" else None
+        if isinstance(leaf, Filled) and (problem := _fill_problem(leaf, scene)) is not None:
+            yield LocatedError((*where, *ref.loc[:-1], "fraction"), problem)
+
+
+def _node_at(pred: PredicateBase, loc: Loc) -> Any:
+    """The part of ``pred`` at path ``loc`` (``("of", 1)``: the second predicate of its ``of``)."""
+    node: Any = pred
+    for key in loc:
+        node = node[key] if isinstance(key, int) else getattr(node, key)
+    return node
+
+
+def _fill_problem(leaf: Filled, scene: SceneSpec) -> str | None:
+    """Why ``leaf`` can never hold, if so: every ball of the scene (of its group) inside the
+    container would still fill it less than ``leaf.fraction`` (:meth:`WorldState.fill`)."""
+    groups = [p for p in scene.particles if leaf.group in (None, p.name)]
+    if not groups:
+        return (
+            f"filled({leaf.container}, {leaf.fraction:g}) can never hold: the scene has no particles; "
+            "add a group to scene.particles (water from a faucet: source: <faucet>)"
+        )
+    volume = scene.object(leaf.container).inner_volume
+    most = sum(p.count * p.ball_volume for p in groups) / (FILL_PACKING * volume)
+    if most >= leaf.fraction:
+        return None
+    balls = ", ".join(f"{p.name}: {p.count} of radius {p.radius:g} m" for p in groups)
+    need = math.ceil(leaf.fraction * FILL_PACKING * volume / groups[0].ball_volume) if len(groups) == 1 else 0
+    if 0 < need <= MAX_PARTICLES:
+        fix = f"give {groups[0].name} count: {need} or more, or a fraction of at most {most:.2f}"
+    else:
+        fix = (
+            f"give the balls a larger radius (a group holds at most {MAX_PARTICLES}), "
+            f"or a fraction of at most {most:.2f}"
+        )
+    return (
+        f"filled({leaf.container}, {leaf.fraction:g}) can never hold: all the scene's balls ({balls}) "
+        f"inside {leaf.container!r} fill it to {most:.0%} of its brim ({volume * 1e6:.0f} cm³, "
+        f"{FILL_PACKING:g} of it taken by balls when full); {fix}"
+    )
+
+
 def _cycle(subtasks: tuple[SubtaskSpec, ...]) -> tuple[list[str], Loc] | None:
     """A dependency cycle in execution order (``[a, b, c, a]``: b after a, c after b, a after c)
     and the ``after`` entry that closes it, or ``None`` for a DAG.
@@ -300,10 +352,10 @@ def _persistent_problems(i: int, sub: SubtaskSpec) -> Iterator[LocatedError]:
 
 def _goal_problems(spec: TaskSpec, goal: PredicateBase) -> Iterator[LocatedError]:
     """The goal predicate names what the scene has, and some subtasks can make it hold."""
-    for ref in goal.references():
-        if (problem := _reference_problem(ref, spec.scene)) is not None:
-            yield LocatedError(("goal", *ref.loc), problem)
-            return
+    problems = list(_predicate_problems(goal, spec.scene, ("goal",)))
+    if problems:
+        yield problems[0]
+        return
     made_true = frozenset(leaf for s in spec.subtasks if s.success is not None for leaf in s.success.leaves())
     if not goal.achievable_by(made_true):
         missing = [leaf for leaf in goal.leaves() if leaf not in made_true]
@@ -365,14 +417,10 @@ def task_problems(spec: TaskSpec) -> Iterator[LocatedError]:
         except ValidationError as exc:
             yield LocatedError(("subtasks", i, "params"), str(exc), cause=exc, model=params_model)
         if s.success is not None:
-            for ref in s.success.references():
-                if (problem := _reference_problem(ref, spec.scene)) is not None:
-                    yield LocatedError(("subtasks", i, "success", *ref.loc), problem)
+            yield from _predicate_problems(s.success, spec.scene, ("subtasks", i, "success"))
             yield from _connection_problems(i, s, spec.scene)
         if s.requires is not None:
-            for ref in s.requires.references():
-                if (problem := _reference_problem(ref, spec.scene)) is not None:
-                    yield LocatedError(("subtasks", i, "requires", *ref.loc), problem)
+            yield from _predicate_problems(s.requires, spec.scene, ("subtasks", i, "requires"))
         if s.persistent:
             yield from _persistent_problems(i, s)
         for k, dep in enumerate(s.after):

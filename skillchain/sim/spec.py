@@ -376,6 +376,10 @@ class ObjectSpec(FrozenModel):
         return float(np.pi * self.inner_radius**2 * (self.size[1] - self.floor_top))
 
 
+MAX_PARTICLES = 64
+"""The most balls a particle group may have (each is a body with its own free joint)."""
+
+
 class ParticlesSpec(FrozenModel):
     """Small balls: beads that start inside a container (what ``pour`` moves), or water that
     a faucet's spout lets out while its valve is open.
@@ -392,7 +396,7 @@ class ParticlesSpec(FrozenModel):
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
     inside: str | None = None
     source: str | None = None
-    count: int = Field(8, ge=1, le=64)
+    count: int = Field(8, ge=1, le=MAX_PARTICLES)
     radius: float = Field(0.007, gt=0.0)
     density: float = Field(1000.0, gt=0.0)
     friction: float = Field(0.1, gt=0.0, description="sliding friction of the balls against anything")
