@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from skillchain.cli import _uncovered_warnings
+from skillchain.cli.task_commands import uncovered_warnings
 from skillchain.graph.coverage_check import OutsideArea, Uncovered, uncovered, words
 from skillchain.graph.spec import load_task_spec
 from skillchain.skills.describe import describe_skill
@@ -30,7 +30,7 @@ def _copy_with(tmp_path: Path, task: str, old: str, new: str) -> Path:
 
 def _warnings(path: Path) -> list[str]:
     """What validate and evaluate print for the task at ``path``."""
-    return _uncovered_warnings(path, load_task_spec(path), read_yaml(path)[1])
+    return uncovered_warnings(path, load_task_spec(path), read_yaml(path)[1])
 
 
 DRAWER = "placement: {x: [0.08, 0.12], y: [-0.12, -0.08], yaw: [-0.1, 0.1]}"
